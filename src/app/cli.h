@@ -18,5 +18,6 @@ void addConvertCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addSimulateCommand(CLI::App& app);
 void addDesignCommand(CLI::App& app);
+void addExperimentCommand(CLI::App& app);
 
 }  // namespace reflector

@@ -7,16 +7,13 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <thread>
 
 #include "app/cli.h"
+#include "app/design_run.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
@@ -35,9 +32,6 @@ struct DesignOptions {
   bool resume = false, quiet = false;
   int threads = 0;
 };
-
-std::atomic<bool> gStopSignal{false};
-extern "C" void onStopSignal(int) { gStopSignal = true; }
 
 std::string number(double value, const char* format = "%.4g") {
   char buffer[64];
@@ -91,26 +85,6 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
   }
   return csv.str();
 }
-
-// Routes SIGINT and SIGTERM to the stop flag while it lives, then restores the handlers.
-class StopSignalGuard {
- public:
-  StopSignalGuard() {
-    gStopSignal = false;
-    previousInt_ = std::signal(SIGINT, onStopSignal);
-    previousTerm_ = std::signal(SIGTERM, onStopSignal);
-  }
-  ~StopSignalGuard() {
-    std::signal(SIGINT, previousInt_);
-    std::signal(SIGTERM, previousTerm_);
-  }
-  StopSignalGuard(const StopSignalGuard&) = delete;
-  StopSignalGuard& operator=(const StopSignalGuard&) = delete;
-
- private:
-  void (*previousInt_)(int) = SIG_DFL;
-  void (*previousTerm_)(int) = SIG_DFL;
-};
 
 void runDesign(const DesignOptions& options) {
   // From here on a signal asks for a clean stop (also while the target is simulated).
@@ -174,33 +148,15 @@ void runDesign(const DesignOptions& options) {
     if (log) log << historyJson(snapshot.history.back()).dump() << "\n" << std::flush;
   });
 
-  // Run on the worker; a signal only sets a flag, the watcher turns it into a stop request.
-  designer.start();
-  while (!designer.finished()) {
-    if (gStopSignal) designer.stop();
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  designer.wait();
+  runDesignerToEnd(designer);
   DesignSnapshot snapshot = designer.snapshot();
 
   // The final accuracy: the initial and the final design measured alike (raysMax, one seed).
-  Lattice lattice = designer.lattice();
-  std::vector<double> heights = designer.heights();
-  for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
-  EvaluatorOptions evaluatorOptions;
-  evaluatorOptions.method = settings.method;
-  evaluatorOptions.maxBounces = problem.simulation.maxBounces;
-  evaluatorOptions.batches = std::max(2, problem.simulation.batches);
-  evaluatorOptions.threads = options.threads;
-  Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, evaluatorOptions);
-  const std::uint64_t finalSeed = spec.seed + 1000003;
-  measure.setLattice(lattice);
-  Evaluation final = measure.evaluateHeights(heights, spec.raysMax, finalSeed);
-  std::vector<std::string> warnings;
-  ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
-  ParameterMap startMap(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
-  measure.setLattice(start.lattice());
-  Evaluation initial = measure.evaluateHeights(startMap.symmetrize(start.heights()), spec.raysMax, finalSeed);
+  DesignMeasurement measurement = measureDesign(problem, target, designer, settings);
+  const Lattice& lattice = measurement.lattice;
+  const std::vector<double>& heights = measurement.heights;
+  const Evaluation& initial = measurement.initial;
+  const Evaluation& final = measurement.final;
 
   // Outputs.
   ReflectorSurface surface(lattice);

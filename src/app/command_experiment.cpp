@@ -1,0 +1,556 @@
+// `reflector experiment table1|table2|table3|optimizers --out DIR [--max-seconds S]
+//   [--max-rays N] [--threads T] [--problems DIR] [--ray-scale F] [--quiet]`:
+// the analogues of the paper's Tables 1–3 (section 10) and a comparison of the optimizers, on
+// the bundled paper-A/B/C problems. Each table is written as DIR/NAME.md and DIR/NAME.csv with
+// the paper's figures beside ours. Every design run goes through runMeasuredDesign
+// (design_run.h), exactly as `reflector design` runs and measures it.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/cli.h"
+#include "app/design_run.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "geometry/symmetry_map.h"
+#include "geometry/wrapper.h"
+#include "simulation/optical_set.h"
+
+#ifndef REFLECTOR_PROBLEMS_DIR
+#define REFLECTOR_PROBLEMS_DIR "assets/problems"
+#endif
+
+namespace reflector {
+
+namespace {
+
+struct ExperimentOptions {
+  std::string table, out, problems = REFLECTOR_PROBLEMS_DIR;
+  double maxSeconds = -1;  // < 0: each table's default budgets
+  double rayScale = 1;
+  std::uint64_t maxRays = 0;  // 0: the optimizers table's default
+  int threads = 0;
+  bool quiet = false;
+  std::string commandLine;
+};
+
+// Budgets when --max-seconds is not given (the targets; ~30 s for the comparison).
+constexpr double kFastSeconds = 20, kTraceSeconds = 120, kOptimizerCapSeconds = 60;
+constexpr std::uint64_t kOptimizerRays = 200000000;  // ~30 s of tracing on this 2-core machine
+
+std::string number(double value, const char* format = "%.4g") {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  return buffer;
+}
+std::string csvNumber(double value) { return number(value, "%.6g"); }
+std::string withBar(double value, double bar) { return number(value) + " ± " + number(bar, "%.2g"); }
+
+// One table, as CSV (full precision, machine-readable) and Markdown (for reading).
+struct Table {
+  std::vector<std::string> csvHeader, markdownHeader;
+  std::vector<std::vector<std::string>> csvRows, markdownRows;
+};
+
+std::string csvText(const Table& table) {
+  std::ostringstream out;
+  auto line = [&](const std::vector<std::string>& cells) {
+    for (std::size_t i = 0; i < cells.size(); ++i) out << (i ? "," : "") << cells[i];
+    out << "\n";
+  };
+  line(table.csvHeader);
+  for (const auto& row : table.csvRows) line(row);
+  return out.str();
+}
+
+std::string markdownTable(const Table& table) {
+  std::ostringstream out;
+  auto line = [&](const std::vector<std::string>& cells) {
+    out << "|";
+    for (const auto& cell : cells) out << " " << cell << " |";
+    out << "\n";
+  };
+  line(table.markdownHeader);
+  out << "|";
+  for (std::size_t i = 0; i < table.markdownHeader.size(); ++i) out << "---|";
+  out << "\n";
+  for (const auto& row : table.markdownRows) line(row);
+  return out.str();
+}
+
+std::string today() {
+  std::time_t now = std::time(nullptr);
+  char buffer[64];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%d %H:%M %Z", std::localtime(&now));
+  return buffer;
+}
+
+// Writes DIR/name.md and DIR/name.csv. budgets and notes are Markdown paragraphs.
+void writeTable(const ExperimentOptions& options, const std::string& title, const Table& table,
+                const std::string& budgets, const std::string& notes, const std::string& stopped) {
+  const std::filesystem::path dir(options.out);
+  std::ostringstream md;
+  md << "# " << title << "\n\n"
+     << "Command: `" << options.commandLine << "`  \n"
+     << "Date: " << today() << "  \n"
+     << "Machine: " << std::thread::hardware_concurrency() << " hardware threads, "
+     << (options.threads > 0 ? std::to_string(options.threads) + " used" : std::string("all used")) << "  \n"
+     << "Budgets: " << budgets << "\n\n";
+  if (!stopped.empty()) md << "**" << stopped << "**\n\n";
+  md << markdownTable(table) << "\n"
+     << "The paper's absolute errors are in its own normalization, which it does not state; ours are Error_used in "
+        "cd·sr^½ (Error_2 + case penalty). Compare the relative columns.\n";
+  if (!notes.empty()) md << "\n" << notes << "\n";
+  writeFileAtomic(dir / (options.table + ".md"), md.str());
+  writeFileAtomic(dir / (options.table + ".csv"), csvText(table));
+  if (!options.quiet) {
+    std::cout << "wrote      " << (dir / (options.table + ".md")).string() << ", "
+              << (dir / (options.table + ".csv")).string() << "\n";
+  }
+}
+
+// Every ray count of the problem times factor (quick checks and tests), at least 100 rays.
+void scaleRays(Problem& problem, double factor) {
+  if (factor == 1) return;
+  auto scaled = [factor](std::uint64_t rays) {
+    return std::max<std::uint64_t>(100, static_cast<std::uint64_t>(std::llround(static_cast<double>(rays) * factor)));
+  };
+  problem.target.rays = scaled(problem.target.rays);
+  problem.simulation.rays = scaled(problem.simulation.rays);
+  OptimizerSpec& spec = problem.optimizerSpec;
+  spec.raysStart = scaled(spec.raysStart);
+  spec.raysMax = std::max(spec.raysStart, scaled(spec.raysMax));
+  if (spec.maxRays > 0) spec.maxRays = scaled(spec.maxRays);
+}
+
+Problem loadPaperProblem(const ExperimentOptions& options, const std::string& letter) {
+  const std::filesystem::path path = std::filesystem::path(options.problems) / ("paper-" + letter + ".json");
+  if (!std::filesystem::exists(path)) {
+    throw errorAtKey("experiment", "--problems", "no '" + path.filename().string() + "' in '" + options.problems + "'");
+  }
+  Problem problem = loadProblem(path);
+  scaleRays(problem, options.rayScale);
+  return problem;
+}
+
+struct RunResult {
+  DesignRun run;
+  double wallSeconds = 0;  // target simulation, design and final measurement
+};
+
+RunResult runOne(const Problem& problem, DesignSettings settings, const ExperimentOptions& options,
+                 const std::string& label) {
+  settings.threads = options.threads;
+  const auto begin = std::chrono::steady_clock::now();
+  RunResult result{runMeasuredDesign(problem, settings), 0};
+  result.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  if (!options.quiet) {
+    const DesignSnapshot& s = result.run.snapshot;
+    const DesignMeasurement& m = result.run.measurement;
+    std::cout << label << ": Error_used " << withBar(m.initial.errorUsed, m.initial.bar) << " -> "
+              << withBar(m.final.errorUsed, m.final.bar) << " (rel "
+              << number(m.initial.errorUsed > 0 ? m.final.errorUsed / m.initial.errorUsed : 0.0, "%.4f") << "), "
+              << s.levels.size() << " levels, " << s.pass << " passes, " << s.evaluations << " evals, " << s.rays
+              << " rays, " << number(result.wallSeconds, "%.1f") << " s [" << s.finishReason << "]\n"
+              << std::flush;
+  }
+  return result;
+}
+
+double relative(const Evaluation& final, const Evaluation& initial) {
+  return initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
+}
+
+std::string stoppedNote(std::size_t done, std::size_t total) {
+  if (done == total) return {};
+  return "Stopped by a signal after " + std::to_string(done) + " of " + std::to_string(total) + " runs.";
+}
+
+std::string secondsBudget(double seconds) { return seconds > 0 ? number(seconds, "%g") + " s" : std::string("unlimited"); }
+
+// ---- Table 1: A, B, C × fast, trace ----
+
+struct PaperTable1Row {
+  const char* letter;
+  double initial, initialBar, fast, fastBar, trace, traceBar;
+};
+constexpr PaperTable1Row kPaperTable1[] = {{"A", 1.8, 0.1, 0.278, 0.004, 0.17, 0.03},
+                                           {"B", 2.2, 0.1, 0.287, 0.004, 0.19, 0.03},
+                                           {"C", 2.0, 0.1, 0.262, 0.03, 0.16, 0.03}};
+
+void runTable1(const ExperimentOptions& options) {
+  const double fastSeconds = options.maxSeconds >= 0 ? options.maxSeconds : kFastSeconds;
+  const double traceSeconds = options.maxSeconds >= 0 ? options.maxSeconds : kTraceSeconds;
+  Table table;
+  table.csvHeader = {"problem", "method", "initial", "initial_bar", "final", "final_bar", "relative", "outer",
+                     "inner", "passes", "evaluations", "rays", "seconds", "wall_seconds", "finish_reason",
+                     "paper_initial", "paper_initial_bar", "paper_final", "paper_final_bar", "paper_relative",
+                     "paper_iterations"};
+  table.markdownHeader = {"problem", "method", "initial", "final", "relative", "iter. (outer/inner)", "passes",
+                          "evaluations", "rays", "seconds", "paper initial", "paper final", "paper relative",
+                          "paper iter."};
+  std::size_t done = 0;
+  for (const auto& paper : kPaperTable1) {
+    Problem problem = loadPaperProblem(options, paper.letter);
+    for (const SimulationMethod method : {SimulationMethod::Fast, SimulationMethod::Trace}) {
+      if (stopSignalReceived()) break;
+      const bool fast = method == SimulationMethod::Fast;
+      DesignSettings settings = designSettingsFromProblem(problem);
+      settings.method = method;
+      settings.optimizer.maxSeconds = fast ? fastSeconds : traceSeconds;
+      const char* methodName = fast ? "fast" : "trace";
+      RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
+      ++done;
+      const DesignSnapshot& s = r.run.snapshot;
+      const DesignMeasurement& m = r.run.measurement;
+      // Outer: the wrapper levels (vertex additions and resolution doublings); inner: the last
+      // level's passes.
+      const int outer = static_cast<int>(s.levels.size());
+      const int inner = s.levels.empty() ? 0 : s.levels.back().passes;
+      const double paperFinal = fast ? paper.fast : paper.trace, paperFinalBar = fast ? paper.fastBar : paper.traceBar;
+      table.csvRows.push_back({problem.name, methodName, csvNumber(m.initial.errorUsed), csvNumber(m.initial.bar),
+                               csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
+                               csvNumber(relative(m.final, m.initial)), std::to_string(outer), std::to_string(inner),
+                               std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays),
+                               csvNumber(s.seconds), csvNumber(r.wallSeconds), "\"" + s.finishReason + "\"",
+                               csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paperFinal),
+                               csvNumber(paperFinalBar), csvNumber(paperFinal / paper.initial), "2/2"});
+      table.markdownRows.push_back(
+          {problem.name, methodName, withBar(m.initial.errorUsed, m.initial.bar), withBar(m.final.errorUsed, m.final.bar),
+           number(relative(m.final, m.initial), "%.3f"), std::to_string(outer) + "/" + std::to_string(inner),
+           std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays), number(s.seconds, "%.1f"),
+           withBar(paper.initial, paper.initialBar), withBar(paperFinal, paperFinalBar),
+           number(paperFinal / paper.initial, "%.3f"), "2/2"});
+    }
+  }
+  writeTable(options, "Table 1: A, B, C with the fast method and the tracer", table,
+             "fast " + secondsBudget(fastSeconds) + ", trace " + secondsBudget(traceSeconds) +
+                 " per run (optimizer.max_seconds); the problems' other budgets" +
+                 (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
+             "Initial and final are measured alike after the run, as `reflector design` does: optimizer.rays.max "
+             "rays and one seed (the fast method has no bar). Outer/inner: wrapper levels used (vertex additions "
+             "and resolution doublings) / passes at the last level; the paper's FnD column is our fast method, "
+             "its LTR column our tracer. Seconds: the optimizer's wall time (CSV wall_seconds adds the target "
+             "simulation and the final measurement).",
+             stoppedNote(done, 6));
+}
+
+// ---- Table 2: Phong diffuse-to-specular ratio on A, traced ----
+
+struct PaperTable2Row {
+  double ratio, initial, initialBar, final, finalBar, paperRatio;
+};
+constexpr PaperTable2Row kPaperTable2[] = {{0, 0.25, 0.1, 0.09, 0.09, 2.8},
+                                           {0.05, 0.3, 0.1, 0.14, 0.04, 2.1},
+                                           {0.44, 0.6, 0.4, 0.4, 0.4, 1.5},
+                                           {1, 0.8, 0.6, 0.6, 0.6, 1.3}};
+
+void runTable2(const ExperimentOptions& options) {
+  const double seconds = options.maxSeconds >= 0 ? options.maxSeconds : kTraceSeconds;
+  const Problem base = loadPaperProblem(options, "A");
+  const double total = base.material.kind == MaterialKind::Phong ? base.material.diffuse + base.material.specular
+                                                                  : base.material.reflectance;
+  Table table;
+  table.csvHeader = {"ratio", "diffuse", "specular", "initial", "initial_bar", "final", "final_bar",
+                     "initial_over_final", "relative", "passes", "evaluations", "rays", "seconds", "wall_seconds",
+                     "finish_reason", "paper_initial", "paper_initial_bar", "paper_final", "paper_final_bar",
+                     "paper_initial_over_final"};
+  table.markdownHeader = {"diffuse / specular", "diffuse, specular", "initial", "final", "initial / final",
+                          "passes", "evaluations", "rays", "seconds", "paper initial", "paper final",
+                          "paper initial / final"};
+  std::size_t done = 0;
+  for (const auto& paper : kPaperTable2) {
+    if (stopSignalReceived()) break;
+    Problem problem = base;
+    problem.material.kind = MaterialKind::Phong;
+    problem.material.diffuse = total * paper.ratio / (1 + paper.ratio);
+    problem.material.specular = total / (1 + paper.ratio);
+    DesignSettings settings = designSettingsFromProblem(problem);
+    settings.method = SimulationMethod::Trace;
+    settings.optimizer.maxSeconds = seconds;
+    RunResult r = runOne(problem, settings, options, "table2 " + problem.name + " ratio " + number(paper.ratio, "%g"));
+    ++done;
+    const DesignSnapshot& s = r.run.snapshot;
+    const DesignMeasurement& m = r.run.measurement;
+    const double initialOverFinal = m.final.errorUsed > 0 ? m.initial.errorUsed / m.final.errorUsed : 0.0;
+    table.csvRows.push_back({csvNumber(paper.ratio), csvNumber(problem.material.diffuse),
+                             csvNumber(problem.material.specular), csvNumber(m.initial.errorUsed),
+                             csvNumber(m.initial.bar), csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
+                             csvNumber(initialOverFinal), csvNumber(relative(m.final, m.initial)),
+                             std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays),
+                             csvNumber(s.seconds), csvNumber(r.wallSeconds), "\"" + s.finishReason + "\"",
+                             csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paper.final),
+                             csvNumber(paper.finalBar), csvNumber(paper.paperRatio)});
+    table.markdownRows.push_back(
+        {number(paper.ratio, "%g"), number(problem.material.diffuse, "%.3f") + ", " + number(problem.material.specular, "%.3f"),
+         withBar(m.initial.errorUsed, m.initial.bar), withBar(m.final.errorUsed, m.final.bar),
+         number(initialOverFinal, "%.2f"), std::to_string(s.pass), std::to_string(s.evaluations),
+         std::to_string(s.rays), number(s.seconds, "%.1f"), withBar(paper.initial, paper.initialBar),
+         withBar(paper.final, paper.finalBar), number(paper.paperRatio, "%.1f")});
+  }
+  writeTable(options, "Table 2: Phong diffuse-to-specular ratio, problem A, traced", table,
+             "trace " + secondsBudget(seconds) + " per run (optimizer.max_seconds); the problem's other budgets" +
+                 (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
+             "Each row keeps diffuse + specular at the problem's " + number(total, "%g") +
+                 " (diffuse = total·r/(1+r), specular = total/(1+r)), exponent " +
+                 number(base.material.exponent, "%g") +
+                 "; its target is the target shape traced with that row's material. The paper's \"ratio\" is "
+                 "initial / final (larger is better).",
+             stoppedNote(done, 4));
+}
+
+// ---- Table 3: wrap error, fast method ----
+
+constexpr struct {
+  const char* letter;
+  double wrap, bar;
+} kPaperTable3[] = {{"A", 0.21, 0.01}, {"B", 0.23, 0.01}, {"C", 0.13, 0.01}};
+
+// The levels the optimizer passes through: the start lattice doubled while below the finest.
+std::vector<LatticeSize> coarseLevels(const Problem& problem) {
+  std::vector<LatticeSize> levels;
+  const LatticeSize finest = targetLatticeSize(problem);
+  for (LatticeSize size = startLatticeSize(problem); size.nx < finest.nx || size.ny < finest.ny;
+       size = {size.nx * 2, size.ny * 2}) {
+    levels.push_back(size);
+  }
+  return levels;
+}
+
+void runTable3(const ExperimentOptions& options) {
+  Table table;
+  std::vector<LatticeSize> headerLevels;
+  std::size_t done = 0;
+  for (const auto& paper : kPaperTable3) {
+    if (stopSignalReceived()) break;
+    Problem problem = loadPaperProblem(options, paper.letter);
+    const std::vector<LatticeSize> levels = coarseLevels(problem);
+    if (table.csvHeader.empty()) {
+      headerLevels = levels;
+      table.csvHeader = {"problem", "target_lattice", "start_error"};
+      table.markdownHeader = {"problem", "target lattice", "start Error_used"};
+      for (const auto& level : levels) {
+        const std::string name = std::to_string(level.nx) + "x" + std::to_string(level.ny);
+        table.csvHeader.insert(table.csvHeader.end(), {"exposed_" + name, "wrap_" + name, "relative_" + name});
+        table.markdownHeader.push_back("wrapped at " + name + " (exposed, Error_used, / start)");
+      }
+      table.csvHeader.insert(table.csvHeader.end(), {"paper_wrap", "paper_bar"});
+      table.markdownHeader.push_back("paper");
+    } else if (levels.size() != headerLevels.size()) {
+      throw errorAtKey(problem.source.string(), "grid", "table3 needs the same start and finest lattice for A, B and C");
+    }
+    // The reference: the unwrapped target reflector's fast far field (the fast target).
+    const Vec2 axis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
+    std::vector<std::string> warnings;
+    ReflectorSurface target = surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings);
+    const Lattice& fine = target.lattice();
+    ParameterMap map(fine, problem.symmetry, axis);
+    const std::vector<double> unwrapped = map.symmetrize(target.heights());
+    const CGammaMatrix grid = targetGridFromProblem(problem);
+    EvaluatorOptions evaluatorOptions;
+    evaluatorOptions.method = SimulationMethod::Fast;
+    evaluatorOptions.threads = options.threads;
+    Evaluator measure(lampFromProblem(problem), materialFromProblem(problem),
+                      targetDistribution(problem, grid, options.threads, SimulationMethod::Fast), problem.caseHeightMm,
+                      evaluatorOptions);
+    ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
+    ParameterMap startMap(start.lattice(), problem.symmetry, axis);
+    measure.setLattice(start.lattice());
+    const double startError = measure.evaluateHeights(startMap.symmetrize(start.heights()), 0, 1).errorUsed;
+
+    std::vector<std::string> csv = {problem.name, std::to_string(fine.nx()) + "x" + std::to_string(fine.ny()),
+                                    csvNumber(startError)};
+    std::vector<std::string> md = {problem.name, std::to_string(fine.nx()) + "×" + std::to_string(fine.ny()),
+                                   number(startError)};
+    measure.setLattice(fine);
+    const std::vector<double> surfaceParameters = map.parametersFromHeights(unwrapped);
+    for (const auto& level : levels) {
+      // Expose the fine lattice's vertices nearest to the level's points.
+      const Lattice coarse = problem.lattice(level.nx, level.ny);
+      std::vector<std::size_t> exposed;
+      for (std::size_t index : coarse.freeIndices()) {
+        const std::size_t nearest = fine.nearestIndex(coarse.point(index));
+        const long vertex = fine.isFree(nearest) ? map.parameterOfPoint(nearest) : -1;
+        if (vertex >= 0) exposed.push_back(static_cast<std::size_t>(vertex));
+      }
+      if (exposed.empty()) {
+        throw errorAtKey(problem.source.string(), "symmetry", "table3 needs a class symmetry (none, bilateral, biaxial)");
+      }
+      SurfaceWrapper wrapper(fine, map, unwrapped);
+      auto expose = [&](const std::vector<std::size_t>& vertices) {
+        wrapper.exposeVertices(vertices);
+        std::vector<double> values;
+        for (std::size_t vertex : wrapper.exposedVertices()) values.push_back(surfaceParameters[vertex]);
+        wrapper.setParameters(values);
+      };
+      expose(exposed);
+      // As the optimizer's keepInsideCase: vertices the interpolation puts outside the case are
+      // exposed too (a few rounds); what is still outside is clamped, as the final measurement does.
+      for (int round = 0; round < 8; ++round) {
+        const std::vector<double> wrapped = wrapper.wrappedParameters();
+        std::vector<std::size_t> outside;
+        for (std::size_t vertex = 0; vertex < wrapped.size(); ++vertex) {
+          if (!wrapper.isExposed(vertex) && (wrapped[vertex] < 0 || wrapped[vertex] > problem.caseHeightMm)) {
+            outside.push_back(vertex);
+          }
+        }
+        if (outside.empty()) break;
+        expose(outside);
+      }
+      std::vector<double> wrappedHeights = wrapper.wrappedHeights();
+      for (double& h : wrappedHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);
+      const double wrapError = measure.evaluateHeights(wrappedHeights, 0, 1).errorUsed;
+      const double relativeToStart = startError > 0 ? wrapError / startError : 0.0;
+      csv.insert(csv.end(), {std::to_string(wrapper.exposedVertices().size()), csvNumber(wrapError), csvNumber(relativeToStart)});
+      md.push_back(std::to_string(wrapper.exposedVertices().size()) + ", " + number(wrapError) + ", " +
+                   number(relativeToStart, "%.3f"));
+    }
+    csv.insert(csv.end(), {csvNumber(paper.wrap), csvNumber(paper.bar)});
+    md.push_back(withBar(paper.wrap, paper.bar) + " (/ paper initial " + number(paper.wrap / kPaperTable1[done].initial, "%.3f") + ")");
+    table.csvRows.push_back(std::move(csv));
+    table.markdownRows.push_back(std::move(md));
+    ++done;
+    if (!options.quiet) std::cout << "table3 " << problem.name << ": start Error_used " << number(startError) << "\n" << std::flush;
+  }
+  writeTable(options, "Table 3: wrap error, fast method", table, "none (no optimization: three fast evaluations per level)",
+             "Wrapped at n×m: the target reflector's heights on its finest lattice (surfaceFromShape at "
+             "targetLatticeSize) seen through a surface wrapper that exposes only the finest lattice's vertices "
+             "nearest to the n×m lattice's points, as after the optimizer exposed every vertex of the n×m level and "
+             "the resolution doubled up to the finest; the exposed vertices keep the target's heights, every other "
+             "vertex is interpolated from them (ScatteredAkima, geometry/wrapper.h). As the optimizer does, "
+             "vertices the interpolation puts outside the case are exposed too (a few rounds; the exposed count "
+             "includes them) and what remains outside is clamped into the case. The number is Error_used of the "
+             "wrapped surface's fast far field with the unwrapped surface's fast far field as the reference (the "
+             "paper's \"using the unwrapped surface as reference\"); \"/ start\" divides it by the start shape's "
+             "Error_used against the same reference, the floor a design at that level can reach relative to where "
+             "it started. The fast method has no error bar. The paper's column divided by its Table 1 initial "
+             "error is its relative floor.",
+             stoppedNote(done, 3));
+}
+
+// ---- Every optimizer at equal ray budget, traced ----
+
+void runOptimizers(const ExperimentOptions& options) {
+  const double seconds = options.maxSeconds >= 0 ? options.maxSeconds : kOptimizerCapSeconds;
+  const std::uint64_t raysBudget =
+      options.maxRays > 0 ? options.maxRays
+                          : std::max<std::uint64_t>(1000, static_cast<std::uint64_t>(
+                                                              static_cast<double>(kOptimizerRays) * options.rayScale));
+  const OptimizerAlgorithm algorithms[] = {OptimizerAlgorithm::Paper,  OptimizerAlgorithm::Praxis,
+                                           OptimizerAlgorithm::Sbplx,  OptimizerAlgorithm::Bobyqa,
+                                           OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes};
+  Table table;
+  table.csvHeader = {"problem", "optimizer", "initial", "initial_bar", "final", "final_bar", "relative", "passes",
+                     "evaluations", "rays", "seconds", "wall_seconds", "finish_reason"};
+  table.markdownHeader = {"problem", "optimizer", "initial", "final", "relative", "evaluations", "rays", "seconds",
+                          "finished"};
+  std::size_t done = 0;
+  for (const char* letter : {"A", "B", "C"}) {
+    Problem problem = loadPaperProblem(options, letter);
+    for (const OptimizerAlgorithm algorithm : algorithms) {
+      if (stopSignalReceived()) break;
+      DesignSettings settings = designSettingsFromProblem(problem);
+      settings.method = SimulationMethod::Trace;
+      settings.optimizer.algorithm = algorithm;
+      settings.optimizer.maxRays = raysBudget;
+      settings.optimizer.maxSeconds = seconds;
+      const std::string name = optimizerAlgorithmName(algorithm);
+      RunResult r = runOne(problem, settings, options, "optimizers " + problem.name + " " + name);
+      ++done;
+      const DesignSnapshot& s = r.run.snapshot;
+      const DesignMeasurement& m = r.run.measurement;
+      table.csvRows.push_back({problem.name, name, csvNumber(m.initial.errorUsed), csvNumber(m.initial.bar),
+                               csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
+                               csvNumber(relative(m.final, m.initial)), std::to_string(s.pass),
+                               std::to_string(s.evaluations), std::to_string(s.rays), csvNumber(s.seconds),
+                               csvNumber(r.wallSeconds), "\"" + s.finishReason + "\""});
+      table.markdownRows.push_back({problem.name, name, withBar(m.initial.errorUsed, m.initial.bar),
+                                    withBar(m.final.errorUsed, m.final.bar),
+                                    number(relative(m.final, m.initial), "%.3f"), std::to_string(s.evaluations),
+                                    std::to_string(s.rays), number(s.seconds, "%.1f"), s.finishReason});
+    }
+  }
+  writeTable(options, "Every optimizer at equal ray budget, traced", table,
+             std::to_string(raysBudget) + " rays per run (optimizer.max_rays), capped at " + secondsBudget(seconds) +
+                 " (optimizer.max_seconds); the problems' other budgets" +
+                 (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
+             "Not in the paper: every optimizer of the optimizer block (paper: the Status-ordered brute force; "
+             "praxis, sbplx, bobyqa: NLopt; annealing; cmaes) on the same problems, the same budgets and the same "
+             "final measurement (optimizer.rays.max rays, one seed).",
+             stoppedNote(done, 18));
+}
+
+void runExperiment(const ExperimentOptions& options) {
+  using Runner = void (*)(const ExperimentOptions&);
+  Runner runner = nullptr;
+  if (options.table == "table1") runner = runTable1;
+  if (options.table == "table2") runner = runTable2;
+  if (options.table == "table3") runner = runTable3;
+  if (options.table == "optimizers") runner = runOptimizers;
+  if (!runner) {
+    throw errorAtKey("experiment", "TABLE", "expected table1, table2, table3 or optimizers, got '" + options.table + "'");
+  }
+  if (!std::filesystem::is_directory(options.problems)) {
+    throw errorAtKey("experiment", "--problems", "no directory '" + options.problems + "'");
+  }
+  const std::filesystem::path dir(options.out);
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error || !std::filesystem::is_directory(dir)) {
+    throw errorAtKey("experiment", "--out", "cannot create directory '" + options.out + "'");
+  }
+  // A signal stops the current run (its best so far is measured) and skips the rest; what is
+  // done is written.
+  StopSignalGuard signals;
+  runner(options);
+}
+
+}  // namespace
+
+void addExperimentCommand(CLI::App& app) {
+  auto* command = app.add_subcommand("experiment", "Regenerate the paper's Tables 1-3 and an optimizer comparison");
+  command->footer(
+      "Example:\n  reflector experiment table1 --out experiments\n"
+      "  reflector experiment optimizers --out experiments --max-seconds 30\n\n"
+      "table1:     paper-A/B/C with the fast method (20 s each) and the tracer (120 s each)\n"
+      "table2:     paper-A traced with Phong diffuse/specular ratio 0, 0.05, 0.44, 1 (120 s each)\n"
+      "table3:     the wrap error of the target reflectors, fast method (no optimization)\n"
+      "optimizers: every optimizer on paper-A/B/C, traced, at one ray budget (~30 s each)\n"
+      "Writes DIR/TABLE.md and DIR/TABLE.csv with the paper's figures beside ours. Ctrl-C stops the current\n"
+      "run, skips the rest and writes what is done.");
+  auto options = std::make_shared<ExperimentOptions>();
+  command->add_option("TABLE", options->table, "table1, table2, table3 or optimizers")->required();
+  command->add_option("--out", options->out, "Output directory")->required();
+  command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget of every run (0: unlimited)")
+      ->check(CLI::Range(0.0, 1e9));
+  command->add_option("--max-rays", options->maxRays, "optimizers: the ray budget of every run (default 2e8)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
+  command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  command->add_option("--problems", options->problems, "Directory with paper-A/B/C.json (default: the source tree's)");
+  command->add_option("--ray-scale", options->rayScale, "Multiply every ray count by this (quick checks)")
+      ->check(CLI::Range(1e-6, 1.0));
+  command->add_flag("--quiet", options->quiet, "No progress output");
+  command->callback([options, command] {
+    ExperimentOptions run = *options;
+    run.commandLine = "reflector experiment " + run.table + " --out " + run.out;
+    for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale"}) {
+      auto* option = command->get_option(name);
+      if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + option->as<std::string>();
+    }
+    if (run.quiet) run.commandLine += " --quiet";
+    runExperiment(run);
+  });
+}
+
+}  // namespace reflector
