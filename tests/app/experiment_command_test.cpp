@@ -1,0 +1,203 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+
+using namespace reflector::test;
+
+namespace {
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+
+// A CSV as header and rows of cells (the tables quote only text cells without commas).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return i;
+    }
+    FAIL("no column " << name);
+    return 0;
+  }
+  double number(std::size_t row, const std::string& name) const { return std::stod(rows[row][column(name)]); }
+};
+
+Csv readCsv(const std::filesystem::path& path) {
+  Csv csv;
+  std::istringstream text(slurp(path));
+  std::string line;
+  bool first = true;
+  while (std::getline(text, line)) {
+    std::vector<std::string> cells;
+    std::stringstream cellStream(line);
+    std::string cell;
+    while (std::getline(cellStream, cell, ',')) cells.push_back(cell);
+    if (first) {
+      csv.header = cells;
+      first = false;
+    } else {
+      csv.rows.push_back(cells);
+    }
+  }
+  return csv;
+}
+
+// Runs one table with tiny budgets (0.2 s a run, 1 % of the rays) on the bundled problems.
+Csv runTable(const std::filesystem::path& dir, const std::string& table, std::string& markdown) {
+  CommandResult result = runReflector("experiment " + table + " --out " + quoted(dir) +
+                                      " --max-seconds 0.2 --ray-scale 0.01 --problems " +
+                                      quoted(sourceDir() / "assets" / "problems"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("wrote") != std::string::npos);
+  REQUIRE(std::filesystem::exists(dir / (table + ".md")));
+  REQUIRE(std::filesystem::exists(dir / (table + ".csv")));
+  markdown = slurp(dir / (table + ".md"));
+  CHECK(markdown.find("reflector experiment " + table) != std::string::npos);
+  CHECK(markdown.find("Compare the relative columns") != std::string::npos);
+  return readCsv(dir / (table + ".csv"));
+}
+
+// Every cell of the named columns parses as a finite number.
+void checkFinite(const Csv& csv, const std::vector<std::string>& columns) {
+  for (std::size_t row = 0; row < csv.rows.size(); ++row) {
+    REQUIRE(csv.rows[row].size() == csv.header.size());
+    for (const auto& name : columns) {
+      CAPTURE(row);
+      CAPTURE(name);
+      CHECK(std::isfinite(csv.number(row, name)));
+    }
+  }
+}
+
+// A design never ends worse than it started beyond the noise. The best design is chosen on
+// low-ray evaluations and measured once more at rays.max with another seed, so a traced final
+// can exceed the initial by noise: allowed up to 3 × (both bars), a 3-sigma bound; the fast
+// method (bars 0) must not get worse at all.
+void checkNoWorse(const Csv& csv) {
+  for (std::size_t row = 0; row < csv.rows.size(); ++row) {
+    CAPTURE(row);
+    CHECK(csv.number(row, "final") <=
+          csv.number(row, "initial") + 3 * (csv.number(row, "initial_bar") + csv.number(row, "final_bar")) + 1e-9);
+    CHECK(csv.number(row, "initial") > 0);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("experiment table1 runs A, B, C with both methods and writes the paper's figures beside") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "table1", markdown);
+  REQUIRE(csv.header.size() == 21);
+  CHECK(csv.header[0] == "problem");
+  CHECK(csv.header[2] == "initial");
+  CHECK(csv.header.back() == "paper_iterations");
+  REQUIRE(csv.rows.size() == 6);
+  checkFinite(csv, {"initial", "initial_bar", "final", "final_bar", "relative", "outer", "inner", "evaluations",
+                    "rays", "seconds", "paper_initial", "paper_final", "paper_relative"});
+  checkNoWorse(csv);
+  CHECK(csv.rows[0][0] == "paper-A");
+  CHECK(csv.rows[0][1] == "fast");
+  CHECK(csv.rows[1][1] == "trace");
+  CHECK(csv.rows[5][0] == "paper-C");
+  CHECK(csv.number(0, "final_bar") == 0.0);  // the fast method has no bar
+  CHECK(csv.number(1, "final_bar") > 0.0);
+  CHECK(csv.number(1, "rays") > 0);
+  // The paper's figures: A 1.8 ± 0.1, FnD 0.278, LTR 0.17; B's LTR 0.19.
+  CHECK(csv.number(0, "paper_initial") == doctest::Approx(1.8));
+  CHECK(csv.number(0, "paper_final") == doctest::Approx(0.278));
+  CHECK(csv.number(1, "paper_final") == doctest::Approx(0.17));
+  CHECK(csv.number(3, "paper_final") == doctest::Approx(0.19));
+  CHECK(csv.number(1, "paper_relative") == doctest::Approx(0.17 / 1.8));
+  CHECK(markdown.find("0.278 ± 0.004") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment table2 varies the Phong diffuse-to-specular ratio on A") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "table2", markdown);
+  REQUIRE(csv.rows.size() == 4);
+  CHECK(csv.header[0] == "ratio");
+  checkFinite(csv, {"ratio", "diffuse", "specular", "initial", "initial_bar", "final", "final_bar",
+                    "initial_over_final", "paper_initial", "paper_final", "paper_initial_over_final"});
+  checkNoWorse(csv);
+  const double ratios[] = {0, 0.05, 0.44, 1}, paperRatios[] = {2.8, 2.1, 1.5, 1.3};
+  for (std::size_t row = 0; row < 4; ++row) {
+    CAPTURE(row);
+    CHECK(csv.number(row, "ratio") == doctest::Approx(ratios[row]));
+    // diffuse + specular stays the problem's 0.95, in the asked ratio.
+    CHECK(csv.number(row, "diffuse") + csv.number(row, "specular") == doctest::Approx(0.95).epsilon(1e-5));
+    CHECK(csv.number(row, "diffuse") == doctest::Approx(ratios[row] * csv.number(row, "specular")).epsilon(1e-5));
+    CHECK(csv.number(row, "paper_initial_over_final") == doctest::Approx(paperRatios[row]));
+    CHECK(csv.number(row, "initial_bar") > 0);  // traced
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment table3 measures the wrap error of A, B, C against the unwrapped far field") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "table3", markdown);
+  REQUIRE(csv.rows.size() == 3);
+  CHECK(csv.header[0] == "problem");
+  CHECK(csv.header.back() == "paper_bar");
+  checkFinite(csv, {"start_error", "wrap_4x8", "relative_4x8", "wrap_16x32", "relative_16x32", "paper_wrap"});
+  const double paper[] = {0.21, 0.23, 0.13};
+  for (std::size_t row = 0; row < 3; ++row) {
+    CAPTURE(row);
+    CHECK(csv.number(row, "start_error") > 0);
+    CHECK(csv.number(row, "wrap_16x32") >= 0);
+    CHECK(csv.number(row, "exposed_16x32") > csv.number(row, "exposed_2x4") - 1e-9);
+    CHECK(csv.number(row, "paper_wrap") == doctest::Approx(paper[row]));
+  }
+  CHECK(markdown.find("Wrapped at") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment optimizers runs every algorithm on A, B, C at one ray budget") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "optimizers", markdown);
+  REQUIRE(csv.rows.size() == 18);
+  CHECK(csv.header[1] == "optimizer");
+  checkFinite(csv, {"initial", "initial_bar", "final", "final_bar", "relative", "evaluations", "rays", "seconds"});
+  checkNoWorse(csv);
+  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes"};
+  for (std::size_t row = 0; row < 18; ++row) {
+    CAPTURE(row);
+    CHECK(csv.rows[row][1] == algorithms[row % 6]);
+    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 6]);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment rejects a bad table name or option with exit 2") {
+  auto dir = freshTempDir("experiment");
+  CommandResult bad = runReflector("experiment table9 --out " + quoted(dir));
+  INFO(bad.output);
+  CHECK(bad.exitCode == 2);
+  CHECK(bad.output.find("table9") != std::string::npos);
+  CHECK(bad.output.find("table1, table2, table3 or optimizers") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "table9.md"));
+  CommandResult noProblems = runReflector("experiment table1 --out " + quoted(dir) + " --problems " + quoted(dir / "none"));
+  CHECK(noProblems.exitCode == 2);
+  CHECK(noProblems.output.find("--problems") != std::string::npos);
+  CHECK(runReflector("experiment table1 --out " + quoted(dir) + " --ray-scale 0").exitCode == 2);
+  CHECK(runReflector("experiment table1").exitCode == 2);  // --out is required
+  std::filesystem::remove_all(dir);
+}
