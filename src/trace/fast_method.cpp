@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -44,20 +45,36 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
     CellBounds b = cellBounds(grid_, 0, j);
     smallestGammaStepRad_ = std::min(smallestGammaStepRad_, radians(b.gammaHiDeg - b.gammaLoDeg));
   }
+  if (options.occlusionSamples < 1 || options.visibilitySamples < 1) {
+    throw errorAtKey("fast method", "occlusion_samples", "must be >= 1");
+  }
   omega_ = cellSolidAngles(grid_);
-  // Boundary vertices: the ends of edges that belong to a single triangle.
-  std::map<std::pair<unsigned, unsigned>, int> edgeUse;
-  for (std::size_t t = 0; t < mesh_.triangleCount(); ++t) {
-    for (int e = 0; e < 3; ++e) {
-      unsigned a = mesh_.indices[3 * t + e], b = mesh_.indices[3 * t + (e + 1) % 3];
-      ++edgeUse[{std::min(a, b), std::max(a, b)}];
+  // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
+  const int n = options_.directSamples, m = options_.occlusionSamples;
+  const std::size_t cells = omega_.size();
+  unoccludedFlux_.assign(cells, 0.0);
+  occlusionDirections_.reserve(cells * static_cast<std::size_t>(3 * m * m));
+  for (std::size_t i = 0; i < grid_.cCount(); ++i) {
+    for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
+      const std::size_t k = i * grid_.gammaCount() + j;
+      const CellBounds bounds = cellBounds(grid_, i, j);
+      double sum = 0.0;
+      forEachCellMidpoint(bounds, n, [&](double cDeg, double gammaDeg) { sum += lamp_.intensity(directionFromCGamma(cDeg, gammaDeg)); });
+      unoccludedFlux_[k] = sum / (n * n) * omega_[k];
+      forEachCellMidpoint(bounds, m, [&](double cDeg, double gammaDeg) {
+        const Vec3 d = directionFromCGamma(cDeg, gammaDeg);
+        occlusionDirections_.insert(occlusionDirections_.end(),
+                                    {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)});
+      });
+      forEachCellMidpoint(bounds, options_.visibilitySamples, [&](double cDeg, double gammaDeg) {
+        const Vec3 d = directionFromCGamma(cDeg, gammaDeg);
+        visibilityDirections_.insert(visibilityDirections_.end(),
+                                     {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)});
+        visibilityWeights_.push_back(lamp_.intensity(d));
+      });
     }
   }
-  for (const auto& [edge, uses] : edgeUse) {
-    if (uses == 1) boundaryVertices_.insert(boundaryVertices_.end(), {edge.first, edge.second});
-  }
-  std::sort(boundaryVertices_.begin(), boundaryVertices_.end());
-  boundaryVertices_.erase(std::unique(boundaryVertices_.begin(), boundaryVertices_.end()), boundaryVertices_.end());
+  scene_ = std::make_unique<Scene>(mesh_, SceneOptions{.dynamic = true});
   computeDirect();
 }
 
@@ -66,35 +83,103 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
     throw std::invalid_argument("FastSimulator::updatePositions: " + std::to_string(positions.size()) +
                                 " coordinates for a mesh of " + std::to_string(mesh_.positions.size()));
   }
-  bool boundaryMoved = false;
-  for (unsigned v : boundaryVertices_) {
-    for (int k = 0; k < 3; ++k) boundaryMoved |= positions[3 * v + k] != mesh_.positions[3 * v + k];
-  }
+  if (positions == mesh_.positions) return;
   mesh_.positions = positions;
-  if (boundaryMoved) computeDirect();
+  scene_->updatePositions(positions);
+  computeDirect();
+}
+
+template <class Body>
+void FastSimulator::parallelOver(std::size_t count, Body&& body) const {
+  auto all = [&] { tbb::parallel_for(std::size_t{0}, count, [&](std::size_t i) { body(i); }); };
+  if (options_.threads == 1 || count <= 1) {
+    for (std::size_t i = 0; i < count; ++i) body(i);
+  } else if (options_.threads <= 0) {
+    all();  // the caller's arena: no arena to set up per evaluation
+  } else {
+    tbb::task_arena arena(options_.threads);
+    arena.execute(all);
+  }
 }
 
 void FastSimulator::computeDirect() {
-  Scene scene(mesh_, SceneOptions{.dynamic = false});
-  const Vec3 lampPosition = lamp_.lamp().positionMm;
-  const int n = options_.directSamples;
-  directFlux_.assign(omega_.size(), 0.0);
-  directTotal_ = 0.0;
-  for (std::size_t i = 0; i < grid_.cCount(); ++i) {
-    for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
-      double sum = 0.0;
-      forEachCellMidpoint(cellBounds(grid_, i, j), n, [&](double cDeg, double gammaDeg) {
-        Vec3 d = directionFromCGamma(cDeg, gammaDeg);
-        SurfaceHit hit;
-        if (!scene.intersect(lampPosition, d, 0.0, std::numeric_limits<double>::infinity(), hit)) {
-          sum += lamp_.intensity(d);
-        }
-      });
-      const std::size_t k = i * grid_.gammaCount() + j;
-      directFlux_[k] = sum / (n * n) * omega_[k];
-      directTotal_ += directFlux_[k];
+  const std::size_t cells = omega_.size();
+  const std::size_t raysPerCell = static_cast<std::size_t>(options_.occlusionSamples * options_.occlusionSamples);
+  const Vec3 lamp = lamp_.lamp().positionMm;
+  const std::size_t refineRays = static_cast<std::size_t>(options_.visibilitySamples * options_.visibilitySamples);
+  directFlux_.assign(cells, 0.0);
+  // Each cell writes its own slot: the result does not depend on the thread count.
+  constexpr std::size_t kCellsPerTask = 32;
+  constexpr char kOpen = 0, kCovered = 1, kCrossed = 2;
+  std::vector<char> coarse(cells, kCrossed);
+  auto occluded = [&](RTCIntersectContext& context, const Vec3& d) {
+    RTCRay ray;
+    ray.org_x = static_cast<float>(lamp.x);
+    ray.org_y = static_cast<float>(lamp.y);
+    ray.org_z = static_cast<float>(lamp.z);
+    ray.dir_x = static_cast<float>(d.x);
+    ray.dir_y = static_cast<float>(d.y);
+    ray.dir_z = static_cast<float>(d.z);
+    ray.tnear = 0.0f;
+    ray.tfar = std::numeric_limits<float>::infinity();
+    ray.time = 0.0f;
+    ray.mask = 0xFFFFFFFFu;
+    ray.id = 0;
+    ray.flags = 0;
+    rtcOccluded1(scene_->handle(), &context, &ray);
+    return ray.tfar < 0.0f;  // Embree sets tfar to −inf on a hit
+  };
+  parallelOver((cells + kCellsPerTask - 1) / kCellsPerTask, [&](std::size_t task) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t k = task * kCellsPerTask; k < std::min(cells, (task + 1) * kCellsPerTask); ++k) {
+      std::size_t visible = 0;
+      for (std::size_t r = k * raysPerCell; r < (k + 1) * raysPerCell; ++r) {
+        visible += !occluded(context, Vec3(occlusionDirections_[3 * r], occlusionDirections_[3 * r + 1], occlusionDirections_[3 * r + 2]));
+      }
+      coarse[k] = visible == raysPerCell ? kOpen : (visible == 0 ? kCovered : kCrossed);
     }
-  }
+  });
+  // A cell is taken as open or covered only when its coarse rays and its eight neighbours'
+  // agree (an edge that clips a corner between the coarse rays shows in a neighbour);
+  // otherwise every ray of its fine grid is tested.
+  const std::size_t cCount = grid_.cCount(), gammaCount = grid_.gammaCount();
+  auto uniform = [&](std::size_t i, std::size_t j) {
+    const char state = coarse[i * gammaCount + j];
+    if (state == kCrossed) return false;
+    for (int di = -1; di <= 1; ++di) {
+      const std::size_t ni = (i + cCount + 1 + static_cast<std::size_t>(di + 1) - 2) % cCount;  // C wraps
+      for (int dj = -1; dj <= 1; ++dj) {
+        const long nj = static_cast<long>(j) + dj;
+        if (nj < 0 || nj >= static_cast<long>(gammaCount)) continue;
+        if (coarse[ni * gammaCount + static_cast<std::size_t>(nj)] != state) return false;
+      }
+    }
+    return true;
+  };
+  parallelOver((cells + kCellsPerTask - 1) / kCellsPerTask, [&](std::size_t task) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t k = task * kCellsPerTask; k < std::min(cells, (task + 1) * kCellsPerTask); ++k) {
+      if (uniform(k / gammaCount, k % gammaCount)) {
+        directFlux_[k] = coarse[k] == kOpen ? unoccludedFlux_[k] : 0.0;
+        continue;
+      }
+      // The cell's flux times the intensity-weighted share of its visibility grid that leaves.
+      double visible = 0.0, total = 0.0;
+      for (std::size_t r = k * refineRays; r < (k + 1) * refineRays; ++r) {
+        const double weight = visibilityWeights_[r];
+        total += weight;
+        if (weight > 0.0 && !occluded(context, Vec3(visibilityDirections_[3 * r], visibilityDirections_[3 * r + 1],
+                                                    visibilityDirections_[3 * r + 2]))) {
+          visible += weight;
+        }
+      }
+      directFlux_[k] = total > 0.0 ? unoccludedFlux_[k] * visible / total : 0.0;
+    }
+  });
+  directTotal_ = 0.0;
+  for (double flux : directFlux_) directTotal_ += flux;
 }
 
 double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t endTriangle,
@@ -183,15 +268,7 @@ FastResult FastSimulator::evaluate() const {
     blockIntercepted[block] = depositReflected(block * kTrianglesPerBlock,
                                                std::min(triangles, (block + 1) * kTrianglesPerBlock), blockFlux[block]);
   };
-  auto depositAll = [&] { tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t block) { depositBlock(block); }); };
-  if (options_.threads == 1 || blocks <= 1) {
-    for (std::size_t block = 0; block < blocks; ++block) depositBlock(block);
-  } else if (options_.threads <= 0) {
-    depositAll();  // the caller's arena: no arena to set up per evaluation
-  } else {
-    tbb::task_arena arena(options_.threads);
-    arena.execute(depositAll);
-  }
+  parallelOver(blocks, depositBlock);
   double intercepted = 0.0;
   for (std::size_t block = 0; block < blocks; ++block) {
     for (std::size_t k = 0; k < cellFlux.size(); ++k) cellFlux[k] += blockFlux[block][k];

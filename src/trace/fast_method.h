@@ -16,14 +16,20 @@
 // direction per triangle is too coarse; the footprint keeps even subdivision 2 smooth.
 //
 // Direct light: the lamp's light that no triangle intercepts — the light leaving through the
-// border opening. Per cell, a directSamples × directSamples midpoint grid in (C, cos γ)
-// (equal solid angles) of rays from the lamp is tested against the mesh with Embree, so a
-// covered cell gets exactly nothing and an open one exactly the lamp's flux. It depends only
-// on the lamp and the reflector's boundary as long as the reflector stays a height field
-// around the lamp, so it is cached and recomputed only when a boundary vertex moves.
+// border opening. Per cell the unoccluded flux is integrated once by a directSamples ×
+// directSamples midpoint grid in (C, cos γ) (equal solid angles). Visibility: an
+// occlusionSamples × occlusionSamples grid of rays from the lamp is tested against the mesh
+// (Embree occlusion rays on a refit BVH); a cell whose rays all leave gets its flux, one whose
+// rays are all stopped nothing — both only when the eight neighbouring cells agree, so an edge
+// clipping a corner between the coarse rays is caught — and a cell the reflector's edge
+// crosses gets its flux times the intensity-weighted share of a visibilitySamples ×
+// visibilitySamples grid of rays that leave. The visibility depends on the whole surface — the slope
+// next to a border at z = 0 shadows steep rays that leave near the border — so it is
+// recomputed whenever a vertex moves (updatePositions).
 //
 // For a single-bounce mirror with no shadowing it is exact up to its sampling.
 
+#include <memory>
 #include <vector>
 
 #include "photometry/cgamma_matrix.h"
@@ -35,7 +41,9 @@ namespace reflector {
 
 struct FastOptions {
   int subdivision = 3;     // sub-triangles per side for the reflected light (≥ 1); the maximum when adaptive
-  int directSamples = 12;  // direction samples per cell side for the direct light (cached, ≥ 1)
+  int directSamples = 12;    // direction samples per cell side for the unoccluded direct flux (≥ 1)
+  int occlusionSamples = 2;   // rays per cell side that classify a cell as open, covered or crossed (≥ 1)
+  int visibilitySamples = 6;  // rays per cell side for the leaving share of a crossed cell (≥ 1)
   // Adaptive split: a triangle seen under solid angle Ω is split into m per side with m the
   // smallest making √Ω / m ≤ footprintCells × the grid's smallest γ step (so sub-footprints
   // are at most that many cells across), capped at subdivision. 0 splits every triangle
@@ -60,9 +68,8 @@ class FastSimulator {
   FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,
                 const FastOptions& options = {});
 
-  // New positions (same count and order); the direct light is recomputed only when a
-  // boundary vertex (on an edge of a single triangle) moved. Throws std::invalid_argument
-  // on a count mismatch.
+  // New positions (same count and order): the BVH is refit and the direct light's visibility
+  // recomputed when any vertex moved. Throws std::invalid_argument on a count mismatch.
   void updatePositions(const std::vector<float>& positions);
 
   FastResult evaluate() const;
@@ -73,6 +80,8 @@ class FastSimulator {
   double depositReflected(std::size_t firstTriangle, std::size_t endTriangle, std::vector<double>& cellFlux) const;
   static constexpr std::size_t kTrianglesPerBlock = 128;
   void computeDirect();
+  template <class Body>
+  void parallelOver(std::size_t count, Body&& body) const;
 
   TriangleMeshView mesh_;
   LampSampler lamp_;
@@ -82,7 +91,11 @@ class FastSimulator {
   CellSplatter splatter_;
   std::vector<double> omega_;
   double smallestGammaStepRad_ = 0;
-  std::vector<unsigned> boundaryVertices_;
+  std::unique_ptr<Scene> scene_;            // for the direct light's occlusion rays
+  std::vector<double> unoccludedFlux_;      // lm per cell, the lamp's flux into the cell
+  std::vector<float> occlusionDirections_;   // xyz per classifying ray, occlusionSamples² per cell
+  std::vector<float> visibilityDirections_;  // xyz per visibility ray, visibilitySamples² per cell
+  std::vector<double> visibilityWeights_;    // the lamp's intensity along each visibility ray
   std::vector<double> directFlux_;  // lm per cell
   double directTotal_ = 0;
 };

@@ -142,27 +142,66 @@ TEST_CASE("FastMethod and the tracer agree within the noise for a shallow single
   }
 }
 
-TEST_CASE("FastMethod: updatePositions keeps the cached direct light only while the border stays") {
-  const TriangleMeshView dome = shallowDome(9);
+TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direct light included") {
+  // The paper's setting: the border at z = 0, the lamp 10 mm up, the dome above it; then a dome
+  // that dips below the lamp (a ridge 20 mm out), which shadows part of the opening although no
+  // border vertex moves.
+  const int n = 9;
+  auto dome = [&](double rise) {
+    return test::heightFieldLattice(n, -100.0, 100.0, -50.0, 50.0, [rise](double x, double y) {
+      double u = 1.0 - (x / 100.0) * (x / 100.0), v = 1.0 - (y / 50.0) * (y / 50.0);
+      return rise * std::sqrt(std::max(0.0, u * v));
+    });
+  };
   const CGammaMatrix grid = makeGridMatrix(36, 37);
   const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 10));
-  FastSimulator simulator(dome, lamp, 0.9, grid);
-  // Raise an interior vertex: the reflected light follows, the direct light is kept.
-  std::vector<float> raised = dome.positions;
-  raised[3 * (4 * 9 + 4) + 2] += 5.0f;
-  simulator.updatePositions(raised);
-  FastResult updated = simulator.evaluate();
-  TriangleMeshView raisedMesh = dome;
-  raisedMesh.positions = raised;
-  FastResult fresh = fastFarField(raisedMesh, lamp, 0.9, grid);
-  CHECK(updated.reflectedFlux == doctest::Approx(fresh.reflectedFlux).epsilon(1e-12));
-  CHECK(updated.directFlux == doctest::Approx(fresh.directFlux).epsilon(1e-9));
-  CHECK(error2(updated.farField, fresh.farField) < 1e-3 * error2(updated.farField, makeGridMatrix(36, 37)));
-  // Moving a border vertex recomputes the direct light: identical to a fresh simulator.
-  raised[2] += 3.0f;
-  simulator.updatePositions(raised);
-  raisedMesh.positions = raised;
-  CHECK(simulator.evaluate().farField.values == fastFarField(raisedMesh, lamp, 0.9, grid).farField.values);
+  const TriangleMeshView high = dome(60.0);
+  TriangleMeshView low = dome(60.0);
+  for (std::size_t v = 0; v < low.positions.size() / 3; ++v) {
+    const float x = low.positions[3 * v];
+    if (x > 20.0f && x < 40.0f) low.positions[3 * v + 2] = 2.0f;  // a trench below the lamp
+  }
+  FastSimulator simulator(high, lamp, 0.9, grid);
+  const FastResult before = simulator.evaluate();
+  simulator.updatePositions(low.positions);
+  const FastResult updated = simulator.evaluate();
+  const FastResult fresh = fastFarField(low, lamp, 0.9, grid);
+  CHECK(updated.farField.values == fresh.farField.values);
+  CHECK(updated.directFlux == fresh.directFlux);
+  // The trench shadows part of the opening.
+  CHECK(updated.directFlux < before.directFlux - 10.0);
+  // Back to the first shape: the first result again, bit for bit.
+  simulator.updatePositions(high.positions);
+  CHECK(simulator.evaluate().farField.values == before.farField.values);
+}
+
+TEST_CASE("FastMethod: the direct light is the lamp's flux through the opening, exact for open and covered cells") {
+  // A flat mirror at z = 0 over the rectangle and the lamp 10 mm below it: the upper
+  // hemisphere's cells that look through the rectangle get nothing direct, the rest of the
+  // sphere exactly Φ/4π · Ω; with occlusionSamples = directSamples the old single-grid result.
+  const TriangleMeshView plane = test::heightFieldLattice(5, -100.0, 100.0, -50.0, 50.0, [](double, double) { return 0.0; });
+  const CGammaMatrix grid = makeGridMatrix(24, 19);
+  const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, -10));
+  FastOptions options;
+  options.occlusionSamples = 6;
+  FastResult result = fastFarField(plane, lamp, 0.0, grid, options);
+  const std::vector<double> omega = cellSolidAngles(grid);
+  double lowerFlux = 0.0, upperFlux = 0.0;
+  for (std::size_t i = 0; i < grid.cCount(); ++i) {
+    for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+      const std::size_t k = i * grid.gammaCount() + j;
+      const CellBounds b = cellBounds(grid, i, j);
+      if (b.gammaHiDeg <= 90.0) CHECK(result.farField.values[k] == doctest::Approx(1000.0 / (4.0 * kPi)).epsilon(1e-9));
+      (b.gammaHiDeg <= 90.0 ? lowerFlux : upperFlux) += result.farField.values[k] * omega[k];
+      // Straight up through the mirror: covered.
+      if (b.gammaLoDeg >= 150.0) CHECK(result.farField.values[k] == 0.0);
+    }
+  }
+  // The open cells reach γ = 85° (the γ = 90° cell straddles the horizon).
+  CHECK(lowerFlux == doctest::Approx(500.0 * (1.0 - std::cos(radians(85.0)))).epsilon(1e-3));
+  // The 200 × 100 mm plane 10 mm away covers most of the upper hemisphere.
+  CHECK(upperFlux < 0.25 * lowerFlux);
+  CHECK(result.directFlux == doctest::Approx(lowerFlux + upperFlux).epsilon(1e-9));
 }
 
 TEST_CASE("FastMethod: the result is the same bit for bit on 1, 2 and 4 threads") {
