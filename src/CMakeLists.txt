@@ -5,6 +5,7 @@ reflector_add_module(core
 reflector_add_module(photometry
   SOURCES photometry/cgamma_matrix.cpp photometry/symmetry.cpp photometry/photometric_file.cpp
           photometry/cgamma_format.cpp photometry/ies.cpp photometry/eulumdat.cpp photometry/photometric_io.cpp
+          photometry/smoothing.cpp
   DEPENDS reflector_core)
 
 find_package(embree 3 REQUIRED)

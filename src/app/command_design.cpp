@@ -70,17 +70,17 @@ std::string progressLine(const DesignSnapshot& s, const OptimizerSpec& spec, boo
 
 nlohmann::json historyJson(const DesignHistoryEntry& e) {
   return {{"pass", e.pass},       {"nx", e.nx},       {"ny", e.ny},         {"exposed", e.exposed},
-          {"error_used", e.errorUsed}, {"bar", e.bar}, {"step_mm", e.stepMm}, {"family_size", e.familySize},
+          {"error_used", e.errorUsed}, {"bar", e.bar}, {"step_mm", e.stepMm}, {"smoothing_deg", e.smoothingDeg}, {"family_size", e.familySize},
           {"evaluations", e.evaluations}, {"rays", e.rays}, {"seconds", e.seconds}, {"event", e.event}};
 }
 
 std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
   std::ostringstream csv;
-  csv << "pass,nx,ny,exposed,error_used,bar,step_mm,family_size,evaluations,rays,seconds,event\n";
+  csv << "pass,nx,ny,exposed,error_used,bar,step_mm,smoothing_deg,family_size,evaluations,rays,seconds,event\n";
   csv.precision(10);
   for (const auto& e : history) {
     csv << e.pass << "," << e.nx << "," << e.ny << "," << e.exposed << "," << e.errorUsed << "," << e.bar << ","
-        << e.stepMm << "," << e.familySize << "," << e.evaluations << "," << e.rays << "," << e.seconds << "," << e.event
+        << e.stepMm << "," << e.smoothingDeg << "," << e.familySize << "," << e.evaluations << "," << e.rays << "," << e.seconds << "," << e.event
         << "\n";
   }
   return csv.str();
@@ -99,7 +99,7 @@ void runDesign(const DesignOptions& options) {
   }
   if (!options.optimizer.empty() && !parseOptimizerAlgorithm(options.optimizer, settings.optimizer.algorithm)) {
     throw errorAtKey("design", "--optimizer",
-                     "expected paper, praxis, sbplx, bobyqa, annealing or cmaes, got '" + options.optimizer + "'");
+                     "expected paper, praxis, sbplx, bobyqa, annealing, cmaes or lbfgs, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
   settings.threads = options.threads;
@@ -226,7 +226,7 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--out", options->out, "Output directory")->required();
   command->add_option("--method", options->method, "trace or fast (default: the problem's simulation.method)");
-  command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing or cmaes");
+  command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes or lbfgs");
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
       ->check(CLI::Range(0.0, 1e9));
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");

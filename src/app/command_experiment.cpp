@@ -449,7 +449,8 @@ void runOptimizers(const ExperimentOptions& options) {
                                                               static_cast<double>(kOptimizerRays) * options.rayScale));
   const OptimizerAlgorithm algorithms[] = {OptimizerAlgorithm::Paper,  OptimizerAlgorithm::Praxis,
                                            OptimizerAlgorithm::Sbplx,  OptimizerAlgorithm::Bobyqa,
-                                           OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes};
+                                           OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes,
+                                           OptimizerAlgorithm::Lbfgs};
   Table table;
   table.csvHeader = {"problem", "optimizer", "initial", "initial_bar", "final", "final_bar", "relative", "passes",
                      "evaluations", "rays", "seconds", "wall_seconds", "finish_reason"};

@@ -51,14 +51,32 @@ struct NloptContext {
   nlopt::opt* optimizer;
 };
 
+constexpr double kGradientStepMm = 0.1;
+
 double nloptObjective(unsigned n, const double* x, double* gradient, void* data) {
-  (void)gradient;  // derivative-free algorithms only
   auto* context = static_cast<NloptContext*>(data);
   if (context->tracker->exhausted()) {
     context->optimizer->force_stop();
     return std::numeric_limits<double>::max();
   }
-  return context->tracker->evaluate(std::vector<double>(x, x + n));
+  std::vector<double> point(x, x + n);
+  const double value = context->tracker->evaluate(point);
+  if (gradient) {
+    // Central differences, h = kGradientStepMm.
+    for (unsigned j = 0; j < n; ++j) {
+      if (context->tracker->exhausted()) {
+        context->optimizer->force_stop();
+        return value;
+      }
+      std::vector<double> probe = point;
+      probe[j] = x[j] + kGradientStepMm;
+      const double plus = context->tracker->evaluate(probe);
+      probe[j] = x[j] - kGradientStepMm;
+      const double minus = context->tracker->evaluate(probe);
+      gradient[j] = (plus - minus) / (2.0 * kGradientStepMm);
+    }
+  }
+  return value;
 }
 
 void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<double>& start, const SearchOptions& options) {
@@ -66,7 +84,7 @@ void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<do
   nlopt::opt optimizer(algorithm, n);
   NloptContext context{&tracker, &optimizer};
   optimizer.set_min_objective(nloptObjective, &context);
-  if (algorithm == nlopt::LN_BOBYQA) {
+  if (algorithm == nlopt::LN_BOBYQA || algorithm == nlopt::LD_LBFGS) {
     optimizer.set_lower_bounds(0.0);
     optimizer.set_upper_bounds(options.caseHeightMm);
   }
@@ -74,7 +92,7 @@ void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<do
   optimizer.set_initial_step(options.stepMm);
   optimizer.set_xtol_abs(1e-3);
   std::vector<double> x = start;
-  if (algorithm == nlopt::LN_BOBYQA) {
+  if (algorithm == nlopt::LN_BOBYQA || algorithm == nlopt::LD_LBFGS) {
     for (double& value : x) value = std::clamp(value, 0.0, options.caseHeightMm);
   }
   double value = 0;
@@ -84,6 +102,10 @@ void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<do
     // Budget or stop request: the tracker has the best so far.
   } catch (const nlopt::roundoff_limited&) {
     // Converged as far as rounding allows.
+  } catch (const std::runtime_error&) {
+    // NLOPT_FAILURE: L-BFGS's line search gives up where the objective is not smooth (the
+    // fast method's cell boundaries, the tracer's noise); the tracker has the best so far.
+    if (algorithm != nlopt::LD_LBFGS) throw;
   }
 }
 
@@ -195,6 +217,7 @@ SearchResult runAlternative(OptimizerAlgorithm algorithm, const Objective& objec
     case OptimizerAlgorithm::Bobyqa: runNlopt(one ? nlopt::LN_SBPLX : nlopt::LN_BOBYQA, tracker, start, options); break;
     case OptimizerAlgorithm::Annealing: runAnnealing(tracker, start, options); break;
     case OptimizerAlgorithm::Cmaes: runCmaes(tracker, start, options); break;
+    case OptimizerAlgorithm::Lbfgs: runNlopt(nlopt::LD_LBFGS, tracker, start, options); break;
   }
   if (tracker.result().parameters.empty()) tracker.evaluate(start);
   return tracker.result();

@@ -13,6 +13,9 @@
 //              to 1e-3·T0 over the budget; seeded
 //   cmaes      (μ/μ_w, λ)-CMA-ES (Hansen 2016): λ = 4 + ⌊3 ln n⌋, rank-one and rank-μ covariance
 //              updates, cumulative step-size adaptation, σ0 = step; seeded
+//   lbfgs      NLopt LD_LBFGS (limited-memory BFGS) on central finite differences (h = 0.1 mm
+//              per parameter, 2n evaluations per gradient), bounds [0, case height]: for the
+//              deterministic fast method, or the tracer under common random numbers
 // BOBYQA needs n ≥ 2 and PRAXIS works best there: with one parameter both run Sbplx.
 
 #include <cstdint>

@@ -24,6 +24,7 @@ namespace {
 constexpr int kStepHalvings = 2;      // step, step/2, step/4 before vertices are added
 constexpr double kMaxExpansion = 4.0;  // the step grows up to 4 × step_mm while the base keeps reaching the family's edge
 constexpr double kMinimumGain = 1e-3;  // a pass must gain this fraction to count as an improvement
+constexpr double kSmoothingOffDeg = 1.0;  // σ below this: no smoothing
 
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
@@ -109,14 +110,15 @@ void Designer::initialize() {
   std::vector<std::size_t> all(map.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   buildLevel(lattice, map.symmetrize(start.heights()), all);
+  evaluator_->setSmoothing(settings_.optimizer.smoothingDeg >= kSmoothingOffDeg ? settings_.optimizer.smoothingDeg : 0.0);
   current_ = objective()(parameters_, settings_.optimizer.raysStart, passSeed(settings_.optimizer.seed, 0));
-  initialError_ = current_.errorUsed;
-  initialBar_ = current_.bar;
+  initialError_ = current_.rawErrorUsed;
+  initialBar_ = current_.rawBar;
   initialized_ = true;
-  levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.errorUsed, current_.bar});
+  levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
   recordBest();
-  history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.errorUsed, current_.bar, stepMm_, 0,
-                      evaluator_->evaluations(), evaluator_->raysTraced(), 0.0, "initial"});
+  history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_,
+                      evaluator_->smoothingDeg(), 0, evaluator_->evaluations(), evaluator_->raysTraced(), 0.0, "initial"});
   checkTermination();
 }
 
@@ -137,7 +139,7 @@ bool Designer::budgetExhausted() const {
 void Designer::checkTermination() {
   if (finished_) return;
   const OptimizerSpec& spec = settings_.optimizer;
-  if (current_.errorUsed <= spec.toleranceAbsolute || current_.errorUsed <= spec.toleranceRelative * initialError_) {
+  if (current_.rawErrorUsed <= spec.toleranceAbsolute || current_.rawErrorUsed <= spec.toleranceRelative * initialError_) {
     finished_ = true;
     finishReason_ = "tolerance reached";
   } else if (evaluator_->evaluations() >= spec.maxEvaluations) {
@@ -181,6 +183,13 @@ bool Designer::addVertices() {
   return true;
 }
 
+bool Designer::reduceSmoothing() {
+  const double sigma = evaluator_->smoothingDeg();
+  if (sigma <= 0.0) return false;
+  evaluator_->setSmoothing(sigma / 2.0 >= kSmoothingOffDeg ? sigma / 2.0 : 0.0);
+  return true;
+}
+
 bool Designer::increaseResolution() {
   const Lattice& lattice = *level_->lattice;
   if (!canDouble(lattice, problem_.grid.maxNx, problem_.grid.maxNy)) return false;
@@ -213,6 +222,7 @@ bool Designer::increaseResolution() {
   }
   buildLevel(doubled.lattice, newMap.symmetrize(doubled.heights), std::vector<std::size_t>(exposed.begin(), exposed.end()));
   keepInsideCase();
+  reduceSmoothing();
   return true;
 }
 
@@ -323,6 +333,9 @@ void Designer::runPass() {
           event = "resolution doubled";
           changed = true;
           levels_.push_back({level_->lattice->nx(), level_->lattice->ny(), {}, 0, 0, 0});
+        } else if (reduceSmoothing()) {
+          event = "smoothing halved";
+          changed = true;
         } else {
           finished_ = true;
           finishReason_ = "no vertex left to add at the finest lattice";
@@ -338,12 +351,13 @@ void Designer::runPass() {
   DesignLevel& level = levels_.back();
   level.exposedVertices = level_->wrapper->exposedVertices();
   ++level.passes;
-  level.errorUsed = current_.errorUsed;
-  level.bar = current_.bar;
+  level.errorUsed = current_.rawErrorUsed;
+  level.bar = current_.rawBar;
   double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   recordBest();
-  history_.push_back({pass_, level_->lattice->nx(), level_->lattice->ny(), parameters_.size(), current_.errorUsed,
-                      current_.bar, stepMm_, family, evaluator_->evaluations(), evaluator_->raysTraced(), seconds, event});
+  history_.push_back({pass_, level_->lattice->nx(), level_->lattice->ny(), parameters_.size(), current_.rawErrorUsed,
+                      current_.rawBar, stepMm_, evaluator_->smoothingDeg(), family, evaluator_->evaluations(),
+                      evaluator_->raysTraced(), seconds, event});
 }
 
 bool Designer::step() {
@@ -447,8 +461,11 @@ void Designer::publish() {
   snapshot.status = status_;
   snapshot.difference = difference_;
   snapshot.farField = current_.farField;
-  snapshot.errorUsed = current_.errorUsed;
-  snapshot.bar = current_.bar;
+  snapshot.errorUsed = current_.rawErrorUsed;
+  snapshot.bar = current_.rawBar;
+  snapshot.searchError = current_.errorUsed;
+  snapshot.searchBar = current_.bar;
+  snapshot.smoothingDeg = evaluator_->smoothingDeg();
   snapshot.initialError = initialError_;
   snapshot.initialBar = initialBar_;
   snapshot.stepMm = stepMm_;
@@ -469,8 +486,8 @@ DesignSnapshot Designer::snapshot() const {
 }
 
 void Designer::recordBest() {
-  if (!bestHeights_.empty() && current_.errorUsed >= bestErrorUsed_) return;
-  bestErrorUsed_ = current_.errorUsed;
+  if (!bestHeights_.empty() && current_.rawErrorUsed >= bestErrorUsed_) return;
+  bestErrorUsed_ = current_.rawErrorUsed;
   bestNx_ = level_->lattice->nx();
   bestNy_ = level_->lattice->ny();
   bestHeights_ = level_->wrapper->wrappedHeights();
@@ -500,7 +517,8 @@ namespace {
 nlohmann::json historyJson(const DesignHistoryEntry& entry) {
   return {{"pass", entry.pass},          {"nx", entry.nx},         {"ny", entry.ny},
           {"exposed", entry.exposed},    {"error_used", entry.errorUsed}, {"bar", entry.bar},
-          {"step_mm", entry.stepMm},     {"family_size", entry.familySize}, {"evaluations", entry.evaluations},
+          {"step_mm", entry.stepMm},     {"smoothing_deg", entry.smoothingDeg},
+          {"family_size", entry.familySize}, {"evaluations", entry.evaluations},
           {"rays", entry.rays},          {"seconds", entry.seconds}, {"event", entry.event}};
 }
 DesignHistoryEntry historyFromJson(const nlohmann::json& j) {
@@ -512,6 +530,7 @@ DesignHistoryEntry historyFromJson(const nlohmann::json& j) {
   entry.errorUsed = j.at("error_used").get<double>();
   entry.bar = j.at("bar").get<double>();
   entry.stepMm = j.at("step_mm").get<double>();
+  entry.smoothingDeg = j.at("smoothing_deg").get<double>();
   entry.familySize = j.at("family_size").get<std::uint64_t>();
   entry.evaluations = j.at("evaluations").get<std::uint64_t>();
   entry.rays = j.at("rays").get<std::uint64_t>();
@@ -523,7 +542,7 @@ DesignHistoryEntry historyFromJson(const nlohmann::json& j) {
 
 nlohmann::json Designer::checkpoint() const {
   nlohmann::json j;
-  j["format"] = "reflector design checkpoint 1";
+  j["format"] = "reflector design checkpoint 2";
   j["problem"] = problem_.name;
   j["algorithm"] = optimizerAlgorithmName(settings_.optimizer.algorithm);
   j["initialized"] = initialized_;
@@ -539,6 +558,9 @@ nlohmann::json Designer::checkpoint() const {
   j["best"] = {{"nx", bestNx_}, {"ny", bestNy_}, {"heights", bestHeights_}, {"error_used", bestErrorUsed_}};
   j["error_used"] = current_.errorUsed;
   j["bar"] = current_.bar;
+  j["raw_error_used"] = current_.rawErrorUsed;
+  j["raw_bar"] = current_.rawBar;
+  j["smoothing_deg"] = evaluator_->smoothingDeg();
   j["far_field"] = current_.farField.values;
   j["initial_error"] = initialError_;
   j["initial_bar"] = initialBar_;
@@ -560,7 +582,7 @@ nlohmann::json Designer::checkpoint() const {
 
 void Designer::restore(const nlohmann::json& j, const std::string& source) {
   try {
-    if (j.at("format").get<std::string>() != "reflector design checkpoint 1") {
+    if (j.at("format").get<std::string>() != "reflector design checkpoint 2") {
       throw errorAtKey(source, "format", "is not a reflector design checkpoint");
     }
     if (j.at("problem").get<std::string>() != problem_.name) {
@@ -596,6 +618,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();
     current_.bar = j.at("bar").get<double>();
+    current_.rawErrorUsed = j.at("raw_error_used").get<double>();
+    current_.rawBar = j.at("raw_bar").get<double>();
+    evaluator_->setSmoothing(j.at("smoothing_deg").get<double>());
     current_.farField = evaluator_->target();
     current_.farField.values = j.at("far_field").get<std::vector<double>>();
     if (current_.farField.values.size() != evaluator_->target().values.size()) {

@@ -15,9 +15,16 @@
 //     vertex is left to add, the lattice doubles (resolution.h) up to max_nx × max_ny, the new
 //     wrapper exposing the new vertices nearest to the old exposed ones; after either change the
 //     vertices the interpolation would put outside the case are exposed too (keepInsideCase);
+//   graduated smoothing (not in the paper): the passes minimize Error_2 between angularly
+//     smoothed distributions (photometry/smoothing.h), σ = smoothing_deg at the start lattice,
+//     halved at every doubling; at the finest lattice with nothing left to add σ halves again
+//     (the passes go on) until it drops below 1° and the plain Error_2 is minimized. Coarse
+//     lattices cannot form a tight beam, and Error_2 between two beams that do not overlap is
+//     flat in the shape: smoothed, it slopes towards the target. Error_used as reported,
+//     checked against the tolerance and used to pick the best design is always the plain one;
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
 //     Error_used), on a budget (evaluations, rays, seconds), at the finest lattice with nothing
-//     left to add, or on a stop request.
+//     left to add and no smoothing left, or on a stop request.
 //
 // Designer runs it behind start / pause / resume / step / stop (from any thread) with a
 // mutex-protected snapshot. Everything random derives from the optimizer seed and the pass
@@ -61,11 +68,13 @@ struct DesignHistoryEntry {
   int pass = 0;          // 1-based; 0 is the initial evaluation
   int nx = 0, ny = 0;
   std::size_t exposed = 0;
-  double errorUsed = 0, bar = 0;  // of the base after the pass (cd·sr^½)
+  double errorUsed = 0, bar = 0;  // of the base after the pass (cd·sr^½), plain Error_used
   double stepMm = 0;
+  double smoothingDeg = 0;        // σ the pass minimized under
   std::uint64_t familySize = 0, evaluations = 0, rays = 0;
   double seconds = 0;
-  std::string event;  // "initial", "improved", "no improvement", "step halved", "vertices added", "resolution doubled"
+  std::string event;  // "initial", "improved", "no improvement", "step halved", "step doubled", "vertices added",
+                      // "resolution doubled", "smoothing halved"
 };
 
 struct DesignLevel {
@@ -85,8 +94,9 @@ struct DesignSnapshot {
   std::vector<double> status;                // per exposed vertex, the latest pass's (cd²·sr)
   CGammaMatrix difference;                   // D of the latest pass (cd)
   CGammaMatrix farField;                     // of the current base (cd)
-  double errorUsed = 0, bar = 0, initialError = 0, initialBar = 0;
-  double stepMm = 0;
+  double errorUsed = 0, bar = 0, initialError = 0, initialBar = 0;  // plain Error_used
+  double searchError = 0, searchBar = 0;  // what the passes minimize (smoothed while smoothingDeg > 0)
+  double stepMm = 0, smoothingDeg = 0;
   int pass = 0;
   std::uint64_t familySize = 0, evaluations = 0, rays = 0;
   double seconds = 0;
@@ -143,6 +153,8 @@ class Designer {
   void keepInsideCase();
   void recordBest();
   bool increaseResolution();
+  // Halves σ (off below 1°); false when it was already off.
+  bool reduceSmoothing();
   void checkTermination();
   bool budgetExhausted() const;
   bool timeExhausted() const;

@@ -14,6 +14,12 @@ Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix ta
 
 Evaluator::~Evaluator() = default;
 
+void Evaluator::setSmoothing(double sigmaDeg) {
+  if (sigmaDeg == smoother_.sigmaDeg()) return;
+  smoother_ = AngularSmoother(target_, sigmaDeg);
+  smoothTarget_ = smoother_.apply(target_);
+}
+
 void Evaluator::setLattice(const Lattice& lattice) {
   // Destroy in dependency order: the tracer refers to the scene and the sampler.
   tracer_.reset();
@@ -47,11 +53,13 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
   surface_->setHeights(clamped);
   std::vector<float> positions = surface_->vertexPositions();
 
+  double searchError = 0.0, searchBar = 0.0;
   if (fast_) {
     fast_->updatePositions(positions);
     evaluation.farField = fast_->evaluate().farField;
     evaluation.error2 = error2(evaluation.farField, target_);
-    evaluation.bar = 0;
+    evaluation.rawBar = 0;
+    searchError = smoother_.identity() ? evaluation.error2 : error2(smoother_.apply(evaluation.farField), smoothTarget_);
   } else {
     scene_->updatePositions(positions);
     TraceOptions trace;
@@ -63,13 +71,28 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
     trace.grid = target_;
     TraceResult result = tracer_->trace(trace);
     Error2WithBar estimate = error2Estimate(result, target_);
-    evaluation.farField = std::move(result.farField);
     evaluation.error2 = estimate.error2;
-    evaluation.bar = estimate.error2Bar;
+    evaluation.rawBar = estimate.error2Bar;
+    if (smoother_.identity()) {
+      searchError = estimate.error2;
+      searchBar = estimate.error2Bar;
+    } else {
+      // The smoothed mean and its batch-means bar; the far field kept is the raw one.
+      TraceResult smoothed;
+      smoothed.farField = smoother_.apply(result.farField);
+      smoothed.batchFarFields.reserve(result.batchFarFields.size());
+      for (const CGammaMatrix& batch : result.batchFarFields) smoothed.batchFarFields.push_back(smoother_.apply(batch));
+      Error2WithBar estimateSmoothed = error2Estimate(smoothed, smoothTarget_);
+      searchError = estimateSmoothed.error2;
+      searchBar = estimateSmoothed.error2Bar;
+    }
+    evaluation.farField = std::move(result.farField);
     evaluation.rays = result.paths;
     raysTraced_ += result.paths;
   }
-  evaluation.errorUsed = evaluation.error2 + evaluation.penalty;
+  evaluation.rawErrorUsed = evaluation.error2 + evaluation.penalty;
+  evaluation.errorUsed = searchError + evaluation.penalty;
+  evaluation.bar = searchBar;
   ++evaluations_;
   return evaluation;
 }

@@ -10,6 +10,10 @@
 // Scene refit by updatePositions (trace) or a FastSimulator (fast). Each evaluation returns
 // Error_used with its bar: the batch-means standard error of Error_2 (trace) or 0 (fast: the
 // paper's fast method is deterministic).
+//
+// Smoothing (setSmoothing, photometry/smoothing.h): with σ > 0 the value the optimizer
+// minimizes, errorUsed, is Error_2 between the angularly smoothed far field and the smoothed
+// target (plus the penalty); rawErrorUsed always holds the plain Error_used of equation (1).
 
 #include <cstdint>
 #include <functional>
@@ -20,6 +24,7 @@
 #include "geometry/reflector_surface.h"
 #include "geometry/wrapper.h"
 #include "photometry/cgamma_matrix.h"
+#include "photometry/smoothing.h"
 #include "problem/problem.h"
 #include "trace/fast_method.h"
 #include "trace/lamp.h"
@@ -30,9 +35,11 @@
 namespace reflector {
 
 struct Evaluation {
-  double errorUsed = 0;  // cd·sr^½: Error_2 + penalty
-  double bar = 0;        // cd·sr^½: standard error of Error_2 (0 for the fast method)
-  double error2 = 0;     // cd·sr^½
+  double errorUsed = 0;  // cd·sr^½: what the optimizer minimizes: Error_2 (smoothed when σ > 0) + penalty
+  double bar = 0;        // cd·sr^½: its standard error (0 for the fast method)
+  double rawErrorUsed = 0;  // cd·sr^½: Error_2 + penalty, never smoothed
+  double rawBar = 0;        // cd·sr^½
+  double error2 = 0;     // cd·sr^½, never smoothed
   double penalty = 0;    // cd·sr^½ (A·violation², A per mm²)
   std::uint64_t rays = 0;  // paths traced for it (0 for the fast method)
   CGammaMatrix farField;   // cd, on the target's grid
@@ -69,6 +76,10 @@ class Evaluator {
   Evaluation evaluateParameters(SurfaceWrapper& wrapper, const std::vector<double>& parameters, std::uint64_t rays,
                                 std::uint64_t seed);
 
+  // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
+  void setSmoothing(double sigmaDeg);
+  double smoothingDeg() const { return smoother_.sigmaDeg(); }
+
   const CGammaMatrix& target() const { return target_; }
   double caseHeightMm() const { return caseHeightMm_; }
   SimulationMethod method() const { return options_.method; }
@@ -84,6 +95,8 @@ class Evaluator {
   Lamp lamp_;
   Material material_;
   CGammaMatrix target_;
+  AngularSmoother smoother_;
+  CGammaMatrix smoothTarget_;
   double caseHeightMm_;
   EvaluatorOptions options_;
   std::unique_ptr<ReflectorSurface> surface_;

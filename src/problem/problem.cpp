@@ -214,7 +214,7 @@ class Parser {
     ObjectReader reader(object, "optimizer", sourceName_);
     OptimizerSpec& spec = problem_.optimizerSpec;
     std::string algorithm =
-        reader.choice("algorithm", "paper", {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes"});
+        reader.choice("algorithm", "paper", {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs"});
     parseOptimizerAlgorithm(algorithm, spec.algorithm);
     spec.epsilonMm = reader.positive("epsilon_mm", 5.0);
     spec.stepMm = reader.positive("step_mm", 2.0);
@@ -234,6 +234,7 @@ class Parser {
     }
     spec.seed = reader.integer("seed", problem_.simulation.seed, 0, ~0ull >> 1);
     spec.maxPassesPerLevel = reader.smallInteger("max_passes_per_level", 50, 1, 1000000);
+    spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);
     const Json empty = Json::object();
     const Json& rays = reader.has("rays") ? reader.object("rays") : empty;
     ObjectReader raysReader(rays, "optimizer.rays", sourceName_);
@@ -471,13 +472,15 @@ const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm) {
     case OptimizerAlgorithm::Bobyqa: return "bobyqa";
     case OptimizerAlgorithm::Annealing: return "annealing";
     case OptimizerAlgorithm::Cmaes: return "cmaes";
+    case OptimizerAlgorithm::Lbfgs: return "lbfgs";
   }
   return "paper";
 }
 
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm) {
   for (OptimizerAlgorithm candidate : {OptimizerAlgorithm::Paper, OptimizerAlgorithm::Praxis, OptimizerAlgorithm::Sbplx,
-                                       OptimizerAlgorithm::Bobyqa, OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes}) {
+                                       OptimizerAlgorithm::Bobyqa, OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes,
+                                       OptimizerAlgorithm::Lbfgs}) {
     if (name == optimizerAlgorithmName(candidate)) {
       algorithm = candidate;
       return true;

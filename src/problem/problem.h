@@ -35,7 +35,7 @@
 //                    (1..10000), seed 1 (>= 0), batches 10 (1..rays: independent batches for
 //                    error bars)
 //   optimizer        object (the inverse design, optimize/design.h; also kept as raw JSON):
-//     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes"
+//     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs"
 //                            (default "paper": Status-ordered brute force, paper 8.3)
 //     epsilon_mm             5 (> 0): the Status displacement ε of equation (2)
 //     step_mm                2 (> 0): the brute-force step (also the alternatives' initial step)
@@ -53,6 +53,11 @@
 //     rays                   object: start simulation.rays (rays of a first evaluation),
 //                            growth 4 (2..64: × per filtering round), max 16 × start
 //     max_passes_per_level   50 (>= 1): passes at one wrapper before vertices are added anyway
+//     smoothing_deg          0 (0..90): σ of the angular smoothing of the optimized Error_2 at
+//                            the start lattice (photometry/smoothing.h); halved at every
+//                            resolution doubling and, at the finest lattice, each time the
+//                            wrapper has no vertex left to add; off below 1°; 0 (default): the
+//                            paper's plain Error_2 throughout
 // Shapes, by "shape" (see geometry/shapes.h for the formulas):
 //   plane       height_mm R
 //   paraboloid  focus_mm R [x, y, z], focal_length_mm R (> 0)
@@ -130,7 +135,7 @@ struct SimulationSpec {
   int batches = 10;
 };
 
-enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes };
+enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes, Lbfgs };
 const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm);
 // Returns false when name is not one of the algorithm names above.
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm);
@@ -154,6 +159,7 @@ struct OptimizerSpec {
   int raysGrowth = 4;
   std::uint64_t raysMax = 3200000;
   int maxPassesPerLevel = 50;
+  double smoothingDeg = 0.0;
 };
 
 struct Problem {

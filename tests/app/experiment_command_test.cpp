@@ -173,15 +173,15 @@ TEST_CASE("experiment optimizers runs every algorithm on A, B, C at one ray budg
   auto dir = freshTempDir("experiment");
   std::string markdown;
   Csv csv = runTable(dir, "optimizers", markdown);
-  REQUIRE(csv.rows.size() == 18);
+  REQUIRE(csv.rows.size() == 21);
   CHECK(csv.header[1] == "optimizer");
   checkFinite(csv, {"initial", "initial_bar", "final", "final_bar", "relative", "evaluations", "rays", "seconds"});
   checkNoWorse(csv);
-  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes"};
-  for (std::size_t row = 0; row < 18; ++row) {
+  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs"};
+  for (std::size_t row = 0; row < 21; ++row) {
     CAPTURE(row);
-    CHECK(csv.rows[row][1] == algorithms[row % 6]);
-    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 6]);
+    CHECK(csv.rows[row][1] == algorithms[row % 7]);
+    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 7]);
   }
   std::filesystem::remove_all(dir);
 }

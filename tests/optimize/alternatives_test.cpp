@@ -19,7 +19,7 @@ Evaluation bowl(const std::vector<double>& x, std::uint64_t, std::uint64_t) {
 
 TEST_CASE("every alternative finds the bowl's minimum within its evaluation budget") {
   for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Praxis, OptimizerAlgorithm::Sbplx, OptimizerAlgorithm::Bobyqa,
-                                       OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes}) {
+                                       OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Lbfgs}) {
     CAPTURE(optimizerAlgorithmName(algorithm));
     SearchOptions options;
     options.stepMm = 4.0;

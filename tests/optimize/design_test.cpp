@@ -38,7 +38,7 @@ TEST_CASE("the paper's optimizer recovers a 4-parameter target from a nearby sta
 
 TEST_CASE("every optimizer keeps the surface in the case through the penalty") {
   // The target reflector touches the case top: the unconstrained optimum lies above it.
-  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes"}) {
+  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs"}) {
     CAPTURE(algorithm);
     Problem problem = test::smallProblem(std::string(R"({"algorithm": ")") + algorithm +
                                          R"(", "max_evaluations": 400, "step_mm": 4, "tolerance_relative": 0})");
@@ -56,7 +56,8 @@ TEST_CASE("every optimizer keeps the surface in the case through the penalty") {
 
 TEST_CASE("a run resumed from its checkpoint ends where the uninterrupted run ends") {
   // Traced, so seeds matter; a 4 × 8 finest lattice so vertices are added and resolution doubles.
-  std::string optimizer = R"({"max_evaluations": 220, "family_budget": 30, "rays": {"start": 2000, "max": 8000}, "seed": 11})";
+  std::string optimizer =
+      R"({"max_evaluations": 220, "family_budget": 30, "rays": {"start": 2000, "max": 8000}, "seed": 11, "smoothing_deg": 6})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
   CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
   DesignSettings settings = designSettingsFromProblem(problem);
@@ -131,6 +132,33 @@ TEST_CASE("the design handed out is the best of every level, and rotational prob
   Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
                  designSettingsFromProblem(circle));
   round.run();
-  CHECK(round.snapshot().errorUsed < round.snapshot().initialError);
+  CHECK(round.bestErrorUsed() < round.snapshot().initialError);
   for (double h : round.heights()) CHECK(h <= 50.05);
+}
+
+TEST_CASE("graduated smoothing halves at every doubling and at the finest lattice until it is off") {
+  Problem problem = test::smallProblem(R"({"smoothing_deg": 12, "max_passes_per_level": 2, "family_budget": 20})", 4, 8);
+  Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
+  designer.run();
+  DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  CHECK(snapshot.finishReason == "no vertex left to add at the finest lattice");
+  REQUIRE(snapshot.history.size() >= 3);
+  CHECK(snapshot.history.front().smoothingDeg == 12.0);
+  bool doubled = false, halvedAtFinest = false;
+  for (std::size_t k = 1; k < snapshot.history.size(); ++k) {
+    const DesignHistoryEntry& entry = snapshot.history[k];
+    CHECK(entry.smoothingDeg <= snapshot.history[k - 1].smoothingDeg);
+    if (entry.event == "resolution doubled") {
+      doubled = true;
+      CHECK(entry.smoothingDeg == snapshot.history[k - 1].smoothingDeg / 2.0);
+    }
+    if (entry.event == "smoothing halved") halvedAtFinest = true;
+  }
+  CHECK(doubled);
+  CHECK(halvedAtFinest);
+  // It ends on the plain Error_2, and what is reported is always the plain Error_used.
+  CHECK(snapshot.smoothingDeg == 0.0);
+  CHECK(snapshot.searchError == doctest::Approx(snapshot.errorUsed));
+  CHECK(snapshot.errorUsed < snapshot.initialError);
 }

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "test_problem.h"
+#include "trace/fast_method.h"
 
 using namespace reflector;
 
@@ -48,4 +49,61 @@ TEST_CASE("the traced objective has a batch-means bar, and a seed repeats exactl
   // Two independent estimates agree within their bars (5 standard errors of the difference).
   CHECK(std::abs(a.errorUsed - c.errorUsed) < 5.0 * std::hypot(a.bar, c.bar));
   CHECK(evaluator.raysTraced() == 60000);
+}
+
+TEST_CASE("the fast evaluator gives what a fresh simulation of the same surface gives, direct light included") {
+  // Regression: the evaluator's simulator was built on the flat z = 0 surface of a fresh
+  // lattice, above the lamp, and kept that surface's direct light (none downwards) for every
+  // candidate.
+  Problem problem = test::smallProblem();
+  Lattice lattice = problem.lattice();
+  ParameterMap map(lattice, problem.symmetry);
+  const CGammaMatrix grid = targetGridFromProblem(problem);
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm);
+  evaluator.setLattice(lattice);
+  for (const std::vector<double>& parameters : {std::vector<double>{36, 28, 33, 25}, std::vector<double>{12, 50, 8, 44}}) {
+    const std::vector<double> heights = map.heightsFromParameters(parameters);
+    const Evaluation evaluation = evaluator.evaluateHeights(heights, 0, 1);
+    ReflectorSurface surface(lattice);
+    surface.setHeights(heights);
+    const FastResult fresh = fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
+                                          fastReflectance(materialFromProblem(problem)), grid);
+    CHECK(evaluation.farField.values == fresh.farField.values);
+    CHECK(fresh.directFlux > 300.0);  // the opening lets the lower hemisphere's light out
+  }
+}
+
+TEST_CASE("with smoothing the optimized error is the smoothed one and the raw one is kept beside it") {
+  Problem problem = test::smallProblem();
+  const std::vector<double> known{36, 28, 33, 25};
+  CGammaMatrix target = test::farFieldOfParameters(problem, known);
+  Lattice lattice = problem.lattice();
+  ParameterMap map(lattice, problem.symmetry);
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm);
+  evaluator.setLattice(lattice);
+  const std::vector<double> moved = map.heightsFromParameters({44, 20, 33, 25});
+  const Evaluation plain = evaluator.evaluateHeights(moved, 0, 1);
+  CHECK(plain.errorUsed == plain.rawErrorUsed);
+  evaluator.setSmoothing(15.0);
+  CHECK(evaluator.smoothingDeg() == 15.0);
+  const Evaluation smoothed = evaluator.evaluateHeights(moved, 0, 1);
+  CHECK(smoothed.rawErrorUsed == plain.rawErrorUsed);
+  CHECK(smoothed.farField.values == plain.farField.values);  // the far field handed out is never smoothed
+  CHECK(smoothed.errorUsed > 0.0);
+  CHECK(smoothed.errorUsed < 0.9 * plain.errorUsed);  // smoothing removes the fine differences
+  // Still zero at the target.
+  CHECK(evaluator.evaluateHeights(map.heightsFromParameters(known), 0, 1).errorUsed == doctest::Approx(0.0).epsilon(1e-12));
+  // Traced: the smoothed error has its own batch-means bar.
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Trace;
+  options.batches = 8;
+  options.threads = 2;
+  Evaluator traced(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, options);
+  traced.setLattice(lattice);
+  traced.setSmoothing(15.0);
+  const Evaluation t = traced.evaluateHeights(moved, 40000, 3);
+  CHECK(t.bar > 0.0);
+  CHECK(t.rawBar > 0.0);
+  CHECK(t.bar < t.rawBar);  // averaging over neighbouring cells lowers the noise
+  CHECK(t.rawErrorUsed == doctest::Approx(t.error2 + t.penalty));
 }
