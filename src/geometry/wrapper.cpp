@@ -62,6 +62,11 @@ std::vector<Vec2> SurfaceWrapper::sitesOf(std::size_t vertex) const {
 std::vector<double> SurfaceWrapper::wrappedParameters() const {
   std::vector<double> values = surfaceParameters_;
   if (exposed_.empty()) return values;
+  if (exposed_.size() == vertexCount()) {
+    // Nothing hidden: nothing to interpolate (the optimizer's common case at a complete level).
+    for (std::size_t n = 0; n < exposed_.size(); ++n) values[exposed_[n]] = exposedValues_[n];
+    return values;
+  }
   std::vector<Vec2> points;
   std::vector<double> data;
   for (std::size_t n = 0; n < exposed_.size(); ++n) {
