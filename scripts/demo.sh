@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Quick start, command 1: installs the dependencies, builds, and runs the main job on the bundled
-# default. (The inverse-design issue turns this into the design demo.)
+# Quick start, command 1: installs the dependencies, builds, and runs the main job: the inverse
+# design of the embedded paper-A problem (`reflector demo`, 90 s of optimization with the tracer,
+# under 2 minutes in all on 2 cores). The results land in reflector-demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 echo
-build/src/reflector info assets/samples/downlight.cgamma
+build/src/reflector demo --out reflector-demo "$@"

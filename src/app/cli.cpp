@@ -19,6 +19,7 @@ int runCommandLine(int argc, char** argv) {
   addConvertCommand(app);
   addSimulateCommand(app);
   addDesignCommand(app);
+  addDemoCommand(app);
   addExperimentCommand(app);
   addBenchCommand(app);
 

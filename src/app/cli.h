@@ -18,6 +18,7 @@ void addConvertCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addSimulateCommand(CLI::App& app);
 void addDesignCommand(CLI::App& app);
+void addDemoCommand(CLI::App& app);
 void addExperimentCommand(CLI::App& app);
 
 }  // namespace reflector

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/cli.h"
+#include "app/embedded_problem.h"
 #include "app/design_run.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -234,6 +235,39 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("--log", options->log, "Append one JSON line per pass to this file");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   command->callback([options] { runDesign(*options); });
+}
+
+void addDemoCommand(CLI::App& app) {
+  auto* command = app.add_subcommand("demo", "Run the inverse design on the embedded paper-A problem");
+  command->footer(
+      "Example:\n  reflector demo\n  reflector demo --out my-demo --method fast --max-seconds 30\n\n"
+      "Writes the embedded problem (assets/problems/paper-A.json: a 200 x 100 mm reflector, 60 mm case,\n"
+      "isotropic lamp, glossy Phong, a paraboloid spot as the target) to DIR/paper-A.json and runs\n"
+      "`reflector design DIR/paper-A.json --out DIR` on it: the target is simulated, the paper's optimizer\n"
+      "runs for --max-seconds and the results land in DIR (reflector.obj/.ply/.stl, heights.csv,\n"
+      "result.cgamma/.ies/.ldt, report.json, progress.csv). Ctrl-C stops early with the best so far.");
+  auto options = std::make_shared<DesignOptions>();
+  options->out = "reflector-demo";
+  options->maxSeconds = 90;
+  command->add_option("--out", options->out, "Output directory (default reflector-demo)");
+  command->add_option("--method", options->method, "trace or fast (default: the problem's, trace)");
+  command->add_option("--max-seconds", options->maxSeconds, "Optimizer wall-time budget (default 90)")
+      ->check(CLI::Range(0.0, 1e9));
+  command->add_flag("--quiet", options->quiet, "No progress output");
+  command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
+  command->callback([options] {
+    const std::filesystem::path dir(options->out);
+    std::error_code error;
+    std::filesystem::create_directories(dir, error);
+    if (error || !std::filesystem::is_directory(dir)) throw errorAtKey("demo", "--out", "cannot create directory '" + options->out + "'");
+    const std::filesystem::path problem = dir / kDemoProblemName;
+    writeFileAtomic(problem, kDemoProblemJson);
+    DesignOptions run = *options;
+    run.problem = problem.string();
+    if (!run.quiet) std::cout << "demo       the embedded paper-A problem, written to " << problem.string() << "\n";
+    runDesign(run);
+    if (!run.quiet) std::cout << "results    in " << dir.string() << "/ (report.json: initial_error, final_error, relative_error)\n";
+  });
 }
 
 }  // namespace reflector
