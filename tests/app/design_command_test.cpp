@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -149,5 +150,32 @@ TEST_CASE("demo runs the embedded paper-A problem and says where the results are
   }
   nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report.at("final_error").at("error_used").get<double>() <= report.at("initial_error").at("error_used").get<double>());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a traced design's reflector.obj, re-simulated with a fresh seed, measures what report.json says") {
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"max_evaluations": 150, "family_budget": 20, "rays": {"start": 4000, "max": 64000}})");
+  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --quiet --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  const double final = report["final_error"]["error_used"].get<double>(), bar = report["final_error"]["bar"].get<double>();
+  CHECK(bar > 0.0);
+  CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "out" / "reflector.obj") +
+                                     " --method trace --rays 64000 --seed 4242 --out " + quoted(dir / "check.cgamma"));
+  INFO(check.output);
+  REQUIRE(check.exitCode == 0);
+  // "Error_2    X +- Y cd sr^0.5, ..."
+  const std::size_t at = check.output.find("Error_2");
+  REQUIRE(at != std::string::npos);
+  std::istringstream line(check.output.substr(at + 7));
+  double error = 0, freshBar = 0;
+  std::string plusMinus;
+  line >> error >> plusMinus >> freshBar;
+  REQUIRE(plusMinus == "+-");
+  // The mesh written (OBJ, 6 significant digits) is the design measured: the same error within the two bars.
+  CHECK(std::abs(error - final) <= 4.0 * std::hypot(bar, freshBar) + 1e-3 * final);
+  CHECK(error < report["initial_error"]["error_used"].get<double>());
   std::filesystem::remove_all(dir);
 }
