@@ -57,6 +57,10 @@ std::string progressLine(const DesignSnapshot& s, const OptimizerSpec& spec, boo
        << s.exposedVertices.size() + s.freeVertices.size() << "  family " << number(static_cast<double>(s.familySize), "%.3g") << "  evals " << s.evaluations
        << "  Error_used " << number(s.errorUsed) << " +- " << number(s.bar, "%.2g") << " (rel "
        << number(s.initialError > 0 ? s.errorUsed / s.initialError : 0.0, "%.4f") << ")  ";
+  if (s.smoothingDeg > 0) {
+    // What the passes minimize while smoothing is on (their "improved" refers to it).
+    line << "smoothed " << number(s.searchError) << " (sigma " << number(s.smoothingDeg, "%.3g") << " deg)  ";
+  }
   if (traced) {
     line << number(s.seconds > 0 ? static_cast<double>(s.rays) / s.seconds : 0.0, "%.3g") << " rays/s  ";
   } else {

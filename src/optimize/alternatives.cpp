@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <nlopt.hpp>
 #include <numeric>
@@ -47,6 +48,7 @@ class Tracker {
 };
 
 struct NloptContext {
+  std::exception_ptr failure;  // thrown inside the objective: NLopt would report only "nlopt failure"
   Tracker* tracker;
   nlopt::opt* optimizer;
 };
@@ -55,34 +57,41 @@ constexpr double kGradientStepMm = 0.1;
 
 double nloptObjective(unsigned n, const double* x, double* gradient, void* data) {
   auto* context = static_cast<NloptContext*>(data);
-  if (context->tracker->exhausted()) {
+  try {
+    if (context->tracker->exhausted()) {
+      context->optimizer->force_stop();
+      return std::numeric_limits<double>::max();
+    }
+    std::vector<double> point(x, x + n);
+    const double value = context->tracker->evaluate(point);
+    if (gradient) {
+      // Central differences, h = kGradientStepMm (every probe counts towards the budget and may
+      // become the best point).
+      for (unsigned j = 0; j < n; ++j) {
+        if (context->tracker->exhausted()) {
+          context->optimizer->force_stop();
+          return value;
+        }
+        std::vector<double> probe = point;
+        probe[j] = x[j] + kGradientStepMm;
+        const double plus = context->tracker->evaluate(probe);
+        probe[j] = x[j] - kGradientStepMm;
+        const double minus = context->tracker->evaluate(probe);
+        gradient[j] = (plus - minus) / (2.0 * kGradientStepMm);
+      }
+    }
+    return value;
+  } catch (...) {
+    context->failure = std::current_exception();
     context->optimizer->force_stop();
     return std::numeric_limits<double>::max();
   }
-  std::vector<double> point(x, x + n);
-  const double value = context->tracker->evaluate(point);
-  if (gradient) {
-    // Central differences, h = kGradientStepMm.
-    for (unsigned j = 0; j < n; ++j) {
-      if (context->tracker->exhausted()) {
-        context->optimizer->force_stop();
-        return value;
-      }
-      std::vector<double> probe = point;
-      probe[j] = x[j] + kGradientStepMm;
-      const double plus = context->tracker->evaluate(probe);
-      probe[j] = x[j] - kGradientStepMm;
-      const double minus = context->tracker->evaluate(probe);
-      gradient[j] = (plus - minus) / (2.0 * kGradientStepMm);
-    }
-  }
-  return value;
 }
 
 void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<double>& start, const SearchOptions& options) {
   const auto n = static_cast<unsigned>(start.size());
   nlopt::opt optimizer(algorithm, n);
-  NloptContext context{&tracker, &optimizer};
+  NloptContext context{nullptr, &tracker, &optimizer};
   optimizer.set_min_objective(nloptObjective, &context);
   if (algorithm == nlopt::LN_BOBYQA || algorithm == nlopt::LD_LBFGS) {
     optimizer.set_lower_bounds(0.0);
@@ -99,14 +108,16 @@ void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<do
   try {
     optimizer.optimize(x, value);
   } catch (const nlopt::forced_stop&) {
-    // Budget or stop request: the tracker has the best so far.
+    // Budget, stop request or a failure inside the objective (rethrown below).
   } catch (const nlopt::roundoff_limited&) {
     // Converged as far as rounding allows.
   } catch (const std::runtime_error&) {
     // NLOPT_FAILURE: L-BFGS's line search gives up where the objective is not smooth (the
     // fast method's cell boundaries, the tracer's noise); the tracker has the best so far.
+    if (context.failure) std::rethrow_exception(context.failure);
     if (algorithm != nlopt::LD_LBFGS) throw;
   }
+  if (context.failure) std::rethrow_exception(context.failure);
 }
 
 void runAnnealing(Tracker& tracker, const std::vector<double>& start, const SearchOptions& options) {

@@ -240,7 +240,17 @@ void Designer::runPass() {
   CGammaMatrix baseFarField = evaluator_->method() == SimulationMethod::Trace
                                   ? evaluate(parameters_, spec.raysStart, seed).farField
                                   : current_.farField;
-  StatusResult status = computeStatus(evaluate, parameters_, baseFarField, evaluator_->target(), spec.epsilonMm,
+  // Status ranks by the error the passes minimize: with smoothing, on smoothed far fields.
+  Objective statusObjective = evaluate;
+  if (evaluator_->smoothingDeg() > 0.0) {
+    statusObjective = [this, evaluate](const std::vector<double>& p, std::uint64_t rays, std::uint64_t s) {
+      Evaluation evaluation = evaluate(p, rays, s);
+      evaluation.farField = evaluator_->smoothed(evaluation.farField);
+      return evaluation;
+    };
+    baseFarField = evaluator_->smoothed(baseFarField);
+  }
+  StatusResult status = computeStatus(statusObjective, parameters_, baseFarField, evaluator_->searchTarget(), spec.epsilonMm,
                                       problem_.caseHeightMm, spec.raysStart, seed);
   status_ = status.status;
   difference_ = status.difference;
@@ -297,7 +307,8 @@ void Designer::runPass() {
     return;
   }
 
-  // Keep the pass when it lowers Error_used; judge the improvement against the noise.
+  // Keep the pass when it lowers the optimized error (Error_used, smoothed while σ > 0); judge
+  // the improvement against the noise.
   const double old = current_.errorUsed, oldBar = current_.bar;
   bool improved = false;
   if (evaluation.errorUsed < old) {
@@ -582,7 +593,11 @@ nlohmann::json Designer::checkpoint() const {
 
 void Designer::restore(const nlohmann::json& j, const std::string& source) {
   try {
-    if (j.at("format").get<std::string>() != "reflector design checkpoint 2") {
+    const std::string format = j.at("format").get<std::string>();
+    if (format.rfind("reflector design checkpoint ", 0) == 0 && format != "reflector design checkpoint 2") {
+      throw errorAtKey(source, "format", "'" + format + "' was written by another version of reflector (this one reads version 2)");
+    }
+    if (format != "reflector design checkpoint 2") {
       throw errorAtKey(source, "format", "is not a reflector design checkpoint");
     }
     if (j.at("problem").get<std::string>() != problem_.name) {

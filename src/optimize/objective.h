@@ -79,6 +79,9 @@ class Evaluator {
   // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
   void setSmoothing(double sigmaDeg);
   double smoothingDeg() const { return smoother_.sigmaDeg(); }
+  // A far field and the target as the optimized error sees them (smoothed when σ > 0).
+  CGammaMatrix smoothed(const CGammaMatrix& farField) const { return smoother_.apply(farField); }
+  const CGammaMatrix& searchTarget() const { return smoother_.identity() ? target_ : smoothTarget_; }
 
   const CGammaMatrix& target() const { return target_; }
   double caseHeightMm() const { return caseHeightMm_; }

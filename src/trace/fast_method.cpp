@@ -45,9 +45,8 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
     CellBounds b = cellBounds(grid_, 0, j);
     smallestGammaStepRad_ = std::min(smallestGammaStepRad_, radians(b.gammaHiDeg - b.gammaLoDeg));
   }
-  if (options.occlusionSamples < 1 || options.visibilitySamples < 1) {
-    throw errorAtKey("fast method", "occlusion_samples", "must be >= 1");
-  }
+  if (options.occlusionSamples < 1) throw errorAtKey("fast method", "occlusion_samples", "must be >= 1");
+  if (options.visibilitySamples < 1) throw errorAtKey("fast method", "visibility_samples", "must be >= 1");
   omega_ = cellSolidAngles(grid_);
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
@@ -148,7 +147,7 @@ void FastSimulator::computeDirect() {
     const char state = coarse[i * gammaCount + j];
     if (state == kCrossed) return false;
     for (int di = -1; di <= 1; ++di) {
-      const std::size_t ni = (i + cCount + 1 + static_cast<std::size_t>(di + 1) - 2) % cCount;  // C wraps
+      const std::size_t ni = static_cast<std::size_t>(static_cast<long>(i + cCount) + di) % cCount;  // C wraps
       for (int dj = -1; dj <= 1; ++dj) {
         const long nj = static_cast<long>(j) + dj;
         if (nj < 0 || nj >= static_cast<long>(gammaCount)) continue;

@@ -20,10 +20,11 @@
 // directSamples midpoint grid in (C, cos γ) (equal solid angles). Visibility: an
 // occlusionSamples × occlusionSamples grid of rays from the lamp is tested against the mesh
 // (Embree occlusion rays on a refit BVH); a cell whose rays all leave gets its flux, one whose
-// rays are all stopped nothing — both only when the eight neighbouring cells agree, so an edge
-// clipping a corner between the coarse rays is caught — and a cell the reflector's edge
-// crosses gets its flux times the intensity-weighted share of a visibilitySamples ×
-// visibilitySamples grid of rays that leave. The visibility depends on the whole surface — the slope
+// rays are all stopped nothing — both only when the eight neighbouring cells (in C and γ, not
+// across a pole) agree, which catches an edge that clips a corner between the coarse rays when
+// the edge runs on into a neighbour; a sliver narrower than the coarse spacing that touches
+// none of them is missed — and a cell the reflector's edge crosses gets its flux times the
+// intensity-weighted share of a visibilitySamples × visibilitySamples grid of rays that leave. The visibility depends on the whole surface — the slope
 // next to a border at z = 0 shadows steep rays that leave near the border — so it is
 // recomputed whenever a vertex moves (updatePositions).
 //
@@ -49,7 +50,7 @@ struct FastOptions {
   // are at most that many cells across), capped at subdivision. 0 splits every triangle
   // into subdivision² (the paper's fixed sampling).
   double footprintCells = 0.0;
-  // Threads for the reflected light (0: all cores). Triangles are split into fixed blocks of
+  // Threads for the reflected and the direct light (0: all cores). Triangles are split into fixed blocks of
   // kTrianglesPerBlock, each deposited into its own buffer and the buffers added in block
   // order, so the result is the same bit for bit whatever the thread count.
   int threads = 0;

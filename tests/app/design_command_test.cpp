@@ -150,6 +150,7 @@ TEST_CASE("demo runs the embedded paper-A problem and says where the results are
   }
   nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report.at("final_error").at("error_used").get<double>() <= report.at("initial_error").at("error_used").get<double>());
+  CHECK(report.at("passes").get<int>() > 0);
   std::filesystem::remove_all(dir);
 }
 

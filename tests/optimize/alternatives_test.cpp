@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 using namespace reflector;
 
@@ -53,4 +54,19 @@ TEST_CASE("seeded alternatives repeat exactly; a stop request ends them at once"
     CHECK(stopped.evaluations <= 6);
   }
   CHECK_THROWS_AS(runAlternative(OptimizerAlgorithm::Paper, bowl, {1.0}, options), std::invalid_argument);
+}
+
+TEST_CASE("a failure inside the objective reaches the caller as itself, not as an NLopt failure") {
+  int calls = 0;
+  Objective failing = [&calls](const std::vector<double>& x, std::uint64_t r, std::uint64_t s) {
+    if (++calls > 5) throw std::logic_error("objective failed on purpose");
+    return bowl(x, r, s);
+  };
+  for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Lbfgs, OptimizerAlgorithm::Bobyqa, OptimizerAlgorithm::Praxis}) {
+    CAPTURE(optimizerAlgorithmName(algorithm));
+    calls = 0;
+    SearchOptions options;
+    options.maxEvaluations = 200;
+    CHECK_THROWS_AS(runAlternative(algorithm, failing, {30.0, 30.0, 30.0}, options), std::logic_error);
+  }
 }

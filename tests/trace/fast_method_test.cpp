@@ -178,7 +178,7 @@ TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direc
 TEST_CASE("FastMethod: the direct light is the lamp's flux through the opening, exact for open and covered cells") {
   // A flat mirror at z = 0 over the rectangle and the lamp 10 mm below it: the upper
   // hemisphere's cells that look through the rectangle get nothing direct, the rest of the
-  // sphere exactly Φ/4π · Ω; with occlusionSamples = directSamples the old single-grid result.
+  // sphere exactly Φ/4π · Ω.
   const TriangleMeshView plane = test::heightFieldLattice(5, -100.0, 100.0, -50.0, 50.0, [](double, double) { return 0.0; });
   const CGammaMatrix grid = makeGridMatrix(24, 19);
   const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, -10));
@@ -218,6 +218,26 @@ TEST_CASE("FastMethod: the result is the same bit for bit on 1, 2 and 4 threads"
   for (std::size_t k = 1; k < results.size(); ++k) {
     CHECK(results[k].farField.values == results[0].farField.values);
     CHECK(results[k].interceptedFlux == results[0].interceptedFlux);
+    CHECK(results[k].directFlux == results[0].directFlux);
   }
   CHECK(results[0].interceptedFlux > 0);
+  // After an update to a surface that dips below the lamp (so many cells are crossed and
+  // refined), still bit for bit.
+  std::vector<float> dipped = dome.positions;
+  for (std::size_t v = 0; v < dipped.size() / 3; ++v) {
+    if (dipped[3 * v] > 10.0f && dipped[3 * v] < 50.0f) dipped[3 * v + 2] = 4.0f;
+  }
+  std::vector<FastResult> updated;
+  for (int threads : {1, 2, 4}) {
+    FastOptions options;
+    options.threads = threads;
+    FastSimulator simulator(dome, lamp, 0.9, grid, options);
+    simulator.updatePositions(dipped);
+    updated.push_back(simulator.evaluate());
+  }
+  for (std::size_t k = 1; k < updated.size(); ++k) {
+    CHECK(updated[k].farField.values == updated[0].farField.values);
+    CHECK(updated[k].directFlux == updated[0].directFlux);
+  }
+  CHECK(updated[0].directFlux < results[0].directFlux - 10.0);  // the dip shadows part of the opening
 }
