@@ -111,31 +111,41 @@ void FastSimulator::computeDirect() {
   constexpr std::size_t kCellsPerTask = 32;
   constexpr char kOpen = 0, kCovered = 1, kCrossed = 2;
   std::vector<char> coarse(cells, kCrossed);
-  auto occluded = [&](RTCIntersectContext& context, const Vec3& d) {
-    RTCRay ray;
-    ray.org_x = static_cast<float>(lamp.x);
-    ray.org_y = static_cast<float>(lamp.y);
-    ray.org_z = static_cast<float>(lamp.z);
-    ray.dir_x = static_cast<float>(d.x);
-    ray.dir_y = static_cast<float>(d.y);
-    ray.dir_z = static_cast<float>(d.z);
-    ray.tnear = 0.0f;
-    ray.tfar = std::numeric_limits<float>::infinity();
-    ray.time = 0.0f;
-    ray.mask = 0xFFFFFFFFu;
-    ray.id = 0;
-    ray.flags = 0;
-    rtcOccluded1(scene_->handle(), &context, &ray);
-    return ray.tfar < 0.0f;  // Embree sets tfar to −inf on a hit
-  };
-  parallelOver((cells + kCellsPerTask - 1) / kCellsPerTask, [&](std::size_t task) {
+  // Occlusion rays from the lamp, one coherent stream per batch (rtcOccluded1M); hit[r] is set
+  // when ray r is stopped.
+  const float origin[3] = {static_cast<float>(lamp.x), static_cast<float>(lamp.y), static_cast<float>(lamp.z)};
+  auto occludedStream = [&](const float* directions, std::size_t count, std::vector<RTCRay>& rays, std::vector<char>& hit) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    for (std::size_t k = task * kCellsPerTask; k < std::min(cells, (task + 1) * kCellsPerTask); ++k) {
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rays.resize(count);
+    for (std::size_t r = 0; r < count; ++r) {
+      RTCRay& ray = rays[r];
+      ray.org_x = origin[0];
+      ray.org_y = origin[1];
+      ray.org_z = origin[2];
+      ray.dir_x = directions[3 * r];
+      ray.dir_y = directions[3 * r + 1];
+      ray.dir_z = directions[3 * r + 2];
+      ray.tnear = 0.0f;
+      ray.tfar = std::numeric_limits<float>::infinity();
+      ray.time = 0.0f;
+      ray.mask = 0xFFFFFFFFu;
+      ray.id = static_cast<unsigned>(r);
+      ray.flags = 0;
+    }
+    if (count > 0) rtcOccluded1M(scene_->handle(), &context, rays.data(), static_cast<unsigned>(count), sizeof(RTCRay));
+    hit.resize(count);
+    for (std::size_t r = 0; r < count; ++r) hit[r] = rays[r].tfar < 0.0f;  // Embree sets tfar to −inf on a hit
+  };
+  parallelOver((cells + kCellsPerTask - 1) / kCellsPerTask, [&](std::size_t task) {
+    const std::size_t first = task * kCellsPerTask, end = std::min(cells, (task + 1) * kCellsPerTask);
+    std::vector<RTCRay> rays;
+    std::vector<char> hit;
+    occludedStream(occlusionDirections_.data() + 3 * first * raysPerCell, (end - first) * raysPerCell, rays, hit);
+    for (std::size_t k = first; k < end; ++k) {
       std::size_t visible = 0;
-      for (std::size_t r = k * raysPerCell; r < (k + 1) * raysPerCell; ++r) {
-        visible += !occluded(context, Vec3(occlusionDirections_[3 * r], occlusionDirections_[3 * r + 1], occlusionDirections_[3 * r + 2]));
-      }
+      for (std::size_t r = (k - first) * raysPerCell; r < (k - first + 1) * raysPerCell; ++r) visible += !hit[r];
       coarse[k] = visible == raysPerCell ? kOpen : (visible == 0 ? kCovered : kCrossed);
     }
   });
@@ -157,22 +167,20 @@ void FastSimulator::computeDirect() {
     return true;
   };
   parallelOver((cells + kCellsPerTask - 1) / kCellsPerTask, [&](std::size_t task) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
+    std::vector<RTCRay> rays;
+    std::vector<char> hit;
     for (std::size_t k = task * kCellsPerTask; k < std::min(cells, (task + 1) * kCellsPerTask); ++k) {
       if (uniform(k / gammaCount, k % gammaCount)) {
         directFlux_[k] = coarse[k] == kOpen ? unoccludedFlux_[k] : 0.0;
         continue;
       }
       // The cell's flux times the intensity-weighted share of its visibility grid that leaves.
+      occludedStream(visibilityDirections_.data() + 3 * k * refineRays, refineRays, rays, hit);
       double visible = 0.0, total = 0.0;
-      for (std::size_t r = k * refineRays; r < (k + 1) * refineRays; ++r) {
-        const double weight = visibilityWeights_[r];
+      for (std::size_t r = 0; r < refineRays; ++r) {
+        const double weight = visibilityWeights_[k * refineRays + r];
         total += weight;
-        if (weight > 0.0 && !occluded(context, Vec3(visibilityDirections_[3 * r], visibilityDirections_[3 * r + 1],
-                                                    visibilityDirections_[3 * r + 2]))) {
-          visible += weight;
-        }
+        if (!hit[r]) visible += weight;
       }
       directFlux_[k] = total > 0.0 ? unoccludedFlux_[k] * visible / total : 0.0;
     }
