@@ -1,5 +1,8 @@
 #include "test_support.h"
 
+#include <fstream>
+#include <sstream>
+
 #include <sys/wait.h>
 
 #include <array>
@@ -28,6 +31,13 @@ CommandResult runReflector(const std::string& arguments) {
   if (WIFEXITED(status)) result.exitCode = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
   return result;
+}
+
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 }  // namespace reflector::test

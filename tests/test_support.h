@@ -23,4 +23,9 @@ struct CommandResult {
 // Runs the reflector binary with arguments (a shell-quoted string) and captures its output.
 CommandResult runReflector(const std::string& arguments);
 
+// A path in single quotes for runReflector's command line.
+inline std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+// A whole file as text ("" when it cannot be read).
+std::string slurp(const std::filesystem::path& path);
+
 }  // namespace reflector::test

@@ -19,7 +19,6 @@ using namespace reflector::test;
 
 namespace {
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
 std::filesystem::path problemFile(const std::string& name) { return sourceDir() / "assets/problems" / (name + ".json"); }
 
 // The problem's start or target shape simulated with the fast method on a 36 × 37 grid.

@@ -27,14 +27,7 @@ std::filesystem::path writeProblem(const std::filesystem::path& dir, const std::
   return path;
 }
 
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
 }  // namespace
 
 TEST_CASE("design runs a fast problem to its budget and writes every output") {

@@ -12,14 +12,7 @@ using namespace reflector::test;
 
 namespace {
 
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
 
 // A CSV as header and rows of cells (the tables quote only text cells without commas).
 struct Csv {

@@ -10,15 +10,6 @@
 using namespace reflector;
 using namespace reflector::test;
 
-namespace {
-std::string quoted(const std::filesystem::path& path) {
-  std::string text = "'";
-  text.append(path.string());
-  text.push_back('\'');
-  return text;
-}
-}  // namespace
-
 TEST_CASE("reflector mesh writes watertight-bordered meshes for every border kind, 2x4 to 128x128") {
   auto dir = freshTempDir("mesh-command");
   for (const char* name : {"example.json", "circle.json", "ellipse.json", "l-shape.json"}) {
