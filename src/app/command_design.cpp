@@ -254,7 +254,8 @@ void addDemoCommand(CLI::App& app) {
   options->out = "reflector-demo";
   options->maxSeconds = 90;
   command->add_option("--out", options->out, "Output directory (default reflector-demo)");
-  command->add_option("--method", options->method, "trace or fast (default: the problem's, trace)");
+  command->add_option("--method", options->method, "trace or fast (default: the problem's, trace)")
+      ->check(CLI::IsMember({"trace", "fast"}));
   command->add_option("--max-seconds", options->maxSeconds, "Optimizer wall-time budget (default 90)")
       ->check(CLI::Range(0.0, 1e9));
   command->add_flag("--quiet", options->quiet, "No progress output");

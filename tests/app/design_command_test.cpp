@@ -144,6 +144,11 @@ TEST_CASE("demo runs the embedded paper-A problem and says where the results are
   nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report.at("final_error").at("error_used").get<double>() <= report.at("initial_error").at("error_used").get<double>());
   CHECK(report.at("passes").get<int>() > 0);
+  // A bad option: exit 2 and nothing written.
+  CommandResult bad = runReflector("demo --method bogus --out " + quoted(dir / "bad"));
+  CHECK(bad.exitCode == 2);
+  CHECK(bad.output.find("--method") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "bad"));
   std::filesystem::remove_all(dir);
 }
 
