@@ -450,7 +450,7 @@ void runOptimizers(const ExperimentOptions& options) {
   const OptimizerAlgorithm algorithms[] = {OptimizerAlgorithm::Paper,  OptimizerAlgorithm::Praxis,
                                            OptimizerAlgorithm::Sbplx,  OptimizerAlgorithm::Bobyqa,
                                            OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes,
-                                           OptimizerAlgorithm::Lbfgs};
+                                           OptimizerAlgorithm::Lbfgs,  OptimizerAlgorithm::Continuation};
   Table table;
   table.csvHeader = {"problem", "optimizer", "initial", "initial_bar", "final", "final_bar", "relative", "passes",
                      "evaluations", "rays", "seconds", "wall_seconds", "finish_reason"};
@@ -487,9 +487,9 @@ void runOptimizers(const ExperimentOptions& options) {
                  " (optimizer.max_seconds); the problems' other budgets" +
                  (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
              "Not in the paper: every optimizer of the optimizer block (paper: the Status-ordered brute force; "
-             "praxis, sbplx, bobyqa: NLopt; annealing; cmaes) on the same problems, the same budgets and the same "
+             "praxis, sbplx, bobyqa: NLopt; annealing; cmaes; lbfgs; continuation) on the same problems, the same budgets and the same "
              "final measurement (optimizer.rays.max rays, one seed).",
-             stoppedNote(done, 18));
+             stoppedNote(done, 3 * std::size(algorithms)));
 }
 
 void runExperiment(const ExperimentOptions& options) {

@@ -142,13 +142,17 @@ void runAnnealing(Tracker& tracker, const std::vector<double>& start, const Sear
   }
 }
 
-void runCmaes(Tracker& tracker, const std::vector<double>& start, const SearchOptions& options) {
+// One (μ/μ_w, λ)-CMA-ES run from start with step σ0 and population λ (Hansen, "The CMA Evolution
+// Strategy: A Tutorial", 2016, table 1). With stopOnStall it ends when the generation's best has
+// not improved by 1e-6 (relative) for 10 + ⌈30 n / λ⌉ generations or the largest axis σ·d_max is
+// below 1e-3 mm (the restart criteria of IPOP-CMA-ES, Auger & Hansen 2005); without, it runs
+// until the budget is spent.
+void cmaesRun(Tracker& tracker, const Eigen::VectorXd& start, double sigma0, int lambda, bool stopOnStall,
+              std::mt19937_64& random) {
   using Eigen::MatrixXd;
   using Eigen::VectorXd;
-  const auto n = static_cast<Eigen::Index>(start.size());
+  const auto n = start.size();
   const double nd = static_cast<double>(n);
-  // Strategy parameters (Hansen, "The CMA Evolution Strategy: A Tutorial", 2016, table 1).
-  const int lambda = 4 + static_cast<int>(std::floor(3.0 * std::log(nd)));
   const int mu = lambda / 2;
   VectorXd weights(mu);
   for (int i = 0; i < mu; ++i) weights[i] = std::log(0.5 * (lambda + 1)) - std::log(i + 1.0);
@@ -160,20 +164,22 @@ void runCmaes(Tracker& tracker, const std::vector<double>& start, const SearchOp
   const double c1 = 2.0 / ((nd + 1.3) * (nd + 1.3) + muEff);
   const double cMu = std::min(1.0 - c1, 2.0 * (muEff - 2.0 + 1.0 / muEff) / ((nd + 2.0) * (nd + 2.0) + muEff));
   const double chiN = std::sqrt(nd) * (1.0 - 1.0 / (4.0 * nd) + 1.0 / (21.0 * nd * nd));
+  const int stallLimit = 10 + static_cast<int>(std::ceil(30.0 * nd / lambda));
 
-  VectorXd mean = Eigen::Map<const VectorXd>(start.data(), n);
-  double sigma = options.stepMm;
+  VectorXd mean = start;
+  double sigma = sigma0;
   MatrixXd covariance = MatrixXd::Identity(n, n);
   VectorXd pathSigma = VectorXd::Zero(n), pathC = VectorXd::Zero(n);
-  std::mt19937_64 random(options.seed ^ 0xC3A5C85C97CB3127ull);
   std::normal_distribution<double> gaussian(0.0, 1.0);
-  tracker.evaluate(start);
+  double runBest = std::numeric_limits<double>::max();
+  int stalled = 0;
 
   for (int generation = 0; !tracker.exhausted(); ++generation) {
     // Eigendecomposition C = B D² Bᵀ.
     Eigen::SelfAdjointEigenSolver<MatrixXd> eigen(covariance);
     VectorXd scales = eigen.eigenvalues().cwiseMax(1e-20).cwiseSqrt();
     const MatrixXd& basis = eigen.eigenvectors();
+    if (stopOnStall && sigma * scales.maxCoeff() < 1e-3) break;
     // Sample and evaluate λ offspring.
     std::vector<VectorXd> steps(static_cast<std::size_t>(lambda));
     std::vector<double> values(static_cast<std::size_t>(lambda), std::numeric_limits<double>::max());
@@ -189,6 +195,13 @@ void runCmaes(Tracker& tracker, const std::vector<double>& start, const SearchOp
     std::vector<std::size_t> order(static_cast<std::size_t>(lambda));
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
+    const double generationBest = values[order.front()];
+    if (generationBest < runBest - 1e-6 * std::abs(runBest)) {
+      runBest = generationBest;
+      stalled = 0;
+    } else if (stopOnStall && ++stalled > stallLimit) {
+      break;
+    }
     // Recombination: the weighted mean step of the μ best.
     VectorXd meanStep = VectorXd::Zero(n);
     for (int i = 0; i < mu; ++i) meanStep += weights[i] * steps[order[static_cast<std::size_t>(i)]];
@@ -214,6 +227,25 @@ void runCmaes(Tracker& tracker, const std::vector<double>& start, const SearchOp
   }
 }
 
+// cmaes: one run with λ = 4 + ⌊3 ln n⌋ until the budget is spent. restarts (continuation):
+// IPOP-CMA-ES — each run that stalls is followed by one from the start with λ doubled.
+void runCmaes(Tracker& tracker, const std::vector<double>& start, const SearchOptions& options, bool restarts) {
+  const auto n = static_cast<Eigen::Index>(start.size());
+  const Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(start.data(), n);
+  std::mt19937_64 random(options.seed ^ 0xC3A5C85C97CB3127ull);
+  int lambda = 4 + static_cast<int>(std::floor(3.0 * std::log(static_cast<double>(n))));
+  tracker.evaluate(start);
+  if (!restarts) {
+    cmaesRun(tracker, x0, options.stepMm, lambda, false, random);
+    return;
+  }
+  constexpr int kMaxLambda = 1 << 12;
+  while (!tracker.exhausted()) {
+    cmaesRun(tracker, x0, options.stepMm, lambda, true, random);
+    lambda = std::min(2 * lambda, kMaxLambda);
+  }
+}
+
 }  // namespace
 
 SearchResult runAlternative(OptimizerAlgorithm algorithm, const Objective& objective, const std::vector<double>& start,
@@ -227,7 +259,8 @@ SearchResult runAlternative(OptimizerAlgorithm algorithm, const Objective& objec
     case OptimizerAlgorithm::Sbplx: runNlopt(nlopt::LN_SBPLX, tracker, start, options); break;
     case OptimizerAlgorithm::Bobyqa: runNlopt(one ? nlopt::LN_SBPLX : nlopt::LN_BOBYQA, tracker, start, options); break;
     case OptimizerAlgorithm::Annealing: runAnnealing(tracker, start, options); break;
-    case OptimizerAlgorithm::Cmaes: runCmaes(tracker, start, options); break;
+    case OptimizerAlgorithm::Cmaes: runCmaes(tracker, start, options, false); break;
+    case OptimizerAlgorithm::Continuation: runCmaes(tracker, start, options, true); break;
     case OptimizerAlgorithm::Lbfgs: runNlopt(nlopt::LD_LBFGS, tracker, start, options); break;
   }
   if (tracker.result().parameters.empty()) tracker.evaluate(start);

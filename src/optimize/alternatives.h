@@ -16,6 +16,10 @@
 //   lbfgs      NLopt LD_LBFGS (limited-memory BFGS) on central finite differences (h = 0.1 mm
 //              per parameter, 2n evaluations per gradient), bounds [0, case height]: for the
 //              deterministic fast method, or the tracer under common random numbers
+//   continuation  IPOP-CMA-ES (Auger & Hansen 2005): CMA-ES runs from the start, each ended by
+//              stagnation (no gain of the generation's best for 10 + ⌈30n/λ⌉ generations, or
+//              σ·d_max < 1e-3 mm) and followed by another from the start with λ doubled; the
+//              Designer runs it under a smoothing schedule (optimize/design.h)
 // BOBYQA needs n ≥ 2 and PRAXIS works best there: with one parameter both run Sbplx.
 
 #include <cstdint>

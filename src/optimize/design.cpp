@@ -25,6 +25,12 @@ constexpr int kStepHalvings = 2;      // step, step/2, step/4 before vertices ar
 constexpr double kMaxExpansion = 4.0;  // the step grows up to 4 × step_mm while the base keeps reaching the family's edge
 constexpr double kMinimumGain = 1e-3;  // a pass must gain this fraction to count as an improvement
 constexpr double kSmoothingOffDeg = 1.0;  // σ below this: no smoothing
+constexpr double kContinuationSmoothingDeg = 20.0;  // continuation's σ when smoothing_deg is 0
+constexpr double kContinuationFirstStepPerDeg = 0.5;  // continuation's σ0 (mm) per degree of smoothing, first stage of a level
+constexpr double kContinuationStepPerDeg = 0.3;       // … at the later stages
+constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the smoothing is off
+constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
+constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
 
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
@@ -110,7 +116,7 @@ void Designer::initialize() {
   std::vector<std::size_t> all(map.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   buildLevel(lattice, map.symmetrize(start.heights()), all);
-  evaluator_->setSmoothing(settings_.optimizer.smoothingDeg >= kSmoothingOffDeg ? settings_.optimizer.smoothingDeg : 0.0);
+  evaluator_->setSmoothing(initialSmoothingDeg());
   current_ = objective()(parameters_, settings_.optimizer.raysStart, passSeed(settings_.optimizer.seed, 0));
   initialError_ = current_.rawErrorUsed;
   initialBar_ = current_.rawBar;
@@ -183,6 +189,12 @@ bool Designer::addVertices() {
   return true;
 }
 
+double Designer::initialSmoothingDeg() const {
+  const OptimizerSpec& spec = settings_.optimizer;
+  if (spec.smoothingDeg >= kSmoothingOffDeg) return spec.smoothingDeg;
+  return spec.algorithm == OptimizerAlgorithm::Continuation ? kContinuationSmoothingDeg : 0.0;
+}
+
 bool Designer::reduceSmoothing() {
   const double sigma = evaluator_->smoothingDeg();
   if (sigma <= 0.0) return false;
@@ -217,12 +229,19 @@ bool Designer::increaseResolution() {
       if (parameter >= 0) exposed.insert(static_cast<std::size_t>(parameter));
     }
   }
-  if (exposed.empty()) {
+  // Continuation searches every vertex of a level at once (no progressive exposure).
+  const bool continuation = settings_.optimizer.algorithm == OptimizerAlgorithm::Continuation;
+  if (exposed.empty() || continuation) {
     for (std::size_t i = 0; i < newMap.parameterCount(); ++i) exposed.insert(i);
   }
   buildLevel(doubled.lattice, newMap.symmetrize(doubled.heights), std::vector<std::size_t>(exposed.begin(), exposed.end()));
   keepInsideCase();
-  reduceSmoothing();
+  // Continuation starts its smoothing schedule again at every level; otherwise σ halves.
+  if (continuation) {
+    evaluator_->setSmoothing(initialSmoothingDeg());
+  } else {
+    reduceSmoothing();
+  }
   return true;
 }
 
@@ -287,6 +306,14 @@ void Designer::runPass() {
     options.seed = seed;
     options.caseHeightMm = problem_.caseHeightMm;
     options.maxEvaluations = 40 * parameters_.size() + 40;
+    if (spec.algorithm == OptimizerAlgorithm::Continuation) {
+      // σ0 follows the smoothing: wide while the distributions are blurred, fine once plain.
+      const double sigma = evaluator_->smoothingDeg();
+      options.stepMm = sigma <= 0.0                 ? kContinuationPlainStep * spec.stepMm
+                       : sigma == initialSmoothingDeg() ? kContinuationFirstStepPerDeg * sigma
+                                                       : kContinuationStepPerDeg * sigma;
+      options.maxEvaluations = kContinuationEvaluationsPerParameter * parameters_.size() + kContinuationEvaluationsBase;
+    }
     SearchResult result = runAlternative(spec.algorithm, evaluate, parameters_, options, stopCheck);
     parameters = std::move(result.parameters);
     evaluation = std::move(result.evaluation);
@@ -326,8 +353,16 @@ void Designer::runPass() {
   }
   checkTermination();
 
-  if (!finished_ && (!improved || passesAtLevel_ >= spec.maxPassesPerLevel)) {
-    if (!improved && stepMm_ > spec.stepMm / std::pow(2.0, kStepHalvings) * 1.5) {
+  const bool continuation = spec.algorithm == OptimizerAlgorithm::Continuation;
+  if (!finished_ && continuation && evaluator_->smoothingDeg() > 0.0) {
+    // Continuation: every pass under smoothing is one stage of the schedule σ, σ/2, … , 0.
+    reduceSmoothing();
+    event = "smoothing halved";
+    passesAtLevel_ = 0;
+    current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
+    checkTermination();
+  } else if (!finished_ && (!improved || passesAtLevel_ >= spec.maxPassesPerLevel)) {
+    if (!continuation && !improved && stepMm_ > spec.stepMm / std::pow(2.0, kStepHalvings) * 1.5) {
       stepMm_ *= 0.5;
       event = "step halved";
     } else {

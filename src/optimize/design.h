@@ -22,6 +22,14 @@
 //     lattices cannot form a tight beam, and Error_2 between two beams that do not overlap is
 //     flat in the shape: smoothed, it slopes towards the target. Error_used as reported,
 //     checked against the tolerance and used to pick the best design is always the plain one;
+//   continuation (algorithm "continuation", not in the paper): every vertex of a level is
+//     exposed and each pass is one IPOP-CMA-ES search (alternatives.h; 300 n + 1000 evaluations)
+//     at one stage of a smoothing schedule σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
+//     0) down to the plain Error_2, σ0 (mm) = 0.5 mm/° × σ at the level's first stage, 0.3 mm/° × σ
+//     later, 0.15 × step_mm once plain; plain passes repeat while they improve, then the lattice
+//     doubles and the schedule starts again at σ0. A blurred far field has one broad basin where
+//     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
+//     search stops at 0.47 of the start's error, this at 0.01);
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
 //     Error_used), on a budget (evaluations, rays, seconds), at the finest lattice with nothing
 //     left to add and no smoothing left, or on a stop request.
@@ -155,6 +163,7 @@ class Designer {
   bool increaseResolution();
   // Halves σ (off below 1°); false when it was already off.
   bool reduceSmoothing();
+  double initialSmoothingDeg() const;
   void checkTermination();
   bool budgetExhausted() const;
   bool timeExhausted() const;

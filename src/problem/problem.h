@@ -35,8 +35,10 @@
 //                    (1..10000), seed 1 (>= 0), batches 10 (1..rays: independent batches for
 //                    error bars)
 //   optimizer        object (the inverse design, optimize/design.h; also kept as raw JSON):
-//     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs"
-//                            (default "paper": Status-ordered brute force, paper 8.3)
+//     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs" |
+//                            "continuation" (default "paper": Status-ordered brute force, paper
+//                            8.3; "continuation": restarting CMA-ES on every vertex of a level
+//                            under a smoothing schedule, optimize/design.h)
 //     epsilon_mm             5 (> 0): the Status displacement ε of equation (2)
 //     step_mm                2 (> 0): the brute-force step (also the alternatives' initial step)
 //     max_steps              2 (1..10): k_max of the worst vertex (others get fewer, >= 1)
@@ -57,7 +59,8 @@
 //                            the start lattice (photometry/smoothing.h); halved at every
 //                            resolution doubling and, at the finest lattice, each time the
 //                            wrapper has no vertex left to add; off below 1°; 0 (default): the
-//                            paper's plain Error_2 throughout
+//                            paper's plain Error_2 throughout (continuation: 0 means 20°, and
+//                            the schedule is its own, see optimize/design.h)
 // Shapes, by "shape" (see geometry/shapes.h for the formulas):
 //   plane       height_mm R
 //   paraboloid  focus_mm R [x, y, z], focal_length_mm R (> 0)
@@ -135,7 +138,7 @@ struct SimulationSpec {
   int batches = 10;
 };
 
-enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes, Lbfgs };
+enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes, Lbfgs, Continuation };
 const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm);
 // Returns false when name is not one of the algorithm names above.
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm);

@@ -166,15 +166,15 @@ TEST_CASE("experiment optimizers runs every algorithm on A, B, C at one ray budg
   auto dir = freshTempDir("experiment");
   std::string markdown;
   Csv csv = runTable(dir, "optimizers", markdown);
-  REQUIRE(csv.rows.size() == 21);
+  REQUIRE(csv.rows.size() == 24);
   CHECK(csv.header[1] == "optimizer");
   checkFinite(csv, {"initial", "initial_bar", "final", "final_bar", "relative", "evaluations", "rays", "seconds"});
   checkNoWorse(csv);
-  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs"};
-  for (std::size_t row = 0; row < 21; ++row) {
+  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "continuation"};
+  for (std::size_t row = 0; row < 24; ++row) {
     CAPTURE(row);
-    CHECK(csv.rows[row][1] == algorithms[row % 7]);
-    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 7]);
+    CHECK(csv.rows[row][1] == algorithms[row % 8]);
+    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 8]);
   }
   std::filesystem::remove_all(dir);
 }

@@ -20,7 +20,8 @@ Evaluation bowl(const std::vector<double>& x, std::uint64_t, std::uint64_t) {
 
 TEST_CASE("every alternative finds the bowl's minimum within its evaluation budget") {
   for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Praxis, OptimizerAlgorithm::Sbplx, OptimizerAlgorithm::Bobyqa,
-                                       OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Lbfgs}) {
+                                       OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Lbfgs,
+                                       OptimizerAlgorithm::Continuation}) {
     CAPTURE(optimizerAlgorithmName(algorithm));
     SearchOptions options;
     options.stepMm = 4.0;
@@ -37,11 +38,36 @@ TEST_CASE("every alternative finds the bowl's minimum within its evaluation budg
   }
 }
 
+TEST_CASE("continuation's restarts leave a local basin that a single CMA-ES run stays in") {
+  // Rastrigin-like in 4 parameters (mm): cosine wells 4 mm apart over a bowl centred at 30 mm;
+  // the start sits in a well 8 mm off. With σ0 = 3 mm a single run converges into the nearest
+  // wells; the restarts with doubled populations reach the global well.
+  auto wells = [](const std::vector<double>& x, std::uint64_t, std::uint64_t) {
+    Evaluation evaluation;
+    for (double v : x) {
+      const double d = v - 30.0;
+      evaluation.errorUsed += 0.05 * d * d + 3.0 * (1.0 - std::cos(2.0 * M_PI * d / 4.0));
+    }
+    return evaluation;
+  };
+  SearchOptions options;
+  options.stepMm = 3.0;
+  options.maxEvaluations = 6000;
+  options.seed = 3;
+  const std::vector<double> start{38.0, 22.0, 38.0, 22.0};
+  SearchResult single = runAlternative(OptimizerAlgorithm::Cmaes, wells, start, options);
+  SearchResult restarted = runAlternative(OptimizerAlgorithm::Continuation, wells, start, options);
+  CHECK(restarted.evaluations <= 6000);
+  CHECK(single.evaluation.errorUsed > 1.0);
+  CHECK(restarted.evaluation.errorUsed < 0.05);
+  for (double v : restarted.parameters) CHECK(std::abs(v - 30.0) < 0.2);
+}
+
 TEST_CASE("seeded alternatives repeat exactly; a stop request ends them at once") {
   SearchOptions options;
   options.maxEvaluations = 100;
   options.seed = 9;
-  for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes}) {
+  for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Continuation}) {
     CAPTURE(optimizerAlgorithmName(algorithm));
     SearchResult a = runAlternative(algorithm, bowl, {30.0, 30.0, 30.0}, options);
     SearchResult b = runAlternative(algorithm, bowl, {30.0, 30.0, 30.0}, options);

@@ -38,7 +38,7 @@ TEST_CASE("the paper's optimizer recovers a 4-parameter target from a nearby sta
 
 TEST_CASE("every optimizer keeps the surface in the case through the penalty") {
   // The target reflector touches the case top: the unconstrained optimum lies above it.
-  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs"}) {
+  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "continuation"}) {
     CAPTURE(algorithm);
     Problem problem = test::smallProblem(std::string(R"({"algorithm": ")") + algorithm +
                                          R"(", "max_evaluations": 400, "step_mm": 4, "tolerance_relative": 0})");
@@ -161,4 +161,64 @@ TEST_CASE("graduated smoothing halves at every doubling and at the finest lattic
   CHECK(snapshot.smoothingDeg == 0.0);
   CHECK(snapshot.searchError == doctest::Approx(snapshot.errorUsed));
   CHECK(snapshot.errorUsed < snapshot.initialError);
+}
+
+namespace {
+// The fast far field of a shape sampled on a 4 × 8 lattice of the problem: a target that the
+// problem's 4 × 8 level can reach exactly (16 parameters under bilateral symmetry).
+CGammaMatrix farFieldOfShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size) {
+  std::vector<std::string> warnings;
+  ReflectorSurface surface = surfaceFromShape(problem, shape, size, warnings);
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Fast;
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), targetGridFromProblem(problem),
+                      problem.caseHeightMm, options);
+  evaluator.setLattice(surface.lattice());
+  return evaluator.evaluateHeights(surface.heights(), 0, 1).farField;
+}
+}  // namespace
+
+TEST_CASE("continuation runs its smoothing schedule at every level, every vertex exposed") {
+  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 40000, "tolerance_relative": 0})", 4, 8);
+  Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
+  designer.run();
+  DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  // smoothing_deg 0 means 20° for continuation; each pass under smoothing halves it (off below 1°).
+  const std::vector<double> schedule{20, 10, 5, 2.5, 1.25, 0};
+  REQUIRE(snapshot.history.size() >= schedule.size() + 1);
+  for (std::size_t k = 0; k < schedule.size(); ++k) CHECK(snapshot.history[k].smoothingDeg == schedule[k]);
+  bool doubled = false;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    if (entry.event != "resolution doubled") continue;
+    doubled = true;
+    CHECK(entry.nx == 4);
+    CHECK(entry.exposed == 16u);         // every vertex of the 4 × 8 level
+    CHECK(entry.smoothingDeg == 20.0);  // the schedule starts again
+  }
+  CHECK(doubled);
+  CHECK(snapshot.errorUsed < snapshot.initialError);
+}
+
+TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper's search stalls") {
+  // A paraboloid with the lamp at its focus, sampled on the 4 × 8 lattice: from the 30 mm plane
+  // the first few millimetres towards it raise Error_2 (the far fields do not overlap), so a
+  // local search stops far away; the smoothed schedule finds the basin.
+  const std::string budget = R"("max_evaluations": 40000, "tolerance_relative": 0.01)";
+  Problem paper = test::smallProblem("{" + budget + "}", 4, 8);
+  Problem continuation = test::smallProblem(R"({"algorithm": "continuation", )" + budget + "}", 4, 8);
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  CGammaMatrix target = farFieldOfShape(paper, paraboloid, {4, 8});
+  Designer a(paper, target, designSettingsFromProblem(paper));
+  a.run();
+  Designer b(continuation, target, designSettingsFromProblem(continuation));
+  b.run();
+  const double initial = b.snapshot().initialError;
+  CHECK(a.snapshot().initialError == doctest::Approx(initial));
+  INFO("paper " << a.bestErrorUsed() / initial << ", continuation " << b.bestErrorUsed() / initial);
+  CHECK(b.bestErrorUsed() <= 0.05 * initial);
+  CHECK(a.bestErrorUsed() > 0.2 * initial);
 }
