@@ -47,7 +47,7 @@ double fluxInCRange(const CGammaMatrix& matrix, double cLo, double cHi) {
 TEST_CASE("every bundled problem file loads and meshes its start and target") {
   auto dir = freshTempDir("assets");
   int count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(sourceDir() / "assets/problems")) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(sourceDir() / "assets/problems")) {
     if (entry.path().extension() != ".json") continue;
     ++count;
     for (const std::string shape : {"start", "target"}) {
@@ -58,8 +58,31 @@ TEST_CASE("every bundled problem file loads and meshes its start and target") {
       CHECK(result.exitCode == 0);
     }
   }
-  CHECK(count >= 9);  // example, circle, ellipse, l-shape, paper-A/B/C, measured-lamp, street-light
+  CHECK(count >= 12);  // example, circle, ellipse, l-shape, paper-A/B/C, measured-lamp, street-light, coarse/paper-A/B/C
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the coarse paper problems are A, B and C with the finest lattice at 4 x 8") {
+  // coarse/paper-X.json: the same setup and target shape, sampled on the 4 × 8 lattice the
+  // paper's runs converged at; 10 000 rays per traced evaluation; the continuation optimizer.
+  for (const std::string letter : {"A", "B", "C"}) {
+    INFO(letter);
+    nlohmann::json fine = nlohmann::json::parse(slurp(problemFile("paper-" + letter)));
+    nlohmann::json coarse = nlohmann::json::parse(slurp(problemFile("coarse/paper-" + letter)));
+    CHECK(coarse["name"] == "paper-" + letter + "-coarse");
+    CHECK(coarse["grid"]["max_nx"] == 4);
+    CHECK(coarse["grid"]["max_ny"] == 8);
+    CHECK(coarse["simulation"]["rays"] == 10000);
+    CHECK(coarse["optimizer"]["algorithm"] == "continuation");
+    for (nlohmann::json* problem : {&fine, &coarse}) {
+      problem->erase("name");
+      problem->erase("optimizer");
+      (*problem)["grid"].erase("max_nx");
+      (*problem)["grid"].erase("max_ny");
+      (*problem)["simulation"].erase("rays");
+    }
+    CHECK(coarse == fine);
+  }
 }
 
 TEST_CASE("the paper's targets A, B and C differ, and the start is far from each") {
