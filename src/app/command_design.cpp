@@ -30,7 +30,7 @@ namespace {
 struct DesignOptions {
   std::string problem, out, method, optimizer, log;
   double maxSeconds = -1;
-  bool resume = false, quiet = false;
+  bool resume = false, quiet = false, twoStage = false;
   int threads = 0;
 };
 
@@ -107,6 +107,7 @@ void runDesign(const DesignOptions& options) {
                      "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
+  if (options.twoStage) settings.optimizer.twoStage = true;
   settings.threads = options.threads;
   const std::filesystem::path dir(options.out);
   std::error_code error;
@@ -117,6 +118,20 @@ void runDesign(const DesignOptions& options) {
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
 
   const bool traced = settings.method == SimulationMethod::Trace;
+  // Two-stage: the fast stage first (a resumed run continues its traced stage from the checkpoint).
+  std::optional<FastStage> fastStage;
+  if (!options.resume) {
+    if (!options.quiet && traced && settings.optimizer.twoStage) std::cout << "fast stage " << problem.name << "\n" << std::flush;
+    fastStage = runFastStage(problem, settings);
+    if (fastStage && !options.quiet) {
+      const DesignSnapshot& s = fastStage->snapshot;
+      std::cout << "fast stage " << s.finishReason << " after " << s.pass << " passes, " << s.evaluations
+                << " evaluations, " << number(fastStage->wallSeconds, "%.1f") << " s: fast Error_used "
+                << number(s.history.empty() ? 0.0 : s.history.front().errorUsed) << " -> " << number(fastStage->bestErrorUsed)
+                << " on " << settings.startLattice->nx() << "x" << settings.startLattice->ny() << "; tracing from its design\n"
+                << std::flush;
+    }
+  }
   CGammaMatrix grid = targetGridFromProblem(problem);
   CGammaMatrix target = targetDistribution(problem, grid, options.threads, settings.method);
   Designer designer(problem, target, settings);
@@ -201,6 +216,15 @@ void runDesign(const DesignOptions& options) {
                                 {"exposed_vertices", level.exposedVertices}, {"error_used", level.errorUsed},
                                 {"bar", level.bar}});
   }
+  if (fastStage) {
+    const DesignSnapshot& s = fastStage->snapshot;
+    report["fast_stage"] = {{"finish_reason", s.finishReason},
+                            {"evaluations", s.evaluations},
+                            {"passes", s.pass},
+                            {"wall_seconds", fastStage->wallSeconds},
+                            {"initial_fast_error", s.history.empty() ? 0.0 : s.history.front().errorUsed},
+                            {"final_fast_error", fastStage->bestErrorUsed}};
+  }
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
   writeFileAtomic(dir / "report.json", report.dump(2) + "\n");
@@ -226,7 +250,9 @@ void addDesignCommand(CLI::App& app) {
       "Runs the problem's optimizer block (default: the paper's Status-ordered brute force) from the start\n"
       "shape on grid.nx x grid.ny, adding vertices and doubling the lattice up to grid.max_nx x grid.max_ny.\n"
       "One line per pass; Ctrl-C (SIGINT) or SIGTERM stops cleanly and writes the best so far. A checkpoint\n"
-      "(DIR/checkpoint.json) is written after every pass; --resume continues from it to the same end.");
+      "(DIR/checkpoint.json) is written after every pass; --resume continues from it to the same end.\n"
+      "--two-stage (optimizer.two_stage): a traced run first designs with the fast method for a quarter\n"
+      "of --max-seconds, then traces from that design; --resume continues the traced stage.");
   auto options = std::make_shared<DesignOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--out", options->out, "Output directory")->required();
@@ -235,6 +261,8 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
       ->check(CLI::Range(0.0, 1e9));
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");
+  command->add_flag("--two-stage", options->twoStage,
+                    "Traced runs: design with the fast method first (a quarter of the time), then trace from it");
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->add_option("--log", options->log, "Append one JSON line per pass to this file");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));

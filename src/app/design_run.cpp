@@ -61,15 +61,42 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final)};
 }
 
-DesignRun runMeasuredDesign(const Problem& problem, const DesignSettings& settings,
+std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings) {
+  if (!settings.optimizer.twoStage || settings.method != SimulationMethod::Trace) return std::nullopt;
+  constexpr double kFastShare = 0.25;
+  const auto begin = std::chrono::steady_clock::now();
+  DesignSettings fast = settings;
+  fast.method = SimulationMethod::Fast;
+  fast.checkpointPath.clear();
+  fast.optimizer.maxSeconds = settings.optimizer.maxSeconds * kFastShare;
+  fast.optimizer.maxRays = 0;  // the fast method traces none
+  CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
+  Designer designer(problem, std::move(target), fast);
+  runDesignerToEnd(designer);
+  FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed()};
+  stage.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  settings.startLattice = designer.lattice();
+  settings.startHeights = designer.heights();
+  for (double& h : settings.startHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);
+  settings.startPlain = true;
+  if (settings.optimizer.maxSeconds > 0) {
+    // What is left, and at least a moment for the traced stage to measure its start.
+    settings.optimizer.maxSeconds = std::max(settings.optimizer.maxSeconds - stage.wallSeconds, 1e-3);
+  }
+  return stage;
+}
+
+DesignRun runMeasuredDesign(const Problem& problem, const DesignSettings& requested,
                             const std::function<void(const DesignSnapshot&)>& onPass) {
+  DesignSettings settings = requested;
+  std::optional<FastStage> fastStage = runFastStage(problem, settings);
   CGammaMatrix grid = targetGridFromProblem(problem);
   CGammaMatrix target = targetDistribution(problem, grid, settings.threads, settings.method);
   Designer designer(problem, target, settings);
   if (onPass) designer.setPassListener(onPass);
-  runDesignerToEnd(designer);
+  runDesignerToEnd(designer);  // after a stop signal in the fast stage it ends at once on that design
   DesignSnapshot snapshot = designer.snapshot();
-  return {std::move(snapshot), measureDesign(problem, target, designer, settings)};
+  return {std::move(snapshot), measureDesign(problem, target, designer, settings), std::move(fastStage)};
 }
 
 }  // namespace reflector

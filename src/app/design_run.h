@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "geometry/lattice.h"
@@ -46,9 +47,25 @@ struct DesignMeasurement {
 DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& target, const Designer& designer,
                                 const DesignSettings& settings);
 
+// Two-stage runs (optimizer.two_stage with the tracer; the paper's section-11 idea): the fast
+// method designs first, against the fast far field of the same target, with a quarter of
+// max_seconds (unlimited when max_seconds is 0: it runs until it ends by itself) and no
+// checkpoint; the traced stage then starts from that design (settings.startLattice/Heights),
+// its first level on the plain Error_2, with what is left of max_seconds. The initial error is
+// still the problem's start shape's. A stop signal during the fast stage skips the traced one.
+struct FastStage {
+  DesignSnapshot snapshot;      // the fast run at its end
+  double wallSeconds = 0;       // its target simulation and run
+  double bestErrorUsed = 0;     // of its design against the fast target (cd·sr^½)
+};
+// Runs the fast stage when settings ask for two stages and trace, and points settings at its
+// design (start, and max_seconds reduced by the stage's wall time). Otherwise returns nothing.
+std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings);
+
 struct DesignRun {
   DesignSnapshot snapshot;  // at the end of the run
   DesignMeasurement measurement;
+  std::optional<FastStage> fastStage;  // two-stage runs
 };
 // A whole run for a problem without checkpoint or resume: the target simulated with the
 // settings' method (targetDistribution), the designer run to the end (onPass called on the

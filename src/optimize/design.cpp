@@ -109,14 +109,21 @@ void Designer::initialize() {
   // The start shape on the start lattice, every wrapper vertex exposed (paper: 2 × 4, 4 under
   // bilateral symmetry).
   std::vector<std::string> warnings;
-  LatticeSize size = startLatticeSize(problem_);
-  ReflectorSurface start = surfaceFromShape(problem_, problem_.start, size, warnings);
-  Lattice lattice = start.lattice();
+  std::optional<Lattice> startLattice = settings_.startLattice;
+  std::vector<double> startHeights = settings_.startHeights;
+  if (!startLattice) {
+    ReflectorSurface start = surfaceFromShape(problem_, problem_.start, startLatticeSize(problem_), warnings);
+    startLattice = start.lattice();
+    startHeights = start.heights();
+  } else if (startHeights.size() != startLattice->pointCount()) {
+    throw std::invalid_argument("Designer: startHeights does not match startLattice");
+  }
+  const Lattice& lattice = *startLattice;
   ParameterMap map(lattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
   std::vector<std::size_t> all(map.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  buildLevel(lattice, map.symmetrize(start.heights()), all);
-  evaluator_->setSmoothing(initialSmoothingDeg());
+  buildLevel(lattice, map.symmetrize(startHeights), all);
+  evaluator_->setSmoothing(settings_.startPlain ? 0.0 : initialSmoothingDeg());
   current_ = objective()(parameters_, settings_.optimizer.raysStart, passSeed(settings_.optimizer.seed, 0));
   initialError_ = current_.rawErrorUsed;
   initialBar_ = current_.rawBar;
@@ -541,12 +548,17 @@ void Designer::recordBest() {
 
 Lattice Designer::lattice() const {
   if (!bestHeights_.empty()) return problem_.lattice(bestNx_, bestNy_);
+  if (!level_ && settings_.startLattice) return *settings_.startLattice;
   if (!level_) return problem_.lattice(startLatticeSize(problem_).nx, startLatticeSize(problem_).ny);
   return *level_->lattice;
 }
 
 std::vector<double> Designer::heights() const {
   if (!bestHeights_.empty()) return bestHeights_;
+  if (!level_ && settings_.startLattice) {
+    ParameterMap map(*settings_.startLattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
+    return map.symmetrize(settings_.startHeights);
+  }
   if (!level_) {
     // Stopped before the first evaluation: the start shape is the best so far.
     std::vector<std::string> warnings;

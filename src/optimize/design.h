@@ -50,6 +50,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -68,6 +69,12 @@ struct DesignSettings {
   SimulationMethod method = SimulationMethod::Fast;
   int threads = 0;
   std::filesystem::path checkpointPath;               // empty: no checkpoint
+  // A start that replaces the problem's start shape and lattice (a two-stage run's traced stage
+  // starts from the fast stage's design): lattice heights, pointCount() of startLattice.
+  // startPlain: the first level searches the plain Error_2 (no smoothing schedule there).
+  std::optional<Lattice> startLattice;
+  std::vector<double> startHeights;
+  bool startPlain = false;
 };
 // The problem's settings: its optimizer block and simulation method.
 DesignSettings designSettingsFromProblem(const Problem& problem);

@@ -55,6 +55,8 @@
 //     rays                   object: start simulation.rays (rays of a first evaluation),
 //                            growth 4 (2..64: × per filtering round), max 16 × start
 //     max_passes_per_level   50 (>= 1): passes at one wrapper before vertices are added anyway
+//     two_stage              false: a traced run designs with the fast method first (a quarter of
+//                            max_seconds), then traces from that design (app/design_run.h)
 //     smoothing_deg          0 (0..90): σ of the angular smoothing of the optimized Error_2 at
 //                            the start lattice (photometry/smoothing.h); halved at every
 //                            resolution doubling and, at the finest lattice, each time the
@@ -163,6 +165,7 @@ struct OptimizerSpec {
   std::uint64_t raysMax = 3200000;
   int maxPassesPerLevel = 50;
   double smoothingDeg = 0.0;
+  bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
 };
 
 struct Problem {

@@ -64,7 +64,8 @@ TEST_CASE("every bundled problem file loads and meshes its start and target") {
 
 TEST_CASE("the coarse paper problems are A, B and C with the finest lattice at 4 x 8") {
   // coarse/paper-X.json: the same setup and target shape, sampled on the 4 × 8 lattice the
-  // paper's runs converged at; 10 000 rays per traced evaluation; the continuation optimizer.
+  // paper's runs converged at; 10 000 rays per traced evaluation; the continuation optimizer,
+  // two-stage when traced.
   for (const std::string letter : {"A", "B", "C"}) {
     INFO(letter);
     nlohmann::json fine = nlohmann::json::parse(slurp(problemFile("paper-" + letter)));
@@ -74,6 +75,7 @@ TEST_CASE("the coarse paper problems are A, B and C with the finest lattice at 4
     CHECK(coarse["grid"]["max_ny"] == 8);
     CHECK(coarse["simulation"]["rays"] == 10000);
     CHECK(coarse["optimizer"]["algorithm"] == "continuation");
+    CHECK(coarse["optimizer"]["two_stage"] == true);
     for (nlohmann::json* problem : {&fine, &coarse}) {
       problem->erase("name");
       problem->erase("optimizer");

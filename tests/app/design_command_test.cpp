@@ -102,6 +102,25 @@ TEST_CASE("SIGINT stops design cleanly and writes the best so far") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design --two-stage traces from the fast stage's design and reports both") {
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 6000, "max_rays": 2000000, "rays": {"start": 2000, "max": 8000}})");
+  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --two-stage --max-seconds 0 --threads 2 --out " +
+                                      quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("fast stage ") != std::string::npos);
+  CHECK(result.output.find("tracing from its design") != std::string::npos);
+  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  REQUIRE(report.contains("fast_stage"));
+  CHECK(report["fast_stage"]["evaluations"].get<int>() > 0);
+  CHECK(report["fast_stage"]["final_fast_error"].get<double>() < report["fast_stage"]["initial_fast_error"].get<double>());
+  CHECK(report["method"] == "trace");
+  CHECK(report["final_error"]["bar"].get<double>() > 0.0);
+  CHECK(report["relative_error"].get<double>() < 1.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --help has an example") {
   CommandResult result = runReflector("design --help");
   CHECK(result.exitCode == 0);
