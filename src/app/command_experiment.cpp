@@ -209,11 +209,16 @@ void runTable1(const ExperimentOptions& options) {
       DesignSettings settings = designSettingsFromProblem(problem);
       settings.method = method;
       settings.optimizer.maxSeconds = fast ? fastSeconds : traceSeconds;
-      const char* methodName = fast ? "fast" : "trace";
+      const char* methodName = fast ? "fast" : settings.optimizer.twoStage ? "fast+trace" : "trace";
       RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
       ++done;
-      const DesignSnapshot& s = r.run.snapshot;
+      DesignSnapshot s = r.run.snapshot;
       const DesignMeasurement& m = r.run.measurement;
+      if (r.run.fastStage) {
+        // Two-stage: the fast stage's evaluations and time count too.
+        s.evaluations += r.run.fastStage->snapshot.evaluations;
+        s.seconds += r.run.fastStage->wallSeconds;
+      }
       // Outer: the wrapper levels (vertex additions and resolution doublings); inner: the last
       // level's passes.
       const int outer = static_cast<int>(s.levels.size());
@@ -242,7 +247,9 @@ void runTable1(const ExperimentOptions& options) {
              "rays and one seed (the fast method has no bar). Outer/inner: wrapper levels used (vertex additions "
              "and resolution doublings) / passes at the last level; the paper's FnD column is our fast method, "
              "its LTR column our tracer. Seconds: the optimizer's wall time (CSV wall_seconds adds the target "
-             "simulation and the final measurement).",
+             "simulation and the final measurement). fast+trace: a two-stage run (optimizer.two_stage), the "
+             "fast method first within a quarter of the time, then the tracer from its design; its evaluations "
+             "and seconds include the fast stage's, passes and levels are the traced stage's.",
              stoppedNote(done, 6));
 }
 

@@ -49,10 +49,10 @@ Csv readCsv(const std::filesystem::path& path) {
 }
 
 // Runs one table with tiny budgets (0.2 s a run, 1 % of the rays) on the bundled problems.
-Csv runTable(const std::filesystem::path& dir, const std::string& table, std::string& markdown) {
+Csv runTable(const std::filesystem::path& dir, const std::string& table, std::string& markdown,
+             const std::filesystem::path& problems = sourceDir() / "assets" / "problems") {
   CommandResult result = runReflector("experiment " + table + " --out " + quoted(dir) +
-                                      " --max-seconds 0.2 --ray-scale 0.01 --problems " +
-                                      quoted(sourceDir() / "assets" / "problems"));
+                                      " --max-seconds 0.2 --ray-scale 0.01 --problems " + quoted(problems));
   INFO(result.output);
   REQUIRE(result.exitCode == 0);
   CHECK(result.output.find("wrote") != std::string::npos);
@@ -117,6 +117,20 @@ TEST_CASE("experiment table1 runs A, B, C with both methods and writes the paper
   CHECK(csv.number(3, "paper_final") == doctest::Approx(0.19));
   CHECK(csv.number(1, "paper_relative") == doctest::Approx(0.17 / 1.8));
   CHECK(markdown.find("0.278 ± 0.004") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment table1 on the coarse problems runs their traced rows in two stages") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "table1", markdown, sourceDir() / "assets" / "problems" / "coarse");
+  REQUIRE(csv.rows.size() == 6);
+  checkNoWorse(csv);
+  CHECK(csv.rows[0][0] == "paper-A-coarse");
+  CHECK(csv.rows[0][1] == "fast");
+  CHECK(csv.rows[1][1] == "fast+trace");
+  CHECK(csv.number(1, "evaluations") > 0);
+  CHECK(markdown.find("fast+trace: a two-stage run") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
