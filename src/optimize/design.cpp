@@ -127,6 +127,8 @@ void Designer::initialize() {
   current_ = objective()(parameters_, settings_.optimizer.raysStart, passSeed(settings_.optimizer.seed, 0));
   initialError_ = current_.rawErrorUsed;
   initialBar_ = current_.rawBar;
+  roundStartError_ = current_.rawErrorUsed;
+  roundStartBar_ = current_.rawBar;
   initialized_ = true;
   levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
   recordBest();
@@ -389,6 +391,13 @@ void Designer::runPass() {
         } else if (reduceSmoothing()) {
           event = "smoothing halved";
           changed = true;
+        } else if (continuation && roundStartError_ - current_.rawErrorUsed >
+                                       std::max(roundStartBar_ + current_.rawBar, kMinimumGain * roundStartError_)) {
+          // Continuation at the finest lattice: a schedule that still gained starts again from
+          // its result (another basin may open under the blur); one that gained nothing ends it.
+          evaluator_->setSmoothing(initialSmoothingDeg());
+          event = "schedule restarted";
+          changed = true;
         } else {
           finished_ = true;
           finishReason_ = "no vertex left to add at the finest lattice";
@@ -397,6 +406,8 @@ void Designer::runPass() {
       if (changed) {
         // The wrapped surface changed as the data grew: measure the new base.
         current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
+        roundStartError_ = current_.rawErrorUsed;
+        roundStartBar_ = current_.rawBar;
         checkTermination();
       }
     }
@@ -621,6 +632,8 @@ nlohmann::json Designer::checkpoint() const {
   j["smoothing_deg"] = evaluator_->smoothingDeg();
   j["far_field"] = current_.farField.values;
   j["initial_error"] = initialError_;
+  j["round_start_error"] = roundStartError_;
+  j["round_start_bar"] = roundStartBar_;
   j["initial_bar"] = initialBar_;
   j["step_mm"] = stepMm_;
   j["pass"] = pass_;
@@ -689,6 +702,8 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       throw errorAtKey(source, "far_field", "does not match the target grid");
     }
     initialError_ = j.at("initial_error").get<double>();
+    roundStartError_ = j.value("round_start_error", initialError_);
+    roundStartBar_ = j.value("round_start_bar", 0.0);
     initialBar_ = j.at("initial_bar").get<double>();
     stepMm_ = j.at("step_mm").get<double>();
     pass_ = j.at("pass").get<int>();

@@ -27,7 +27,8 @@
 //     at one stage of a smoothing schedule σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
 //     0) down to the plain Error_2, σ0 (mm) = 0.5 mm/° × σ at the level's first stage, 0.3 mm/° × σ
 //     later, 0.15 × step_mm once plain; plain passes repeat while they improve, then the lattice
-//     doubles and the schedule starts again at σ0. A blurred far field has one broad basin where
+//     doubles and the schedule starts again at σ0; at the finest lattice it starts again from its
+//     result as long as the previous round lowered the plain Error_used beyond the noise. A blurred far field has one broad basin where
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
@@ -189,6 +190,7 @@ class Designer {
   std::vector<double> parameters_;
   Evaluation current_;
   double initialError_ = 0, initialBar_ = 0;
+  double roundStartError_ = 0, roundStartBar_ = 0;  // plain Error_used when the level or the schedule (continuation) began
   double stepMm_ = 0;
   int pass_ = 0, passesAtLevel_ = 0;
   double secondsBefore_ = 0;  // elapsed in earlier runs (resumed)

@@ -222,3 +222,27 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
   CHECK(b.bestErrorUsed() <= 0.05 * initial);
   CHECK(a.bestErrorUsed() > 0.2 * initial);
 }
+
+TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains") {
+  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 80000, "tolerance_relative": 0})");
+  Designer designer(problem, test::farFieldOfParameters(problem, {52, 18, 44, 9}), designSettingsFromProblem(problem));
+  designer.run();
+  DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  // The fast method is deterministic, so a restart's re-measured base is the round's result.
+  double roundStart = snapshot.history.front().errorUsed;
+  int restarts = 0;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    if (entry.event != "schedule restarted") continue;
+    ++restarts;
+    CHECK(entry.smoothingDeg == 20.0);
+    CHECK(entry.errorUsed < (1.0 - 1e-3) * roundStart);  // the round before it gained
+    roundStart = entry.errorUsed;
+  }
+  CHECK(restarts >= 1);
+  if (snapshot.finishReason == "no vertex left to add at the finest lattice") {
+    CHECK(snapshot.history.back().errorUsed >= (1.0 - 1e-3) * roundStart);  // the last round gained nothing
+  } else {
+    CHECK(snapshot.finishReason == "evaluation budget spent");
+  }
+}
