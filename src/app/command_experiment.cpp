@@ -168,6 +168,16 @@ RunResult runOne(const Problem& problem, DesignSettings settings, const Experime
   return result;
 }
 
+// The run's snapshot with a two-stage run's fast stage counted in its evaluations and seconds.
+DesignSnapshot countingFastStage(const DesignRun& run) {
+  DesignSnapshot snapshot = run.snapshot;
+  if (run.fastStage) {
+    snapshot.evaluations += run.fastStage->snapshot.evaluations;
+    snapshot.seconds += run.fastStage->wallSeconds;
+  }
+  return snapshot;
+}
+
 double relative(const Evaluation& final, const Evaluation& initial) {
   return initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
 }
@@ -212,13 +222,8 @@ void runTable1(const ExperimentOptions& options) {
       const char* methodName = fast ? "fast" : settings.optimizer.twoStage ? "fast+trace" : "trace";
       RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
       ++done;
-      DesignSnapshot s = r.run.snapshot;
+      const DesignSnapshot s = countingFastStage(r.run);
       const DesignMeasurement& m = r.run.measurement;
-      if (r.run.fastStage) {
-        // Two-stage: the fast stage's evaluations and time count too.
-        s.evaluations += r.run.fastStage->snapshot.evaluations;
-        s.seconds += r.run.fastStage->wallSeconds;
-      }
       // Outer: the wrapper levels (vertex additions and resolution doublings); inner: the last
       // level's passes.
       const int outer = static_cast<int>(s.levels.size());
@@ -288,7 +293,7 @@ void runTable2(const ExperimentOptions& options) {
     settings.optimizer.maxSeconds = seconds;
     RunResult r = runOne(problem, settings, options, "table2 " + problem.name + " ratio " + number(paper.ratio, "%g"));
     ++done;
-    const DesignSnapshot& s = r.run.snapshot;
+    const DesignSnapshot s = countingFastStage(r.run);
     const DesignMeasurement& m = r.run.measurement;
     const double initialOverFinal = m.final.errorUsed > 0 ? m.initial.errorUsed / m.final.errorUsed : 0.0;
     table.csvRows.push_back({csvNumber(paper.ratio), csvNumber(problem.material.diffuse),
@@ -313,7 +318,11 @@ void runTable2(const ExperimentOptions& options) {
                  " (diffuse = total·r/(1+r), specular = total/(1+r)), exponent " +
                  number(base.material.exponent, "%g") +
                  "; its target is the target shape traced with that row's material. The paper's \"ratio\" is "
-                 "initial / final (larger is better).",
+                 "initial / final (larger is better)." +
+                 std::string(base.optimizerSpec.twoStage
+                                 ? " Two-stage runs (optimizer.two_stage): the fast method (a perfect mirror) first, "
+                                   "then the tracer with the row's material; evaluations and seconds count both."
+                                 : ""),
              stoppedNote(done, 4));
 }
 

@@ -156,6 +156,19 @@ TEST_CASE("experiment table2 varies the Phong diffuse-to-specular ratio on A") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("experiment table2 on the coarse problems says its runs are two-stage") {
+  auto dir = freshTempDir("experiment");
+  std::string markdown;
+  Csv csv = runTable(dir, "table2", markdown, sourceDir() / "assets" / "problems" / "coarse");
+  REQUIRE(csv.rows.size() == 4);
+  checkNoWorse(csv);
+  CHECK(markdown.find("Two-stage runs (optimizer.two_stage)") != std::string::npos);
+  std::string plain;
+  runTable(dir, "table2", plain);
+  CHECK(plain.find("Two-stage runs") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("experiment table3 measures the wrap error of A, B, C against the unwrapped far field") {
   auto dir = freshTempDir("experiment");
   std::string markdown;
