@@ -105,6 +105,9 @@ void runNlopt(nlopt::algorithm algorithm, Tracker& tracker, const std::vector<do
     for (double& value : x) value = std::clamp(value, 0.0, options.caseHeightMm);
   }
   double value = 0;
+  // PRAXIS draws random numbers from NLopt's own generator, seeded from the clock unless set
+  // (per thread): seed it, so a run repeats exactly.
+  nlopt::srand(options.seed);
   try {
     optimizer.optimize(x, value);
   } catch (const nlopt::forced_stop&) {

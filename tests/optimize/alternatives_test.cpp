@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <thread>
+#include <chrono>
 
 using namespace reflector;
 
@@ -63,11 +65,31 @@ TEST_CASE("continuation's restarts leave a local basin that a single CMA-ES run 
   for (double v : restarted.parameters) CHECK(std::abs(v - 30.0) < 0.2);
 }
 
+TEST_CASE("PRAXIS repeats exactly: NLopt's generator is seeded from the options, not the clock") {
+  // PRAXIS draws random steps when its line searches stall, as they do on these wells.
+  auto wells = [](const std::vector<double>& x, std::uint64_t, std::uint64_t) {
+    Evaluation evaluation;
+    for (double v : x) evaluation.errorUsed += 0.05 * (v - 30) * (v - 30) + 3.0 * (1.0 - std::cos(2.0 * M_PI * (v - 30) / 4.0));
+    return evaluation;
+  };
+  SearchOptions options;
+  options.stepMm = 3.0;
+  options.maxEvaluations = 800;
+  options.seed = 4;
+  const std::vector<double> start{38.0, 22.0, 38.0, 22.0};
+  SearchResult a = runAlternative(OptimizerAlgorithm::Praxis, wells, start, options);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // a clock seed would differ now
+  SearchResult b = runAlternative(OptimizerAlgorithm::Praxis, wells, start, options);
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(a.parameters == b.parameters);
+}
+
 TEST_CASE("seeded alternatives repeat exactly; a stop request ends them at once") {
   SearchOptions options;
   options.maxEvaluations = 100;
   options.seed = 9;
-  for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Continuation}) {
+  for (OptimizerAlgorithm algorithm : {OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes, OptimizerAlgorithm::Continuation,
+                                       OptimizerAlgorithm::Praxis}) {
     CAPTURE(optimizerAlgorithmName(algorithm));
     SearchResult a = runAlternative(algorithm, bowl, {30.0, 30.0, 30.0}, options);
     SearchResult b = runAlternative(algorithm, bowl, {30.0, 30.0, 30.0}, options);
