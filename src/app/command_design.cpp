@@ -107,7 +107,13 @@ void runDesign(const DesignOptions& options) {
                      "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
-  if (options.twoStage) settings.optimizer.twoStage = true;
+  if (options.twoStage) {
+    if (settings.method != SimulationMethod::Trace) {
+      throw errorAtKey("design", "--two-stage",
+                       "needs the tracer (--method trace or simulation.method \"trace\"): a fast run has no second stage");
+    }
+    settings.optimizer.twoStage = true;
+  }
   settings.threads = options.threads;
   const std::filesystem::path dir(options.out);
   std::error_code error;

@@ -137,7 +137,7 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
                          Bad{R"({"algorithm": "newton"})", "", "optimizer.algorithm"},
                          Bad{R"({"step_mm": -1})", "", "optimizer.step_mm"},
                          Bad{"{}", "--optimizer newton", "--optimizer"}, Bad{"{}", "--method slow", "--method"},
-                         Bad{"{}", "--resume", "--resume"}}) {
+                         Bad{"{}", "--resume", "--resume"}, Bad{"{}", "--two-stage", "--two-stage"}}) {
     CAPTURE(bad.optimizer);
     CAPTURE(bad.arguments);
     auto problem = writeProblem(dir, bad.optimizer);
