@@ -18,6 +18,16 @@ Evaluation bowl(const std::vector<double>& x, std::uint64_t, std::uint64_t) {
   evaluation.error2 = evaluation.errorUsed;
   return evaluation;
 }
+
+// Rastrigin-like (mm): cosine wells 4 mm apart over a shallow bowl centred at 30 mm per parameter.
+Evaluation wells(const std::vector<double>& x, std::uint64_t, std::uint64_t) {
+  Evaluation evaluation;
+  for (double v : x) {
+    const double d = v - 30.0;
+    evaluation.errorUsed += 0.05 * d * d + 3.0 * (1.0 - std::cos(2.0 * M_PI * d / 4.0));
+  }
+  return evaluation;
+}
 }  // namespace
 
 TEST_CASE("every alternative finds the bowl's minimum within its evaluation budget") {
@@ -41,17 +51,8 @@ TEST_CASE("every alternative finds the bowl's minimum within its evaluation budg
 }
 
 TEST_CASE("continuation's restarts leave a local basin that a single CMA-ES run stays in") {
-  // Rastrigin-like in 4 parameters (mm): cosine wells 4 mm apart over a bowl centred at 30 mm;
-  // the start sits in a well 8 mm off. With σ0 = 3 mm a single run converges into the nearest
-  // wells; the restarts with doubled populations reach the global well.
-  auto wells = [](const std::vector<double>& x, std::uint64_t, std::uint64_t) {
-    Evaluation evaluation;
-    for (double v : x) {
-      const double d = v - 30.0;
-      evaluation.errorUsed += 0.05 * d * d + 3.0 * (1.0 - std::cos(2.0 * M_PI * d / 4.0));
-    }
-    return evaluation;
-  };
+  // The wells in 4 parameters; the start sits in a well 8 mm off. With σ0 = 3 mm a single run
+  // converges into the nearest wells; the restarts with doubled populations reach the global well.
   SearchOptions options;
   options.stepMm = 3.0;
   options.maxEvaluations = 6000;
@@ -66,12 +67,7 @@ TEST_CASE("continuation's restarts leave a local basin that a single CMA-ES run 
 }
 
 TEST_CASE("PRAXIS repeats exactly: NLopt's generator is seeded from the options, not the clock") {
-  // PRAXIS draws random steps when its line searches stall, as they do on these wells.
-  auto wells = [](const std::vector<double>& x, std::uint64_t, std::uint64_t) {
-    Evaluation evaluation;
-    for (double v : x) evaluation.errorUsed += 0.05 * (v - 30) * (v - 30) + 3.0 * (1.0 - std::cos(2.0 * M_PI * (v - 30) / 4.0));
-    return evaluation;
-  };
+  // PRAXIS draws random steps when its line searches stall, as they do on the wells.
   SearchOptions options;
   options.stepMm = 3.0;
   options.maxEvaluations = 800;
