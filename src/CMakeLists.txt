@@ -37,9 +37,9 @@ find_package(NLopt REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 reflector_add_module(optimize
   SOURCES optimize/objective.cpp optimize/status.cpp optimize/brute_force.cpp optimize/alternatives.cpp
-          optimize/design.cpp
+          optimize/conic_start.cpp optimize/design.cpp
   DEPENDS reflector_simulation nlohmann_json::nlohmann_json
-  PRIVATE_DEPENDS NLopt::nlopt Eigen3::Eigen)
+  PRIVATE_DEPENDS NLopt::nlopt Eigen3::Eigen TBB::tbb)
 
 reflector_add_module(app
   SOURCES app/command_simulate.cpp app/cli.cpp app/command_info.cpp app/command_mesh.cpp app/mesh_summary.cpp app/command_convert.cpp app/photometric_summary.cpp

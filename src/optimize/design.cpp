@@ -9,6 +9,7 @@
 #include "geometry/resolution.h"
 #include "optimize/alternatives.h"
 #include "optimize/brute_force.h"
+#include "optimize/conic_start.h"
 #include "optimize/status.h"
 #include "simulation/optical_set.h"
 
@@ -31,6 +32,17 @@ constexpr double kContinuationStepPerDeg = 0.3;       // … at the later stages
 constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the smoothing is off
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
+constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
+constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
+
+EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& settings) {
+  EvaluatorOptions options;
+  options.method = settings.method;
+  options.maxBounces = problem.simulation.maxBounces;
+  options.batches = std::max(2, problem.simulation.batches);
+  options.threads = settings.threads;
+  return options;
+}
 
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
@@ -46,13 +58,8 @@ DesignSettings designSettingsFromProblem(const Problem& problem) {
 
 Designer::Designer(const Problem& problem, CGammaMatrix target, DesignSettings settings)
     : problem_(problem), settings_(std::move(settings)) {
-  EvaluatorOptions options;
-  options.method = settings_.method;
-  options.maxBounces = problem.simulation.maxBounces;
-  options.batches = std::max(2, problem.simulation.batches);
-  options.threads = settings_.threads;
   evaluator_ = std::make_unique<Evaluator>(lampFromProblem(problem), materialFromProblem(problem), std::move(target),
-                                           problem.caseHeightMm, options);
+                                           problem.caseHeightMm, evaluatorOptions(problem, settings_));
   stepMm_ = settings_.optimizer.stepMm;
   startTime_ = std::chrono::steady_clock::now();
 }
@@ -135,6 +142,65 @@ void Designer::initialize() {
   history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_,
                       evaluator_->smoothingDeg(), 0, evaluator_->evaluations(), evaluator_->raysTraced(), 0.0, "initial"});
   checkTermination();
+  if (!finished_ && !settings_.startLattice && conicStartEnabled(settings_.optimizer)) runConicStart();
+}
+
+void Designer::runConicStart() {
+  const OptimizerSpec& spec = settings_.optimizer;
+  const Vec2 axis(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y);
+  // The finest lattice the doublings reach with at most kConicLatticeParameters parameters.
+  Lattice lattice = *level_->lattice;
+  while (canDouble(lattice, problem_.grid.maxNx, problem_.grid.maxNy)) {
+    Lattice next = lattice.withResolution(2 * lattice.nx(), 2 * lattice.ny());
+    if (ParameterMap(next, problem_.symmetry, axis).parameterCount() > kConicLatticeParameters) break;
+    lattice = next;
+  }
+  ParameterMap map(lattice, problem_.symmetry, axis);
+  evaluator_->setLattice(lattice);
+  ConicStartOptions options;
+  options.rays = spec.raysStart;
+  options.seed = passSeed(spec.seed, 0) ^ 3;
+  options.caseHeightMm = problem_.caseHeightMm;
+  options.axis = axis;
+  // The fast method's starts run two at a time (its evaluations are too small to share well);
+  // the tracer parallelizes each evaluation instead.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int threads = settings_.threads > 0 ? settings_.threads : static_cast<int>(cores);
+  options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threads) : 1;
+  options.goodEnough = std::max(spec.toleranceAbsolute, spec.toleranceRelative * initialError_);
+  options.maxEvaluations = spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0;
+  auto makeEvaluator = [this] {
+    return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),
+                                       problem_.caseHeightMm, evaluatorOptions(problem_, settings_));
+  };
+  // Polled from the parallel starts too: only the stop flag and the clock (the evaluation
+  // budget is checked between groups of starts).
+  ConicStartResult found =
+      conicStart(*evaluator_, map, options, [this] { return stopRequested_.load() || timeExhausted(); }, makeEvaluator);
+  const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
+  if (stopRequested_ || found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
+    // Cut short or no better than the start: the lattice search starts from the start shape.
+    evaluator_->setLattice(*level_->lattice);
+    evaluator_->setSmoothing(initialSmoothingDeg());
+    history_.push_back({0, lattice.nx(), lattice.ny(), map.parameterCount(), current_.rawErrorUsed, current_.rawBar, stepMm_,
+                        0.0, found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds, "conic start rejected"});
+    checkTermination();
+    return;
+  }
+  std::vector<std::size_t> all(map.parameterCount());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  buildLevel(lattice, found.heights, all);
+  current_ = found.evaluation;
+  levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
+  recordBest();
+  history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_, 0.0,
+                      found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds, "conic start"});
+  checkTermination();
+  // The lattice search goes on from the conic, under a mild smoothing (a fine-tuning schedule).
+  evaluator_->setSmoothing(std::min(kConicWarmSmoothingDeg, initialSmoothingDeg()));
+  current_ = objective()(parameters_, spec.raysStart, passSeed(spec.seed, 0) ^ 1);
+  roundStartError_ = current_.rawErrorUsed;
+  roundStartBar_ = current_.rawBar;
 }
 
 bool Designer::timeExhausted() const {

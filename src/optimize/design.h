@@ -77,6 +77,10 @@ struct DesignSettings {
   std::vector<double> startHeights;
   bool startPlain = false;
 };
+// Whether a run starts with the conic search (optimizer.conic_start; default: with continuation).
+inline bool conicStartEnabled(const OptimizerSpec& spec) {
+  return spec.conicStart.value_or(spec.algorithm == OptimizerAlgorithm::Continuation);
+}
 // The problem's settings: its optimizer block and simulation method.
 DesignSettings designSettingsFromProblem(const Problem& problem);
 
@@ -161,6 +165,9 @@ class Designer {
  private:
   struct Level;
   void initialize();
+  // The conic start (conic_start.h) on the finest lattice with at most 64 parameters; the
+  // lattice search continues there from the conic when it beats the start shape.
+  void runConicStart();
   void buildLevel(const Lattice& lattice, std::vector<double> surfaceHeights, const std::vector<std::size_t>& exposed);
   void runPass();
   bool addVertices();

@@ -232,6 +232,11 @@ class Parser {
       if (!value.is_boolean()) throw reader.error("common_random_numbers", "must be true or false, got " + typeName(value));
       spec.commonRandomNumbers = value.get<bool>();
     }
+    if (reader.has("conic_start")) {
+      const Json& value = object.at("conic_start");
+      if (!value.is_boolean()) throw reader.error("conic_start", "must be true or false, got " + typeName(value));
+      spec.conicStart = value.get<bool>();
+    }
     if (reader.has("two_stage")) {
       const Json& value = object.at("two_stage");
       if (!value.is_boolean()) throw reader.error("two_stage", "must be true or false, got " + typeName(value));

@@ -165,6 +165,7 @@ struct OptimizerSpec {
   std::uint64_t raysMax = 3200000;
   int maxPassesPerLevel = 50;
   double smoothingDeg = 0.0;
+  std::optional<bool> conicStart;  // start with the biconic search (optimize/conic_start.h); unset: with continuation
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
 };
 

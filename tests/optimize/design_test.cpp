@@ -163,23 +163,8 @@ TEST_CASE("graduated smoothing halves at every doubling and at the finest lattic
   CHECK(snapshot.errorUsed < snapshot.initialError);
 }
 
-namespace {
-// The fast far field of a shape sampled on a 4 × 8 lattice of the problem: a target that the
-// problem's 4 × 8 level can reach exactly (16 parameters under bilateral symmetry).
-CGammaMatrix farFieldOfShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size) {
-  std::vector<std::string> warnings;
-  ReflectorSurface surface = surfaceFromShape(problem, shape, size, warnings);
-  EvaluatorOptions options;
-  options.method = SimulationMethod::Fast;
-  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), targetGridFromProblem(problem),
-                      problem.caseHeightMm, options);
-  evaluator.setLattice(surface.lattice());
-  return evaluator.evaluateHeights(surface.heights(), 0, 1).farField;
-}
-}  // namespace
-
 TEST_CASE("continuation runs its smoothing schedule at every level, every vertex exposed") {
-  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 40000, "tolerance_relative": 0})", 4, 8);
+  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 40000, "tolerance_relative": 0})", 4, 8);
   Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -206,12 +191,12 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
   // local search stops far away; the smoothed schedule finds the basin.
   const std::string budget = R"("max_evaluations": 40000, "tolerance_relative": 0.01)";
   Problem paper = test::smallProblem("{" + budget + "}", 4, 8);
-  Problem continuation = test::smallProblem(R"({"algorithm": "continuation", )" + budget + "}", 4, 8);
+  Problem continuation = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, )" + budget + "}", 4, 8);
   ShapeSpec paraboloid;
   paraboloid.kind = ShapeKind::Paraboloid;
   paraboloid.focusMm = Vec3(0, 0, 10);
   paraboloid.focalLengthMm = 48;
-  CGammaMatrix target = farFieldOfShape(paper, paraboloid, {4, 8});
+  CGammaMatrix target = test::farFieldOfShape(paper, paraboloid, {4, 8});
   Designer a(paper, target, designSettingsFromProblem(paper));
   a.run();
   Designer b(continuation, target, designSettingsFromProblem(continuation));
@@ -224,7 +209,7 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
 }
 
 TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains") {
-  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 80000, "tolerance_relative": 0})");
+  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 80000, "tolerance_relative": 0})");
   Designer designer(problem, test::farFieldOfParameters(problem, {52, 18, 44, 9}), designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -245,4 +230,42 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
   } else {
     CHECK(snapshot.finishReason == "evaluation budget spent");
   }
+}
+
+TEST_CASE("continuation starts from the conic search on the finest lattice with at most 64 parameters") {
+  // The paper-B trough sampled on 4 × 8: the conic search finds it; the start lattice is 2 × 4.
+  ShapeSpec trough;
+  trough.kind = ShapeKind::Trough;
+  trough.axis = 'x';
+  trough.radiusMm = 100;
+  trough.axisHeightMm = -40;
+  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "tolerance_relative": 0.001})", 4, 8);
+  REQUIRE(conicStartEnabled(problem.optimizerSpec));
+  Designer designer(problem, test::farFieldOfShape(problem, trough, {4, 8}), designSettingsFromProblem(problem));
+  designer.run();
+  DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  REQUIRE(snapshot.history.size() >= 2);
+  CHECK(snapshot.history[0].event == "initial");
+  CHECK(snapshot.history[0].nx == 2);
+  const DesignHistoryEntry& conic = snapshot.history[1];
+  CHECK(conic.event == "conic start");
+  CHECK(conic.nx == 4);
+  CHECK(conic.exposed == 16u);
+  CHECK(conic.familySize == 900u);  // the grid
+  CHECK(snapshot.finishReason == "tolerance reached");
+  CHECK(designer.bestErrorUsed() <= 1e-3 * snapshot.initialError);
+  CHECK(designer.lattice().nx() == 4);
+  REQUIRE(snapshot.levels.size() >= 2);
+  CHECK(snapshot.levels[1].nx == 4);
+
+  // Off unless asked for with the other algorithms; asked for, the paper's search starts there too.
+  CHECK_FALSE(conicStartEnabled(test::smallProblem(R"({"algorithm": "cmaes"})").optimizerSpec));
+  Problem paper = test::smallProblem(R"({"conic_start": true, "max_evaluations": 1500, "tolerance_relative": 0})", 4, 8);
+  Designer withConic(paper, test::farFieldOfShape(paper, trough, {4, 8}), designSettingsFromProblem(paper));
+  withConic.run();
+  DesignSnapshot paperSnapshot = withConic.snapshot();
+  REQUIRE(paperSnapshot.history.size() >= 2);
+  CHECK(paperSnapshot.history[1].event == "conic start");
+  CHECK(paperSnapshot.evaluations <= 1500u + 64u);
 }

@@ -38,4 +38,17 @@ inline CGammaMatrix farFieldOfParameters(const Problem& problem, const std::vect
   return evaluator.evaluateHeights(map.heightsFromParameters(parameters), 0, 1).farField;
 }
 
+// The fast far field of a shape sampled on a lattice of the problem: a target that the problem's
+// level of that size can reach exactly (4 × 8: 16 parameters under bilateral symmetry).
+inline CGammaMatrix farFieldOfShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size) {
+  std::vector<std::string> warnings;
+  ReflectorSurface surface = surfaceFromShape(problem, shape, size, warnings);
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Fast;
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), targetGridFromProblem(problem),
+                      problem.caseHeightMm, options);
+  evaluator.setLattice(surface.lattice());
+  return evaluator.evaluateHeights(surface.heights(), 0, 1).farField;
+}
+
 }  // namespace reflector::test

@@ -215,6 +215,9 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK(refusal(problemText("\"optimizer\": {\"common_random_numbers\": 1}")).find("common_random_numbers") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"two_stage\": \"yes\"}")).find("key 'optimizer.two_stage'") != std::string::npos);
   CHECK_FALSE(defaults.optimizerSpec.twoStage);
+  CHECK(refusal(problemText("\"optimizer\": {\"conic_start\": 1}")).find("key 'optimizer.conic_start'") != std::string::npos);
+  CHECK_FALSE(defaults.optimizerSpec.conicStart.has_value());
+  CHECK(parse(problemText("\"optimizer\": {\"conic_start\": false}")).optimizerSpec.conicStart == false);
   CHECK(parse(problemText("\"optimizer\": {\"two_stage\": true, \"algorithm\": \"continuation\"}")).optimizerSpec.twoStage);
   std::string l = R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[-100, -50], [100, -50], [100, 0], [0, 0], [0, 50], [-100, 50]]},
     "lamp": {"position_mm": [50, 25, 10]}, "target": {"file": "x.ldt"}})";

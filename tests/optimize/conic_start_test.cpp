@@ -1,0 +1,155 @@
+#include "optimize/conic_start.h"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/shapes.h"
+#include "test_problem.h"
+
+using namespace reflector;
+
+namespace {
+constexpr double kCase = 60.0;
+
+// The 200 × 100 mm rectangle of the test problems on a 4 × 8 lattice; lamp axis at the origin.
+Lattice rectangleLattice(int nx = 4, int ny = 8) { return test::smallProblem().lattice(nx, ny); }
+
+void checkAgainstShape(const Lattice& lattice, const std::vector<double>& heights, const ShapeSpec& shape) {
+  for (std::size_t index : lattice.freeIndices()) {
+    CAPTURE(index);
+    const double expected = std::clamp(shapeHeight(shape, lattice.point(index)), 0.0, kCase);
+    CHECK(heights[index] == doctest::Approx(expected).epsilon(1e-9).scale(1.0));
+  }
+}
+
+struct Fixture {
+  Problem problem;
+  Lattice lattice;
+  ParameterMap map;
+  Evaluator evaluator;
+  double startError;
+  Fixture(const ShapeSpec& target, const std::string& optimizer = "")
+      : problem(test::smallProblem(optimizer, 4, 8)),
+        lattice(problem.lattice(4, 8)),
+        map(lattice, problem.symmetry),
+        evaluator(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfShape(problem, target, {4, 8}),
+                  problem.caseHeightMm, fastOptions()) {
+    evaluator.setLattice(lattice);
+    startError = evaluator.evaluateHeights(map.symmetrize(std::vector<double>(lattice.pointCount(), 30.0)), 0, 1).rawErrorUsed;
+  }
+  static EvaluatorOptions fastOptions() {
+    EvaluatorOptions options;
+    options.method = SimulationMethod::Fast;
+    options.threads = 1;
+    return options;
+  }
+  std::unique_ptr<Evaluator> another() const {
+    auto copy = std::make_unique<Evaluator>(lampFromProblem(problem), materialFromProblem(problem), evaluator.target(),
+                                            problem.caseHeightMm, fastOptions());
+    return copy;
+  }
+};
+
+ShapeSpec trough() {  // the paper-B target: a cylinder along x, axis 40 mm below the border plane
+  ShapeSpec shape;
+  shape.kind = ShapeKind::Trough;
+  shape.axis = 'x';
+  shape.radiusMm = 100;
+  shape.axisHeightMm = -40;
+  return shape;
+}
+}  // namespace
+
+TEST_CASE("the biconic holds ellipsoids, paraboloids and troughs exactly") {
+  const Lattice lattice = rectangleLattice(16, 32);
+  const double w = 100, d = 50;  // the rectangle's half-width and half-depth
+  SUBCASE("an ellipsoid with axes a, b, c: c_x = c/a², c_y = c/b², 1 + k = a²/c², b²/c²") {
+    const double a = 100, b = 50, c = 58;
+    ShapeSpec ellipsoid;
+    ellipsoid.kind = ShapeKind::Ellipsoid;
+    ellipsoid.semiAxesMm = Vec3(a, b, c);
+    Biconic surface{c, c / (a * a) * w * w, c / (b * b) * d * d, a * a / (c * c) - 1, b * b / (c * c) - 1, 0, 0};
+    checkAgainstShape(lattice, biconicHeights(lattice, surface, Vec2(0, 0), kCase), ellipsoid);
+  }
+  SUBCASE("a paraboloid: k = -1, c = 1 / (2 f), its focus f below the vertex") {
+    const double f = 48, z0 = 58;
+    ShapeSpec paraboloid;
+    paraboloid.kind = ShapeKind::Paraboloid;
+    paraboloid.focusMm = Vec3(0, 0, z0 - f);
+    paraboloid.focalLengthMm = f;
+    Biconic surface{z0, w * w / (2 * f), d * d / (2 * f), -1, -1, 0, 0};
+    checkAgainstShape(lattice, biconicHeights(lattice, surface, Vec2(0, 0), kCase), paraboloid);
+  }
+  SUBCASE("a trough: no curvature along its axis, a circle (k = 0) across it") {
+    Biconic surface{60, 0, d * d / 100, 0, 0, 0, 0};
+    checkAgainstShape(lattice, biconicHeights(lattice, surface, Vec2(0, 0), kCase), trough());
+  }
+  SUBCASE("the vertex sits above the lamp, shifted by the offsets; heights stay in the case") {
+    Biconic surface{70, 40, 10, -1, -1, 0, 0};
+    Biconic shifted = surface;
+    shifted.vertexXMm = 25;
+    const std::vector<double> atLamp = biconicHeights(lattice, surface, Vec2(-25, 0), kCase);
+    const std::vector<double> offset = biconicHeights(lattice, shifted, Vec2(-50, 0), kCase);
+    for (std::size_t index : lattice.freeIndices()) {
+      CHECK(offset[index] == doctest::Approx(atLamp[index]));
+      CHECK(atLamp[index] >= 0.0);
+      CHECK(atLamp[index] <= kCase);
+    }
+    CHECK(*std::max_element(atLamp.begin(), atLamp.end()) == kCase);  // the 70 mm vertex is clamped
+  }
+}
+
+TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs") {
+  Fixture fixture(trough());
+  ConicStartOptions options;  // the defaults: 6 runs of 5 stages × 2500 evaluations
+  options.caseHeightMm = kCase;
+  options.goodEnough = 1e-3 * fixture.startError;
+  ConicStartResult result = conicStart(fixture.evaluator, fixture.map, options);
+  INFO("relative " << result.evaluation.rawErrorUsed / fixture.startError << " after " << result.evaluations);
+  CHECK(result.gridSize == 900u);
+  CHECK(result.evaluation.rawErrorUsed <= 1e-3 * fixture.startError);
+  CHECK(result.startsRun >= 1u);
+  CHECK(std::abs(result.surface.sagXMm) < 0.5);  // no curvature along the trough
+  CHECK(result.surface.vertexHeightMm == doctest::Approx(60).epsilon(0.01));
+  CHECK(fixture.evaluator.smoothingDeg() == 0.0);
+  CHECK(fixture.evaluator.evaluations() == result.evaluations + 1);  // + the fixture's start
+  // The lattice the search ran on reproduces the result's heights.
+  CHECK(fixture.evaluator.evaluateHeights(result.heights, 0, 1).rawErrorUsed ==
+        doctest::Approx(result.evaluation.rawErrorUsed));
+}
+
+TEST_CASE("conic start runs in parallel give the serial result, within the evaluation budget") {
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  ConicStartOptions options;
+  options.caseHeightMm = kCase;
+  options.starts = 2;
+  options.evaluationsPerStage = 200;
+  Fixture serial(paraboloid), parallel(paraboloid);
+  ConicStartResult a = conicStart(serial.evaluator, serial.map, options);
+  options.parallel = 2;
+  ConicStartResult b = conicStart(parallel.evaluator, parallel.map, options, {}, [&] { return parallel.another(); });
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(a.evaluation.rawErrorUsed == b.evaluation.rawErrorUsed);
+  CHECK(a.heights == b.heights);
+  CHECK(parallel.evaluator.evaluations() == serial.evaluator.evaluations());  // the helper's are added
+  CHECK(a.startsRun == 2u);
+
+  // A budget: the grid is cut there and no run starts.
+  Fixture budgeted(paraboloid);
+  options.maxEvaluations = 300;
+  ConicStartResult cut = conicStart(budgeted.evaluator, budgeted.map, options, {}, [&] { return budgeted.another(); });
+  CHECK(cut.gridSize == 300u);
+  CHECK(cut.startsRun == 0u);
+  CHECK(cut.evaluations <= 301u);
+  CHECK_FALSE(cut.stopped);
+  // A stop request is honoured at once.
+  Fixture stopped(paraboloid);
+  ConicStartResult none = conicStart(stopped.evaluator, stopped.map, options, [] { return true; });
+  CHECK(none.stopped);
+  CHECK(none.gridSize == 0u);
+}
