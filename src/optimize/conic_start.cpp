@@ -114,38 +114,46 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   result.gridSize = grid.size();
   std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
 
-  // 2. IPOP-CMA-ES runs under the schedule from the best grid point, `parallel` at a time (one
-  // evaluator each; a run's result depends on its index only); 3. the best plain one wins.
-  struct StartResult {
+  // 2. Heats: `starts` IPOP-CMA-ES runs of the schedule's first stage, from the best gridSeeds
+  // grid points in turn, differing in their seeds; the finalists (the best heats) run the rest of the schedule; 3. the
+  // best plain one wins. Runs go `parallel` at a time, one evaluator each; a run's result
+  // depends on its index only.
+  struct Run {
     std::vector<double> parameters;
-    Evaluation plain;
+    double value = std::numeric_limits<double>::infinity();  // Error_used at the last stage run
+    Evaluation plain;                                        // finalists: at the end, plain
     std::uint64_t evaluations = 0;
     bool stopped = false;
   };
-  // cap: the run's share of the evaluation budget (a share, so the result stays deterministic).
-  auto runStart = [&](Evaluator& on, std::size_t start, std::uint64_t cap) {
-    StartResult out;
-    Objective startObjective = [&](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
-      return on.evaluateHeights(heightsOf(parameters), rays, seed);
+  // Stages [first, last) from parameters; cap: the run's share of the evaluation budget (a
+  // share, so the result stays deterministic); plain: end with the plain evaluation.
+  auto runStages = [&](Evaluator& on, std::size_t index, std::vector<double> parameters, std::size_t first,
+                       std::size_t last, std::uint64_t cap, bool plain) {
+    Run out;
+    Objective onObjective = [&](const std::vector<double>& q, std::uint64_t rays, std::uint64_t seed) {
+      return on.evaluateHeights(heightsOf(q), rays, seed);
     };
-    std::vector<double> parameters = grid.front().second;
-    for (std::size_t stage = 0; stage < options.schedule.size() && !out.stopped; ++stage) {
+    for (std::size_t stage = first; stage < last && !out.stopped; ++stage) {
       if (out.evaluations + 1 >= cap) break;
       on.setSmoothing(options.schedule[stage]);
       SearchOptions search;
       search.stepMm = kSigma0;
       search.maxEvaluations = std::min(options.evaluationsPerStage, cap - out.evaluations - 1);
       search.rays = options.rays;
-      search.seed = options.seed + 7919 * start + stage;
+      search.seed = options.seed + 7919 * index + stage;
       search.caseHeightMm = h;
-      SearchResult found = runAlternative(OptimizerAlgorithm::Continuation, startObjective, parameters, search, stop);
+      SearchResult found = runAlternative(OptimizerAlgorithm::Continuation, onObjective, parameters, search, stop);
       out.evaluations += found.evaluations;
       out.stopped = found.stopped;
+      out.value = found.evaluation.errorUsed;
       parameters = std::move(found.parameters);
     }
     on.setSmoothing(0.0);
-    out.plain = startObjective(parameters, options.rays, options.seed);
-    ++out.evaluations;
+    if (plain) {
+      out.plain = onObjective(parameters, options.rays, options.seed);
+      out.value = out.plain.errorUsed;
+      ++out.evaluations;
+    }
     out.parameters = std::move(parameters);
     return out;
   };
@@ -155,31 +163,54 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     helpers.push_back(makeEvaluator());
     helpers.back()->setLattice(lattice);
   }
+  // Runs job(evaluator, i, cap) for i < count in groups of helpers.size() + 1; stops early on a
+  // stop request or when the budget cannot give each run of a group two evaluations.
+  auto inGroups = [&](std::size_t count, const std::function<Run(Evaluator&, std::size_t, std::uint64_t)>& job) {
+    std::vector<Run> runs;
+    for (std::size_t first = 0; first < count && !result.stopped; first += helpers.size() + 1) {
+      const std::size_t group = std::min(helpers.size() + 1, count - first);
+      if (result.evaluations + 2 * group >= options.maxEvaluations) break;
+      const std::uint64_t cap = (options.maxEvaluations - result.evaluations) / group;
+      std::vector<Run> batch(group);
+      tbb::task_group tasks;
+      for (std::size_t k = 1; k < group; ++k) tasks.run([&, k, cap] { batch[k] = job(*helpers[k - 1], first + k, cap); });
+      batch[0] = job(evaluator, first, cap);
+      tasks.wait();
+      for (Run& run : batch) {
+        result.evaluations += run.evaluations;
+        result.stopped = result.stopped || run.stopped;
+        runs.push_back(std::move(run));
+      }
+    }
+    return runs;
+  };
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> bestParameters = grid.empty() ? toParameters(Biconic{0.5 * h}, kind) : grid.front().second;
-  const std::size_t starts = std::min<std::size_t>(grid.size(), static_cast<std::size_t>(std::max(1, options.starts)));
-  for (std::size_t first = 0; first < starts && !result.stopped; first += helpers.size() + 1) {
-    const std::size_t count = std::min(helpers.size() + 1, starts - first);
-    if (result.evaluations + count >= options.maxEvaluations) break;
-    const std::uint64_t cap = (options.maxEvaluations - result.evaluations) / count;
-    std::vector<StartResult> batch(count);
-    tbb::task_group group;
-    for (std::size_t k = 1; k < count; ++k) group.run([&, k, cap] { batch[k] = runStart(*helpers[k - 1], first + k, cap); });
-    batch[0] = runStart(evaluator, first, cap);
-    group.wait();
-    for (std::size_t k = 0; k < count; ++k) {
-      result.evaluations += batch[k].evaluations;
-      // A start cut short is kept only when nothing else is there.
-      if (batch[k].stopped && std::isfinite(best)) continue;
-      result.stopped = result.stopped || batch[k].stopped;
-      if (batch[k].plain.errorUsed < best) {
-        best = batch[k].plain.errorUsed;
-        bestParameters = batch[k].parameters;
-        result.evaluation = std::move(batch[k].plain);
-      }
-      result.startsRun = first + k + 1;
+  if (!grid.empty() && !options.schedule.empty()) {
+    const std::size_t stages = options.schedule.size();
+    const std::size_t seeds = std::min(grid.size(), static_cast<std::size_t>(std::max(1, options.gridSeeds)));
+    std::vector<Run> heats = inGroups(static_cast<std::size_t>(std::max(1, options.starts)),
+                                      [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
+                                        return runStages(on, i, grid[i % seeds].second, 0, 1, cap, stages == 1);
+                                      });
+    result.startsRun = heats.size();
+    std::vector<std::size_t> order(heats.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return heats[x].value < heats[y].value; });
+    order.resize(std::min(order.size(), static_cast<std::size_t>(std::max(1, options.finalists))));
+    std::vector<Run> finals =
+        stages == 1 ? std::vector<Run>{} : inGroups(order.size(), [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
+          return runStages(on, order[i], heats[order[i]].parameters, 1, stages, cap, true);
+        });
+    if (stages == 1) {
+      for (std::size_t i : order) finals.push_back(std::move(heats[i]));
     }
-    if (best <= options.goodEnough || result.evaluations >= options.maxEvaluations) break;
+    for (Run& run : finals) {
+      if (run.plain.farField.values.empty() || run.plain.errorUsed >= best) continue;
+      best = run.plain.errorUsed;
+      bestParameters = run.parameters;
+      result.evaluation = std::move(run.plain);
+    }
   }
   std::uint64_t extraEvaluations = 0, extraRays = 0;
   for (const auto& helper : helpers) {

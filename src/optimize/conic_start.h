@@ -19,15 +19,19 @@
 //   1. a grid under 20° smoothing: z0 ∈ {¼, ½, ¾, 1} × case, the sags c_x·w², c_y·d² (w, d: the
 //      border's half-width and half-depth) ∈ {−½, 0, ½, 1, 3/2} × case, k ∈ {−2, 0, 2}, vertex offsets 0
 //      (900 surfaces with two axes, 60 under rotational symmetry);
-//   2. from the best grid point, `starts` (6) IPOP-CMA-ES runs (alternatives.h) that differ in
-//      their seeds, each under the smoothing schedule 20°, 10°, 5°, 2.5°, then plain,
-//      evaluationsPerStage (2500) per stage, σ0 10 in the scaled parameters (mm for z0, the sags
-//      and the offsets; 0.02 for k);
-//   3. the lowest plain Error_used of the runs wins.
-// Measured (fast method, coarse paper-C, 4 × 8, the ellipsoid found to 1e-4 of the start's
-// error): one run finds it from 40–60 % of the seeds (5 of 8 with k scaled 0.02, 2 of 8 with
-// 0.05, none with 0.1); six runs from the best grid point found it for 9 of 10 seeds, six runs
-// alternating between the two best grid points for 4 of 6.
+//   2. heats: `starts` (16) IPOP-CMA-ES runs (alternatives.h) of the schedule's first stage
+//      (20°) from the `gridSeeds` (4) best grid points in turn, differing in their seeds,
+//      evaluationsPerStage (2500) each, σ0 10 in the scaled parameters (mm for z0, the sags and
+//      the offsets; 0.02 for k);
+//   3. finals: the `finalists` (2) heats with the lowest smoothed error run the rest of the
+//      schedule, 10°, 5°, 2.5°, plain, the same way; the lowest plain Error_used wins.
+// Measured (fast method, coarse paper-C, 4 × 8): a run of the whole schedule from the best grid
+// point finds the ellipsoid (1e-4 of the start's error) from 2 of 8 seeds (k scaled by 0.02;
+// fewer with 0.05 or 0.1, or with a finer schedule, a 40° first stage, or fewer evaluations per
+// stage), and a run's fate shows after its first stage: 0.006 at 20° for a successful run,
+// 5.4–5.9 for failed ones. So heats race the first stage and only the winners go on. From the
+// best grid point alone all 16 heats failed for one of 8 optimizer seeds; from the best four
+// in turn every seed had winners (8 of 8 designs at 1e-5).
 // Parameters per symmetry: none (z0, sag_x, sag_y, k_x, k_y, x_v, y_v), bilateral (no y_v),
 // biaxial (no offsets), rotational (z0, sag, k: one for both axes).
 
@@ -61,9 +65,10 @@ struct ConicStartOptions {
   double gridSmoothingDeg = 20.0;
   std::vector<double> schedule{20.0, 10.0, 5.0, 2.5, 0.0};
   std::uint64_t evaluationsPerStage = 2500;
-  int starts = 6;
-  int parallel = 1;            // starts run at once (each on its own evaluator from makeEvaluator)
-  double goodEnough = 0.0;     // no further starts once the best plain Error_used is at most this
+  int starts = 16;             // heats: runs of the schedule's first stage
+  int gridSeeds = 4;           // the best grid points the heats start from, in turn
+  int finalists = 2;           // the best heats, which run the rest of the schedule
+  int parallel = 1;            // runs at once (each on its own evaluator from makeEvaluator)
   std::uint64_t maxEvaluations = ~0ull;  // in all; each group of parallel runs shares what is left equally
 };
 
@@ -73,14 +78,14 @@ struct ConicStartResult {
   Evaluation evaluation;        // its plain Error_used
   std::uint64_t evaluations = 0;
   std::size_t gridSize = 0;
-  std::size_t startsRun = 0;    // CMA-ES starts run (≤ starts: goodEnough or the budget ends them)
+  std::size_t startsRun = 0;    // heats run (≤ starts: the budget or a stop request ends them)
   bool stopped = false;         // cut short by stop(): the result is the best so far
 };
 
 // Runs the search with evaluator (its lattice set to map's lattice) and, for parallel > 1,
 // parallel − 1 more evaluators from makeEvaluator (their counts are added to evaluator's).
-// The result does not depend on parallel unless goodEnough or maxEvaluations cut the starts
-// (they are checked after each group of parallel starts). Leaves the evaluator's smoothing at 0.
+// The result does not depend on parallel unless maxEvaluations cuts the runs (checked before
+// each group of parallel runs). Leaves the evaluator's smoothing at 0.
 // stop() is polled before every evaluation, from several threads at once when parallel > 1.
 ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const ConicStartOptions& options,
                             const std::function<bool()>& stop = {},

@@ -167,7 +167,6 @@ void Designer::runConicStart() {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = settings_.threads > 0 ? settings_.threads : static_cast<int>(cores);
   options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threads) : 1;
-  options.goodEnough = std::max(spec.toleranceAbsolute, spec.toleranceRelative * initialError_);
   options.maxEvaluations = spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0;
   auto makeEvaluator = [this] {
     return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),

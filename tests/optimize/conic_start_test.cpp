@@ -105,7 +105,6 @@ TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs")
   Fixture fixture(trough());
   ConicStartOptions options;  // the defaults: 6 runs of 5 stages × 2500 evaluations
   options.caseHeightMm = kCase;
-  options.goodEnough = 1e-3 * fixture.startError;
   ConicStartResult result = conicStart(fixture.evaluator, fixture.map, options);
   INFO("relative " << result.evaluation.rawErrorUsed / fixture.startError << " after " << result.evaluations);
   CHECK(result.gridSize == 900u);
