@@ -65,7 +65,8 @@ TEST_CASE("every bundled problem file loads and meshes its start and target") {
 TEST_CASE("the coarse paper problems are A, B and C with the finest lattice at 4 x 8") {
   // coarse/paper-X.json: the same setup and target shape, sampled on the 4 × 8 lattice the
   // paper's runs converged at; 10 000 rays per traced evaluation; the continuation optimizer,
-  // two-stage when traced.
+  // two-stage when traced; the final measurement at 2.56 M rays (at 160 000 the target shape
+  // itself measures 0.07 of B's start: the noise floor).
   for (const std::string letter : {"A", "B", "C"}) {
     INFO(letter);
     nlohmann::json fine = nlohmann::json::parse(slurp(problemFile("paper-" + letter)));
@@ -76,6 +77,7 @@ TEST_CASE("the coarse paper problems are A, B and C with the finest lattice at 4
     CHECK(coarse["simulation"]["rays"] == 10000);
     CHECK(coarse["optimizer"]["algorithm"] == "continuation");
     CHECK(coarse["optimizer"]["two_stage"] == true);
+    CHECK(coarse["optimizer"]["rays"]["max"] == 2560000);
     for (nlohmann::json* problem : {&fine, &coarse}) {
       problem->erase("name");
       problem->erase("optimizer");
