@@ -229,7 +229,8 @@ void runDesign(const DesignOptions& options) {
                             {"passes", s.pass},
                             {"wall_seconds", fastStage->wallSeconds},
                             {"initial_fast_error", s.history.empty() ? 0.0 : s.history.front().errorUsed},
-                            {"final_fast_error", fastStage->bestErrorUsed}};
+                            {"final_fast_error", fastStage->bestErrorUsed},
+                            {"kept", measurement.keptStart}};
   }
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
@@ -242,6 +243,9 @@ void runDesign(const DesignOptions& options) {
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
               << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
               << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
+    if (measurement.keptStart) {
+      std::cout << "kept       the fast stage's design: at the final accuracy it beats the traced stage's\n";
+    }
     std::cout << "wrote      " << dir.string() << "/{reflector.obj,.ply,.stl, heights.csv, result.cgamma,.ies,.ldt, report.json, progress.csv}\n";
   }
 }

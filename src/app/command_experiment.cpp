@@ -219,8 +219,10 @@ void runTable1(const ExperimentOptions& options) {
       DesignSettings settings = designSettingsFromProblem(problem);
       settings.method = method;
       settings.optimizer.maxSeconds = fast ? fastSeconds : traceSeconds;
-      const char* methodName = fast ? "fast" : settings.optimizer.twoStage ? "fast+trace" : "trace";
+      std::string methodName = fast ? "fast" : settings.optimizer.twoStage ? "fast+trace" : "trace";
       RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
+      // A two-stage run whose fast design beat the traced stage's at the final accuracy.
+      if (r.run.measurement.keptStart) methodName += " (fast kept)";
       ++done;
       const DesignSnapshot s = countingFastStage(r.run);
       const DesignMeasurement& m = r.run.measurement;
@@ -254,7 +256,8 @@ void runTable1(const ExperimentOptions& options) {
              "its LTR column our tracer. Seconds: the optimizer's wall time (CSV wall_seconds adds the target "
              "simulation and the final measurement). fast+trace: a two-stage run (optimizer.two_stage), the "
              "fast method first within a quarter of the time, then the tracer from its design; its evaluations "
-             "and seconds include the fast stage's, passes and levels are the traced stage's.",
+             "and seconds include the fast stage's, passes and levels are the traced stage's; \"(fast kept)\": the "
+             "fast stage's design beat the traced stage's at the final accuracy (another seed) and is the row's.",
              stoppedNote(done, 6));
 }
 
@@ -321,7 +324,8 @@ void runTable2(const ExperimentOptions& options) {
                  "initial / final (larger is better)." +
                  std::string(base.optimizerSpec.twoStage
                                  ? " Two-stage runs (optimizer.two_stage): the fast method (a perfect mirror) first, "
-                                   "then the tracer with the row's material; evaluations and seconds count both."
+                                   "then the tracer with the row's material; evaluations and seconds count both; the better "
+                                   "of the two designs at the final accuracy (another seed) is the row's."
                                  : ""),
              stoppedNote(done, 4));
 }

@@ -51,6 +51,22 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   evaluatorOptions.threads = settings.threads;
   Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, evaluatorOptions);
   const std::uint64_t finalSeed = spec.seed + 1000003;
+  bool keptStart = false;
+  if (settings.startLattice && settings.startHeights.size() == settings.startLattice->pointCount()) {
+    // A two-stage run: its traced stage searched with simulation.rays per evaluation and can
+    // drift below that noise away from the fast stage's design. The better of the two at the
+    // final accuracy is kept, chosen with another seed than the final measurement's.
+    const std::uint64_t selectionSeed = finalSeed + 1;
+    measure.setLattice(*settings.startLattice);
+    const double startError = measure.evaluateHeights(settings.startHeights, spec.raysMax, selectionSeed).errorUsed;
+    measure.setLattice(lattice);
+    const double designError = measure.evaluateHeights(heights, spec.raysMax, selectionSeed).errorUsed;
+    if (startError < designError) {
+      lattice = *settings.startLattice;
+      heights = settings.startHeights;
+      keptStart = true;
+    }
+  }
   measure.setLattice(lattice);
   Evaluation final = measure.evaluateHeights(heights, spec.raysMax, finalSeed);
   std::vector<std::string> warnings;
@@ -58,7 +74,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   ParameterMap startMap(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
   measure.setLattice(start.lattice());
   Evaluation initial = measure.evaluateHeights(startMap.symmetrize(start.heights()), spec.raysMax, finalSeed);
-  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final)};
+  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings) {

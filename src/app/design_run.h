@@ -41,9 +41,12 @@ struct DesignMeasurement {
   std::vector<double> heights;  // of the best design, clamped into the case (mm)
   Evaluation initial;           // the start shape at the start lattice
   Evaluation final;             // the best design
+  bool keptStart = false;       // settings' start design (a two-stage run's fast design) was better
 };
 // The final accuracy: the start and the designer's best design measured with the problem's
-// lamp and material against target at settings.optimizer.raysMax rays and one seed.
+// lamp and material against target at settings.optimizer.raysMax rays and one seed. With a
+// start design in settings (startLattice: a two-stage run's traced stage), the better of it and
+// the designer's best, measured at raysMax with another seed, is the design.
 DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& target, const Designer& designer,
                                 const DesignSettings& settings);
 

@@ -142,7 +142,7 @@ void Designer::initialize() {
   history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_,
                       evaluator_->smoothingDeg(), 0, evaluator_->evaluations(), evaluator_->raysTraced(), 0.0, "initial"});
   checkTermination();
-  if (!finished_ && !settings_.startLattice && conicStartEnabled(settings_.optimizer)) runConicStart();
+  if (!finished_ && !settings_.startLattice && conicStartEnabled(settings_.optimizer, settings_.method)) runConicStart();
 }
 
 void Designer::runConicStart() {
@@ -172,10 +172,12 @@ void Designer::runConicStart() {
     return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),
                                        problem_.caseHeightMm, evaluatorOptions(problem_, settings_));
   };
-  // Polled from the parallel starts too: only the stop flag and the clock (the evaluation
-  // budget is checked between groups of starts).
-  ConicStartResult found =
-      conicStart(*evaluator_, map, options, [this] { return stopRequested_.load() || timeExhausted(); }, makeEvaluator);
+  // Polled from parallel runs too: then only the stop flag and the clock (the evaluation budget
+  // is shared out between the runs; the fast method traces no rays); one at a time, every budget.
+  const bool serial = options.parallel == 1;
+  ConicStartResult found = conicStart(
+      *evaluator_, map, options,
+      [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
   const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   if (stopRequested_ || found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
     // Cut short or no better than the start: the lattice search starts from the start shape.

@@ -31,6 +31,11 @@
 //     result as long as the previous round lowered the plain Error_used beyond the noise. A blurred far field has one broad basin where
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
+//   conic start (optimizer.conic_start, default with continuation and the fast method; not in the paper): before
+//     the first pass, the biconic search of conic_start.h on the finest lattice with at most 64
+//     parameters; when it beats the start shape the passes continue there from it (every vertex
+//     exposed, σ from 5°), otherwise from the start shape; history events "conic start" /
+//     "conic start rejected";
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
 //     Error_used), on a budget (evaluations, rays, seconds), at the finest lattice with nothing
 //     left to add and no smoothing left, or on a stop request.
@@ -77,9 +82,11 @@ struct DesignSettings {
   std::vector<double> startHeights;
   bool startPlain = false;
 };
-// Whether a run starts with the conic search (optimizer.conic_start; default: with continuation).
-inline bool conicStartEnabled(const OptimizerSpec& spec) {
-  return spec.conicStart.value_or(spec.algorithm == OptimizerAlgorithm::Continuation);
+// Whether a run starts with the conic search (optimizer.conic_start; default: continuation with
+// the fast method, which is also the first stage of a two-stage traced run; traced, its heats
+// would cost 400 evaluations of the tracer each).
+inline bool conicStartEnabled(const OptimizerSpec& spec, SimulationMethod method) {
+  return spec.conicStart.value_or(spec.algorithm == OptimizerAlgorithm::Continuation && method == SimulationMethod::Fast);
 }
 // The problem's settings: its optimizer block and simulation method.
 DesignSettings designSettingsFromProblem(const Problem& problem);
@@ -93,8 +100,8 @@ struct DesignHistoryEntry {
   double smoothingDeg = 0;        // σ the pass minimized under
   std::uint64_t familySize = 0, evaluations = 0, rays = 0;
   double seconds = 0;
-  std::string event;  // "initial", "improved", "no improvement", "step halved", "step doubled", "vertices added",
-                      // "resolution doubled", "smoothing halved"
+  std::string event;  // "initial", "conic start", "conic start rejected", "improved", "no improvement", "step halved",
+                      // "step doubled", "vertices added", "resolution doubled", "smoothing halved", "schedule restarted"
 };
 
 struct DesignLevel {

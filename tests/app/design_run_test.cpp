@@ -72,3 +72,38 @@ TEST_CASE("a two-stage run traces from the fast stage's design and is measured a
   CAPTURE(m.final.errorUsed);
   CHECK(m.final.errorUsed + 3.0 * m.final.bar < 0.5 * (m.initial.errorUsed - 3.0 * m.initial.bar));
 }
+
+TEST_CASE("a two-stage run keeps the fast design when it beats the traced stage's at the final accuracy") {
+  // The designer's best after a few traced evaluations from the plane, against a start design
+  // that is the target shape itself (the better one) or the 10 mm plane (the worse one).
+  Problem problem = smallTracedProblem(R"({"max_evaluations": 30, "rays": {"start": 2000, "max": 40000}})");
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.threads = 2;
+  CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 2, SimulationMethod::Trace);
+  Designer designer(problem, target, settings);
+  designer.run();
+  const Lattice lattice = problem.lattice(4, 8);
+  std::vector<std::string> warnings;
+  ReflectorSurface exact = surfaceFromShape(problem, problem.target.shape, {4, 8}, warnings);
+
+  DesignSettings better = settings;
+  better.startLattice = lattice;
+  better.startHeights = exact.heights();
+  DesignMeasurement kept = measureDesign(problem, target, designer, better);
+  CHECK(kept.keptStart);
+  CHECK(kept.lattice.nx() == 4);
+  CHECK(kept.heights == exact.heights());
+  DesignMeasurement plain = measureDesign(problem, target, designer, settings);  // no start design
+  CHECK_FALSE(plain.keptStart);
+  CHECK(kept.final.errorUsed < plain.final.errorUsed);
+  CHECK(kept.initial.errorUsed == doctest::Approx(plain.initial.errorUsed));  // the same start, seed and rays
+
+  DesignSettings worse = settings;
+  worse.startLattice = lattice;
+  worse.startHeights.assign(lattice.pointCount(), 0.0);
+  for (std::size_t index : lattice.freeIndices()) worse.startHeights[index] = 10.0;
+  DesignMeasurement notKept = measureDesign(problem, target, designer, worse);
+  CHECK_FALSE(notKept.keptStart);
+  CHECK(notKept.heights == plain.heights);
+  CHECK(notKept.final.errorUsed == plain.final.errorUsed);
+}

@@ -240,7 +240,8 @@ TEST_CASE("continuation starts from the conic search on the finest lattice with 
   trough.radiusMm = 100;
   trough.axisHeightMm = -40;
   Problem problem = test::smallProblem(R"({"algorithm": "continuation", "tolerance_relative": 0.001})", 4, 8);
-  REQUIRE(conicStartEnabled(problem.optimizerSpec));
+  REQUIRE(conicStartEnabled(problem.optimizerSpec, SimulationMethod::Fast));
+  CHECK_FALSE(conicStartEnabled(problem.optimizerSpec, SimulationMethod::Trace));  // traced: asked for only
   Designer designer(problem, test::farFieldOfShape(problem, trough, {4, 8}), designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -260,7 +261,9 @@ TEST_CASE("continuation starts from the conic search on the finest lattice with 
   CHECK(snapshot.levels[1].nx == 4);
 
   // Off unless asked for with the other algorithms; asked for, the paper's search starts there too.
-  CHECK_FALSE(conicStartEnabled(test::smallProblem(R"({"algorithm": "cmaes"})").optimizerSpec));
+  CHECK_FALSE(conicStartEnabled(test::smallProblem(R"({"algorithm": "cmaes"})").optimizerSpec, SimulationMethod::Fast));
+  CHECK(conicStartEnabled(test::smallProblem(R"({"algorithm": "continuation", "conic_start": true})").optimizerSpec,
+                          SimulationMethod::Trace));
   Problem paper = test::smallProblem(R"({"conic_start": true, "max_evaluations": 1500, "tolerance_relative": 0})", 4, 8);
   Designer withConic(paper, test::farFieldOfShape(paper, trough, {4, 8}), designSettingsFromProblem(paper));
   withConic.run();
