@@ -49,8 +49,9 @@ reflector_add_module(app
 # `experiment` finds the paper's problems in the source tree unless --problems says otherwise.
 target_compile_definitions(reflector_app PRIVATE REFLECTOR_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/assets/problems")
 
-# `demo` runs paper-A embedded in the binary (the Quick start's main job).
-set(DEMO_PROBLEM_FILE "${PROJECT_SOURCE_DIR}/assets/problems/paper-A.json")
+# `demo` runs paper-A (its coarse variant: the target on the 4 x 8 lattice the paper's runs
+# converged at) embedded in the binary (the Quick start's main job).
+set(DEMO_PROBLEM_FILE "${PROJECT_SOURCE_DIR}/assets/problems/coarse/paper-A.json")
 file(READ "${DEMO_PROBLEM_FILE}" DEMO_PROBLEM_JSON)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${DEMO_PROBLEM_FILE}")
 configure_file(app/embedded_problem.h.in "${CMAKE_CURRENT_BINARY_DIR}/generated/app/embedded_problem.h" @ONLY)

@@ -280,13 +280,14 @@ void addDesignCommand(CLI::App& app) {
 }
 
 void addDemoCommand(CLI::App& app) {
-  auto* command = app.add_subcommand("demo", "Run the inverse design on the embedded paper-A problem");
+  auto* command = app.add_subcommand("demo", "Run the inverse design on the embedded paper-A (coarse) problem");
   command->footer(
       "Example:\n  reflector demo\n  reflector demo --out my-demo --method fast --max-seconds 30\n\n"
-      "Writes the embedded problem (assets/problems/paper-A.json: a 200 x 100 mm reflector, 60 mm case,\n"
-      "isotropic lamp, glossy Phong, a paraboloid spot as the target) to DIR/paper-A.json and runs\n"
-      "`reflector design DIR/paper-A.json --out DIR` on it: the target is simulated, the paper's optimizer\n"
-      "runs for --max-seconds and the results land in DIR (reflector.obj/.ply/.stl, heights.csv,\n"
+      "Writes the embedded problem (assets/problems/coarse/paper-A.json: a 200 x 100 mm reflector, 60 mm\n"
+      "case, isotropic lamp, glossy Phong, a paraboloid spot sampled on the 4 x 8 lattice as the target)\n"
+      "to DIR/paper-A-coarse.json and runs `reflector design DIR/paper-A-coarse.json --out DIR` on it: the\n"
+      "target is simulated, the two-stage continuation (the fast method with its conic start, then the\n"
+      "tracer) runs for --max-seconds and the results land in DIR (reflector.obj/.ply/.stl, heights.csv,\n"
       "result.cgamma/.ies/.ldt, report.json, progress.csv). Ctrl-C stops early with the best so far.");
   auto options = std::make_shared<DesignOptions>();
   options->out = "reflector-demo";
@@ -307,7 +308,7 @@ void addDemoCommand(CLI::App& app) {
     writeFileAtomic(problem, kDemoProblemJson);
     DesignOptions run = *options;
     run.problem = problem.string();
-    if (!run.quiet) std::cout << "demo       the embedded paper-A problem, written to " << problem.string() << "\n";
+    if (!run.quiet) std::cout << "demo       the embedded paper-A (coarse) problem, written to " << problem.string() << "\n";
     runDesign(run);
     if (!run.quiet) std::cout << "results    in " << dir.string() << "/ (report.json: initial_error, final_error, relative_error)\n";
   });

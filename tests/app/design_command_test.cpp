@@ -149,20 +149,22 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("demo runs the embedded paper-A problem and says where the results are") {
+TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the results are") {
   auto dir = freshTempDir("demo");
-  CommandResult result = runReflector("demo --method fast --max-seconds 1 --out " + quoted(dir / "out"));
+  CommandResult result = runReflector("demo --method fast --max-seconds 20 --out " + quoted(dir / "out"));
   INFO(result.output);
   REQUIRE(result.exitCode == 0);
   // The embedded problem is the bundled file, byte for byte.
-  CHECK(slurp(dir / "out" / "paper-A.json") == slurp(sourceDir() / "assets" / "problems" / "paper-A.json"));
+  CHECK(slurp(dir / "out" / "paper-A-coarse.json") == slurp(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json"));
   CHECK(result.output.find("results    in") != std::string::npos);
   for (const char* name : {"reflector.obj", "heights.csv", "result.ies", "result.ldt", "result.cgamma", "progress.csv"}) {
     CHECK(std::filesystem::exists(dir / "out" / name));
   }
   nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report.at("final_error").at("error_used").get<double>() <= report.at("initial_error").at("error_used").get<double>());
-  CHECK(report.at("passes").get<int>() > 0);
+  // Fast, the conic start finds the 4 × 8 paraboloid: the tolerance ends the run.
+  CHECK(report.at("finish_reason") == "tolerance reached");
+  CHECK(report.at("relative_error").get<double>() <= 0.02);
   // A bad option: exit 2 and nothing written.
   CommandResult bad = runReflector("demo --method bogus --out " + quoted(dir / "bad"));
   CHECK(bad.exitCode == 2);
