@@ -83,8 +83,8 @@ struct DesignSettings {
   bool startPlain = false;
 };
 // Whether a run starts with the conic search (optimizer.conic_start; default: continuation with
-// the fast method, which is also the first stage of a two-stage traced run; traced, its heats
-// would cost 400 evaluations of the tracer each).
+// the fast method, which is also the first stage of a two-stage traced run; traced, it would
+// cost some 61 000 evaluations of the tracer: the grid, 16 heats and 2 finals).
 inline bool conicStartEnabled(const OptimizerSpec& spec, SimulationMethod method) {
   return spec.conicStart.value_or(spec.algorithm == OptimizerAlgorithm::Continuation && method == SimulationMethod::Fast);
 }
