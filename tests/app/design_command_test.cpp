@@ -151,7 +151,7 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
 
 TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the results are") {
   auto dir = freshTempDir("demo");
-  CommandResult result = runReflector("demo --method fast --max-seconds 20 --out " + quoted(dir / "out"));
+  CommandResult result = runReflector("demo --method fast --max-seconds 2 --out " + quoted(dir / "out"));
   INFO(result.output);
   REQUIRE(result.exitCode == 0);
   // The embedded problem is the bundled file, byte for byte.
@@ -162,9 +162,11 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   }
   nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report.at("final_error").at("error_used").get<double>() <= report.at("initial_error").at("error_used").get<double>());
-  // Fast, the conic start finds the 4 × 8 paraboloid: the tolerance ends the run.
-  CHECK(report.at("finish_reason") == "tolerance reached");
-  CHECK(report.at("relative_error").get<double>() <= 0.02);
+  // Two seconds (more under the sanitizers) are spent in the conic start: its best so far is the
+  // design (what it reaches unhurried is measured in the README and tested in optimize/).
+  CHECK(report.at("history").at(0).at("event") == "initial");
+  const std::string reason = report.at("finish_reason");
+  CHECK((reason == "time budget spent" || reason == "tolerance reached"));
   // A bad option: exit 2 and nothing written.
   CommandResult bad = runReflector("demo --method bogus --out " + quoted(dir / "bad"));
   CHECK(bad.exitCode == 2);
