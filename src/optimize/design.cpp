@@ -141,8 +141,11 @@ void Designer::initialize() {
   recordBest();
   history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_,
                       evaluator_->smoothingDeg(), 0, evaluator_->evaluations(), evaluator_->raysTraced(), 0.0, "initial"});
-  checkTermination();
+  // The clock is checked after the conic start (which polls it itself and, cut, runs again on
+  // resume), so a run that is out of time here resumes the way the uninterrupted run goes on.
+  checkTermination(false);
   if (!finished_ && !settings_.startLattice && conicStartEnabled(settings_.optimizer, settings_.method)) runConicStart();
+  checkTermination();
 }
 
 void Designer::runConicStart() {
@@ -175,12 +178,27 @@ void Designer::runConicStart() {
   // Polled from parallel runs too: then only the stop flag and the clock (the evaluation budget
   // is shared out between the runs; the fast method traces no rays); one at a time, every budget.
   const bool serial = options.parallel == 1;
+  const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
+  conicPending_ = false;
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
       [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
   const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
-  if (stopRequested_ || found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
-    // Cut short or no better than the start: the lattice search starts from the start shape.
+  if (found.stopped && (stopRequested_ || timeExhausted())) {
+    // Cut by a stop request or the clock: dropped like a cut pass (its evaluations uncounted,
+    // the start shape stays the design), and a resumed run does it again from the start.
+    evaluator_->setCounters(evaluationsBefore, raysBefore);
+    evaluator_->setLattice(*level_->lattice);
+    evaluator_->setSmoothing(initialSmoothingDeg());
+    conicPending_ = true;
+    if (!stopRequested_) {
+      finished_ = true;
+      finishReason_ = "time budget spent";
+    }
+    return;
+  }
+  if (found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
+    // No better than the start: the lattice search starts from the start shape.
     evaluator_->setLattice(*level_->lattice);
     evaluator_->setSmoothing(initialSmoothingDeg());
     history_.push_back({0, lattice.nx(), lattice.ny(), map.parameterCount(), current_.rawErrorUsed, current_.rawBar, stepMm_,
@@ -218,7 +236,7 @@ bool Designer::budgetExhausted() const {
   return timeExhausted();
 }
 
-void Designer::checkTermination() {
+void Designer::checkTermination(bool clock) {
   if (finished_) return;
   const OptimizerSpec& spec = settings_.optimizer;
   if (current_.rawErrorUsed <= spec.toleranceAbsolute || current_.rawErrorUsed <= spec.toleranceRelative * initialError_) {
@@ -230,7 +248,7 @@ void Designer::checkTermination() {
   } else if (spec.maxRays > 0 && evaluator_->raysTraced() >= spec.maxRays) {
     finished_ = true;
     finishReason_ = "ray budget spent";
-  } else if (timeExhausted()) {
+  } else if (clock && timeExhausted()) {
     finished_ = true;
     finishReason_ = "time budget spent";
   }
@@ -427,7 +445,7 @@ void Designer::runPass() {
     stepMm_ = std::min(2.0 * stepMm_, kMaxExpansion * spec.stepMm);
     event = "step doubled";
   }
-  checkTermination();
+  checkTermination(false);
 
   const bool continuation = spec.algorithm == OptimizerAlgorithm::Continuation;
   if (!finished_ && continuation && evaluator_->smoothingDeg() > 0.0) {
@@ -436,7 +454,7 @@ void Designer::runPass() {
     event = "smoothing halved";
     passesAtLevel_ = 0;
     current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
-    checkTermination();
+    checkTermination(false);
   } else if (!finished_ && (!improved || passesAtLevel_ >= spec.maxPassesPerLevel)) {
     if (!continuation && !improved && stepMm_ > spec.stepMm / std::pow(2.0, kStepHalvings) * 1.5) {
       stepMm_ *= 0.5;
@@ -475,10 +493,11 @@ void Designer::runPass() {
         current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
         roundStartError_ = current_.rawErrorUsed;
         roundStartBar_ = current_.rawBar;
-        checkTermination();
+        checkTermination(false);
       }
     }
   }
+  checkTermination();  // the clock, after the changes the uninterrupted run makes too
   DesignLevel& level = levels_.back();
   level.exposedVertices = level_->wrapper->exposedVertices();
   ++level.passes;
@@ -495,6 +514,12 @@ bool Designer::step() {
   if (finished_) return false;
   if (!initialized_) {
     initialize();
+  } else if (conicPending_) {
+    runConicStart();  // cut by the clock or a stop in an earlier run
+    if (stopRequested_ && !finished_) {
+      finished_ = true;
+      finishReason_ = "stopped";
+    }
   } else {
     runPass();
     if (stopRequested_ && !finished_) {
@@ -701,6 +726,7 @@ nlohmann::json Designer::checkpoint() const {
   j["initial_error"] = initialError_;
   j["round_start_error"] = roundStartError_;
   j["round_start_bar"] = roundStartBar_;
+  j["conic_pending"] = conicPending_;
   j["initial_bar"] = initialBar_;
   j["step_mm"] = stepMm_;
   j["pass"] = pass_;
@@ -771,6 +797,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialError_ = j.at("initial_error").get<double>();
     roundStartError_ = j.value("round_start_error", initialError_);
     roundStartBar_ = j.value("round_start_bar", 0.0);
+    conicPending_ = j.value("conic_pending", false);
     initialBar_ = j.at("initial_bar").get<double>();
     stepMm_ = j.at("step_mm").get<double>();
     pass_ = j.at("pass").get<int>();

@@ -186,7 +186,10 @@ class Designer {
   // Halves σ (off below 1°); false when it was already off.
   bool reduceSmoothing();
   double initialSmoothingDeg() const;
-  void checkTermination();
+  // clock false: the deterministic ends only (tolerance, evaluation and ray budgets); a pass
+  // that completes past max_seconds still makes its step, vertex, level and σ changes, as the
+  // uninterrupted run does, and the clock is checked after them.
+  void checkTermination(bool clock = true);
   bool budgetExhausted() const;
   bool timeExhausted() const;
   void publish();
@@ -204,6 +207,7 @@ class Designer {
   std::vector<double> parameters_;
   Evaluation current_;
   double initialError_ = 0, initialBar_ = 0;
+  bool conicPending_ = false;  // the conic start was cut by the clock or a stop: run it next
   double roundStartError_ = 0, roundStartBar_ = 0;  // plain Error_used when the level or the schedule (continuation) began
   double stepMm_ = 0;
   int pass_ = 0, passesAtLevel_ = 0;

@@ -272,3 +272,40 @@ TEST_CASE("continuation starts from the conic search on the finest lattice with 
   CHECK(paperSnapshot.history[1].event == "conic start");
   CHECK(paperSnapshot.evaluations <= 1500u + 64u);
 }
+
+TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends where the uninterrupted one does") {
+  ShapeSpec trough;
+  trough.kind = ShapeKind::Trough;
+  trough.axis = 'x';
+  trough.radiusMm = 100;
+  trough.axisHeightMm = -40;
+  // 3 000 evaluations: the grid and part of the heats (a deterministic cut), then passes.
+  Problem problem =
+      test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 3000, "tolerance_relative": 0})", 4, 8);
+  const CGammaMatrix target = test::farFieldOfShape(problem, trough, {4, 8});
+  Designer whole(problem, target, designSettingsFromProblem(problem));
+  whole.run();
+
+  DesignSettings hurried = designSettingsFromProblem(problem);
+  hurried.optimizer.maxSeconds = 0.02;  // inside the conic start's grid
+  Designer cut(problem, target, hurried);
+  cut.run();
+  DesignSnapshot cutSnapshot = cut.snapshot();
+  CHECK(cutSnapshot.finishReason == "time budget spent");
+  REQUIRE(cutSnapshot.history.size() == 1);  // the initial evaluation only: the cut conic start is dropped
+  CHECK(cutSnapshot.evaluations == 1u);
+  nlohmann::json checkpoint = nlohmann::json::parse(cut.checkpoint().dump());
+  CHECK(checkpoint.at("conic_pending") == true);
+
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  resumed.restore(checkpoint, "checkpoint.json");
+  resumed.run();
+  DesignSnapshot a = whole.snapshot(), b = resumed.snapshot();
+  CHECK(a.finishReason == b.finishReason);
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(a.pass == b.pass);
+  CHECK(whole.bestErrorUsed() == resumed.bestErrorUsed());
+  CHECK(whole.heights() == resumed.heights());
+  REQUIRE(b.history.size() >= 2);
+  CHECK(b.history[1].event == "conic start");
+}
