@@ -44,8 +44,10 @@
 // mutex-protected snapshot. Everything random derives from the optimizer seed and the pass
 // number, so a run resumed from its checkpoint (written after every complete pass) ends where
 // the uninterrupted run ends. A pass cut short by a stop request or by max_seconds is dropped,
-// its evaluations uncounted (the best so far is the last complete pass); restoring a checkpoint that ended on the clock
-// or a stop continues it under the new run's budgets.
+// its evaluations uncounted (the best so far is the last complete pass), and so is a conic start
+// (redone on resume); a pass that completes past max_seconds still makes the changes that follow
+// it (step, vertices, level, σ) before the clock ends the run. Restoring a checkpoint that ended
+// on the clock or a stop continues it under the new run's budgets.
 
 #include <atomic>
 #include <chrono>
