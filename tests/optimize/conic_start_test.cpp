@@ -52,14 +52,6 @@ struct Fixture {
   }
 };
 
-ShapeSpec trough() {  // the paper-B target: a cylinder along x, axis 40 mm below the border plane
-  ShapeSpec shape;
-  shape.kind = ShapeKind::Trough;
-  shape.axis = 'x';
-  shape.radiusMm = 100;
-  shape.axisHeightMm = -40;
-  return shape;
-}
 }  // namespace
 
 TEST_CASE("the biconic holds ellipsoids, paraboloids and troughs exactly") {
@@ -84,7 +76,7 @@ TEST_CASE("the biconic holds ellipsoids, paraboloids and troughs exactly") {
   }
   SUBCASE("a trough: no curvature along its axis, a circle (k = 0) across it") {
     Biconic surface{60, 0, d * d / 100, 0, 0, 0, 0};
-    checkAgainstShape(lattice, biconicHeights(lattice, surface, Vec2(0, 0), kCase), trough());
+    checkAgainstShape(lattice, biconicHeights(lattice, surface, Vec2(0, 0), kCase), test::paperBTrough());
   }
   SUBCASE("the vertex sits above the lamp, shifted by the offsets; heights stay in the case") {
     Biconic surface{70, 40, 10, -1, -1, 0, 0};
@@ -102,7 +94,7 @@ TEST_CASE("the biconic holds ellipsoids, paraboloids and troughs exactly") {
 }
 
 TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs") {
-  Fixture fixture(trough());
+  Fixture fixture(test::paperBTrough());
   ConicStartOptions options;  // the defaults: 6 runs of 5 stages × 2500 evaluations
   options.caseHeightMm = kCase;
   ConicStartResult result = conicStart(fixture.evaluator, fixture.map, options);

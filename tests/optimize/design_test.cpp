@@ -234,11 +234,7 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
 
 TEST_CASE("continuation starts from the conic search on the finest lattice with at most 64 parameters") {
   // The paper-B trough sampled on 4 × 8: the conic search finds it; the start lattice is 2 × 4.
-  ShapeSpec trough;
-  trough.kind = ShapeKind::Trough;
-  trough.axis = 'x';
-  trough.radiusMm = 100;
-  trough.axisHeightMm = -40;
+  const ShapeSpec trough = test::paperBTrough();
   Problem problem = test::smallProblem(R"({"algorithm": "continuation", "tolerance_relative": 0.001})", 4, 8);
   REQUIRE(conicStartEnabled(problem.optimizerSpec, SimulationMethod::Fast));
   CHECK_FALSE(conicStartEnabled(problem.optimizerSpec, SimulationMethod::Trace));  // traced: asked for only
@@ -274,11 +270,7 @@ TEST_CASE("continuation starts from the conic search on the finest lattice with 
 }
 
 TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends where the uninterrupted one does") {
-  ShapeSpec trough;
-  trough.kind = ShapeKind::Trough;
-  trough.axis = 'x';
-  trough.radiusMm = 100;
-  trough.axisHeightMm = -40;
+  const ShapeSpec trough = test::paperBTrough();
   // 3 000 evaluations: the grid and part of the heats (a deterministic cut), then passes.
   Problem problem =
       test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 3000, "tolerance_relative": 0})", 4, 8);

@@ -38,6 +38,16 @@ inline CGammaMatrix farFieldOfParameters(const Problem& problem, const std::vect
   return evaluator.evaluateHeights(map.heightsFromParameters(parameters), 0, 1).farField;
 }
 
+// The paper-B target shape: a cylinder along x, radius 100 mm, its axis 40 mm below the border plane.
+inline ShapeSpec paperBTrough() {
+  ShapeSpec shape;
+  shape.kind = ShapeKind::Trough;
+  shape.axis = 'x';
+  shape.radiusMm = 100;
+  shape.axisHeightMm = -40;
+  return shape;
+}
+
 // The fast far field of a shape sampled on a lattice of the problem: a target that the problem's
 // level of that size can reach exactly (4 × 8: 16 parameters under bilateral symmetry).
 inline CGammaMatrix farFieldOfShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size) {
