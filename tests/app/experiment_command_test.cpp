@@ -128,7 +128,8 @@ TEST_CASE("experiment table1 on the coarse problems runs their traced rows in tw
   checkNoWorse(csv);
   CHECK(csv.rows[0][0] == "paper-A-coarse");
   CHECK(csv.rows[0][1] == "fast");
-  CHECK(csv.rows[1][1] == "fast+trace");
+  // "fast+trace", or "fast+trace (fast kept)" when the fast design beat the traced stage's.
+  for (std::size_t row : {1, 3, 5}) CHECK(csv.rows[row][1].rfind("fast+trace", 0) == 0);
   CHECK(csv.number(1, "evaluations") > 0);
   CHECK(markdown.find("fast+trace: a two-stage run") != std::string::npos);
   std::filesystem::remove_all(dir);

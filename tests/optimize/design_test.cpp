@@ -12,6 +12,20 @@ using namespace reflector;
 namespace {
 const std::vector<double> kKnown{36, 28, 33, 25};
 
+// A resumed run ended where the uninterrupted one did.
+void checkSameEnd(const Designer& whole, const Designer& resumed) {
+  DesignSnapshot a = whole.snapshot(), b = resumed.snapshot();
+  CHECK(a.finishReason == b.finishReason);
+  CHECK(a.pass == b.pass);
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(a.rays == b.rays);
+  CHECK(a.nx == b.nx);
+  CHECK(a.errorUsed == b.errorUsed);
+  CHECK(a.levels.size() == b.levels.size());
+  CHECK(whole.bestErrorUsed() == resumed.bestErrorUsed());
+  CHECK(whole.heights() == resumed.heights());
+}
+
 std::vector<double> parametersOf(const Problem& problem, const Designer& designer) {
   Lattice lattice = designer.lattice();
   return ParameterMap(lattice, problem.symmetry).parametersFromHeights(designer.heights());
@@ -75,15 +89,7 @@ TEST_CASE("a run resumed from its checkpoint ends where the uninterrupted run en
   resumed.restore(checkpoint, "checkpoint.json");
   resumed.run();
 
-  DesignSnapshot a = whole.snapshot(), b = resumed.snapshot();
-  CHECK(a.finishReason == b.finishReason);
-  CHECK(a.pass == b.pass);
-  CHECK(a.evaluations == b.evaluations);
-  CHECK(a.rays == b.rays);
-  CHECK(a.nx == b.nx);
-  CHECK(a.errorUsed == b.errorUsed);
-  CHECK(whole.heights() == resumed.heights());
-  CHECK(a.levels.size() == b.levels.size());
+  checkSameEnd(whole, resumed);
 }
 
 TEST_CASE("a run on a worker thread pauses, publishes snapshots and stops on request") {
@@ -292,12 +298,8 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   Designer resumed(problem, target, designSettingsFromProblem(problem));
   resumed.restore(checkpoint, "checkpoint.json");
   resumed.run();
-  DesignSnapshot a = whole.snapshot(), b = resumed.snapshot();
-  CHECK(a.finishReason == b.finishReason);
-  CHECK(a.evaluations == b.evaluations);
-  CHECK(a.pass == b.pass);
-  CHECK(whole.bestErrorUsed() == resumed.bestErrorUsed());
-  CHECK(whole.heights() == resumed.heights());
+  checkSameEnd(whole, resumed);
+  DesignSnapshot b = resumed.snapshot();
   REQUIRE(b.history.size() >= 2);
   CHECK(b.history[1].event == "conic start");
 }
