@@ -1,5 +1,6 @@
 #include "photometry/smoothing.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -8,20 +9,54 @@
 
 namespace reflector {
 
-AngularSmoother::AngularSmoother(const CGammaMatrix& grid, double sigmaDeg) : sigmaDeg_(sigmaDeg) {
-  if (!(sigmaDeg >= 0.0) || !std::isfinite(sigmaDeg)) throw errorAtKey("smoothing", "sigma_deg", "must be a finite angle >= 0");
-  cells_ = grid.values.size();
-  if (sigmaDeg_ == 0.0) return;
-  const double sigma = radians(sigmaDeg_);
-  const double inverseVariance = 1.0 / (sigma * sigma);
-  const double cosCut = std::cos(std::min(kPi, 3.0 * sigma));
-  const std::vector<double> omega = cellSolidAngles(grid);
-  std::vector<Vec3> centres(cells_);
+namespace {
+
+// True when C_i = 360° i / s within 1e-9° for every i.
+bool uniformCAngles(const std::vector<double>& cAngles) {
+  if (cAngles.empty()) return false;
+  const double count = static_cast<double>(cAngles.size());
+  for (std::size_t i = 0; i < cAngles.size(); ++i) {
+    if (std::abs(cAngles[i] - 360.0 * static_cast<double>(i) / count) > 1e-9) return false;
+  }
+  return true;
+}
+
+// Every cell's centre direction, C-major like values.
+std::vector<Vec3> cellCentres(const CGammaMatrix& grid) {
+  std::vector<Vec3> centres(grid.cCount() * grid.gammaCount());
   for (std::size_t i = 0; i < grid.cCount(); ++i) {
     for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
       centres[i * grid.gammaCount() + j] = directionFromCGamma(grid.cAngles[i], grid.gammaAngles[j]);
     }
   }
+  return centres;
+}
+
+}  // namespace
+
+AngularSmoother::AngularSmoother(const CGammaMatrix& grid, double sigmaDeg, SmoothingLayout layout)
+    : sigmaDeg_(sigmaDeg) {
+  if (!(sigmaDeg >= 0.0) || !std::isfinite(sigmaDeg)) throw errorAtKey("smoothing", "sigma_deg", "must be a finite angle >= 0");
+  cells_ = grid.values.size();
+  cCount_ = grid.cCount();
+  gammaCount_ = grid.gammaCount();
+  if (sigmaDeg_ == 0.0) return;
+  const double sigma = radians(sigmaDeg_);
+  const double inverseVariance = 1.0 / (sigma * sigma);
+  // Pairs within the tolerance of the cut count as inside; no cut at all once 3σ ≥ 180°.
+  const double cosCut = 3.0 * sigma >= kPi ? -2.0 : std::cos(3.0 * sigma) - kSmoothingCutTolerance;
+  periodic_ = layout == SmoothingLayout::Automatic && uniformCAngles(grid.cAngles) &&
+              cells_ == cCount_ * gammaCount_;
+  if (periodic_) {
+    buildPeriodic(grid, cosCut, inverseVariance);
+  } else {
+    buildGeneral(grid, cosCut, inverseVariance);
+  }
+}
+
+void AngularSmoother::buildGeneral(const CGammaMatrix& grid, double cosCut, double inverseVariance) {
+  const std::vector<double> omega = cellSolidAngles(grid);
+  const std::vector<Vec3> centres = cellCentres(grid);
   rowStart_.reserve(cells_ + 1);
   rowStart_.push_back(0);
   for (std::size_t k = 0; k < cells_; ++k) {
@@ -41,18 +76,93 @@ AngularSmoother::AngularSmoother(const CGammaMatrix& grid, double sigmaDeg) : si
   }
 }
 
+void AngularSmoother::buildPeriodic(const CGammaMatrix& grid, double cosCut, double inverseVariance) {
+  const std::size_t cCount = cCount_, gammaCount = gammaCount_;
+  const std::vector<double> omega = cellSolidAngles(grid);
+  const std::vector<Vec3> centres = cellCentres(grid);
+  periodicRowStart_.reserve(gammaCount + 1);
+  periodicRowStart_.push_back(0);
+  for (std::size_t j = 0; j < gammaCount; ++j) {
+    // The output cell (0, j) stands for every (i, j): its weights are the same computation
+    // as the general layout's row (0, j), and input (d, j') stands for (i + d, j').
+    const Vec3& centre = centres[j];
+    const std::size_t first = periodicWeights_.size();
+    double sum = 0.0;
+    for (std::size_t inputGamma = 0; inputGamma < gammaCount; ++inputGamma) {
+      for (std::size_t offset = 0; offset < cCount; ++offset) {
+        const std::size_t l = offset * gammaCount + inputGamma;
+        const double cosine = glm::dot(centre, centres[l]);
+        if (cosine < cosCut) continue;
+        const double weight = omega[l] * std::exp((cosine - 1.0) * inverseVariance);
+        if (weight <= 0.0) continue;
+        periodicInputs_.push_back(inputGamma * 2 * cCount + offset);
+        periodicWeights_.push_back(weight);
+        sum += weight;
+      }
+    }
+    for (std::size_t e = first; e < periodicWeights_.size(); ++e) periodicWeights_[e] /= sum;
+    periodicRowStart_.push_back(periodicWeights_.size());
+  }
+}
+
 CGammaMatrix AngularSmoother::apply(const CGammaMatrix& matrix) const {
   if (matrix.values.size() != cells_ && sigmaDeg_ != 0.0) {
     throw std::invalid_argument("AngularSmoother::apply: the matrix is not on the smoother's grid");
   }
   if (sigmaDeg_ == 0.0) return matrix;
   CGammaMatrix smoothed = matrix;
+  if (periodic_) {
+    applyPeriodic(matrix, smoothed);
+  } else {
+    applyGeneral(matrix, smoothed);
+  }
+  return smoothed;
+}
+
+void AngularSmoother::applyGeneral(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const {
   for (std::size_t k = 0; k < cells_; ++k) {
     double value = 0.0;
     for (std::size_t e = rowStart_[k]; e < rowStart_[k + 1]; ++e) value += weights_[e] * matrix.values[columns_[e]];
     smoothed.values[k] = value;
   }
-  return smoothed;
+}
+
+void AngularSmoother::applyPeriodic(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const {
+  const std::size_t cCount = cCount_, gammaCount = gammaCount_;
+  // Copy the input γ-major, each γ row twice over C, so that input (i + d) mod s sits at
+  // i + d for every i, d < s; one more row of s holds the output row being summed.
+  const std::size_t stride = 2 * cCount;
+  std::vector<double> extended(gammaCount * stride + cCount);
+  for (std::size_t inputGamma = 0; inputGamma < gammaCount; ++inputGamma) {
+    double* row = extended.data() + inputGamma * stride;
+    for (std::size_t i = 0; i < cCount; ++i) {
+      row[i] = row[i + cCount] = matrix.values[i * gammaCount + inputGamma];
+    }
+  }
+  // One output γ row at a time, all C indices together: out[i] += w_e · input_e[i].
+  double* out = extended.data() + gammaCount * stride;
+  const double* inputs = extended.data();
+  for (std::size_t j = 0; j < gammaCount; ++j) {
+    std::fill(out, out + cCount, 0.0);
+    const std::size_t end = periodicRowStart_[j + 1];
+    std::size_t e = periodicRowStart_[j];
+    // Four entries per pass over out: fewer loads and stores of out per multiply.
+    for (; e + 4 <= end; e += 4) {
+      const double w0 = periodicWeights_[e], w1 = periodicWeights_[e + 1];
+      const double w2 = periodicWeights_[e + 2], w3 = periodicWeights_[e + 3];
+      const double* x0 = inputs + periodicInputs_[e];
+      const double* x1 = inputs + periodicInputs_[e + 1];
+      const double* x2 = inputs + periodicInputs_[e + 2];
+      const double* x3 = inputs + periodicInputs_[e + 3];
+      for (std::size_t i = 0; i < cCount; ++i) out[i] += w0 * x0[i] + w1 * x1[i] + w2 * x2[i] + w3 * x3[i];
+    }
+    for (; e < end; ++e) {
+      const double weight = periodicWeights_[e];
+      const double* x = inputs + periodicInputs_[e];
+      for (std::size_t i = 0; i < cCount; ++i) out[i] += weight * x[i];
+    }
+    for (std::size_t i = 0; i < cCount; ++i) smoothed.values[i * gammaCount + j] = out[i];
+  }
 }
 
 }  // namespace reflector

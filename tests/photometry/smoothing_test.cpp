@@ -2,7 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "core/error.h"
 
@@ -16,6 +18,32 @@ CGammaMatrix spot(double gammaDeg) {
     if (std::abs(m.gammaAngles[j] - gammaDeg) < 2.6) m.at(0, j) = 1000.0;
   }
   return m;
+}
+
+// grid with seeded values uniform in [0, 1000) cd.
+CGammaMatrix randomValues(CGammaMatrix grid, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> value(0.0, 1000.0);
+  for (double& v : grid.values) v = value(rng);
+  return grid;
+}
+
+// The largest |a − b| / |b| over the cells.
+double maxRelativeDifference(const CGammaMatrix& a, const CGammaMatrix& b) {
+  double largest = 0.0;
+  for (std::size_t k = 0; k < a.values.size(); ++k) {
+    largest = std::max(largest, std::abs(a.values[k] - b.values[k]) / std::abs(b.values[k]));
+  }
+  return largest;
+}
+
+// matrix turned by steps C indices: value(i + steps, j) = matrix(i, j).
+CGammaMatrix rotateC(const CGammaMatrix& matrix, std::size_t steps) {
+  CGammaMatrix rotated = matrix;
+  for (std::size_t i = 0; i < matrix.cCount(); ++i) {
+    for (std::size_t j = 0; j < matrix.gammaCount(); ++j) rotated.at((i + steps) % matrix.cCount(), j) = matrix.at(i, j);
+  }
+  return rotated;
 }
 }  // namespace
 
@@ -78,5 +106,56 @@ TEST_CASE("AngularSmoother: smoothed Error_2 grows with the distance between two
     }
     lastRaw = raw;
     lastSmooth = smooth;
+  }
+}
+
+TEST_CASE("AngularSmoother: the periodic layout equals the general one on uniform C grids") {
+  for (const CGammaMatrix& grid : {makeGridMatrix(34, 25, 0.0, 90.0), makeGridMatrix(36, 37)}) {
+    CAPTURE(grid.toString());
+    const CGammaMatrix input = randomValues(grid, 20240611u);
+    for (double sigma : {2.5, 5.0, 20.0, 60.0}) {
+      CAPTURE(sigma);
+      const AngularSmoother periodic(grid, sigma), general(grid, sigma, SmoothingLayout::General);
+      REQUIRE(periodic.periodic());
+      REQUIRE_FALSE(general.periodic());
+      CHECK(maxRelativeDifference(periodic.apply(input), general.apply(input)) < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("AngularSmoother: smoothing commutes with turning the distribution in C, also at the 3 sigma cut") {
+  // On this grid many pairs lie exactly 3σ apart (γ steps of 3.75°, C steps of 360°/34): they
+  // must be kept or cut alike in every C row, whatever the rounding of cos θ.
+  const CGammaMatrix grid = makeGridMatrix(34, 25, 0.0, 90.0);
+  const CGammaMatrix input = randomValues(grid, 7u);
+  for (SmoothingLayout layout : {SmoothingLayout::Automatic, SmoothingLayout::General}) {
+    for (double sigma : {2.5, 5.0, 20.0, 60.0}) {
+      CAPTURE(sigma);
+      const AngularSmoother smoother(grid, sigma, layout);
+      for (std::size_t steps : {1u, 5u, 17u}) {
+        CAPTURE(steps);
+        CHECK(maxRelativeDifference(smoother.apply(rotateC(input, steps)), rotateC(smoother.apply(input), steps)) < 1e-12);
+      }
+    }
+  }
+}
+
+TEST_CASE("AngularSmoother: a non-uniform C grid takes the general layout, keeps constants and means") {
+  CGammaMatrix grid;
+  grid.cAngles = {0.0, 15.0, 30.0, 60.0, 90.0, 135.0, 180.0, 240.0, 300.0, 330.0};
+  grid.gammaAngles = makeGridMatrix(1, 19, 0.0, 90.0).gammaAngles;
+  grid.values.assign(grid.cCount() * grid.gammaCount(), 79.577);
+  const CGammaMatrix input = randomValues(grid, 99u);
+  const auto [lowest, highest] = std::minmax_element(input.values.begin(), input.values.end());
+  for (double sigma : {5.0, 20.0}) {
+    CAPTURE(sigma);
+    const AngularSmoother smoother(grid, sigma);
+    CHECK_FALSE(smoother.periodic());
+    for (double v : smoother.apply(grid).values) CHECK(v == doctest::Approx(79.577).epsilon(1e-12));
+    // Each cell becomes a weighted mean: within the input's range, and not the input itself.
+    const CGammaMatrix smoothed = smoother.apply(input);
+    CHECK(*std::min_element(smoothed.values.begin(), smoothed.values.end()) >= *lowest);
+    CHECK(*std::max_element(smoothed.values.begin(), smoothed.values.end()) <= *highest);
+    CHECK(maxRelativeDifference(smoothed, input) > 0.01);
   }
 }
