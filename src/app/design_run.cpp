@@ -55,7 +55,9 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   if (settings.startLattice && settings.startHeights.size() == settings.startLattice->pointCount()) {
     // A two-stage run: its traced stage searched with simulation.rays per evaluation and can
     // drift below that noise away from the fast stage's design. The better of the two at the
-    // final accuracy is kept, chosen with another seed than the final measurement's.
+    // final accuracy is kept, chosen with another seed than the final measurement's — or the
+    // problem's start shape when it measures better than both (a fast design cut short by the
+    // clock, or one whose approximations the tracer does not bear out).
     const std::uint64_t selectionSeed = finalSeed + 1;
     measure.setLattice(*settings.startLattice);
     const double startError = measure.evaluateHeights(settings.startHeights, spec.raysMax, selectionSeed).errorUsed;
@@ -65,6 +67,16 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       lattice = *settings.startLattice;
       heights = settings.startHeights;
       keptStart = true;
+    }
+    std::vector<std::string> warnings;
+    ReflectorSurface shape = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
+    ParameterMap shapeMap(shape.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+    measure.setLattice(shape.lattice());
+    const std::vector<double> shapeHeights = shapeMap.symmetrize(shape.heights());
+    if (measure.evaluateHeights(shapeHeights, spec.raysMax, selectionSeed).errorUsed < std::min(startError, designError)) {
+      lattice = shape.lattice();
+      heights = shapeHeights;
+      keptStart = false;
     }
   }
   measure.setLattice(lattice);

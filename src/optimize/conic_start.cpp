@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include <tbb/task_group.h>
 
@@ -69,21 +70,59 @@ std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surfac
 
 ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const ConicStartOptions& options,
                             const std::function<bool()>& stop, const std::function<std::unique_ptr<Evaluator>()>& makeEvaluator) {
-  const Lattice& lattice = evaluator.lattice();
+  const Lattice lattice = evaluator.lattice();  // a copy: the stages may set other lattices
   const SymmetryKind kind = map.kind();
   const double h = options.caseHeightMm;
   const Vec2 extents = halfExtents(lattice);
   ConicStartResult result;
-  auto heightsOf = [&](const std::vector<double>& parameters) {
-    return map.symmetrize(biconicHeights(lattice, fromParameters(parameters, kind, extents), options.axis, h));
+  const std::size_t stageCount = options.schedule.size();
+  if (!options.stageLattices.empty() && options.stageLattices.size() != stageCount) {
+    throw std::invalid_argument("conicStart: stageLattices needs one lattice per stage of the schedule");
+  }
+  if (!options.stageEvaluations.empty() && options.stageEvaluations.size() != stageCount) {
+    throw std::invalid_argument("conicStart: stageEvaluations needs one budget per stage of the schedule");
+  }
+  if (!options.stageSigma0.empty() && options.stageSigma0.size() != stageCount) {
+    throw std::invalid_argument("conicStart: stageSigma0 needs one step per stage of the schedule");
+  }
+  // Stage s's lattice and map (the grid's when stageLattices is empty); the last stage's holds the result.
+  std::vector<ParameterMap> stageMaps;
+  for (const Lattice& stageLattice : options.stageLattices) stageMaps.emplace_back(stageLattice, kind, map.axis());
+  auto latticeOf = [&](std::size_t stage) -> const Lattice& {
+    return options.stageLattices.empty() ? lattice : options.stageLattices[stage];
   };
+  auto mapOf = [&](std::size_t stage) -> const ParameterMap& { return stageMaps.empty() ? map : stageMaps[stage]; };
+  auto evaluationsOf = [&](std::size_t stage) {
+    return options.stageEvaluations.empty() ? options.evaluationsPerStage : options.stageEvaluations[stage];
+  };
+  auto useLattice = [](Evaluator& on, const Lattice& target) {
+    if (on.lattice().nx() != target.nx() || on.lattice().ny() != target.ny()) on.setLattice(target);
+  };
+  const std::size_t lastStage = stageCount == 0 ? 0 : stageCount - 1;
+  auto heightsOn = [&](const std::vector<double>& parameters, const Lattice& on, const ParameterMap& onMap) {
+    return onMap.symmetrize(biconicHeights(on, fromParameters(parameters, kind, extents), options.axis, h));
+  };
+  auto heightsOf = [&](const std::vector<double>& parameters) { return heightsOn(parameters, lattice, map); };
   Objective objective = [&](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
     return evaluator.evaluateHeights(heightsOf(parameters), rays, seed);
   };
   auto stopped = [&] { return stop && stop(); };
+  // The split under smoothing, and the evaluators' own for plain evaluations.
+  const FastOptions plainSplit = evaluator.fastOptions();
+  double gammaStepDeg = 180.0;  // the target grid's smallest γ step, FastOptions::footprintCells' unit
+  const std::vector<double>& gammas = evaluator.target().gammaAngles;
+  for (std::size_t j = 1; j < gammas.size(); ++j) gammaStepDeg = std::min(gammaStepDeg, gammas[j] - gammas[j - 1]);
+  auto useSplit = [&](Evaluator& on, double sigmaDeg) {
+    if (sigmaDeg > 0.0 && options.smoothedFootprint > 0.0 && gammaStepDeg > 0.0) {
+      on.setFastSplit(plainSplit.subdivision, options.smoothedFootprint * sigmaDeg / gammaStepDeg);
+    } else {
+      on.setFastSplit(plainSplit.subdivision, plainSplit.footprintCells);
+    }
+  };
 
   // 1. The grid, under the grid smoothing.
   evaluator.setSmoothing(options.gridSmoothingDeg);
+  useSplit(evaluator, options.gridSmoothingDeg);
   std::vector<std::pair<double, std::vector<double>>> grid;
   const std::vector<double> vertexHeights{0.25 * h, 0.5 * h, 0.75 * h, h};
   const std::vector<double> sags{-0.5 * h, 0.0, 0.5 * h, h, 1.5 * h};
@@ -130,15 +169,19 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   auto runStages = [&](Evaluator& on, std::size_t index, std::vector<double> parameters, std::size_t first,
                        std::size_t last, std::uint64_t cap, bool plain) {
     Run out;
+    std::size_t current = first;  // the stage whose lattice `on` is set to
     Objective onObjective = [&](const std::vector<double>& q, std::uint64_t rays, std::uint64_t seed) {
-      return on.evaluateHeights(heightsOf(q), rays, seed);
+      return on.evaluateHeights(heightsOn(q, latticeOf(current), mapOf(current)), rays, seed);
     };
     for (std::size_t stage = first; stage < last && !out.stopped; ++stage) {
       if (out.evaluations + 1 >= cap) break;
+      current = stage;
+      useLattice(on, latticeOf(stage));
       on.setSmoothing(options.schedule[stage]);
+      useSplit(on, options.schedule[stage]);
       SearchOptions search;
-      search.stepMm = kSigma0;
-      search.maxEvaluations = std::min(options.evaluationsPerStage, cap - out.evaluations - 1);
+      search.stepMm = options.stageSigma0.empty() ? kSigma0 : options.stageSigma0[stage];
+      search.maxEvaluations = std::min(evaluationsOf(stage), cap - out.evaluations - 1);
       search.rays = options.rays;
       search.seed = options.seed + 7919 * index + stage;
       search.caseHeightMm = h;
@@ -149,6 +192,9 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       parameters = std::move(found.parameters);
     }
     on.setSmoothing(0.0);
+    useSplit(on, 0.0);
+    current = last - 1;  // the plain value is taken on the lattice the result is on
+    useLattice(on, latticeOf(current));
     if (plain) {
       out.plain = onObjective(parameters, options.rays, options.seed);
       out.value = out.plain.errorUsed;
@@ -162,6 +208,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   for (std::size_t k = 1; k < parallel && makeEvaluator; ++k) {
     helpers.push_back(makeEvaluator());
     helpers.back()->setLattice(lattice);
+    helpers.back()->setFastSplit(plainSplit.subdivision, plainSplit.footprintCells);
   }
   // Runs job(evaluator, i, cap) for i < count in groups of helpers.size() + 1; stops early on a
   // stop request or when the budget cannot give each run of a group two evaluations.
@@ -219,12 +266,14 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   }
   evaluator.setCounters(evaluator.evaluations() + extraEvaluations, evaluator.raysTraced() + extraRays);
   evaluator.setSmoothing(0.0);
+  useSplit(evaluator, 0.0);
+  useLattice(evaluator, latticeOf(lastStage));
+  result.heights = heightsOn(bestParameters, latticeOf(lastStage), mapOf(lastStage));
   if (!std::isfinite(best)) {
-    result.evaluation = objective(bestParameters, options.rays, options.seed);
+    result.evaluation = evaluator.evaluateHeights(result.heights, options.rays, options.seed);
     ++result.evaluations;
   }
   result.surface = fromParameters(bestParameters, kind, extents);
-  result.heights = heightsOf(bestParameters);
   return result;
 }
 

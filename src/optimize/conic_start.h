@@ -65,6 +65,22 @@ struct ConicStartOptions {
   double gridSmoothingDeg = 20.0;
   std::vector<double> schedule{20.0, 10.0, 5.0, 2.5, 0.0};
   std::uint64_t evaluationsPerStage = 2500;
+  // Optional, one per stage of the schedule: the lattice each stage runs on (all lattices of one
+  // border, so the parameters mean the same surface on each) and its evaluations. The grid runs
+  // on the evaluator's lattice; the result's heights are on the last stage's lattice. Empty: the
+  // evaluator's lattice and evaluationsPerStage throughout. A coarse lattice finds the basin
+  // cheaply, a fine one fits the surface its far field came from (the facets of a coarse lattice
+  // bend the fit: multiresolution, conic_start.h).
+  std::vector<Lattice> stageLattices;
+  std::vector<std::uint64_t> stageEvaluations;
+  std::vector<double> stageSigma0;  // CMA-ES's σ0 per stage (scaled parameters); empty: 10 throughout
+  // The fast method's triangle split while the error is smoothed by σ (the grid and every stage
+  // with σ > 0): adaptive (FastOptions::footprintCells), each triangle split just enough for its
+  // sub-footprints to be at most smoothedFootprint × σ across, at most the evaluators' own
+  // split; 0 keeps the evaluators' split. What a finer split resolves is smoothed away, and on
+  // fine lattices most triangles then need no split at all (32 × 64 under 5°: one sub-triangle
+  // instead of 9 for most, 1.9 → 1.0 ms an evaluation). Plain evaluations use the evaluators' own.
+  double smoothedFootprint = 0.5;
   int starts = 16;             // heats: runs of the schedule's first stage
   int gridSeeds = 4;           // the best grid points the heats start from, in turn
   int finalists = 2;           // the best heats, which run the rest of the schedule
@@ -74,7 +90,7 @@ struct ConicStartOptions {
 
 struct ConicStartResult {
   Biconic surface;
-  std::vector<double> heights;  // symmetrized lattice heights of the winner
+  std::vector<double> heights;  // symmetrized lattice heights of the winner (on the last stage's lattice)
   Evaluation evaluation;        // its plain Error_used
   std::uint64_t evaluations = 0;
   std::size_t gridSize = 0;
@@ -84,6 +100,9 @@ struct ConicStartResult {
 
 // Runs the search with evaluator (its lattice set to map's lattice) and, for parallel > 1,
 // parallel − 1 more evaluators from makeEvaluator (their counts are added to evaluator's).
+// With stageLattices the evaluator is left on the last stage's lattice.
+// Throws std::invalid_argument when stageLattices or stageEvaluations is neither empty nor one
+// per stage.
 // The result does not depend on parallel unless maxEvaluations cuts the runs (checked before
 // each group of parallel runs). Leaves the evaluator's smoothing at 0.
 // stop() is polled before every evaluation, from several threads at once when parallel > 1.

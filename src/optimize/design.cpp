@@ -34,6 +34,9 @@ constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a contin
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
+constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
+constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
+constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of each refining stage
 
 EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& settings) {
   EvaluatorOptions options;
@@ -161,6 +164,34 @@ void Designer::runConicStart() {
   ParameterMap map(lattice, problem_.symmetry, axis);
   evaluator_->setLattice(lattice);
   ConicStartOptions options;
+  // Multiresolution when the problem's lattice is finer: the grid and the heats run on the
+  // conic lattice (where they are cheap), each later stage on the next doubling up to the
+  // finest, where the target's far field came from (a coarse lattice's facets bend the fit).
+  // The first finer stage searches as widely as the heats (σ0 10, 2500 evaluations); the
+  // stages on the finest lattice after it refine what it found (σ0 3, 1.5, 0.75; 1000 each).
+  Lattice stageLattice = lattice;
+  bool finer = false;
+  double refineSigma0 = kConicRefineSigma0;
+  for (std::size_t stage = 0; stage < options.schedule.size(); ++stage) {
+    double sigma0 = kConicSigma0;
+    std::uint64_t evaluations = options.evaluationsPerStage;
+    if (stage > 0 && canDouble(stageLattice, problem_.grid.maxNx, problem_.grid.maxNy)) {
+      stageLattice = stageLattice.withResolution(2 * stageLattice.nx(), 2 * stageLattice.ny());
+      finer = true;
+    } else if (stage > 0 && finer) {
+      sigma0 = refineSigma0;
+      refineSigma0 *= 0.5;
+      evaluations = kConicRefineEvaluations;
+    }
+    options.stageLattices.push_back(stageLattice);
+    options.stageSigma0.push_back(sigma0);
+    options.stageEvaluations.push_back(evaluations);
+  }
+  if (!finer) {
+    options.stageLattices.clear();
+    options.stageSigma0.clear();
+    options.stageEvaluations.clear();
+  }
   options.rays = spec.raysStart;
   options.seed = passSeed(spec.seed, 0) ^ 3;
   options.caseHeightMm = problem_.caseHeightMm;
@@ -180,20 +211,33 @@ void Designer::runConicStart() {
   const bool serial = options.parallel == 1;
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   conicPending_ = false;
+  cutConicHeights_.clear();
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
       [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
   const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
+  const Lattice resultLattice = options.stageLattices.empty() ? lattice : options.stageLattices.back();
   if (found.stopped && (stopRequested_ || timeExhausted())) {
     // Cut by a stop request or the clock: dropped like a cut pass (its evaluations uncounted,
-    // the start shape stays the design), and a resumed run does it again from the start.
+    // the history and the checkpoint as before it), and a resumed run does it again from the
+    // start. The best surface it had evaluated is still what this run hands out as its design
+    // (heights(), bestErrorUsed()) when it beats the best so far: a run whose clock ends in
+    // the conic start is not left with the start shape.
+    const bool kept = !found.evaluation.farField.values.empty() &&
+                      (bestHeights_.empty() || found.evaluation.rawErrorUsed < bestErrorUsed_);
+    if (kept) {
+      cutConicError_ = found.evaluation.rawErrorUsed;
+      cutConicNx_ = resultLattice.nx();
+      cutConicNy_ = resultLattice.ny();
+      cutConicHeights_ = found.heights;
+    }
     evaluator_->setCounters(evaluationsBefore, raysBefore);
     evaluator_->setLattice(*level_->lattice);
     evaluator_->setSmoothing(initialSmoothingDeg());
     conicPending_ = true;
     if (!stopRequested_) {
       finished_ = true;
-      finishReason_ = "time budget spent";
+      finishReason_ = kept ? "time budget spent (in the conic start: its best so far is the design)" : "time budget spent";
     }
     return;
   }
@@ -206,13 +250,14 @@ void Designer::runConicStart() {
     checkTermination();
     return;
   }
-  std::vector<std::size_t> all(map.parameterCount());
+  const ParameterMap resultMap(resultLattice, problem_.symmetry, axis);
+  std::vector<std::size_t> all(resultMap.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  buildLevel(lattice, found.heights, all);
+  buildLevel(resultLattice, found.heights, all);
   current_ = found.evaluation;
-  levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
+  levels_.push_back({resultLattice.nx(), resultLattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
   recordBest();
-  history_.push_back({0, lattice.nx(), lattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_, 0.0,
+  history_.push_back({0, resultLattice.nx(), resultLattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_, 0.0,
                       found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds, "conic start"});
   checkTermination();
   // The lattice search goes on from the conic, under a mild smoothing (a fine-tuning schedule).
@@ -649,7 +694,14 @@ void Designer::recordBest() {
   bestHeights_ = level_->wrapper->wrappedHeights();
 }
 
+bool Designer::cutConicBetter() const {
+  return !cutConicHeights_.empty() && (bestHeights_.empty() || cutConicError_ < bestErrorUsed_);
+}
+
+double Designer::bestErrorUsed() const { return cutConicBetter() ? cutConicError_ : bestErrorUsed_; }
+
 Lattice Designer::lattice() const {
+  if (cutConicBetter()) return problem_.lattice(cutConicNx_, cutConicNy_);
   if (!bestHeights_.empty()) return problem_.lattice(bestNx_, bestNy_);
   if (!level_ && settings_.startLattice) return *settings_.startLattice;
   if (!level_) return problem_.lattice(startLatticeSize(problem_).nx, startLatticeSize(problem_).ny);
@@ -657,6 +709,7 @@ Lattice Designer::lattice() const {
 }
 
 std::vector<double> Designer::heights() const {
+  if (cutConicBetter()) return cutConicHeights_;
   if (!bestHeights_.empty()) return bestHeights_;
   if (!level_ && settings_.startLattice) {
     ParameterMap map(*settings_.startLattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
@@ -762,7 +815,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialized_ = j.at("initialized").get<bool>();
     finished_ = j.at("finished").get<bool>();
     finishReason_ = j.at("finish_reason").get<std::string>();
-    if (finishReason_ == "time budget spent" || finishReason_ == "stopped") {
+    if (finishReason_.rfind("time budget spent", 0) == 0 || finishReason_ == "stopped") {
       // Continue: the budgets are checked again with this run's settings.
       finished_ = false;
       finishReason_.clear();

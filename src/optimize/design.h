@@ -32,10 +32,12 @@
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
 //   conic start (optimizer.conic_start, default with continuation and the fast method; not in the paper): before
-//     the first pass, the biconic search of conic_start.h on the finest lattice with at most 64
-//     parameters; when it beats the start shape the passes continue there from it (every vertex
-//     exposed, σ from 5°), otherwise from the start shape; history events "conic start" /
-//     "conic start rejected";
+//     the first pass, the biconic search of conic_start.h: its grid and heats on the finest
+//     lattice with at most 64 parameters, each later stage on the next doubling up to the
+//     problem's finest lattice (multiresolution; stages on the finest lattice after the first
+//     refine: σ0 3, 1.5, 0.75, 1000 evaluations each); when it beats the start shape the passes
+//     continue from it on its last stage's lattice (every vertex exposed, σ from 5°), otherwise
+//     from the start shape; history events "conic start" / "conic start rejected";
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
 //     Error_used), on a budget (evaluations, rays, seconds), at the finest lattice with nothing
 //     left to add and no smoothing left, or on a stop request.
@@ -45,7 +47,8 @@
 // number, so a run resumed from its checkpoint (written after every complete pass) ends where
 // the uninterrupted run ends. A pass cut short by a stop request or by max_seconds is dropped,
 // its evaluations uncounted (the best so far is the last complete pass), and so is a conic start
-// (redone on resume); a pass that completes past max_seconds still makes the changes that follow
+// (redone on resume; the best surface it had evaluated is still this run's design when it
+// beats the best so far, finish reason "time budget spent (in the conic start: …)"); a pass that completes past max_seconds still makes the changes that follow
 // it (step, vertices, level, σ) before the clock ends the run. Restoring a checkpoint that ended
 // on the clock or a stop continues it under the new run's budgets.
 
@@ -169,13 +172,13 @@ class Designer {
   // new level can start worse than the last one ended), as measured when it was reached.
   Lattice lattice() const;
   std::vector<double> heights() const;
-  double bestErrorUsed() const { return bestErrorUsed_; }
+  double bestErrorUsed() const;
 
  private:
   struct Level;
   void initialize();
-  // The conic start (conic_start.h) on the finest lattice with at most 64 parameters; the
-  // lattice search continues there from the conic when it beats the start shape.
+  // The conic start (conic_start.h) from the finest lattice with at most 64 parameters up to
+  // the problem's finest; the lattice search continues from the conic when it beats the start shape.
   void runConicStart();
   void buildLevel(const Lattice& lattice, std::vector<double> surfaceHeights, const std::vector<std::size_t>& exposed);
   void runPass();
@@ -222,6 +225,12 @@ class Designer {
   int bestNx_ = 0, bestNy_ = 0;
   std::vector<double> bestHeights_;
   double bestErrorUsed_ = 0;
+  // A conic start cut by the clock or a stop: the best surface it evaluated, handed out as the
+  // design while it beats the best (not checkpointed: a resumed run redoes the conic start).
+  bool cutConicBetter() const;
+  std::vector<double> cutConicHeights_;
+  int cutConicNx_ = 0, cutConicNy_ = 0;
+  double cutConicError_ = 0;
 
   std::chrono::steady_clock::time_point startTime_;
   std::atomic<bool> stopRequested_{false}, paused_{false}, running_{false};

@@ -14,6 +14,16 @@ Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix ta
 
 Evaluator::~Evaluator() = default;
 
+void Evaluator::setFastSplit(int subdivision, double footprintCells) {
+  if (subdivision < 1 || !(footprintCells >= 0.0)) throw std::invalid_argument("Evaluator::setFastSplit: a split of at least 1, a footprint >= 0");
+  if (subdivision == options_.fast.subdivision && footprintCells == options_.fast.footprintCells) return;
+  options_.fast.subdivision = subdivision;
+  options_.fast.footprintCells = footprintCells;
+  if (options_.method != SimulationMethod::Fast || !surface_) return;
+  fast_.reset();
+  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+}
+
 void Evaluator::setSmoothing(double sigmaDeg) {
   if (sigmaDeg == smoother_.sigmaDeg()) return;
   smoother_ = AngularSmoother(target_, sigmaDeg);

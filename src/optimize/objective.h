@@ -76,6 +76,11 @@ class Evaluator {
   Evaluation evaluateParameters(SurfaceWrapper& wrapper, const std::vector<double>& parameters, std::uint64_t rays,
                                 std::uint64_t seed);
 
+  // The fast method's split of each triangle (FastOptions::subdivision ≥ 1, footprintCells ≥ 0);
+  // rebuilds the simulator on the current surface when it changes. No effect with the tracer.
+  void setFastSplit(int subdivision, double footprintCells);
+  const FastOptions& fastOptions() const { return options_.fast; }
+
   // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
   void setSmoothing(double sigmaDeg);
   double smoothingDeg() const { return smoother_.sigmaDeg(); }

@@ -166,7 +166,7 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   // design (what it reaches unhurried is measured in the README and tested in optimize/).
   CHECK(report.at("history").at(0).at("event") == "initial");
   const std::string reason = report.at("finish_reason");
-  CHECK((reason == "time budget spent" || reason == "tolerance reached"));
+  CHECK((reason.rfind("time budget spent", 0) == 0 || reason == "tolerance reached"));
   // A bad option: exit 2 and nothing written.
   CommandResult bad = runReflector("demo --method bogus --out " + quoted(dir / "bad"));
   CHECK(bad.exitCode == 2);

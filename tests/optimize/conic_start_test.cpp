@@ -144,3 +144,50 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(none.stopped);
   CHECK(none.gridSize == 0u);
 }
+
+TEST_CASE("a multiresolution conic start: heats on a coarse lattice, the later stages and the result on a finer one") {
+  // A paraboloid sampled on 8 × 16; the grid and the heats on 4 × 8, the plain stage on 8 × 16.
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  Problem problem = test::smallProblem("", 8, 16);
+  const Lattice coarse = problem.lattice(4, 8), fine = problem.lattice(8, 16);
+  EvaluatorOptions fast;
+  fast.method = SimulationMethod::Fast;
+  fast.threads = 1;
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfShape(problem, paraboloid, {8, 16}),
+                      problem.caseHeightMm, fast);
+  evaluator.setLattice(fine);
+  const ParameterMap fineMap(fine, problem.symmetry);
+  const double startError = evaluator.evaluateHeights(fineMap.symmetrize(std::vector<double>(fine.pointCount(), 30.0)), 0, 1).rawErrorUsed;
+  evaluator.setLattice(coarse);
+  ConicStartOptions options;
+  options.caseHeightMm = kCase;
+  options.starts = 2;
+  options.schedule = {20.0, 5.0, 0.0};
+  options.stageLattices = {coarse, fine, fine};
+  options.stageEvaluations = {800, 800, 600};
+  options.stageSigma0 = {10.0, 10.0, 2.0};
+  ConicStartResult result = conicStart(evaluator, ParameterMap(coarse, problem.symmetry), options);
+  INFO("relative " << result.evaluation.rawErrorUsed / startError);
+  CHECK(result.heights.size() == fine.pointCount());
+  CHECK(evaluator.lattice().nx() == 8);  // left on the last stage's lattice
+  CHECK(evaluator.smoothingDeg() == 0.0);
+  CHECK(evaluator.fastOptions().footprintCells == 0.0);  // the plain split is back
+  CHECK(evaluator.fastOptions().subdivision == fast.fast.subdivision);
+  CHECK(result.evaluation.rawErrorUsed < 0.05 * startError);
+  CHECK(evaluator.evaluateHeights(result.heights, 0, 1).rawErrorUsed == doctest::Approx(result.evaluation.rawErrorUsed));
+  CHECK(result.surface.conicX == doctest::Approx(-1.0).epsilon(0.2));  // a paraboloid: k = -1
+
+  // One lattice, budget or σ0 per stage, or none.
+  ConicStartOptions bad = options;
+  bad.stageLattices = {coarse, fine};
+  CHECK_THROWS_AS(conicStart(evaluator, ParameterMap(fine, problem.symmetry), bad), std::invalid_argument);
+  bad = options;
+  bad.stageEvaluations = {100};
+  CHECK_THROWS_AS(conicStart(evaluator, ParameterMap(fine, problem.symmetry), bad), std::invalid_argument);
+  bad = options;
+  bad.stageSigma0 = {1.0, 2.0, 3.0, 4.0};
+  CHECK_THROWS_AS(conicStart(evaluator, ParameterMap(fine, problem.symmetry), bad), std::invalid_argument);
+}

@@ -73,6 +73,34 @@ TEST_CASE("the fast evaluator gives what a fresh simulation of the same surface 
   }
 }
 
+TEST_CASE("the fast split can be changed on a live evaluator: a fresh simulation with that split, and back exactly") {
+  Problem problem = test::smallProblem("", 4, 8);
+  Lattice lattice = problem.lattice(4, 8);
+  ParameterMap map(lattice, problem.symmetry);
+  const CGammaMatrix grid = targetGridFromProblem(problem);
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm);
+  evaluator.setLattice(lattice);
+  std::vector<double> heights(lattice.pointCount(), 0.0);
+  for (std::size_t index : lattice.freeIndices()) heights[index] = 50.0 - 0.002 * glm::dot(lattice.point(index), lattice.point(index));
+  heights = map.symmetrize(heights);
+  const Evaluation before = evaluator.evaluateHeights(heights, 0, 1);
+  REQUIRE(evaluator.fastOptions().subdivision == 3);
+  evaluator.setFastSplit(3, 2.0);  // adaptive: most triangles unsplit
+  const Evaluation adaptive = evaluator.evaluateHeights(heights, 0, 1);
+  ReflectorSurface surface(lattice);
+  surface.setHeights(heights);
+  FastOptions options;
+  options.footprintCells = 2.0;
+  const FastResult fresh = fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
+                                        fastReflectance(materialFromProblem(problem)), grid, options);
+  CHECK(adaptive.farField.values == fresh.farField.values);
+  CHECK(adaptive.farField.values != before.farField.values);
+  evaluator.setFastSplit(3, 0.0);
+  CHECK(evaluator.evaluateHeights(heights, 0, 1).farField.values == before.farField.values);
+  CHECK_THROWS_AS(evaluator.setFastSplit(0, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(evaluator.setFastSplit(3, -1.0), std::invalid_argument);
+}
+
 TEST_CASE("with smoothing the optimized error is the smoothed one and the raw one is kept beside it") {
   Problem problem = test::smallProblem();
   const std::vector<double> known{36, 28, 33, 25};
