@@ -212,6 +212,7 @@ void Designer::runConicStart() {
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   conicPending_ = false;
   cutConicHeights_.clear();
+  cutConicEvaluations_ = cutConicRays_ = 0;
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
       [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
@@ -225,6 +226,8 @@ void Designer::runConicStart() {
     // the conic start is not left with the start shape.
     const bool kept = !found.evaluation.farField.values.empty() &&
                       (bestHeights_.empty() || found.evaluation.rawErrorUsed < bestErrorUsed_);
+    cutConicEvaluations_ = evaluator_->evaluations() - evaluationsBefore;
+    cutConicRays_ = evaluator_->raysTraced() - raysBefore;
     if (kept) {
       cutConicError_ = found.evaluation.rawErrorUsed;
       cutConicNx_ = resultLattice.nx();
@@ -672,8 +675,9 @@ void Designer::publish() {
   snapshot.stepMm = stepMm_;
   snapshot.pass = pass_;
   snapshot.familySize = lastFamilySize_;
-  snapshot.evaluations = evaluator_->evaluations();
-  snapshot.rays = evaluator_->raysTraced();
+  // A cut conic start's evaluations are not in the counters (nor the checkpoint), but this run made them.
+  snapshot.evaluations = evaluator_->evaluations() + cutConicEvaluations_;
+  snapshot.rays = evaluator_->raysTraced() + cutConicRays_;
   snapshot.seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   snapshot.history = history_;
   snapshot.levels = levels_;

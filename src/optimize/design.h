@@ -47,7 +47,7 @@
 // number, so a run resumed from its checkpoint (written after every complete pass) ends where
 // the uninterrupted run ends. A pass cut short by a stop request or by max_seconds is dropped,
 // its evaluations uncounted (the best so far is the last complete pass), and so is a conic start
-// (redone on resume; the best surface it had evaluated is still this run's design when it
+// (redone on resume; the snapshot still counts its evaluations; the best surface it had evaluated is still this run's design when it
 // beats the best so far, finish reason "time budget spent (in the conic start: …)"); a pass that completes past max_seconds still makes the changes that follow
 // it (step, vertices, level, σ) before the clock ends the run. Restoring a checkpoint that ended
 // on the clock or a stop continues it under the new run's budgets.
@@ -231,6 +231,7 @@ class Designer {
   std::vector<double> cutConicHeights_;
   int cutConicNx_ = 0, cutConicNy_ = 0;
   double cutConicError_ = 0;
+  std::uint64_t cutConicEvaluations_ = 0, cutConicRays_ = 0;  // what it spent (in the snapshot, not the counters)
 
   std::chrono::steady_clock::time_point startTime_;
   std::atomic<bool> stopRequested_{false}, paused_{false}, running_{false};

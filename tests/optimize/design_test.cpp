@@ -324,7 +324,8 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   cut.run();
   DesignSnapshot cutSnapshot = cut.snapshot();
   REQUIRE(cutSnapshot.history.size() == 1);  // the initial evaluation only: the cut conic start is dropped
-  CHECK(cutSnapshot.evaluations == 1u);
+  CHECK(cutSnapshot.evaluations > 1u);        // … though the snapshot counts what it spent
+  CHECK(cut.checkpoint().at("evaluations") == 1u);  // and the checkpoint does not
   // … but the best surface it had evaluated (here the grid's best so far) is the cut run's design
   // when it beats the start.
   if (cut.bestErrorUsed() < cutSnapshot.initialError) {
