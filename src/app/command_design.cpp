@@ -124,11 +124,14 @@ void runDesign(const DesignOptions& options) {
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
 
   const bool traced = settings.method == SimulationMethod::Trace;
+  // Long phases inside a step (the conic start) report on the terminal as they go.
+  std::function<void(const std::string&)> activity;
+  if (!options.quiet) activity = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
   // Two-stage: the fast stage first (a resumed run continues its traced stage from the checkpoint).
   std::optional<FastStage> fastStage;
   if (!options.resume) {
     if (!options.quiet && traced && settings.optimizer.twoStage) std::cout << "fast stage " << problem.name << "\n" << std::flush;
-    fastStage = runFastStage(problem, settings);
+    fastStage = runFastStage(problem, settings, activity);
     if (fastStage && !options.quiet) {
       const DesignSnapshot& s = fastStage->snapshot;
       std::cout << "fast stage " << s.finishReason << " after " << s.pass << " passes, " << s.evaluations
@@ -173,6 +176,8 @@ void runDesign(const DesignOptions& options) {
     if (!options.quiet) std::cout << progressLine(snapshot, spec, traced) << "\n" << std::flush;
     if (log) log << historyJson(snapshot.history.back()).dump() << "\n" << std::flush;
   });
+
+  if (activity) designer.setActivityListener(activity);
 
   runDesignerToEnd(designer);
   DesignSnapshot snapshot = designer.snapshot();

@@ -89,7 +89,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 
-std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings) {
+std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
+                                      const std::function<void(const std::string&)>& activity) {
   if (!settings.optimizer.twoStage || settings.method != SimulationMethod::Trace) return std::nullopt;
   constexpr double kFastShare = 0.25;
   const auto begin = std::chrono::steady_clock::now();
@@ -100,6 +101,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
   fast.optimizer.maxRays = 0;  // the fast method traces none
   CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
   Designer designer(problem, std::move(target), fast);
+  if (activity) designer.setActivityListener(activity);
   runDesignerToEnd(designer);
   FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed()};
   stage.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

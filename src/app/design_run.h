@@ -8,6 +8,7 @@
 #include <atomic>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/lattice.h"
@@ -63,7 +64,9 @@ struct FastStage {
 };
 // Runs the fast stage when settings ask for two stages and trace, and points settings at its
 // design (start, and max_seconds reduced by the stage's wall time). Otherwise returns nothing.
-std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings);
+// activity: the fast designer's activity lines (Designer::setActivityListener), if any.
+std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
+                                      const std::function<void(const std::string&)>& activity = {});
 
 struct DesignRun {
   DesignSnapshot snapshot;  // at the end of the run

@@ -152,6 +152,10 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   }
   result.gridSize = grid.size();
   std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto report = [&](const char* phase, std::size_t done, std::size_t total, double best, double sigmaDeg, const Lattice& on) {
+    if (options.progress) options.progress({phase, done, total, best, sigmaDeg, on.nx(), on.ny()});
+  };
+  if (!grid.empty()) report("grid", grid.size(), kind == SymmetryKind::Rotational ? 60 : 900, grid.front().first, options.gridSmoothingDeg, lattice);
 
   // 2. Heats: `starts` IPOP-CMA-ES runs of the schedule's first stage, from the best gridSeeds
   // grid points in turn, differing in their seeds; the finalists (the best heats) run the rest of the schedule; 3. the
@@ -212,7 +216,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   }
   // Runs job(evaluator, i, cap) for i < count in groups of helpers.size() + 1; stops early on a
   // stop request or when the budget cannot give each run of a group two evaluations.
-  auto inGroups = [&](std::size_t count, const std::function<Run(Evaluator&, std::size_t, std::uint64_t)>& job) {
+  auto inGroups = [&](std::size_t count, const std::function<Run(Evaluator&, std::size_t, std::uint64_t)>& job,
+                      const std::function<void(const std::vector<Run>&)>& after) {
     std::vector<Run> runs;
     for (std::size_t first = 0; first < count && !result.stopped; first += helpers.size() + 1) {
       const std::size_t group = std::min(helpers.size() + 1, count - first);
@@ -228,6 +233,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
         result.stopped = result.stopped || run.stopped;
         runs.push_back(std::move(run));
       }
+      after(runs);
     }
     return runs;
   };
@@ -236,19 +242,35 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   if (!grid.empty() && !options.schedule.empty()) {
     const std::size_t stages = options.schedule.size();
     const std::size_t seeds = std::min(grid.size(), static_cast<std::size_t>(std::max(1, options.gridSeeds)));
-    std::vector<Run> heats = inGroups(static_cast<std::size_t>(std::max(1, options.starts)),
-                                      [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
-                                        return runStages(on, i, grid[i % seeds].second, 0, 1, cap, stages == 1);
-                                      });
+    auto lowest = [](const std::vector<Run>& runs) {
+      double value = std::numeric_limits<double>::infinity();
+      for (const Run& run : runs) value = std::min(value, run.value);
+      return value;
+    };
+    const std::size_t heatCount = static_cast<std::size_t>(std::max(1, options.starts));
+    std::vector<Run> heats = inGroups(
+        heatCount,
+        [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
+          return runStages(on, i, grid[i % seeds].second, 0, 1, cap, stages == 1);
+        },
+        [&](const std::vector<Run>& done) {
+          report("heats", done.size(), heatCount, lowest(done), stages == 1 ? 0.0 : options.schedule[0], latticeOf(0));
+        });
     result.startsRun = heats.size();
     std::vector<std::size_t> order(heats.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return heats[x].value < heats[y].value; });
     order.resize(std::min(order.size(), static_cast<std::size_t>(std::max(1, options.finalists))));
     std::vector<Run> finals =
-        stages == 1 ? std::vector<Run>{} : inGroups(order.size(), [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
-          return runStages(on, order[i], heats[order[i]].parameters, 1, stages, cap, true);
-        });
+        stages == 1 ? std::vector<Run>{}
+                    : inGroups(
+                          order.size(),
+                          [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
+                            return runStages(on, order[i], heats[order[i]].parameters, 1, stages, cap, true);
+                          },
+                          [&](const std::vector<Run>& done) {
+                            report("finals", done.size(), order.size(), lowest(done), 0.0, latticeOf(lastStage));
+                          });
     if (stages == 1) {
       for (std::size_t i : order) finals.push_back(std::move(heats[i]));
     }

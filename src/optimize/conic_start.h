@@ -57,6 +57,15 @@ struct Biconic {
 // [0, caseHeightMm]; axis: the lamp's (x, y).
 std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surface, Vec2 axis, double caseHeightMm);
 
+// Where a conic start is, reported after the grid and after each group of parallel runs.
+struct ConicProgress {
+  const char* phase = "";   // "grid", "heats" or "finals"
+  std::size_t done = 0, total = 0;  // grid points or runs
+  double best = 0;          // the lowest Error_used so far in this phase (smoothed for the grid and the heats)
+  double smoothingDeg = 0;  // … at this σ (0: plain)
+  int nx = 0, ny = 0;       // the lattice of the phase's last stage
+};
+
 struct ConicStartOptions {
   std::uint64_t rays = 0;   // per evaluation (traced), 0 for the fast method
   std::uint64_t seed = 1;   // simulation seed (every evaluation: common random numbers) and CMA-ES's
@@ -81,6 +90,7 @@ struct ConicStartOptions {
   // fine lattices most triangles then need no split at all (32 × 64 under 5°: one sub-triangle
   // instead of 9 for most, 1.9 → 1.0 ms an evaluation). Plain evaluations use the evaluators' own.
   double smoothedFootprint = 0.5;
+  std::function<void(const ConicProgress&)> progress;  // optional; called on the calling thread
   int starts = 16;             // heats: runs of the schedule's first stage
   int gridSeeds = 4;           // the best grid points the heats start from, in turn
   int finalists = 2;           // the best heats, which run the rest of the schedule

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
+#include <string>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -194,6 +196,17 @@ void Designer::runConicStart() {
   }
   options.rays = spec.raysStart;
   options.seed = passSeed(spec.seed, 0) ^ 3;
+  if (activityListener_) {
+    options.progress = [this](const ConicProgress& progress) {
+      const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
+      char sigma[32] = "plain";
+      if (progress.smoothingDeg > 0) std::snprintf(sigma, sizeof sigma, "sigma %.3g deg", progress.smoothingDeg);
+      char line[256];
+      std::snprintf(line, sizeof line, "conic start: %s %zu/%zu on %dx%d, best %.4g (%s), %.1f s", progress.phase,
+                    progress.done, progress.total, progress.nx, progress.ny, progress.best, sigma, seconds);
+      activityListener_(line);
+    };
+  }
   options.caseHeightMm = problem_.caseHeightMm;
   options.axis = axis;
   // The fast method's starts run two at a time (its evaluations are too small to share well);

@@ -162,6 +162,10 @@ class Designer {
   DesignSnapshot snapshot() const;
   // Called on the running thread after every pass.
   void setPassListener(std::function<void(const DesignSnapshot&)> listener) { listener_ = std::move(listener); }
+  // Called (on the running thread) while a long phase inside one step goes on — the conic start:
+  // after its grid and after each group of runs, e.g. "conic start: heats 4/16 on 8x16, best
+  // 5.87 (sigma 20 deg), 6.1 s".
+  void setActivityListener(std::function<void(const std::string&)> listener) { activityListener_ = std::move(listener); }
 
   // The state after the last complete pass, and restoring it (throws InputError naming
   // source on a malformed checkpoint or one of another problem).
@@ -231,6 +235,7 @@ class Designer {
   std::vector<double> cutConicHeights_;
   int cutConicNx_ = 0, cutConicNy_ = 0;
   double cutConicError_ = 0;
+  std::function<void(const std::string&)> activityListener_;
   std::uint64_t cutConicEvaluations_ = 0, cutConicRays_ = 0;  // what it spent (in the snapshot, not the counters)
 
   std::chrono::steady_clock::time_point startTime_;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "geometry/shapes.h"
 #include "test_problem.h"
@@ -121,7 +122,23 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   options.starts = 2;
   options.evaluationsPerStage = 200;
   Fixture serial(paraboloid), parallel(paraboloid);
+  std::vector<ConicProgress> reported;
+  options.progress = [&](const ConicProgress& progress) { reported.push_back(progress); };
   ConicStartResult a = conicStart(serial.evaluator, serial.map, options);
+  options.progress = {};
+  // Progress: the grid, each heat (one at a time here), the finals; each phase's best never rises.
+  REQUIRE(reported.size() == 1u + 2u + 2u);
+  CHECK(std::string(reported[0].phase) == "grid");
+  CHECK(reported[0].done == 900u);
+  CHECK(reported[0].smoothingDeg == 20.0);
+  CHECK(reported[0].nx == 4);
+  CHECK(std::string(reported[2].phase) == "heats");
+  CHECK(reported[2].done == 2u);
+  CHECK(reported[2].best <= reported[1].best);
+  CHECK(std::string(reported[4].phase) == "finals");
+  CHECK(reported[4].total == 2u);
+  CHECK(reported[4].smoothingDeg == 0.0);
+  CHECK(reported[4].best == doctest::Approx(a.evaluation.errorUsed));
   options.parallel = 2;
   ConicStartResult b = conicStart(parallel.evaluator, parallel.map, options, {}, [&] { return parallel.another(); });
   CHECK(a.evaluations == b.evaluations);

@@ -295,7 +295,11 @@ TEST_CASE("the conic start climbs to the problem's finest lattice (multiresoluti
   Problem problem =
       test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 2500, "tolerance_relative": 0})", 16, 32);
   Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {16, 32}), designSettingsFromProblem(problem));
+  std::vector<std::string> activity;
+  designer.setActivityListener([&](const std::string& line) { activity.push_back(line); });
   designer.run();
+  REQUIRE_FALSE(activity.empty());
+  CHECK(activity.front().rfind("conic start: grid 900/900 on 8x16, best ", 0) == 0);
   DesignSnapshot snapshot = designer.snapshot();
   INFO(snapshot.finishReason);
   REQUIRE(snapshot.history.size() >= 2);
