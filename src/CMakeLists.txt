@@ -12,7 +12,7 @@ find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 reflector_add_module(trace
   SOURCES trace/scene.cpp trace/lamp.cpp trace/material.cpp trace/light_tracer.cpp trace/far_field.cpp
-          trace/fast_method.cpp trace/raw_throughput.cpp
+          trace/fast_method.cpp trace/height_field_horizon.cpp trace/raw_throughput.cpp
   DEPENDS reflector_photometry
   PRIVATE_DEPENDS embree TBB::tbb)
 

@@ -73,8 +73,52 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
       });
     }
   }
-  scene_ = std::make_unique<Scene>(mesh_, SceneOptions{.dynamic = true});
+  cosGammaLo_.resize(grid_.gammaCount());
+  cosGammaHi_.resize(grid_.gammaCount());
+  for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
+    const CellBounds bounds = cellBounds(grid_, 0, j);
+    cosGammaLo_[j] = std::cos(radians(bounds.gammaLoDeg));
+    cosGammaHi_[j] = std::cos(radians(bounds.gammaHiDeg));
+  }
+  if (options_.exactVisibility) {
+    // The horizon's azimuths: the C midpoints of the unoccluded flux's grid, n per C cell.
+    std::vector<double> azimuths;
+    azimuths.reserve(grid_.cCount() * static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < grid_.cCount(); ++i) {
+      const CellBounds bounds = cellBounds(grid_, i, 0);
+      for (int a = 0; a < n; ++a) azimuths.push_back(radians(bounds.cLoDeg + (bounds.cHiDeg - bounds.cLoDeg) * (a + 0.5) / n));
+    }
+    horizon_ = std::make_unique<HeightFieldHorizon>(mesh_, lamp_.lamp().positionMm, std::move(azimuths));
+    if (!horizon_->valid()) {
+      horizon_.reset();
+    } else if (lamp_.lamp().distribution) {
+      // A measured lamp's flux per column of the midpoint grid: a column wholly in view costs
+      // no lookup.
+      columnFlux_.assign(cells * static_cast<std::size_t>(n), 0.0);
+      for (std::size_t i = 0; i < grid_.cCount(); ++i) {
+        for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
+          const std::size_t k = i * grid_.gammaCount() + j;
+          const CellBounds bounds = cellBounds(grid_, i, j);
+          int sample = 0;
+          forEachCellMidpoint(bounds, n, [&](double cDeg, double gammaDeg) {
+            columnFlux_[k * n + sample / n] += lamp_.intensity(directionFromCGamma(cDeg, gammaDeg)) * omega_[k] / (n * n);
+            ++sample;
+          });
+        }
+      }
+    }
+  }
   computeDirect();
+}
+
+const Scene& FastSimulator::occlusionScene() {
+  if (!scene_) {
+    scene_ = std::make_unique<Scene>(mesh_, SceneOptions{.dynamic = true});
+  } else if (sceneStale_) {
+    scene_->updatePositions(mesh_.positions);
+  }
+  sceneStale_ = false;
+  return *scene_;
 }
 
 void FastSimulator::updatePositions(const std::vector<float>& positions) {
@@ -84,7 +128,7 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
   }
   if (positions == mesh_.positions) return;
   mesh_.positions = positions;
-  scene_->updatePositions(positions);
+  sceneStale_ = true;
   computeDirect();
 }
 
@@ -101,7 +145,64 @@ void FastSimulator::parallelOver(std::size_t count, Body&& body) const {
   }
 }
 
+void FastSimulator::computeDirectFromHorizon() {
+  const std::size_t cCount = grid_.cCount(), gammaCount = grid_.gammaCount();
+  const int n = options_.directSamples;
+  const bool isotropic = !lamp_.lamp().distribution;
+  const double isotropicIntensity = lamp_.emittedFlux() / (4.0 * kPi);
+  directFlux_.assign(omega_.size(), 0.0);
+  for (std::size_t i = 0; i < cCount; ++i) {
+    const CellBounds cBounds = cellBounds(grid_, i, 0);
+    const double cStepRad = radians(cBounds.cHiDeg - cBounds.cLoDeg) / n;
+    for (std::size_t j = 0; j < gammaCount; ++j) {
+      const std::size_t k = i * gammaCount + j;
+      const double cosLo = cosGammaLo_[j], cosHi = cosGammaHi_[j];
+      // Per azimuth a the cell's directions leave for cos γ > escapeCosine: all, none or a part.
+      bool whole = true, none = true;
+      for (int a = 0; a < n; ++a) {
+        const double escape = horizon_->escapeCosine(i * n + a);
+        whole = whole && escape <= cosHi;
+        none = none && escape >= cosLo;
+      }
+      if (whole) {
+        directFlux_[k] = unoccludedFlux_[k];
+        continue;
+      }
+      if (none) continue;
+      double flux = 0.0;
+      for (int a = 0; a < n; ++a) {
+        const double escape = horizon_->escapeCosine(i * n + a);
+        if (escape >= cosLo) continue;
+        if (isotropic) {
+          // Exact in γ: the lamp's flux over cos γ ∈ [max(cos γ_hi, cos γ*), cos γ_lo].
+          flux += isotropicIntensity * cStepRad * (cosLo - std::max(cosHi, escape));
+        } else if (escape <= cosHi) {
+          flux += columnFlux_[k * n + a];
+        } else {
+          // The column's midpoint samples, the one that straddles γ* cut to its leaving part.
+          const double cDeg = cBounds.cLoDeg + (cBounds.cHiDeg - cBounds.cLoDeg) * (a + 0.5) / n;
+          for (int b = 0; b < n; ++b) {
+            const double upper = cosLo + (cosHi - cosLo) * b / n, lower = cosLo + (cosHi - cosLo) * (b + 1) / n;
+            if (escape >= upper) break;
+            const double share = (upper - std::max(lower, escape)) / (upper - lower);
+            const double cosGamma = cosLo + (cosHi - cosLo) * (b + 0.5) / n;
+            flux += share * lamp_.intensity(directionFromCGamma(cDeg, degrees(std::acos(cosGamma)))) * omega_[k] / (n * n);
+          }
+        }
+      }
+      directFlux_[k] = flux;
+    }
+  }
+  directTotal_ = 0.0;
+  for (double cellFlux : directFlux_) directTotal_ += cellFlux;
+}
+
 void FastSimulator::computeDirect() {
+  if (horizon_ && horizon_->update(mesh_.positions)) {
+    computeDirectFromHorizon();
+    return;
+  }
+  const Scene& scene = occlusionScene();
   const std::size_t cells = omega_.size();
   const std::size_t raysPerCell = static_cast<std::size_t>(options_.occlusionSamples * options_.occlusionSamples);
   const Vec3 lamp = lamp_.lamp().positionMm;
@@ -134,7 +235,7 @@ void FastSimulator::computeDirect() {
       ray.id = static_cast<unsigned>(r);
       ray.flags = 0;
     }
-    if (count > 0) rtcOccluded1M(scene_->handle(), &context, rays.data(), static_cast<unsigned>(count), sizeof(RTCRay));
+    if (count > 0) rtcOccluded1M(scene.handle(), &context, rays.data(), static_cast<unsigned>(count), sizeof(RTCRay));
     hit.resize(count);
     for (std::size_t r = 0; r < count; ++r) hit[r] = rays[r].tfar < 0.0f;  // Embree sets tfar to −inf on a hit
   };

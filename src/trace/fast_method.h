@@ -17,16 +17,23 @@
 //
 // Direct light: the lamp's light that no triangle intercepts — the light leaving through the
 // border opening. Per cell the unoccluded flux is integrated once by a directSamples ×
-// directSamples midpoint grid in (C, cos γ) (equal solid angles). Visibility: an
-// occlusionSamples × occlusionSamples grid of rays from the lamp is tested against the mesh
-// (Embree occlusion rays on a refit BVH); a cell whose rays all leave gets its flux, one whose
-// rays are all stopped nothing — both only when the eight neighbouring cells (in C and γ, not
-// across a pole) agree, which catches an edge that clips a corner between the coarse rays when
-// the edge runs on into a neighbour; a sliver narrower than the coarse spacing that touches
-// none of them is missed — and a cell the reflector's edge crosses gets its flux times the
-// intensity-weighted share of a visibilitySamples × visibilitySamples grid of rays that leave. The visibility depends on the whole surface — the slope
-// next to a border at z = 0 shadows steep rays that leave near the border — so it is
-// recomputed whenever a vertex moves (updatePositions).
+// directSamples midpoint grid in (C, cos γ) (equal solid angles). Visibility, recomputed
+// whenever a vertex moves (updatePositions; the slope next to a border at z = 0 shadows steep
+// rays that leave near the border, so it depends on the whole surface):
+// - a height-field reflector (the lattice surfaces the optimizer moves: see
+//   HeightFieldHorizon for the hypotheses, checked on every update) is seen exactly: along
+//   each of the directSamples azimuths per C cell the escaping directions are γ < γ*(C), so a
+//   cell gets, per azimuth, the flux of the part of its cos γ range below γ* (exact in γ for an
+//   isotropic lamp, the midpoint rule with the straddling sample cut for a measured one; the
+//   midpoint rule in C);
+// - any other mesh (or exactVisibility off): an occlusionSamples × occlusionSamples grid of
+//   rays from the lamp is tested against the mesh (Embree occlusion rays on a refit BVH); a
+//   cell whose rays all leave gets its flux, one whose rays are all stopped nothing — both only
+//   when the eight neighbouring cells (in C and γ, not across a pole) agree, which catches an
+//   edge that clips a corner between the coarse rays when the edge runs on into a neighbour; a
+//   sliver narrower than the coarse spacing that touches none of them is missed — and a cell
+//   the reflector's edge crosses gets its flux times the intensity-weighted share of a
+//   visibilitySamples × visibilitySamples grid of rays that leave.
 //
 // For a single-bounce mirror with no shadowing it is exact up to its sampling.
 
@@ -35,6 +42,7 @@
 
 #include "photometry/cgamma_matrix.h"
 #include "trace/far_field.h"
+#include "trace/height_field_horizon.h"
 #include "trace/lamp.h"
 #include "trace/scene.h"
 
@@ -45,6 +53,9 @@ struct FastOptions {
   int directSamples = 12;    // direction samples per cell side for the unoccluded direct flux (≥ 1)
   int occlusionSamples = 2;   // rays per cell side that classify a cell as open, covered or crossed (≥ 1)
   int visibilitySamples = 6;  // rays per cell side for the leaving share of a crossed cell (≥ 1)
+  // The direct light's visibility of a height-field reflector computed exactly per azimuth
+  // (HeightFieldHorizon) instead of by occlusion rays; other meshes always use the rays.
+  bool exactVisibility = true;
   // Adaptive split: a triangle seen under solid angle Ω is split into m per side with m the
   // smallest making √Ω / m ≤ footprintCells × the grid's smallest γ step (so sub-footprints
   // are at most that many cells across), capped at subdivision. 0 splits every triangle
@@ -81,6 +92,10 @@ class FastSimulator {
   double depositReflected(std::size_t firstTriangle, std::size_t endTriangle, std::vector<double>& cellFlux) const;
   static constexpr std::size_t kTrianglesPerBlock = 128;
   void computeDirect();
+  // The direct light from horizon_'s thresholds (its last update succeeded).
+  void computeDirectFromHorizon();
+  // The occlusion rays' scene, built on first use and refit to mesh_ when stale.
+  const Scene& occlusionScene();
   template <class Body>
   void parallelOver(std::size_t count, Body&& body) const;
 
@@ -92,7 +107,11 @@ class FastSimulator {
   CellSplatter splatter_;
   std::vector<double> omega_;
   double smallestGammaStepRad_ = 0;
-  std::unique_ptr<Scene> scene_;            // for the direct light's occlusion rays
+  std::unique_ptr<HeightFieldHorizon> horizon_;  // null when the mesh is no height field (or exactVisibility is off)
+  std::unique_ptr<Scene> scene_;            // for the direct light's occlusion rays; built on first use
+  bool sceneStale_ = false;                 // mesh_ moved since scene_ was last refit
+  std::vector<double> cosGammaLo_, cosGammaHi_;  // per γ cell, cos of its lower and upper edge
+  std::vector<double> columnFlux_;  // measured lamps: per cell and C sample, the unoccluded flux of that column (lm)
   std::vector<double> unoccludedFlux_;      // lm per cell, the lamp's flux into the cell
   std::vector<float> occlusionDirections_;   // xyz per classifying ray, occlusionSamples² per cell
   std::vector<float> visibilityDirections_;  // xyz per visibility ray, visibilitySamples² per cell

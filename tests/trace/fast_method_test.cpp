@@ -241,3 +241,98 @@ TEST_CASE("FastMethod: the result is the same bit for bit on 1, 2 and 4 threads"
   }
   CHECK(updated[0].directFlux < results[0].directFlux - 10.0);  // the dip shadows part of the opening
 }
+
+namespace {
+
+// Solid angle (sr) of the rectangle [0, x] × [0, y] at distance z below a point over its corner.
+double cornerRectangleSolidAngle(double x, double y, double z) { return std::atan(x * y / (z * std::sqrt(z * z + x * x + y * y))); }
+
+// Pyramids with their apex over the origin: every face is a plane through the apex and a
+// border edge, so along any azimuth from the origin the surface falls linearly to the border and a lamp
+// under the apex sees exactly the pyramid's base. The first over [−100, xSplit] × [−50, 50]
+// (apex 30 mm), the second, when xSplit < 100, over the rest (apex 20 mm at (75, 0)).
+TriangleMeshView pyramids(double xSplit) {
+  TriangleMeshView mesh;
+  auto add = [&](double x, double y, double z) {
+    for (double coordinate : {x, y, z}) mesh.positions.push_back(static_cast<float>(coordinate));
+    return static_cast<unsigned>(mesh.positions.size() / 3 - 1);
+  };
+  const unsigned apex = add(0, 0, 30), p1 = add(-100, -50, 0), p2 = add(xSplit, -50, 0), p3 = add(xSplit, 50, 0),
+                 p4 = add(-100, 50, 0);
+  // Clockwise seen from above: the fronts face down.
+  mesh.indices = {apex, p2, p1, apex, p3, p2, apex, p4, p3, apex, p1, p4};
+  if (xSplit < 100.0) {
+    const unsigned second = add(0.5 * (xSplit + 100.0), 0, 20), q2 = add(100, -50, 0), q3 = add(100, 50, 0);
+    mesh.indices.insert(mesh.indices.end(), {second, q2, p2, second, q3, q2, second, p3, q3, second, p2, p3});
+  }
+  return mesh;
+}
+
+}  // namespace
+
+TEST_CASE("FastMethod: a height-field reflector's direct light is the lamp's flux through its opening, exactly") {
+  const CGammaMatrix grid = makeGridMatrix(34, 25, 0, 90);
+  const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 10));
+  const double intensity = 1000.0 / (4.0 * kPi);
+  FastOptions rays;
+  rays.exactVisibility = false;
+  SUBCASE("one pyramid: the whole 200 x 100 mm opening") {
+    const double expected = intensity * 4.0 * cornerRectangleSolidAngle(100.0, 50.0, 10.0);
+    CHECK(fastFarField(pyramids(100.0), lamp, 0.0, grid).directFlux == doctest::Approx(expected).epsilon(1e-5));
+    // The occlusion rays get it to about 1e-4.
+    CHECK(fastFarField(pyramids(100.0), lamp, 0.0, grid, rays).directFlux == doctest::Approx(expected).epsilon(1e-3));
+  }
+  SUBCASE("two pyramids meeting at z = 0 along x = 50: the opening ends there") {
+    const double expected = intensity * 2.0 * (cornerRectangleSolidAngle(100.0, 50.0, 10.0) + cornerRectangleSolidAngle(50.0, 50.0, 10.0));
+    CHECK(fastFarField(pyramids(50.0), lamp, 0.0, grid).directFlux == doctest::Approx(expected).epsilon(1e-5));
+    CHECK(fastFarField(pyramids(50.0), lamp, 0.0, grid, rays).directFlux == doctest::Approx(expected).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("FastMethod: exact and ray visibility give the same far field, measured lamp and fallback included") {
+  // A rippled reflector, 0 at the border, whose ripples shadow part of the opening; a lamp
+  // with a C-dependent distribution off the origin.
+  const TriangleMeshView rippled = test::heightFieldLattice(23, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
+    const double bump = (1.0 - (x / 100.0) * (x / 100.0)) * (1.0 - (y / 50.0) * (y / 50.0));
+    return 40.0 * bump * (1.0 + 0.6 * std::sin(x / 9.0) * std::cos(y / 7.0));
+  });
+  const CGammaMatrix grid = makeGridMatrix(34, 25, 0, 90);
+  Lamp lamp = isotropicLamp(0.0, Vec3(5, -3, 10));
+  CGammaMatrix distribution = makeGridMatrix(12, 19);
+  for (std::size_t i = 0; i < 12; ++i)
+    for (std::size_t j = 0; j < 19; ++j)
+      distribution.at(i, j) = 100.0 + 300.0 * std::sin(radians(distribution.gammaAngles[j])) * (1.2 + std::cos(radians(distribution.cAngles[i])));
+  correctPoles(distribution);
+  lamp.distribution = distribution;
+  FastOptions fine;  // rays fine enough to stand for the truth
+  fine.exactVisibility = false;
+  fine.occlusionSamples = 6;
+  fine.visibilitySamples = 30;
+  FastOptions coarse;
+  coarse.exactVisibility = false;
+  const std::vector<double> omega = cellSolidAngles(grid);
+  auto distance = [&](const FastResult& a, const FastResult& b) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < omega.size(); ++k) sum += omega[k] * std::pow(a.farField.values[k] - b.farField.values[k], 2);
+    return std::sqrt(sum);
+  };
+  const FastResult truth = fastFarField(rippled, lamp, 0.9, grid, fine);
+  const FastResult exact = fastFarField(rippled, lamp, 0.9, grid);
+  const FastResult usual = fastFarField(rippled, lamp, 0.9, grid, coarse);
+  CHECK(exact.directFlux == doctest::Approx(truth.directFlux).epsilon(2e-4));
+  CAPTURE(distance(exact, truth));
+  CAPTURE(distance(usual, truth));
+  CHECK(distance(exact, truth) < 0.5 * distance(usual, truth));
+  // Moving to a surface the horizon declines (here the lamp above it) and back: the rays take
+  // over and give way again, each time what a fresh simulator gives.
+  std::vector<float> low = rippled.positions;
+  for (std::size_t v = 0; v < low.size() / 3; ++v) low[3 * v + 2] *= 0.1f;
+  TriangleMeshView lowMesh = rippled;
+  lowMesh.positions = low;
+  FastSimulator simulator(rippled, lamp, 0.9, grid);
+  simulator.updatePositions(low);
+  CHECK(simulator.evaluate().farField.values == fastFarField(lowMesh, lamp, 0.9, grid).farField.values);
+  CHECK(simulator.evaluate().directFlux == fastFarField(lowMesh, lamp, 0.9, grid, coarse).directFlux);
+  simulator.updatePositions(rippled.positions);
+  CHECK(simulator.evaluate().farField.values == exact.farField.values);
+}
