@@ -35,7 +35,20 @@ std::vector<double> toParameters(const Biconic& s, SymmetryKind kind) {
   return {s.vertexHeightMm, s.sagXMm, s.sagYMm, s.conicX / kConicScale, s.conicY / kConicScale, s.vertexXMm, s.vertexYMm};
 }
 
-Biconic fromParameters(const std::vector<double>& p, SymmetryKind kind, Vec2 extents) {
+// Closed biconics: the parameters are z0 and, per axis, 100 t (closedBiconic).
+constexpr double kClosedScale = 0.01;  // t per unit of the searched parameter (σ0 10 → Δt 0.1)
+
+Biconic fromClosedParameters(const std::vector<double>& p, SymmetryKind kind, Vec2 extents) {
+  if (kind != SymmetryKind::Rotational) return closedBiconic(p[0], p[1] * kClosedScale, p[2] * kClosedScale, extents);
+  // One curvature for both axes: closed along x.
+  Biconic s = closedBiconic(p[0], p[1] * kClosedScale, 0.0, extents);
+  s.sagYMm = s.sagXMm * (extents.y * extents.y) / (extents.x * extents.x);
+  s.conicY = s.conicX;
+  return s;
+}
+
+Biconic fromParameters(const std::vector<double>& p, SymmetryKind kind, Vec2 extents, bool closed = false) {
+  if (closed) return fromClosedParameters(p, kind, extents);
   Biconic s;
   s.vertexHeightMm = p[0];
   s.sagXMm = p[1];
@@ -52,6 +65,19 @@ Biconic fromParameters(const std::vector<double>& p, SymmetryKind kind, Vec2 ext
   return s;
 }
 }  // namespace
+
+Biconic closedBiconic(double vertexHeightMm, double closingX, double closingY, Vec2 halfExtentsMm) {
+  // With sag s = c w² at the half-extent w, z(w) = z0 − s / (1 + √(1 − (1 + k) s² / w²)) = 0
+  // holds for s = z0 (1 + |t|) when (1 + k) s² / w² = 1 − t².
+  Biconic s;
+  s.vertexHeightMm = vertexHeightMm;
+  s.sagXMm = vertexHeightMm * (1.0 + std::abs(closingX));
+  s.sagYMm = vertexHeightMm * (1.0 + std::abs(closingY));
+  if (!(vertexHeightMm > 0.0)) return s;
+  s.conicX = (1.0 - closingX * closingX) * halfExtentsMm.x * halfExtentsMm.x / (s.sagXMm * s.sagXMm) - 1.0;
+  s.conicY = (1.0 - closingY * closingY) * halfExtentsMm.y * halfExtentsMm.y / (s.sagYMm * s.sagYMm) - 1.0;
+  return s;
+}
 
 std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surface, Vec2 axis, double caseHeightMm) {
   const Vec2 extents = halfExtents(lattice);
@@ -71,6 +97,7 @@ std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surfac
 ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const ConicStartOptions& options,
                             const std::function<bool()>& stop, const std::function<std::unique_ptr<Evaluator>()>& makeEvaluator) {
   const Lattice lattice = evaluator.lattice();  // a copy: the stages may set other lattices
+  const ParameterMap gridMap(lattice, map.kind(), map.axis());  // on the copy (map may refer to the evaluator's lattice)
   const SymmetryKind kind = map.kind();
   const double h = options.caseHeightMm;
   const Vec2 extents = halfExtents(lattice);
@@ -91,7 +118,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   auto latticeOf = [&](std::size_t stage) -> const Lattice& {
     return options.stageLattices.empty() ? lattice : options.stageLattices[stage];
   };
-  auto mapOf = [&](std::size_t stage) -> const ParameterMap& { return stageMaps.empty() ? map : stageMaps[stage]; };
+  auto mapOf = [&](std::size_t stage) -> const ParameterMap& { return stageMaps.empty() ? gridMap : stageMaps[stage]; };
   auto evaluationsOf = [&](std::size_t stage) {
     return options.stageEvaluations.empty() ? options.evaluationsPerStage : options.stageEvaluations[stage];
   };
@@ -99,12 +126,11 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     if (on.lattice().nx() != target.nx() || on.lattice().ny() != target.ny()) on.setLattice(target);
   };
   const std::size_t lastStage = stageCount == 0 ? 0 : stageCount - 1;
-  auto heightsOn = [&](const std::vector<double>& parameters, const Lattice& on, const ParameterMap& onMap) {
-    return onMap.symmetrize(biconicHeights(on, fromParameters(parameters, kind, extents), options.axis, h));
+  auto heightsOn = [&](const std::vector<double>& parameters, bool closed, const Lattice& on, const ParameterMap& onMap) {
+    return onMap.symmetrize(biconicHeights(on, fromParameters(parameters, kind, extents, closed), options.axis, h));
   };
-  auto heightsOf = [&](const std::vector<double>& parameters) { return heightsOn(parameters, lattice, map); };
-  Objective objective = [&](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
-    return evaluator.evaluateHeights(heightsOf(parameters), rays, seed);
+  auto evaluateOn = [&](Evaluator& on, const std::vector<double>& parameters, bool closed) {
+    return on.evaluateHeights(heightsOn(parameters, closed, lattice, gridMap), options.rays, options.seed);
   };
   auto stopped = [&] { return stop && stop(); };
   // The split under smoothing, and the evaluators' own for plain evaluations.
@@ -134,7 +160,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       return;
     }
     std::vector<double> parameters = toParameters(surface, kind);
-    grid.emplace_back(objective(parameters, options.rays, options.seed).errorUsed, std::move(parameters));
+    grid.emplace_back(evaluateOn(evaluator, parameters, false).errorUsed, std::move(parameters));
     ++result.evaluations;
   };
   for (double z0 : vertexHeights) {
@@ -163,6 +189,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   // depends on its index only.
   struct Run {
     std::vector<double> parameters;
+    bool closed = false;  // the parameters of a closed biconic
     double value = std::numeric_limits<double>::infinity();  // Error_used at the last stage run
     Evaluation plain;                                        // finalists: at the end, plain
     std::uint64_t evaluations = 0;
@@ -170,12 +197,13 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   };
   // Stages [first, last) from parameters; cap: the run's share of the evaluation budget (a
   // share, so the result stays deterministic); plain: end with the plain evaluation.
-  auto runStages = [&](Evaluator& on, std::size_t index, std::vector<double> parameters, std::size_t first,
-                       std::size_t last, std::uint64_t cap, bool plain) {
+  auto runStages = [&](Evaluator& on, std::size_t index, std::vector<double> parameters, bool closed, std::size_t first,
+                       std::size_t last, std::uint64_t cap, bool plain, std::uint64_t stageEvaluations = 0) {
     Run out;
+    out.closed = closed;
     std::size_t current = first;  // the stage whose lattice `on` is set to
     Objective onObjective = [&](const std::vector<double>& q, std::uint64_t rays, std::uint64_t seed) {
-      return on.evaluateHeights(heightsOn(q, latticeOf(current), mapOf(current)), rays, seed);
+      return on.evaluateHeights(heightsOn(q, closed, latticeOf(current), mapOf(current)), rays, seed);
     };
     for (std::size_t stage = first; stage < last && !out.stopped; ++stage) {
       if (out.evaluations + 1 >= cap) break;
@@ -185,7 +213,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       useSplit(on, options.schedule[stage]);
       SearchOptions search;
       search.stepMm = options.stageSigma0.empty() ? kSigma0 : options.stageSigma0[stage];
-      search.maxEvaluations = std::min(evaluationsOf(stage), cap - out.evaluations - 1);
+      search.maxEvaluations = std::min(stageEvaluations > 0 ? stageEvaluations : evaluationsOf(stage), cap - out.evaluations - 1);
       search.rays = options.rays;
       search.seed = options.seed + 7919 * index + stage;
       search.caseHeightMm = h;
@@ -239,6 +267,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   };
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> bestParameters = grid.empty() ? toParameters(Biconic{0.5 * h}, kind) : grid.front().second;
+  bool bestClosed = false;
   if (!grid.empty() && !options.schedule.empty()) {
     const std::size_t stages = options.schedule.size();
     const std::size_t seeds = std::min(grid.size(), static_cast<std::size_t>(std::max(1, options.gridSeeds)));
@@ -251,7 +280,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     std::vector<Run> heats = inGroups(
         heatCount,
         [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
-          return runStages(on, i, grid[i % seeds].second, 0, 1, cap, stages == 1);
+          return runStages(on, i, grid[i % seeds].second, false, 0, 1, cap, stages == 1);
         },
         [&](const std::vector<Run>& done) {
           report("heats", done.size(), heatCount, lowest(done), stages == 1 ? 0.0 : options.schedule[0], latticeOf(0));
@@ -266,7 +295,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
                     : inGroups(
                           order.size(),
                           [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
-                            return runStages(on, order[i], heats[order[i]].parameters, 1, stages, cap, true);
+                            return runStages(on, order[i], heats[order[i]].parameters, false, 1, stages, cap, true);
                           },
                           [&](const std::vector<Run>& done) {
                             report("finals", done.size(), order.size(), lowest(done), 0.0, latticeOf(lastStage));
@@ -274,10 +303,46 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     if (stages == 1) {
       for (std::size_t i : order) finals.push_back(std::move(heats[i]));
     }
+    // 4. Closed biconics: a grid of their own under the grid smoothing, then closedRuns runs
+    // of the whole schedule from its best points.
+    if (options.closedRuns > 0 && !result.stopped) {
+      evaluator.setSmoothing(options.gridSmoothingDeg);
+      useSplit(evaluator, options.gridSmoothingDeg);
+      useLattice(evaluator, lattice);
+      std::vector<std::pair<double, std::vector<double>>> closedGrid;
+      const std::vector<double> closings{0.0, 25.0, 50.0, 100.0};  // 100 t
+      for (int step = 2; step <= 10 && !result.stopped; ++step) {
+        const double z0 = 0.1 * step * h;
+        for (double tX : closings) {
+          for (double tY : kind == SymmetryKind::Rotational ? std::vector<double>{0.0} : closings) {
+            if (result.evaluations >= options.maxEvaluations) break;
+            if (stopped()) {
+              result.stopped = true;
+              break;
+            }
+            std::vector<double> parameters{z0, tX};
+            if (kind != SymmetryKind::Rotational) parameters.push_back(tY);
+            closedGrid.emplace_back(evaluateOn(evaluator, parameters, true).errorUsed, std::move(parameters));
+            ++result.evaluations;
+          }
+        }
+      }
+      std::stable_sort(closedGrid.begin(), closedGrid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      const std::size_t closedCount = closedGrid.empty() ? 0 : static_cast<std::size_t>(options.closedRuns);
+      std::vector<Run> closed = inGroups(
+          closedCount,
+          [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
+            return runStages(on, heatCount + i, closedGrid[i % closedGrid.size()].second, true, 0, stages, cap, true,
+                             options.closedEvaluationsPerStage);
+          },
+          [&](const std::vector<Run>& done) { report("closed", done.size(), closedCount, lowest(done), 0.0, latticeOf(lastStage)); });
+      for (Run& run : closed) finals.push_back(std::move(run));
+    }
     for (Run& run : finals) {
       if (run.plain.farField.values.empty() || run.plain.errorUsed >= best) continue;
       best = run.plain.errorUsed;
       bestParameters = run.parameters;
+      bestClosed = run.closed;
       result.evaluation = std::move(run.plain);
     }
   }
@@ -290,12 +355,13 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   evaluator.setSmoothing(0.0);
   useSplit(evaluator, 0.0);
   useLattice(evaluator, latticeOf(lastStage));
-  result.heights = heightsOn(bestParameters, latticeOf(lastStage), mapOf(lastStage));
+  result.heights = heightsOn(bestParameters, bestClosed, latticeOf(lastStage), mapOf(lastStage));
   if (!std::isfinite(best)) {
     result.evaluation = evaluator.evaluateHeights(result.heights, options.rays, options.seed);
     ++result.evaluations;
   }
-  result.surface = fromParameters(bestParameters, kind, extents);
+  result.surface = fromParameters(bestParameters, kind, extents, bestClosed);
+  result.closed = bestClosed;
   return result;
 }
 

@@ -24,7 +24,21 @@
 //      evaluationsPerStage (2500) each, σ0 10 in the scaled parameters (mm for z0, the sags and
 //      the offsets; 0.02 for k);
 //   3. finals: the `finalists` (2) heats with the lowest smoothed error run the rest of the
-//      schedule, 10°, 5°, 2.5°, plain, the same way; the lowest plain Error_used wins.
+//      schedule, 10°, 5°, 2.5°, plain, the same way;
+//   4. closed biconics (closedBiconic: the surface meets z = 0 exactly at the border's
+//      half-extents, as a reflector closing on its border does): a grid of their own under the
+//      grid smoothing (z0 ∈ {0.2, 0.3, …, 1} × case, 100 t ∈ {0, 25, 50, 100} per axis: 144
+//      surfaces, 36 under rotational symmetry), then `closedRuns` (2) runs of the whole schedule
+//      in their 2–3 parameters from its best points, closedEvaluationsPerStage (400) each stage;
+//   the lowest plain Error_used of the finals and the closed runs wins.
+// Why step 4 (measured, fast method, paper-C on 32 × 64, the ellipsoid with semi-axes 100, 50,
+// 58 that closes on the 200 × 100 border): in the general parameters its basin is a needle — on
+// the line from a typical end of the finals (z0 54.8, sags 63, k_x 1.87) to the ellipsoid the
+// plain error stays at 0.12–0.16 of the start's until the last 4 % of the way, and at 0.005–0.01
+// under 20° smoothing, because the near-vertical wall at the border moves by millimetres with
+// the parameters — so 2 of 6 seeds of steps 1–3 found it. Among closed biconics the same error
+// is V-shaped in z0 and t even plain (0.12 at z0 ± 1 mm, 0.27 at t = ±0.05), and the closed runs
+// found it from 4 of 4 seeds (2e-5 of the start), for about 3 s more.
 // Measured (fast method, coarse paper-C, 4 × 8): a run of the whole schedule from the best grid
 // point finds the ellipsoid (1e-4 of the start's error) from 2 of 8 seeds (k scaled by 0.02;
 // fewer with 0.05 or 0.1, or with a finer schedule, a 40° first stage, or fewer evaluations per
@@ -57,9 +71,16 @@ struct Biconic {
 // [0, caseHeightMm]; axis: the lamp's (x, y).
 std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surface, Vec2 axis, double caseHeightMm);
 
+// The closed biconic: vertex height z0 > 0 over the lamp and z = 0 exactly at the border's
+// half-extents (w, d) along x and y, with the sags z0 (1 + |t_x|), z0 (1 + |t_y|) and the conic
+// constants that close it there: 1 + k_x = (1 − t_x²) w² / sag_x², likewise for y. t = 0 is the
+// ellipsoid with semi-axes w, d, z0 (vertical at the border), |t| = 1 the paraboloid through
+// the border, |t| > 1 a hyperboloid.
+Biconic closedBiconic(double vertexHeightMm, double closingX, double closingY, Vec2 halfExtentsMm);
+
 // Where a conic start is, reported after the grid and after each group of parallel runs.
 struct ConicProgress {
-  const char* phase = "";   // "grid", "heats" or "finals"
+  const char* phase = "";   // "grid", "heats", "finals" or "closed"
   std::size_t done = 0, total = 0;  // grid points or runs
   double best = 0;          // the lowest Error_used so far in this phase (smoothed for the grid and the heats)
   double smoothingDeg = 0;  // … at this σ (0: plain)
@@ -94,6 +115,10 @@ struct ConicStartOptions {
   int starts = 16;             // heats: runs of the schedule's first stage
   int gridSeeds = 4;           // the best grid points the heats start from, in turn
   int finalists = 2;           // the best heats, which run the rest of the schedule
+  // Closed biconics (step 4 of the search): runs of the whole schedule in their family, each
+  // stage with closedEvaluationsPerStage evaluations; 0 runs turn the step off.
+  int closedRuns = 2;
+  std::uint64_t closedEvaluationsPerStage = 400;
   int parallel = 1;            // runs at once (each on its own evaluator from makeEvaluator)
   std::uint64_t maxEvaluations = ~0ull;  // in all; each group of parallel runs shares what is left equally
 };
@@ -106,6 +131,7 @@ struct ConicStartResult {
   std::size_t gridSize = 0;
   std::size_t startsRun = 0;    // heats run (≤ starts: the budget or a stop request ends them)
   bool stopped = false;         // cut short by stop(): the result is the best so far
+  bool closed = false;          // the winner is a closed biconic (step 4)
 };
 
 // Runs the search with evaluator (its lattice set to map's lattice) and, for parallel > 1,

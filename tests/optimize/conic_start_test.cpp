@@ -94,6 +94,62 @@ TEST_CASE("the biconic holds ellipsoids, paraboloids and troughs exactly") {
   }
 }
 
+TEST_CASE("a closed biconic meets z = 0 at the border's half-extents; t = 0 is the ellipsoid through it") {
+  const Vec2 extents(100, 50);
+  ShapeSpec ellipsoid;
+  ellipsoid.kind = ShapeKind::Ellipsoid;
+  ellipsoid.semiAxesMm = Vec3(100, 50, 58);
+  const Lattice lattice = rectangleLattice(16, 32);
+  checkAgainstShape(lattice, biconicHeights(lattice, closedBiconic(58, 0, 0, extents), Vec2(0, 0), kCase), ellipsoid);
+  // z(x, 0) and z(0, y) of the biconic formula (conic_start.h), unclamped.
+  auto heightAlongX = [](const Biconic& s, double x, double w) {
+    const double c = s.sagXMm / (w * w);
+    return s.vertexHeightMm - c * x * x / (1.0 + std::sqrt(std::max(0.0, 1.0 - (1.0 + s.conicX) * c * c * x * x)));
+  };
+  auto heightAlongY = [](const Biconic& s, double y, double d) {
+    const double c = s.sagYMm / (d * d);
+    return s.vertexHeightMm - c * y * y / (1.0 + std::sqrt(std::max(0.0, 1.0 - (1.0 + s.conicY) * c * c * y * y)));
+  };
+  for (double z0 : {20.0, 45.0}) {
+    for (double t : {-1.5, -0.5, 0.0, 0.3, 1.0, 2.0}) {
+      CAPTURE(z0);
+      CAPTURE(t);
+      const Biconic closed = closedBiconic(z0, t, 0.5 * t, extents);
+      CHECK(closed.sagXMm == doctest::Approx(z0 * (1 + std::abs(t))));
+      // (At t = 0 the wall is vertical there: the root of a rounded 0 costs up to ~1e-6 mm.)
+      CHECK(std::abs(heightAlongX(closed, 100.0, 100.0)) < 1e-5);
+      CHECK(std::abs(heightAlongY(closed, 50.0, 50.0)) < 1e-5);
+      CHECK(heightAlongX(closed, 60.0, 100.0) > 0.0);  // inside, above the border's plane
+      CHECK(heightAlongY(closed, 30.0, 50.0) > 0.0);
+    }
+  }
+  CHECK(closedBiconic(45, 1.0, -1.0, extents).conicX == doctest::Approx(-1.0));  // the paraboloid through the border
+  CHECK(closedBiconic(45, 1.0, -1.0, extents).conicY == doctest::Approx(-1.0));
+}
+
+TEST_CASE("the closed runs find an ellipsoid that closes on the border") {
+  ShapeSpec ellipsoid;
+  ellipsoid.kind = ShapeKind::Ellipsoid;
+  ellipsoid.semiAxesMm = Vec3(100, 50, 58);
+  Fixture fixture(ellipsoid);
+  ConicStartOptions options;
+  options.caseHeightMm = kCase;
+  options.starts = 2;
+  options.finalists = 1;
+  options.evaluationsPerStage = 200;
+  options.closedEvaluationsPerStage = 300;
+  ConicStartResult result = conicStart(fixture.evaluator, fixture.map, options);
+  INFO("relative " << result.evaluation.rawErrorUsed / fixture.startError);
+  CHECK(result.closed);
+  CHECK(result.evaluation.rawErrorUsed < 1e-3 * fixture.startError);
+  CHECK(result.surface.vertexHeightMm == doctest::Approx(58).epsilon(0.01));
+  CHECK(fixture.evaluator.evaluateHeights(result.heights, 0, 1).rawErrorUsed == doctest::Approx(result.evaluation.rawErrorUsed));
+  // Off, the search stays among the general biconics.
+  Fixture without(ellipsoid);
+  options.closedRuns = 0;
+  CHECK_FALSE(conicStart(without.evaluator, without.map, options).closed);
+}
+
 TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs") {
   Fixture fixture(test::paperBTrough());
   ConicStartOptions options;  // the defaults: 6 runs of 5 stages × 2500 evaluations
@@ -126,8 +182,9 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   options.progress = [&](const ConicProgress& progress) { reported.push_back(progress); };
   ConicStartResult a = conicStart(serial.evaluator, serial.map, options);
   options.progress = {};
-  // Progress: the grid, each heat (one at a time here), the finals; each phase's best never rises.
-  REQUIRE(reported.size() == 1u + 2u + 2u);
+  // Progress: the grid, each heat (one at a time here), the finals, the closed runs; each
+  // phase's best never rises.
+  REQUIRE(reported.size() == 1u + 2u + 2u + 2u);
   CHECK(std::string(reported[0].phase) == "grid");
   CHECK(reported[0].done == 900u);
   CHECK(reported[0].smoothingDeg == 20.0);
@@ -138,7 +195,10 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(std::string(reported[4].phase) == "finals");
   CHECK(reported[4].total == 2u);
   CHECK(reported[4].smoothingDeg == 0.0);
-  CHECK(reported[4].best == doctest::Approx(a.evaluation.errorUsed));
+  CHECK(std::string(reported[6].phase) == "closed");
+  CHECK(reported[6].total == 2u);
+  CHECK(reported[6].best <= reported[5].best);
+  CHECK(std::min(reported[4].best, reported[6].best) == doctest::Approx(a.evaluation.errorUsed));
   options.parallel = 2;
   ConicStartResult b = conicStart(parallel.evaluator, parallel.map, options, {}, [&] { return parallel.another(); });
   CHECK(a.evaluations == b.evaluations);
