@@ -5,7 +5,7 @@
 // (0, 0, 10)) — it measures bare Embree rtcIntersect1 on the tracer's own rays, the full light
 // tracer (paths/s, ray casts/s) on 1 thread and on all threads, the tracer's share of raw
 // Embree and its thread scaling, and fast-method evaluations per second on a 16 × 16
-// lattice. --calibrate prints the paper's table instead: the standard deviation of Error_2
+// lattice closing at z = 0 on its border (also with the direct light by occlusion rays). --calibrate prints the paper's table instead: the standard deviation of Error_2
 // over independent seeds against the ray count, next to the batch-means bar.
 
 #include <CLI/CLI.hpp>
@@ -87,7 +87,11 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
 }
 
 double measureFastEvaluations(double seconds, const FastOptions& fastOptions) {
-  TriangleMeshView mesh = lattice(16, -100.0, 100.0, -50.0, 50.0, [](double, double) { return 30.0; });
+  // The optimizer's kind of surface: the border at z = 0, the inside at 30 mm (a height field,
+  // so the direct light's visibility is exact unless fastOptions turns that off).
+  TriangleMeshView mesh = lattice(16, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
+    return std::abs(x) > 99.9 || std::abs(y) > 49.9 ? 0.0 : 30.0;
+  });
   Lamp lamp;
   lamp.positionMm = {0, 0, 10};
   FastSimulator simulator(mesh, lamp, 0.9, makeGridMatrix(36, 37), fastOptions);
@@ -215,6 +219,8 @@ void addBenchCommand(CLI::App& app) {
     report["fast_evaluations_per_s_16x16"] = measureFastEvaluations(1.0, FastOptions{});
     // The adaptive split trades accuracy for speed; its accuracy is not what the tests check.
     report["fast_evaluations_per_s_16x16_adaptive_1_cell"] = measureFastEvaluations(1.0, FastOptions{.footprintCells = 1.0});
+    report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"] =
+        measureFastEvaluations(1.0, FastOptions{.exactVisibility = false, .threads = 1});
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
@@ -245,6 +251,9 @@ void addBenchCommand(CLI::App& app) {
                 report["fast_evaluations_per_s_16x16"].get<double>(), allThreads);
     std::printf("                             %.0f evaluations/s (adaptive split, footprints <= 1 cell; less accurate)\n",
                 report["fast_evaluations_per_s_16x16_adaptive_1_cell"].get<double>());
+    std::printf("                             %.0f evaluations/s (1 thread, the direct light by occlusion rays instead of "
+                "the exact height-field horizon)\n",
+                report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"].get<double>());
   });
 }
 

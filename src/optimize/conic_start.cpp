@@ -305,7 +305,11 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     }
     // 4. Closed biconics: a grid of their own under the grid smoothing, then closedRuns runs
     // of the whole schedule from its best points.
-    if (options.closedRuns > 0 && !result.stopped) {
+    double finalsBest = std::numeric_limits<double>::infinity();
+    for (const Run& run : finals) {
+      if (!run.plain.farField.values.empty()) finalsBest = std::min(finalsBest, run.plain.errorUsed);
+    }
+    if (options.closedRuns > 0 && !result.stopped && !(finalsBest <= options.goodEnough)) {
       evaluator.setSmoothing(options.gridSmoothingDeg);
       useSplit(evaluator, options.gridSmoothingDeg);
       useLattice(evaluator, lattice);

@@ -29,7 +29,8 @@
 //      half-extents, as a reflector closing on its border does): a grid of their own under the
 //      grid smoothing (z0 ∈ {0.2, 0.3, …, 1} × case, 100 t ∈ {0, 25, 50, 100} per axis: 144
 //      surfaces, 36 under rotational symmetry), then `closedRuns` (2) runs of the whole schedule
-//      in their 2–3 parameters from its best points, closedEvaluationsPerStage (400) each stage;
+//      in their 2–3 parameters from its best points, closedEvaluationsPerStage (400) each stage
+//      (skipped when the finals already reach goodEnough);
 //   the lowest plain Error_used of the finals and the closed runs wins.
 // Why step 4 (measured, fast method, paper-C on 32 × 64, the ellipsoid with semi-axes 100, 50,
 // 58 that closes on the 200 × 100 border): in the general parameters its basin is a needle — on
@@ -119,6 +120,9 @@ struct ConicStartOptions {
   // stage with closedEvaluationsPerStage evaluations; 0 runs turn the step off.
   int closedRuns = 2;
   std::uint64_t closedEvaluationsPerStage = 400;
+  // The closed runs are skipped when the finals' best plain Error_used is already at or below
+  // this (the designer passes its tolerance).
+  double goodEnough = 0.0;
   int parallel = 1;            // runs at once (each on its own evaluator from makeEvaluator)
   std::uint64_t maxEvaluations = ~0ull;  // in all; each group of parallel runs shares what is left equally
 };

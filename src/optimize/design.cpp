@@ -169,8 +169,10 @@ void Designer::runConicStart() {
   // Multiresolution when the problem's lattice is finer: the grid and the heats run on the
   // conic lattice (where they are cheap), each later stage on the next doubling up to the
   // finest, where the target's far field came from (a coarse lattice's facets bend the fit).
-  // The first finer stage searches as widely as the heats (σ0 10, 2500 evaluations); the
-  // stages on the finest lattice after it refine what it found (σ0 3, 1.5, 0.75; 1000 each).
+  // The stages that double search as widely as the heats (σ0 10, 2500 evaluations); the
+  // stages on the finest lattice after the last doubling refine what they found (σ0 3, then
+  // halved each stage; 1000 each): for 32 × 64, 10° on 16 × 32 and 5° on 32 × 64 search, 2.5°
+  // (σ0 3) and plain (σ0 1.5) refine.
   Lattice stageLattice = lattice;
   bool finer = false;
   double refineSigma0 = kConicRefineSigma0;
@@ -209,6 +211,7 @@ void Designer::runConicStart() {
   }
   options.caseHeightMm = problem_.caseHeightMm;
   options.axis = axis;
+  options.goodEnough = std::max(spec.toleranceAbsolute, spec.toleranceRelative * initialError_);
   // The fast method's starts run two at a time (its evaluations are too small to share well);
   // the tracer parallelizes each evaluation instead.
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());

@@ -144,10 +144,18 @@ TEST_CASE("the closed runs find an ellipsoid that closes on the border") {
   CHECK(result.evaluation.rawErrorUsed < 1e-3 * fixture.startError);
   CHECK(result.surface.vertexHeightMm == doctest::Approx(58).epsilon(0.01));
   CHECK(fixture.evaluator.evaluateHeights(result.heights, 0, 1).rawErrorUsed == doctest::Approx(result.evaluation.rawErrorUsed));
-  // Off, the search stays among the general biconics.
+  // Skipped when the finals are good enough, and off: the search stays among the general biconics.
+  Fixture enough(ellipsoid);
+  options.goodEnough = 1e30;
+  const ConicStartResult skipped = conicStart(enough.evaluator, enough.map, options);
+  CHECK_FALSE(skipped.closed);
+  CHECK(skipped.evaluations < result.evaluations);
   Fixture without(ellipsoid);
+  options.goodEnough = 0.0;
   options.closedRuns = 0;
-  CHECK_FALSE(conicStart(without.evaluator, without.map, options).closed);
+  const ConicStartResult off = conicStart(without.evaluator, without.map, options);
+  CHECK_FALSE(off.closed);
+  CHECK(off.evaluations == skipped.evaluations);
 }
 
 TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs") {
