@@ -1,5 +1,5 @@
 // `reflector design PROBLEM.json --out DIR [--method trace|fast] [--optimizer NAME]
-//   [--max-seconds S] [--resume] [--quiet] [--log FILE.jsonl] [--threads T]`:
+//   [--max-seconds S] [--max-evaluations N] [--resume] [--quiet] [--log FILE.jsonl] [--threads T]`:
 // the inverse design (optimize/design.h), with one progress line per pass, a checkpoint after
 // every pass (DIR/checkpoint.json), SIGINT/SIGTERM ending the run cleanly with the best so far,
 // and the outputs in DIR: reflector.obj/.ply/.stl, heights.csv, result.cgamma/.ies/.ldt,
@@ -30,6 +30,7 @@ namespace {
 struct DesignOptions {
   std::string problem, out, method, optimizer, log;
   double maxSeconds = -1;
+  std::uint64_t maxEvaluations = 0;  // 0: the problem's
   bool resume = false, quiet = false, twoStage = false;
   int threads = 0;
 };
@@ -107,6 +108,7 @@ void runDesign(const DesignOptions& options) {
                      "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
+  if (options.maxEvaluations > 0) settings.optimizer.maxEvaluations = options.maxEvaluations;
   if (options.twoStage) {
     if (settings.method != SimulationMethod::Trace) {
       throw errorAtKey("design", "--two-stage",
@@ -275,6 +277,9 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation");
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
       ->check(CLI::Range(0.0, 1e9));
+  command->add_option("--max-evaluations", options->maxEvaluations,
+                      "Evaluation budget (default: optimizer.max_evaluations, 100000)")
+      ->check(CLI::Range(1.0, 1e18));
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");
   command->add_flag("--two-stage", options->twoStage,
                     "Traced runs: design with the fast method first (a quarter of the time), then trace from it");

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/rng.h"
 #include "geometry/resolution.h"
 #include "optimize/alternatives.h"
 #include "optimize/brute_force.h"
@@ -34,6 +35,7 @@ constexpr double kContinuationStepPerDeg = 0.3;       // … at the later stages
 constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the smoothing is off
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
+constexpr double kHopSmoothingDeg = 10.0;  // a hop's schedule starts here (optimizer.hop_mm)
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
 constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
@@ -519,7 +521,8 @@ void Designer::runPass() {
     passesAtLevel_ = 0;
     current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
     checkTermination(false);
-  } else if (!finished_ && (!improved || passesAtLevel_ >= spec.maxPassesPerLevel)) {
+  } else if (!finished_ && (!improved || passesAtLevel_ >= spec.maxPassesPerLevel || hopping_)) {
+    // (A hop's schedule ends after its first plain pass: hops are for finding basins.)
     if (!continuation && !improved && stepMm_ > spec.stepMm / std::pow(2.0, kStepHalvings) * 1.5) {
       stepMm_ *= 0.5;
       event = "step halved";
@@ -540,10 +543,16 @@ void Designer::runPass() {
         } else if (reduceSmoothing()) {
           event = "smoothing halved";
           changed = true;
+        } else if (continuation && hop(pass)) {
+          // Continuation at the finest lattice, fast method: the next schedule starts near the
+          // best design (basin hopping), until a budget or the tolerance ends the run.
+          event = "hop";
+          changed = true;
         } else if (continuation && roundStartError_ - current_.rawErrorUsed >
                                        std::max(roundStartBar_ + current_.rawBar, kMinimumGain * roundStartError_)) {
-          // Continuation at the finest lattice: a schedule that still gained starts again from
-          // its result (another basin may open under the blur); one that gained nothing ends it.
+          // Continuation at the finest lattice otherwise: a schedule that still gained starts
+          // again from its result (another basin may open under the blur); one that gained
+          // nothing ends it.
           evaluator_->setSmoothing(initialSmoothingDeg());
           event = "schedule restarted";
           changed = true;
@@ -712,6 +721,33 @@ void Designer::recordBest() {
   bestNx_ = level_->lattice->nx();
   bestNy_ = level_->lattice->ny();
   bestHeights_ = level_->wrapper->wrappedHeights();
+  bestParameters_ = parameters_;
+}
+
+bool Designer::hop(int pass) {
+  const OptimizerSpec& spec = settings_.optimizer;
+  if (!(spec.hopMm > 0.0) || evaluator_->method() != SimulationMethod::Fast) return false;
+  recordBest();  // this pass's result may be the best
+  // From the best when it lies on this lattice with these exposed vertices, else from here.
+  std::vector<double> base = parameters_;
+  if (bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size()) {
+    base = bestParameters_;
+  }
+  Rng random(passSeed(spec.seed, pass), 0x686f70);  // "hop"
+  for (std::size_t i = 0; i < base.size(); i += 2) {
+    // Box–Muller: two normal deviates per pair of uniforms.
+    const double radius = spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - random.uniform()));
+    const double angle = 2.0 * kPi * random.uniform();
+    base[i] += radius * std::cos(angle);
+    if (i + 1 < base.size()) base[i + 1] += radius * std::sin(angle);
+  }
+  for (double& value : base) value = std::clamp(value, 0.0, problem_.caseHeightMm);
+  parameters_ = std::move(base);
+  level_->wrapper->setParameters(parameters_);
+  evaluator_->setSmoothing(kHopSmoothingDeg);
+  hopping_ = true;
+  ++hops_;
+  return true;
 }
 
 bool Designer::cutConicBetter() const {
@@ -789,7 +825,13 @@ nlohmann::json Designer::checkpoint() const {
     j["exposed"] = level_->wrapper->exposedVertices();
   }
   j["parameters"] = parameters_;
-  j["best"] = {{"nx", bestNx_}, {"ny", bestNy_}, {"heights", bestHeights_}, {"error_used", bestErrorUsed_}};
+  j["best"] = {{"nx", bestNx_},
+               {"ny", bestNy_},
+               {"heights", bestHeights_},
+               {"error_used", bestErrorUsed_},
+               {"parameters", bestParameters_}};
+  j["hopping"] = hopping_;
+  j["hops"] = hops_;
   j["error_used"] = current_.errorUsed;
   j["bar"] = current_.bar;
   j["raw_error_used"] = current_.rawErrorUsed;
@@ -856,6 +898,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestNy_ = best.at("ny").get<int>();
     bestHeights_ = best.at("heights").get<std::vector<double>>();
     bestErrorUsed_ = best.at("error_used").get<double>();
+    bestParameters_ = best.value("parameters", std::vector<double>{});
+    hopping_ = j.value("hopping", false);
+    hops_ = j.value("hops", 0);
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();
     current_.bar = j.at("bar").get<double>();

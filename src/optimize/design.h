@@ -194,6 +194,10 @@ class Designer {
   bool increaseResolution();
   // Halves σ (off below 1°); false when it was already off.
   bool reduceSmoothing();
+  // Basin hopping (continuation, fast method): the best design's parameters moved by
+  // optimizer.hop_mm × a normal deviate each (seeded by the pass), the schedule from
+  // kHopSmoothingDeg. Returns false when hops are off.
+  bool hop(int pass);
   double initialSmoothingDeg() const;
   // clock false: the deterministic ends only (tolerance, evaluation and ray budgets); a pass
   // that completes past max_seconds still makes its step, vertex, level and σ changes, as the
@@ -229,6 +233,9 @@ class Designer {
   int bestNx_ = 0, bestNy_ = 0;
   std::vector<double> bestHeights_;
   double bestErrorUsed_ = 0;
+  std::vector<double> bestParameters_;  // the wrapper's parameters of the best (its lattice: bestNx_ × bestNy_)
+  bool hopping_ = false;  // continuation at the finest lattice has started hopping (basin hopping)
+  int hops_ = 0;
   // A conic start cut by the clock or a stop: the best surface it evaluated, handed out as the
   // design while it beats the best (not checkpointed: a resumed run redoes the conic start).
   bool cutConicBetter() const;

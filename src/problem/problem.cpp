@@ -245,6 +245,7 @@ class Parser {
     spec.seed = reader.integer("seed", problem_.simulation.seed, 0, ~0ull >> 1);
     spec.maxPassesPerLevel = reader.smallInteger("max_passes_per_level", 50, 1, 1000000);
     spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);
+    spec.hopMm = reader.inRange("hop_mm", spec.hopMm, 0.0, 1e3);
     const Json empty = Json::object();
     const Json& rays = reader.has("rays") ? reader.object("rays") : empty;
     ObjectReader raysReader(rays, "optimizer.rays", sourceName_);

@@ -165,6 +165,10 @@ struct OptimizerSpec {
   std::uint64_t raysMax = 3200000;
   int maxPassesPerLevel = 50;
   double smoothingDeg = 0.0;
+  // Continuation, fast method: when a schedule at the finest lattice gains nothing, start the
+  // next one at 10° from the best design moved by this much (a normal deviate per parameter,
+  // mm) instead of stopping (basin hopping; optimize/design.h). 0: stop there.
+  double hopMm = 2.0;
   std::optional<bool> conicStart;  // start with the biconic search (optimize/conic_start.h); unset: with continuation
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
 };

@@ -223,8 +223,9 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
   CHECK(a.bestErrorUsed() > 0.2 * initial);
 }
 
-TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains") {
-  Problem problem = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 80000, "tolerance_relative": 0})");
+TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains (hops off)") {
+  Problem problem = test::smallProblem(
+      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 80000, "tolerance_relative": 0})");
   Designer designer(problem, test::farFieldOfParameters(problem, {52, 18, 44, 9}), designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -245,6 +246,51 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
   } else {
     CHECK(snapshot.finishReason == "evaluation budget spent");
   }
+}
+
+TEST_CASE("continuation at the finest lattice hops from the best design until a budget ends it") {
+  // The fast method: when a schedule's plain pass no longer gains, the next schedule starts at
+  // 10° from the best design moved by hop_mm (basin hopping) and ends after its first plain pass.
+  const std::string optimizer =
+      R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 60000, "tolerance_relative": 0, "seed": 3})";
+  Problem problem = test::smallProblem(optimizer);
+  const CGammaMatrix target = test::farFieldOfParameters(problem, {52, 18, 44, 9});
+  Designer designer(problem, target, designSettingsFromProblem(problem));
+  designer.run();
+  DesignSnapshot snapshot = designer.snapshot();
+  CHECK(snapshot.finishReason == "evaluation budget spent");
+  int hops = 0;
+  double lowest = snapshot.history.front().errorUsed;
+  for (std::size_t k = 0; k < snapshot.history.size(); ++k) {
+    const DesignHistoryEntry& entry = snapshot.history[k];
+    lowest = std::min(lowest, entry.errorUsed);
+    if (entry.event != "hop") continue;
+    ++hops;
+    CHECK(entry.smoothingDeg == 10.0);
+    CHECK(entry.errorUsed >= lowest);  // moved away from the best: re-measured, no better
+    CHECK(entry.nx == snapshot.history.back().nx);  // at the finest lattice only
+    CHECK(std::none_of(snapshot.history.begin() + static_cast<long>(k), snapshot.history.end(),
+                       [](const DesignHistoryEntry& later) { return later.event == "schedule restarted"; }));
+  }
+  CHECK(hops >= 2);
+  // The design is the best surface seen, hops or not (a hop's entry shows the moved surface, so
+  // the best can be a pass result the history does not list).
+  CHECK(designer.bestErrorUsed() <= lowest);
+  // Resumed from a checkpoint taken after the first hop, it ends where the uninterrupted run ends.
+  Designer first(problem, target, designSettingsFromProblem(problem));
+  while (first.step()) {
+    const DesignSnapshot now = first.snapshot();
+    if (!now.history.empty() && now.history.back().event == "hop") break;
+  }
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  resumed.restore(nlohmann::json::parse(first.checkpoint().dump()), "checkpoint.json");
+  resumed.run();
+  checkSameEnd(designer, resumed);
+  // Off: the run ends when a schedule gains nothing.
+  Problem off = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 60000, "tolerance_relative": 0, "seed": 3})");
+  Designer stops(off, target, designSettingsFromProblem(off));
+  stops.run();
+  for (const DesignHistoryEntry& entry : stops.snapshot().history) CHECK(entry.event != "hop");
 }
 
 TEST_CASE("continuation starts from the conic search on the finest lattice with at most 64 parameters") {
