@@ -746,7 +746,6 @@ bool Designer::hop(int pass) {
   level_->wrapper->setParameters(parameters_);
   evaluator_->setSmoothing(kHopSmoothingDeg);
   hopping_ = true;
-  ++hops_;
   return true;
 }
 
@@ -831,7 +830,6 @@ nlohmann::json Designer::checkpoint() const {
                {"error_used", bestErrorUsed_},
                {"parameters", bestParameters_}};
   j["hopping"] = hopping_;
-  j["hops"] = hops_;
   j["error_used"] = current_.errorUsed;
   j["bar"] = current_.bar;
   j["raw_error_used"] = current_.rawErrorUsed;
@@ -900,7 +898,6 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestErrorUsed_ = best.at("error_used").get<double>();
     bestParameters_ = best.value("parameters", std::vector<double>{});
     hopping_ = j.value("hopping", false);
-    hops_ = j.value("hops", 0);
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();
     current_.bar = j.at("bar").get<double>();

@@ -235,7 +235,6 @@ class Designer {
   double bestErrorUsed_ = 0;
   std::vector<double> bestParameters_;  // the wrapper's parameters of the best (its lattice: bestNx_ × bestNy_)
   bool hopping_ = false;  // continuation at the finest lattice has started hopping (basin hopping)
-  int hops_ = 0;
   // A conic start cut by the clock or a stop: the best surface it evaluated, handed out as the
   // design while it beats the best (not checkpointed: a resumed run redoes the conic start).
   bool cutConicBetter() const;
