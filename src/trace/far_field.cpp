@@ -95,58 +95,66 @@ CellSplatter::CellSplatter(const CGammaMatrix& grid)
 
 bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vector<double>& cellFlux) const {
   const std::size_t centre = locator_.cellOf(d);
-  if (centre == CellLocator::kOutside) return false;
   const double halfSide = 0.5 * std::sqrt(std::max(solidAngle, 0.0));
   if (halfSide == 0.0) {
+    if (centre == CellLocator::kOutside) return false;
     cellFlux[centre] += flux;
     return true;
   }
-  // The square's γ range [γ − h, γ + h] clipped to the grid, in cosines:
-  // cos(γ ∓ h) = cos γ cos h ± sin γ sin h; γ − h < first edge ⇔ cos γ > cos(first edge + h).
+  // The square's γ range [γ − h, γ + h] in cosines, cos(γ ∓ h) = cos γ cos h ± sin γ sin h
+  // (up to a pole when it reaches one), then clipped to the grid's γ cells. The share beyond
+  // a γ edge that is a pole is folded back in (renormalized); the share beyond any other edge
+  // leaves the grid, as the light does, so the deposit changes continuously as a footprint
+  // crosses the grid's edge — even when its centre lies outside.
   const double cosGamma = std::clamp(-d.z, -1.0, 1.0);
   const double sinGamma = std::sqrt(d.x * d.x + d.y * d.y);
   double cosH, sinH;
   cosineAndSine(halfSide, cosH, sinH);
-  const double firstEdge = gammaEdgesRad_.front(), lastEdge = gammaEdgesRad_.back();
-  const bool clipLow = firstEdge + halfSide >= kPi ||
-                       cosGamma > cosGammaEdges_.front() * cosH - sinFirstGammaEdge_ * sinH;
-  const bool clipHigh = lastEdge - halfSide <= 0.0 ||
-                        cosGamma < cosGammaEdges_.back() * cosH + sinLastGammaEdge_ * sinH;
-  const double cosLo = clipLow ? cosGammaEdges_.front() : cosGamma * cosH + sinGamma * sinH;
-  const double cosHi = clipHigh ? cosGammaEdges_.back() : cosGamma * cosH - sinGamma * sinH;
-  const double cosTotal = cosLo - cosHi;
-  if (!(cosTotal > 0.0)) {
+  const double cosTop = cosGamma >= cosH ? 1.0 : cosGamma * cosH + sinGamma * sinH;
+  const double cosBottom = cosGamma <= -cosH ? -1.0 : cosGamma * cosH - sinGamma * sinH;
+  const double cosLo = std::min(cosTop, cosGammaEdges_.front()), cosHi = std::max(cosBottom, cosGammaEdges_.back());
+  if (!(cosLo > cosHi)) {
+    if (centre == CellLocator::kOutside) return false;
     cellFlux[centre] += flux;
     return true;
   }
+  const double normalization = (gammaEdgesRad_.front() == 0.0 ? cosLo : cosTop) -
+                               (gammaEdgesRad_.back() >= kPi ? cosHi : cosBottom);
   // Most footprints are far smaller than a cell: when the square lies inside the centre
   // cell it gets everything. In C: the angles to both C edges of the cell are ≥ halfC, i.e.
   // the distances across the edges (|(x, y)| = sin γ times the sine of those angles) are
   // ≥ sin γ sin halfC.
-  const std::size_t iCentre = centre / gammaCount_, jCentre = centre % gammaCount_;
-  const double halfC = sinGamma > halfSide ? halfSide / sinGamma : kPi;
-  if (cosLo <= cosGammaEdges_[jCentre] && cosHi >= cosGammaEdges_[jCentre + 1]) {
-    if (cCount_ == 1) {
-      cellFlux[centre] += flux;
-      return true;
-    }
-    if (halfC < 0.25 && cEdgesRad_[iCentre + 1] - cEdgesRad_[iCentre] < 0.5 * kPi) {
-      const std::size_t iNext = iCentre + 1 == cCount_ ? 0 : iCentre + 1;
-      const double q = halfC * halfC;
-      const double reach = sinGamma * halfC * (1.0 - q * (1.0 / 6 - q / 120));  // sin γ sin halfC, below by < 1e-9
-      const double pastLower = cEdgeCos_[iCentre] * d.y - cEdgeSin_[iCentre] * d.x;
-      const double beforeUpper = cEdgeSin_[iNext] * d.x - cEdgeCos_[iNext] * d.y;
-      if (pastLower >= reach && beforeUpper >= reach) {
+  const std::size_t iCentre = centre != CellLocator::kOutside ? centre / gammaCount_
+                              : cCount_ == 1                 ? 0
+                                                             : locator_.cIndex(d.x, d.y);
+  // The square's C half-width h / sin γ grows towards a pole until it spans the whole ring
+  // (at sin γ = h / π, continuously).
+  const double halfC = sinGamma * kPi > halfSide ? halfSide / sinGamma : kPi;
+  if (centre != CellLocator::kOutside) {
+    const std::size_t jCentre = centre % gammaCount_;
+    if (cosTop <= cosGammaEdges_[jCentre] && cosBottom >= cosGammaEdges_[jCentre + 1]) {
+      if (cCount_ == 1) {
         cellFlux[centre] += flux;
         return true;
       }
+      if (halfC < 0.25 && cEdgesRad_[iCentre + 1] - cEdgesRad_[iCentre] < 0.5 * kPi) {
+        const std::size_t iNext = iCentre + 1 == cCount_ ? 0 : iCentre + 1;
+        const double q = halfC * halfC;
+        const double reach = sinGamma * halfC * (1.0 - q * (1.0 / 6 - q / 120));  // sin γ sin halfC, below by < 1e-9
+        const double pastLower = cEdgeCos_[iCentre] * d.y - cEdgeSin_[iCentre] * d.x;
+        const double beforeUpper = cEdgeSin_[iNext] * d.x - cEdgeCos_[iNext] * d.y;
+        if (pastLower >= reach && beforeUpper >= reach) {
+          cellFlux[centre] += flux;
+          return true;
+        }
+      }
     }
   }
-  // Overlaps in γ (cos measure), normalized over the clipped square.
+  // Overlaps in γ (cos measure), normalized over the square (clipped at poles only).
   const std::size_t jFirst = locator_.gammaIndex(cosLo);
   double gammaWeights[64];
   std::size_t gammaCells = 0;
-  const double perCos = flux / cosTotal;  // the flux folded into the γ weights
+  const double perCos = flux / normalization;  // the flux folded into the γ weights
   for (std::size_t j = jFirst; j < gammaCount_ && cosGammaEdges_[j] > cosHi && gammaCells < 64; ++j) {
     const double hi = std::min(cosLo, cosGammaEdges_[j]), lo = std::max(cosHi, cosGammaEdges_[j + 1]);
     gammaWeights[gammaCells++] = (hi - lo) * perCos;

@@ -44,26 +44,71 @@ TEST_CASE("CellLocator agrees with locateCell on even, uneven and partial grids"
   CHECK(CellLocator(makeGridMatrix(8, 5, 0.0, 80.0)).cellOf(Vec3(1, 0, 0)) == CellLocator::kOutside);
 }
 
-TEST_CASE("CellSplatter conserves flux and lands a tiny footprint in the located cell") {
+TEST_CASE("CellSplatter conserves flux, loses the share beyond a γ edge that is not a pole, lands a tiny footprint in its cell") {
   for (const CGammaMatrix& grid : {makeGridMatrix(36, 37), makeGridMatrix(24, 19, 0.0, 90.0)}) {
     CellSplatter splatter(grid);
     CellLocator locator(grid);
+    const double lastEdge = radians(cellBounds(grid, 0, grid.gammaCount() - 1).gammaHiDeg);
     for (int k = 0; k < 2000; ++k) {
       Rng rng(12, static_cast<std::uint64_t>(k));
       double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * kPi * rng.uniform(), r = std::sqrt(1.0 - z * z);
       Vec3 d(r * std::cos(phi), r * std::sin(phi), z);
       std::vector<double> cells(grid.values.size(), 0.0);
       const double solidAngle = 0.05 * rng.uniform();
-      bool inside = splatter.splat(d, solidAngle, 2.0, cells);
-      REQUIRE(inside == (locator.cellOf(d) != CellLocator::kOutside));
+      const bool deposited = splatter.splat(d, solidAngle, 2.0, cells);
+      // The square [γ ± h] in the cos γ measure: the share inside the grid's γ range stays
+      // (γ = 0 is a pole: folded back), the rest leaves.
+      const double gamma = std::acos(-d.z), h = 0.5 * std::sqrt(solidAngle);
+      const double top = std::max(gamma - h, 0.0), bottom = std::min(gamma + h, kPi);
+      const double kept = std::max(0.0, std::cos(top) - std::cos(std::min(bottom, lastEdge)));
+      const double expected = 2.0 * kept / (std::cos(top) - std::cos(bottom));
       double total = 0.0;
       for (double c : cells) total += c;
-      CHECK(total == doctest::Approx(inside ? 2.0 : 0.0).epsilon(1e-12));
+      CHECK(total == doctest::Approx(expected).epsilon(1e-9));
+      CHECK(deposited == (total > 0.0));
+      if (locator.cellOf(d) != CellLocator::kOutside) CHECK(deposited);
       for (double c : cells) CHECK(c >= -1e-15);
-      if (!inside) continue;
+      if (locator.cellOf(d) == CellLocator::kOutside) continue;
       std::vector<double> point(grid.values.size(), 0.0);
-      splatter.splat(d, 1e-14, 1.0, point);
+      CHECK(splatter.splat(d, 1e-14, 1.0, point));
       CHECK(point[locator.cellOf(d)] == doctest::Approx(1.0));
     }
   }
+}
+
+TEST_CASE("CellSplatter's deposit is continuous in the direction: across the grid's last γ edge and into a pole's ring") {
+  // Regression: a footprint whose centre crossed the last γ edge of a 0–90° grid (93.75°, the
+  // last cell reaching halfway to a neighbour beyond 90°) dropped all its flux
+  // at once (the optimizer saw a cliff of 31 cd in one cell for a 0.005 mm height change), and
+  // the C half-width jumped from 1 rad to the whole ring next to a pole.
+  const CGammaMatrix grid = makeGridMatrix(16, 13, 0.0, 90.0);
+  CellSplatter splatter(grid);
+  const double solidAngle = 0.01;  // h = 0.05 rad
+  auto cellsAt = [&](double gamma, double c) {
+    std::vector<double> cells(grid.values.size(), 0.0);
+    splatter.splat(Vec3(std::sin(gamma) * std::cos(c), std::sin(gamma) * std::sin(c), -std::cos(gamma)), solidAngle, 1.0, cells);
+    return cells;
+  };
+  auto largestChange = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double change = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) change = std::max(change, std::abs(a[i] - b[i]));
+    return change;
+  };
+  const double edge = radians(cellBounds(grid, 0, grid.gammaCount() - 1).gammaHiDeg);
+  REQUIRE(edge == doctest::Approx(radians(93.75)));
+  const double step = 1e-5;  // rad: a continuous deposit moves by O(step / h) = 2e-4 of the flux
+  double worst = 0.0;
+  for (double gamma = edge - 0.08; gamma < edge + 0.08; gamma += 0.001) {
+    worst = std::max(worst, largestChange(cellsAt(gamma, 0.3), cellsAt(gamma + step, 0.3)));
+  }
+  CHECK(worst < 1e-3);
+  std::vector<double> half = cellsAt(edge, 0.3);
+  double total = 0.0;
+  for (double v : half) total += v;
+  CHECK(total == doctest::Approx(0.5).epsilon(1e-3));  // centred on the edge: half stays (sin γ ≈ 1)
+  worst = 0.0;
+  for (double gamma = 1e-4; gamma < 0.1; gamma += 0.0005) {
+    worst = std::max(worst, largestChange(cellsAt(gamma, 1.0), cellsAt(gamma + step, 1.0)));
+  }
+  CHECK(worst < 1e-3);
 }
