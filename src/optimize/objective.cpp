@@ -10,7 +10,12 @@ namespace reflector {
 
 Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix target, double caseHeightMm,
                      const EvaluatorOptions& options)
-    : lamp_(lamp), material_(material), target_(std::move(target)), caseHeightMm_(caseHeightMm), options_(options) {}
+    : lamp_(lamp),
+      material_(material),
+      target_(std::move(target)),
+      solidAngles_(cellSolidAngles(target_)),
+      caseHeightMm_(caseHeightMm),
+      options_(options) {}
 
 Evaluator::~Evaluator() = default;
 
@@ -69,7 +74,12 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
     evaluation.farField = fast_->evaluate().farField;
     evaluation.error2 = error2(evaluation.farField, target_);
     evaluation.rawBar = 0;
-    searchError = smoother_.identity() ? evaluation.error2 : error2(smoother_.apply(evaluation.farField), smoothTarget_);
+    if (smoother_.identity()) {
+      searchError = evaluation.error2;
+    } else {
+      evaluation.searchFarField = smoother_.apply(evaluation.farField);
+      searchError = error2(evaluation.searchFarField, smoothTarget_);
+    }
   } else {
     scene_->updatePositions(positions);
     TraceOptions trace;
@@ -95,6 +105,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
       Error2WithBar estimateSmoothed = error2Estimate(smoothed, smoothTarget_);
       searchError = estimateSmoothed.error2;
       searchBar = estimateSmoothed.error2Bar;
+      evaluation.searchFarField = std::move(smoothed.farField);
     }
     evaluation.farField = std::move(result.farField);
     evaluation.rays = result.paths;
@@ -105,6 +116,16 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
   evaluation.bar = searchBar;
   ++evaluations_;
   return evaluation;
+}
+
+std::vector<double> Evaluator::residuals(const Evaluation& evaluation) const {
+  const bool smoothed = !evaluation.searchFarField.values.empty();
+  const CGammaMatrix& farField = smoothed ? evaluation.searchFarField : evaluation.farField;
+  const CGammaMatrix& target = smoothed ? smoothTarget_ : target_;
+  if (!farField.sameGrid(target)) throw std::invalid_argument("Evaluator::residuals: a far field on another grid than the target's");
+  std::vector<double> r(target.values.size());
+  for (std::size_t k = 0; k < r.size(); ++k) r[k] = std::sqrt(solidAngles_[k]) * (farField.values[k] - target.values[k]);
+  return r;
 }
 
 Evaluation Evaluator::evaluateParameters(SurfaceWrapper& wrapper, const std::vector<double>& parameters,

@@ -43,6 +43,7 @@ struct Evaluation {
   double penalty = 0;    // cd·sr^½ (A·violation², A per mm²)
   std::uint64_t rays = 0;  // paths traced for it (0 for the fast method)
   CGammaMatrix farField;   // cd, on the target's grid
+  CGammaMatrix searchFarField;  // cd: the smoothed far field errorUsed compares (empty when σ = 0)
 };
 
 // What an optimizer minimizes: η (mm, one value per wrapper parameter) at a ray count and seed.
@@ -87,6 +88,9 @@ class Evaluator {
   // A far field and the target as the optimized error sees them (smoothed when σ > 0).
   CGammaMatrix smoothed(const CGammaMatrix& farField) const { return smoother_.apply(farField); }
   const CGammaMatrix& searchTarget() const { return smoother_.identity() ? target_ : smoothTarget_; }
+  // The residuals of the optimized Error_2: √ω_k (I_k − T_k) over the target's cells, I and T
+  // smoothed when the evaluation was (Evaluation::searchFarField), so Σ r² = (errorUsed − penalty)².
+  std::vector<double> residuals(const Evaluation& evaluation) const;
 
   const CGammaMatrix& target() const { return target_; }
   double caseHeightMm() const { return caseHeightMm_; }
@@ -105,6 +109,7 @@ class Evaluator {
   CGammaMatrix target_;
   AngularSmoother smoother_;
   CGammaMatrix smoothTarget_;
+  std::vector<double> solidAngles_;  // sr, per target cell
   double caseHeightMm_;
   EvaluatorOptions options_;
   std::unique_ptr<ReflectorSurface> surface_;
