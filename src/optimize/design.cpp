@@ -13,6 +13,7 @@
 #include "optimize/alternatives.h"
 #include "optimize/brute_force.h"
 #include "optimize/conic_start.h"
+#include "optimize/least_squares.h"
 #include "optimize/status.h"
 #include "simulation/optical_set.h"
 
@@ -35,7 +36,7 @@ constexpr double kContinuationStepPerDeg = 0.3;       // … at the later stages
 constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the smoothing is off
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
-constexpr double kHopSmoothingDeg = 10.0;  // a hop's schedule starts here (optimizer.hop_mm)
+constexpr double kHopSmoothingDeg = 20.0;  // a hop's schedule starts here (optimizer.hop_mm)
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
 constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
@@ -474,7 +475,22 @@ void Designer::runPass() {
                                                        : kContinuationStepPerDeg * sigma;
       options.maxEvaluations = kContinuationEvaluationsPerParameter * parameters_.size() + kContinuationEvaluationsBase;
     }
-    SearchResult result = runAlternative(spec.algorithm, evaluate, parameters_, options, stopCheck);
+    SearchResult result;
+    if (spec.algorithm == OptimizerAlgorithm::Continuation && spec.fastLeastSquares &&
+        evaluator_->method() == SimulationMethod::Fast) {
+      // The fast method is deterministic and its far field continuous in the heights: one
+      // Gauss–Newton step from n + 1 evaluations does what CMA-ES needs hundreds for.
+      LeastSquaresOptions least;
+      least.upperMm = problem_.caseHeightMm;
+      least.maxEvaluations = options.maxEvaluations;
+      least.rays = options.rays;
+      least.seed = options.seed;
+      result = levenbergMarquardt(
+          evaluate, [this](const Evaluation& measured) { return evaluator_->residuals(measured); }, parameters_,
+          least, stopCheck);
+    } else {
+      result = runAlternative(spec.algorithm, evaluate, parameters_, options, stopCheck);
+    }
     parameters = std::move(result.parameters);
     evaluation = std::move(result.evaluation);
     family = result.evaluations;
@@ -734,12 +750,30 @@ bool Designer::hop(int pass) {
     base = bestParameters_;
   }
   Rng random(passSeed(spec.seed, pass), 0x686f70);  // "hop"
-  for (std::size_t i = 0; i < base.size(); i += 2) {
-    // Box–Muller: two normal deviates per pair of uniforms.
-    const double radius = spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - random.uniform()));
-    const double angle = 2.0 * kPi * random.uniform();
-    base[i] += radius * std::cos(angle);
-    if (i + 1 < base.size()) base[i + 1] += radius * std::sin(angle);
+  // Local moves: a design that is right but for one region (measured on free-form 4 × 8
+  // targets: the corner row 7 mm off, the rest within 0.3 mm) loses what is right under a move
+  // of every parameter; moving a neighbourhood keeps it.
+  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+  const int nx = level_->lattice->nx();
+  auto latticeCells = [&](std::size_t parameter) {
+    std::vector<std::pair<int, int>> cells;
+    for (std::size_t point : level_->map->members()[exposed[parameter]]) {
+      cells.emplace_back(static_cast<int>(point) % nx, static_cast<int>(point) / nx);
+    }
+    return cells;
+  };
+  const std::size_t centre =
+      std::min(base.size() - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(base.size())));
+  const auto centreCells = latticeCells(centre);
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    // (A rotational profile's knots have no lattice points: the centre knot and its two neighbours.)
+    bool near = centreCells.empty() && i + 1 >= centre && i <= centre + 1;
+    for (const auto& a : latticeCells(i)) {
+      for (const auto& b : centreCells) near = near || (std::abs(a.first - b.first) <= 1 && std::abs(a.second - b.second) <= 1);
+    }
+    // Box–Muller; both uniforms drawn for every parameter, so the stream does not depend on the centre.
+    const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
+    if (near) base[i] += spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
   }
   for (double& value : base) value = std::clamp(value, 0.0, problem_.caseHeightMm);
   parameters_ = std::move(base);

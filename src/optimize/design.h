@@ -194,7 +194,8 @@ class Designer {
   bool increaseResolution();
   // Halves σ (off below 1°); false when it was already off.
   bool reduceSmoothing();
-  // Basin hopping (continuation, fast method): the best design's parameters moved by
+  // Basin hopping (continuation, fast method): the best design with the exposed vertices whose
+  // lattice points lie in the 3 × 3 neighbourhood of a random exposed vertex's points moved by
   // optimizer.hop_mm × a normal deviate each (seeded by the pass), the schedule from
   // kHopSmoothingDeg. Returns false when hops are off.
   bool hop(int pass);

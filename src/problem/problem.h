@@ -166,9 +166,13 @@ struct OptimizerSpec {
   int maxPassesPerLevel = 50;
   double smoothingDeg = 0.0;
   // Continuation, fast method: when a schedule at the finest lattice gains nothing, start the
-  // next one at 10° from the best design moved by this much (a normal deviate per parameter,
-  // mm) instead of stopping (basin hopping; optimize/design.h). 0: stop there.
-  double hopMm = 2.0;
+  // next one at 20° from the best design with the lattice points around a random exposed
+  // vertex (its 3 × 3 neighbourhood) moved by this much × a normal deviate each (mm), instead
+  // of stopping (basin hopping; optimize/design.h). 0: stop there.
+  double hopMm = 6.0;
+  // Continuation, fast method: each pass's search — Levenberg–Marquardt on the far field's
+  // residuals (optimize/least_squares.h; "lm", the default) or IPOP-CMA-ES ("cmaes").
+  bool fastLeastSquares = true;
   std::optional<bool> conicStart;  // start with the biconic search (optimize/conic_start.h); unset: with continuation
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
 };

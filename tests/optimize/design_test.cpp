@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <limits>
+
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -223,6 +225,27 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
   CHECK(a.bestErrorUsed() > 0.2 * initial);
 }
 
+TEST_CASE("fast continuation's passes are Levenberg–Marquardt on the residuals: the target in far fewer evaluations than CMA-ES") {
+  const CGammaMatrix target = test::farFieldOfParameters(test::smallProblem(), {52, 18, 44, 9});
+  std::uint64_t evaluations[2] = {0, 0};
+  double relative[2] = {1, 1};
+  for (int k = 0; k < 2; ++k) {
+    const std::string search = k == 0 ? "lm" : "cmaes";
+    Problem problem = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "fast_search": ")" + search +
+                                         R"(", "max_evaluations": 200000, "tolerance_relative": 1e-4})");
+    Designer designer(problem, target, designSettingsFromProblem(problem));
+    designer.run();
+    const DesignSnapshot snapshot = designer.snapshot();
+    evaluations[k] = snapshot.evaluations;
+    relative[k] = designer.bestErrorUsed() / snapshot.initialError;
+    INFO(search << ": " << snapshot.finishReason);
+    CHECK(snapshot.finishReason == "tolerance reached");
+  }
+  MESSAGE("to 1e-4 of the start: lm " << evaluations[0] << " evaluations, cmaes " << evaluations[1]);
+  CHECK(relative[0] <= 1e-4);
+  CHECK(5 * evaluations[0] < evaluations[1]);
+}
+
 TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains (hops off)") {
   Problem problem = test::smallProblem(
       R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 80000, "tolerance_relative": 0})");
@@ -248,13 +271,19 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
   }
 }
 
-TEST_CASE("continuation at the finest lattice hops from the best design until a budget ends it") {
+TEST_CASE("continuation at the finest lattice hops from the best design, a neighbourhood at a time, until a budget ends it") {
   // The fast method: when a schedule's plain pass no longer gains, the next schedule starts at
-  // 10° from the best design moved by hop_mm (basin hopping) and ends after its first plain pass.
+  // 20° from the best design with a 3 × 3 neighbourhood of lattice points moved by hop_mm
+  // (basin hopping) and ends after its first plain pass. The target (a paraboloid sampled on
+  // 8 × 16) is out of the 4 × 8 lattice's reach, so only the budget ends the run.
   const std::string optimizer =
-      R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 60000, "tolerance_relative": 0, "seed": 3})";
-  Problem problem = test::smallProblem(optimizer);
-  const CGammaMatrix target = test::farFieldOfParameters(problem, {52, 18, 44, 9});
+      R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})";
+  Problem problem = test::smallProblem(optimizer, 4, 8);
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
   Designer designer(problem, target, designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -266,9 +295,9 @@ TEST_CASE("continuation at the finest lattice hops from the best design until a 
     lowest = std::min(lowest, entry.errorUsed);
     if (entry.event != "hop") continue;
     ++hops;
-    CHECK(entry.smoothingDeg == 10.0);
+    CHECK(entry.smoothingDeg == 20.0);
     CHECK(entry.errorUsed >= lowest);  // moved away from the best: re-measured, no better
-    CHECK(entry.nx == snapshot.history.back().nx);  // at the finest lattice only
+    CHECK(entry.nx == 4);              // at the finest lattice only
     CHECK(std::none_of(snapshot.history.begin() + static_cast<long>(k), snapshot.history.end(),
                        [](const DesignHistoryEntry& later) { return later.event == "schedule restarted"; }));
   }
@@ -276,18 +305,47 @@ TEST_CASE("continuation at the finest lattice hops from the best design until a 
   // The design is the best surface seen, hops or not (a hop's entry shows the moved surface, so
   // the best can be a pass result the history does not list).
   CHECK(designer.bestErrorUsed() <= lowest);
-  // Resumed from a checkpoint taken after the first hop, it ends where the uninterrupted run ends.
+
+  // A hop moves the best design's heights in one neighbourhood only: after folding the mirror
+  // (bilateral: row l and row 7 − l share a parameter), the moved points span at most 3 columns
+  // and 3 rows.
   Designer first(problem, target, designSettingsFromProblem(problem));
+  DesignSnapshot hopped;
   while (first.step()) {
     const DesignSnapshot now = first.snapshot();
-    if (!now.history.empty() && now.history.back().event == "hop") break;
+    if (!now.history.empty() && now.history.back().event == "hop") {
+      hopped = now;
+      break;
+    }
   }
+  // The design (the best surface, the hop's base) is still the one before the hop.
+  const std::vector<double> bestHeights = first.heights();
+  REQUIRE(!hopped.heights.empty());
+  REQUIRE(hopped.heights.size() == bestHeights.size());
+  int moved = 0, kLow = 4, kHigh = -1, lLow = 8, lHigh = -1;
+  for (std::size_t i = 0; i < bestHeights.size(); ++i) {
+    if (hopped.heights[i] == bestHeights[i]) continue;
+    ++moved;
+    const int k = static_cast<int>(i) % 4, l = std::min(static_cast<int>(i) / 4, 7 - static_cast<int>(i) / 4);
+    kLow = std::min(kLow, k);
+    kHigh = std::max(kHigh, k);
+    lLow = std::min(lLow, l);
+    lHigh = std::max(lHigh, l);
+  }
+  CHECK(moved >= 1);
+  CHECK(moved < 32);
+  CHECK(kHigh - kLow <= 2);
+  CHECK(lHigh - lLow <= 2);
+
+  // Resumed from a checkpoint taken after the first hop, it ends where the uninterrupted run ends.
   Designer resumed(problem, target, designSettingsFromProblem(problem));
   resumed.restore(nlohmann::json::parse(first.checkpoint().dump()), "checkpoint.json");
   resumed.run();
   checkSameEnd(designer, resumed);
   // Off: the run ends when a schedule gains nothing.
-  Problem off = test::smallProblem(R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 60000, "tolerance_relative": 0, "seed": 3})");
+  Problem off = test::smallProblem(
+      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})",
+      4, 8);
   Designer stops(off, target, designSettingsFromProblem(off));
   stops.run();
   for (const DesignHistoryEntry& entry : stops.snapshot().history) CHECK(entry.event != "hop");
