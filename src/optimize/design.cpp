@@ -79,7 +79,13 @@ Designer::~Designer() {
 
 Objective Designer::objective() {
   return [this](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
-    return evaluator_->evaluateParameters(*level_->wrapper, parameters, rays, seed);
+    Evaluation evaluation = evaluator_->evaluateParameters(*level_->wrapper, parameters, rays, seed);
+    if (evaluator_->method() == SimulationMethod::Fast &&
+        (passBestParameters_.empty() || evaluation.rawErrorUsed < passBestError_)) {
+      passBestError_ = evaluation.rawErrorUsed;
+      passBestParameters_ = parameters;  // (the wrapped heights cost an interpolation: made when needed)
+    }
+    return evaluation;
   };
 }
 
@@ -230,7 +236,7 @@ void Designer::runConicStart() {
   const bool serial = options.parallel == 1;
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   conicPending_ = false;
-  cutConicHeights_.clear();
+  cutBestHeights_.clear();
   cutConicEvaluations_ = cutConicRays_ = 0;
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
@@ -248,10 +254,10 @@ void Designer::runConicStart() {
     cutConicEvaluations_ = evaluator_->evaluations() - evaluationsBefore;
     cutConicRays_ = evaluator_->raysTraced() - raysBefore;
     if (kept) {
-      cutConicError_ = found.evaluation.rawErrorUsed;
-      cutConicNx_ = resultLattice.nx();
-      cutConicNy_ = resultLattice.ny();
-      cutConicHeights_ = found.heights;
+      cutBestError_ = found.evaluation.rawErrorUsed;
+      cutBestNx_ = resultLattice.nx();
+      cutBestNy_ = resultLattice.ny();
+      cutBestHeights_ = found.heights;
     }
     evaluator_->setCounters(evaluationsBefore, raysBefore);
     evaluator_->setLattice(*level_->lattice);
@@ -413,6 +419,7 @@ void Designer::runPass() {
   Objective evaluate = objective();
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   auto stopCheck = [this] { return stopRequested_.load() || budgetExhausted(); };
+  passBestParameters_.clear();
 
   // Status of the exposed vertices at the current base.
   // Traced, the base is measured again with the displaced surfaces' seed and rays, so Δ_i holds
@@ -503,9 +510,20 @@ void Designer::runPass() {
   if (stopRequested_ || (cut && timeExhausted())) {
     // Its evaluations are not counted either: the counters are the kept passes'.
     evaluator_->setCounters(evaluationsBefore, raysBefore);
+    // Its best surface is still what this run hands out (fast method: a least-squares pass
+    // on a 32 × 64 lattice can be cut after a few Gauss–Newton steps that already gained).
+    const bool kept = !passBestParameters_.empty() && passBestError_ < bestErrorUsed();
+    if (kept) {
+      cutBestError_ = passBestError_;
+      cutBestNx_ = level_->lattice->nx();
+      cutBestNy_ = level_->lattice->ny();
+      level_->wrapper->setParameters(passBestParameters_);
+      cutBestHeights_ = level_->wrapper->wrappedHeights();
+    }
+    level_->wrapper->setParameters(parameters_);
     if (!stopRequested_) {
       finished_ = true;
-      finishReason_ = "time budget spent";
+      finishReason_ = kept ? "time budget spent (in a pass: its best so far is the design)" : "time budget spent";
     }
     return;
   }
@@ -783,14 +801,14 @@ bool Designer::hop(int pass) {
   return true;
 }
 
-bool Designer::cutConicBetter() const {
-  return !cutConicHeights_.empty() && (bestHeights_.empty() || cutConicError_ < bestErrorUsed_);
+bool Designer::cutBestBetter() const {
+  return !cutBestHeights_.empty() && (bestHeights_.empty() || cutBestError_ < bestErrorUsed_);
 }
 
-double Designer::bestErrorUsed() const { return cutConicBetter() ? cutConicError_ : bestErrorUsed_; }
+double Designer::bestErrorUsed() const { return cutBestBetter() ? cutBestError_ : bestErrorUsed_; }
 
 Lattice Designer::lattice() const {
-  if (cutConicBetter()) return problem_.lattice(cutConicNx_, cutConicNy_);
+  if (cutBestBetter()) return problem_.lattice(cutBestNx_, cutBestNy_);
   if (!bestHeights_.empty()) return problem_.lattice(bestNx_, bestNy_);
   if (!level_ && settings_.startLattice) return *settings_.startLattice;
   if (!level_) return problem_.lattice(startLatticeSize(problem_).nx, startLatticeSize(problem_).ny);
@@ -798,7 +816,7 @@ Lattice Designer::lattice() const {
 }
 
 std::vector<double> Designer::heights() const {
-  if (cutConicBetter()) return cutConicHeights_;
+  if (cutBestBetter()) return cutBestHeights_;
   if (!bestHeights_.empty()) return bestHeights_;
   if (!level_ && settings_.startLattice) {
     ParameterMap map(*settings_.startLattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));

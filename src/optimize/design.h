@@ -209,6 +209,10 @@ class Designer {
   void publish();
   void writeCheckpoint() const;
   Objective objective();
+  // The best plain Error_used among the evaluations since the last reset (fast method only:
+  // traced single evaluations are noisy) and its wrapper parameters; objective() keeps it.
+  double passBestError_ = 0;
+  std::vector<double> passBestParameters_;
 
   Problem problem_;
   DesignSettings settings_;
@@ -236,12 +240,13 @@ class Designer {
   double bestErrorUsed_ = 0;
   std::vector<double> bestParameters_;  // the wrapper's parameters of the best (its lattice: bestNx_ × bestNy_)
   bool hopping_ = false;  // continuation at the finest lattice has started hopping (basin hopping)
-  // A conic start cut by the clock or a stop: the best surface it evaluated, handed out as the
-  // design while it beats the best (not checkpointed: a resumed run redoes the conic start).
-  bool cutConicBetter() const;
-  std::vector<double> cutConicHeights_;
-  int cutConicNx_ = 0, cutConicNy_ = 0;
-  double cutConicError_ = 0;
+  // A conic start, or a fast-method pass, cut by the clock or a stop: the best surface it
+  // evaluated (plain Error_used), handed out as the design while it beats the best (not
+  // checkpointed: a resumed run redoes the cut step).
+  bool cutBestBetter() const;
+  std::vector<double> cutBestHeights_;
+  int cutBestNx_ = 0, cutBestNy_ = 0;
+  double cutBestError_ = 0;
   std::function<void(const std::string&)> activityListener_;
   std::uint64_t cutConicEvaluations_ = 0, cutConicRays_ = 0;  // what it spent (in the snapshot, not the counters)
 

@@ -456,3 +456,37 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   REQUIRE(b.history.size() >= 2);
   CHECK(b.history[1].event == "conic start");
 }
+
+TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated") {
+  // 16 × 32 from the start (256 parameters under bilateral symmetry): one Levenberg–Marquardt
+  // pass needs far more than the 2 s the run has, so the clock cuts it (or the next one); what it
+  // evaluated already gained, and the design is the best of that, not the last kept pass's
+  // surface. (The pass is still dropped from the history and the checkpoint: a resumed run
+  // redoes it.)
+  std::string text = R"({"name": "cut", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
+    "case_height_mm": 60, "grid": {"nx": 16, "ny": 32}, "symmetry": "bilateral",
+    "lamp": {"position_mm": [0, 0, 10]}, "material": {"type": "mirror", "reflectance": 0.9},
+    "start": {"shape": "plane", "height_mm": 30},
+    "target": {"shape": {"shape": "plane", "height_mm": 40}, "rays": 1000},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
+    "simulation": {"method": "fast"},
+    "optimizer": {"algorithm": "continuation", "conic_start": false, "max_seconds": 2, "tolerance_relative": 0}})";
+  Problem problem = parseProblem(text, "cut.json", ".");
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {16, 32}), designSettingsFromProblem(problem));
+  designer.run();
+  const DesignSnapshot snapshot = designer.snapshot();
+  CHECK(snapshot.finishReason == "time budget spent (in a pass: its best so far is the design)");
+  // Better than every pass the history keeps (the cut one is not among them).
+  for (const DesignHistoryEntry& entry : snapshot.history) CHECK(designer.bestErrorUsed() < entry.errorUsed);
+  // The design is that surface: re-evaluated, it has the error handed out.
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Fast;
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfShape(problem, paraboloid, {16, 32}),
+                      problem.caseHeightMm, options);
+  evaluator.setLattice(designer.lattice());
+  CHECK(evaluator.evaluateHeights(designer.heights(), 0, 1).rawErrorUsed == doctest::Approx(designer.bestErrorUsed()).epsilon(1e-9));
+}
