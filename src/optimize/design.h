@@ -23,12 +23,16 @@
 //     flat in the shape: smoothed, it slopes towards the target. Error_used as reported,
 //     checked against the tolerance and used to pick the best design is always the plain one;
 //   continuation (algorithm "continuation", not in the paper): every vertex of a level is
-//     exposed and each pass is one IPOP-CMA-ES search (alternatives.h; 300 n + 1000 evaluations)
-//     at one stage of a smoothing schedule σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
+//     exposed and each pass is one search at one stage of a smoothing schedule — with the fast
+//     method Levenberg–Marquardt on the far field's residuals (least_squares.h; optimizer.fast_search
+//     "lm", the default), else one IPOP-CMA-ES search (alternatives.h; 300 n + 1000 evaluations
+//     either way) — σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
 //     0) down to the plain Error_2, σ0 (mm) = 0.5 mm/° × σ at the level's first stage, 0.3 mm/° × σ
 //     later, 0.15 × step_mm once plain; plain passes repeat while they improve, then the lattice
 //     doubles and the schedule starts again at σ0; at the finest lattice it starts again from its
-//     result as long as the previous round lowered the plain Error_used beyond the noise. A blurred far field has one broad basin where
+//     result as long as the previous round lowered the plain Error_used beyond the noise (traced,
+//     or hop_mm 0), or hops (fast: hop() below, a schedule from 20° after each, ending at its
+//     first plain pass). A blurred far field has one broad basin where
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
 //   conic start (optimizer.conic_start, default with continuation and the fast method; not in the paper): before
@@ -46,7 +50,9 @@
 // mutex-protected snapshot. Everything random derives from the optimizer seed and the pass
 // number, so a run resumed from its checkpoint (written after every complete pass) ends where
 // the uninterrupted run ends. A pass cut short by a stop request or by max_seconds is dropped,
-// its evaluations uncounted (the best so far is the last complete pass), and so is a conic start
+// its evaluations uncounted (the state is the last complete pass's; with the fast method the
+// best surface the cut pass evaluated is still this run's design when it beats the best, finish
+// reason "time budget spent (in a pass: …)"), and so is a conic start
 // (redone on resume; the snapshot still counts its evaluations; the best surface it had evaluated is still this run's design when it
 // beats the best so far, finish reason "time budget spent (in the conic start: …)"); a pass that completes past max_seconds still makes the changes that follow
 // it (step, vertices, level, σ) before the clock ends the run. Restoring a checkpoint that ended
