@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <atomic>
 #include <string>
+
+#include <tbb/task_group.h>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -22,6 +25,11 @@ namespace reflector {
 struct Designer::Level {
   std::unique_ptr<Lattice> lattice;
   std::unique_ptr<ParameterMap> map;
+  std::unique_ptr<SurfaceWrapper> wrapper;
+};
+
+struct Designer::Helper {
+  std::unique_ptr<Evaluator> evaluator;
   std::unique_ptr<SurfaceWrapper> wrapper;
 };
 
@@ -80,12 +88,84 @@ Designer::~Designer() {
 Objective Designer::objective() {
   return [this](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
     Evaluation evaluation = evaluator_->evaluateParameters(*level_->wrapper, parameters, rays, seed);
-    if (evaluator_->method() == SimulationMethod::Fast &&
-        (passBestParameters_.empty() || evaluation.rawErrorUsed < passBestError_)) {
-      passBestError_ = evaluation.rawErrorUsed;
-      passBestParameters_ = parameters;  // (the wrapped heights cost an interpolation: made when needed)
-    }
+    notePassBest(parameters, evaluation);
     return evaluation;
+  };
+}
+
+void Designer::notePassBest(const std::vector<double>& parameters, const Evaluation& evaluation) {
+  if (evaluator_->method() == SimulationMethod::Fast &&
+      (passBestParameters_.empty() || evaluation.rawErrorUsed < passBestError_)) {
+    passBestError_ = evaluation.rawErrorUsed;
+    passBestParameters_ = parameters;  // (the wrapped heights cost an interpolation: made when needed)
+  }
+}
+
+int Designer::threadCount() const {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return settings_.threads > 0 ? settings_.threads : static_cast<int>(cores);
+}
+
+std::unique_ptr<Evaluator> Designer::makeEvaluator() const {
+  return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),
+                                     problem_.caseHeightMm, evaluatorOptions(problem_, settings_));
+}
+
+BatchObjective Designer::batchObjective() {
+  const std::size_t slots = evaluator_->method() == SimulationMethod::Fast ? static_cast<std::size_t>(threadCount()) : 1;
+  if (slots <= 1) return serialBatch(objective());
+  return [this, slots](const std::vector<std::vector<double>>& points, std::uint64_t rays, std::uint64_t seed) {
+    if (points.size() <= 1) return serialBatch(objective())(points, rays, seed);
+    // The helpers follow the level (lattice), its wrapper (exposed set, interpolated heights),
+    // the smoothing and the fast split; a fast evaluation depends on nothing else, so which
+    // evaluator computes a point does not change its Evaluation.
+    if (helpersLevel_ != level_.get()) helpers_.clear();
+    while (helpers_.size() + 1 < slots) {
+      auto helper = std::make_unique<Helper>();
+      helper->evaluator = makeEvaluator();
+      helper->evaluator->setLattice(*level_->lattice);
+      helpers_.push_back(std::move(helper));
+    }
+    helpersLevel_ = level_.get();
+    const FastOptions& split = evaluator_->fastOptions();
+    for (auto& helper : helpers_) {
+      helper->wrapper = std::make_unique<SurfaceWrapper>(*level_->wrapper);
+      if (helper->evaluator->smoothingDeg() != evaluator_->smoothingDeg()) helper->evaluator->setSmoothing(evaluator_->smoothingDeg());
+      const FastOptions& own = helper->evaluator->fastOptions();
+      if (own.subdivision != split.subdivision || own.footprintCells != split.footprintCells) {
+        helper->evaluator->setFastSplit(split.subdivision, split.footprintCells);
+      }
+    }
+    std::vector<Evaluation> evaluations(points.size());
+    std::atomic<std::size_t> next{0};
+    auto work = [&](std::size_t slot) {
+      Evaluator& evaluator = slot == 0 ? *evaluator_ : *helpers_[slot - 1]->evaluator;
+      SurfaceWrapper& wrapper = slot == 0 ? *level_->wrapper : *helpers_[slot - 1]->wrapper;
+      for (std::size_t k = next++; k < points.size(); k = next++) {
+        evaluations[k] = evaluator.evaluateParameters(wrapper, points[k], rays, seed);
+      }
+    };
+    tbb::task_group tasks;
+    for (std::size_t slot = 1; slot < slots; ++slot) tasks.run([&work, slot] { work(slot); });
+    try {
+      work(0);
+    } catch (...) {
+      next = points.size();
+      tasks.wait();
+      throw;
+    }
+    tasks.wait();
+    // The helpers' evaluations count as evaluator_'s; the main wrapper ends at the last point.
+    std::uint64_t evaluations_ = evaluator_->evaluations(), rays_ = evaluator_->raysTraced();
+    for (auto& helper : helpers_) {
+      evaluations_ += helper->evaluator->evaluations();
+      rays_ += helper->evaluator->raysTraced();
+      helper->evaluator->setCounters(0, 0);
+    }
+    evaluator_->setCounters(evaluations_, rays_);
+    level_->wrapper->setParameters(points.back());
+    for (std::size_t k = 0; k < points.size(); ++k) notePassBest(points[k], evaluations[k]);
+    return evaluations;
   };
 }
 
@@ -223,14 +303,9 @@ void Designer::runConicStart() {
   options.goodEnough = std::max(spec.toleranceAbsolute, spec.toleranceRelative * initialError_);
   // The fast method's starts run two at a time (its evaluations are too small to share well);
   // the tracer parallelizes each evaluation instead.
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = settings_.threads > 0 ? settings_.threads : static_cast<int>(cores);
-  options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threads) : 1;
+  options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threadCount()) : 1;
   options.maxEvaluations = spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0;
-  auto makeEvaluator = [this] {
-    return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),
-                                       problem_.caseHeightMm, evaluatorOptions(problem_, settings_));
-  };
+  auto makeEvaluator = [this] { return this->makeEvaluator(); };
   // Polled from parallel runs too: then only the stop flag and the clock (the evaluation budget
   // is shared out between the runs; the fast method traces no rays); one at a time, every budget.
   const bool serial = options.parallel == 1;
@@ -428,12 +503,13 @@ void Designer::runPass() {
                                   ? evaluate(parameters_, spec.raysStart, seed).farField
                                   : current_.farField;
   // Status ranks by the error the passes minimize: with smoothing, on smoothed far fields.
-  Objective statusObjective = evaluate;
+  BatchObjective evaluateMany = batchObjective();
+  BatchObjective statusObjective = evaluateMany;
   if (evaluator_->smoothingDeg() > 0.0) {
-    statusObjective = [this, evaluate](const std::vector<double>& p, std::uint64_t rays, std::uint64_t s) {
-      Evaluation evaluation = evaluate(p, rays, s);
-      evaluation.farField = evaluator_->smoothed(evaluation.farField);
-      return evaluation;
+    statusObjective = [evaluateMany](const std::vector<std::vector<double>>& points, std::uint64_t rays, std::uint64_t s) {
+      std::vector<Evaluation> evaluations = evaluateMany(points, rays, s);
+      for (Evaluation& evaluation : evaluations) evaluation.farField = std::move(evaluation.searchFarField);
+      return evaluations;
     };
     baseFarField = evaluator_->smoothed(baseFarField);
   }
@@ -489,12 +565,15 @@ void Designer::runPass() {
       // Gauss–Newton step from n + 1 evaluations does what CMA-ES needs hundreds for.
       LeastSquaresOptions least;
       least.upperMm = problem_.caseHeightMm;
-      least.maxEvaluations = options.maxEvaluations;
+      // (Within the run's evaluation budget too, so that a batched Jacobian stops where a serial one would.)
+      least.maxEvaluations = std::min<std::uint64_t>(
+          options.maxEvaluations,
+          spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0);
       least.rays = options.rays;
       least.seed = options.seed;
       result = levenbergMarquardt(
           evaluate, [this](const Evaluation& measured) { return evaluator_->residuals(measured); }, parameters_,
-          least, stopCheck);
+          least, stopCheck, evaluateMany);
     } else {
       result = runAlternative(spec.algorithm, evaluate, parameters_, options, stopCheck);
     }

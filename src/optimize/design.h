@@ -215,6 +215,16 @@ class Designer {
   void publish();
   void writeCheckpoint() const;
   Objective objective();
+  // objective() over several points: with the fast method and more than one thread, shared
+  // out between evaluator_ and one helper evaluator per further thread (each with a copy of the
+  // level's wrapper); the same Evaluations, counters and pass best as objective() in turn.
+  BatchObjective batchObjective();
+  void notePassBest(const std::vector<double>& parameters, const Evaluation& evaluation);
+  int threadCount() const;
+  std::unique_ptr<Evaluator> makeEvaluator() const;
+  struct Helper;
+  std::vector<std::unique_ptr<Helper>> helpers_;
+  const Level* helpersLevel_ = nullptr;  // the level the helpers' lattices and wrappers are for
   // The best plain Error_used among the evaluations since the last reset (fast method only:
   // traced single evaluations are noisy) and its wrapper parameters; objective() keeps it.
   double passBestError_ = 0;

@@ -19,7 +19,7 @@ constexpr int kMaximumRejections = 12;  // λ × 4^12 ≈ 1.7e7 in one iteration
 
 LeastSquaresResult levenbergMarquardt(const Objective& objective, const ResidualFunction& residuals,
                                       const std::vector<double>& start, const LeastSquaresOptions& options,
-                                      const std::function<bool()>& stop) {
+                                      const std::function<bool()>& stop, const BatchObjective& batch) {
   if (start.empty()) throw std::invalid_argument("levenbergMarquardt: no parameters");
   if (!(options.differenceMm > 0.0) || !(options.upperMm > options.lowerMm)) {
     throw std::invalid_argument("levenbergMarquardt: a difference step > 0 and a box with upper > lower");
@@ -56,18 +56,34 @@ LeastSquaresResult levenbergMarquardt(const Objective& objective, const Residual
   while (!exhausted()) {
     // Forward differences, stepping inwards at the box's upper face.
     bool cut = false;
-    for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t first = 0; first < n;) {
       if (exhausted()) {
         cut = true;
         break;
       }
-      const Eigen::Index column = static_cast<Eigen::Index>(j);
-      const double h = x[column] + options.differenceMm <= options.upperMm ? options.differenceMm : -options.differenceMm;
-      std::vector<double> moved = toVector(x);
-      moved[j] += h;
-      Eigen::VectorXd rMoved = toEigen(residuals(evaluate(moved)));
-      if (rMoved.size() != r.size()) throw std::logic_error("levenbergMarquardt: the residual count changed");
-      jacobian.col(column) = (rMoved - r) / h;
+      const std::size_t count = std::min<std::uint64_t>(batch ? kJacobianBatch : 1,
+                                                        std::min<std::uint64_t>(n - first, options.maxEvaluations - result.evaluations));
+      std::vector<std::vector<double>> points(count, toVector(x));
+      std::vector<double> steps(count);
+      for (std::size_t c = 0; c < count; ++c) {
+        const double value = x[static_cast<Eigen::Index>(first + c)];
+        steps[c] = value + options.differenceMm <= options.upperMm ? options.differenceMm : -options.differenceMm;
+        points[c][first + c] += steps[c];
+      }
+      std::vector<Evaluation> evaluations;
+      if (batch) {
+        evaluations = batch(points, options.rays, options.seed);
+        if (evaluations.size() != count) throw std::logic_error("levenbergMarquardt: the batch returned a different count");
+        result.evaluations += count;
+      } else {
+        evaluations.push_back(evaluate(points[0]));
+      }
+      for (std::size_t c = 0; c < count; ++c) {
+        Eigen::VectorXd rMoved = toEigen(residuals(evaluations[c]));
+        if (rMoved.size() != r.size()) throw std::logic_error("levenbergMarquardt: the residual count changed");
+        jacobian.col(static_cast<Eigen::Index>(first + c)) = (rMoved - r) / steps[c];
+      }
+      first += count;
     }
     if (cut) break;
     ++result.iterations;

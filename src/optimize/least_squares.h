@@ -13,6 +13,11 @@
 // It ends when a step gains less than a relative 1e-6, λ exceeds 1e12·(initial), the step is
 // below 1e-4 mm, or the evaluation budget or the stop predicate ends it.
 //
+// The Jacobian's n evaluations are independent: given a BatchObjective (the same values as
+// objective, possibly computed at once on several cores) they are asked for in batches of
+// kJacobianBatch columns, the stop predicate and the budget checked between batches (a batch
+// never passes the budget), so the result is the same with or without it.
+//
 // It is a local method: it finds the bottom of the basin it starts in. For the deterministic
 // fast method only (or the tracer under common random numbers, where the Jacobian is still
 // noisy); the designer uses it for basin hopping (optimize/design.h).
@@ -29,6 +34,8 @@ namespace reflector {
 // The residual vector of an evaluation: √ω_k (I_k − T_k) over the cells the error sums.
 using ResidualFunction = std::function<std::vector<double>(const Evaluation&)>;
 
+inline constexpr std::size_t kJacobianBatch = 16;  // Jacobian columns per BatchObjective call
+
 struct LeastSquaresOptions {
   double lowerMm = 0.0, upperMm = 60.0;  // the box the parameters stay in
   double differenceMm = 0.05;            // forward-difference step per parameter
@@ -43,6 +50,6 @@ struct LeastSquaresResult : SearchResult {
 
 LeastSquaresResult levenbergMarquardt(const Objective& objective, const ResidualFunction& residuals,
                                       const std::vector<double>& start, const LeastSquaresOptions& options,
-                                      const std::function<bool()>& stop = {});
+                                      const std::function<bool()>& stop = {}, const BatchObjective& batch = {});
 
 }  // namespace reflector

@@ -19,6 +19,16 @@ Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix ta
 
 Evaluator::~Evaluator() = default;
 
+BatchObjective serialBatch(Objective objective) {
+  return [objective = std::move(objective)](const std::vector<std::vector<double>>& points, std::uint64_t rays,
+                                            std::uint64_t seed) {
+    std::vector<Evaluation> evaluations;
+    evaluations.reserve(points.size());
+    for (const std::vector<double>& point : points) evaluations.push_back(objective(point, rays, seed));
+    return evaluations;
+  };
+}
+
 void Evaluator::setFastSplit(int subdivision, double footprintCells) {
   if (subdivision < 1 || !(footprintCells >= 0.0)) throw std::invalid_argument("Evaluator::setFastSplit: a split of at least 1, a footprint >= 0");
   if (subdivision == options_.fast.subdivision && footprintCells == options_.fast.footprintCells) return;

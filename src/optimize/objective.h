@@ -48,6 +48,13 @@ struct Evaluation {
 
 // What an optimizer minimizes: η (mm, one value per wrapper parameter) at a ray count and seed.
 using Objective = std::function<Evaluation(const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed)>;
+// Several η at one ray count and seed, evaluated one after another or at once: the Evaluations,
+// in the points' order, are the Objective's on each point in turn (the designer shares them out
+// between one evaluator per core for the deterministic fast method).
+using BatchObjective = std::function<std::vector<Evaluation>(const std::vector<std::vector<double>>& points,
+                                                             std::uint64_t rays, std::uint64_t seed)>;
+// objective on one point after another.
+BatchObjective serialBatch(Objective objective);
 
 struct EvaluatorOptions {
   SimulationMethod method = SimulationMethod::Fast;

@@ -32,17 +32,30 @@ double displacedValue(double value, double epsilonMm, double caseHeightMm) {
 StatusResult computeStatus(const Objective& objective, const std::vector<double>& parameters,
                            const CGammaMatrix& baseFarField, const CGammaMatrix& target, double epsilonMm,
                            double caseHeightMm, std::uint64_t rays, std::uint64_t seed) {
+  return computeStatus(serialBatch(objective), parameters, baseFarField, target, epsilonMm, caseHeightMm, rays, seed);
+}
+
+StatusResult computeStatus(const BatchObjective& objective, const std::vector<double>& parameters,
+                           const CGammaMatrix& baseFarField, const CGammaMatrix& target, double epsilonMm,
+                           double caseHeightMm, std::uint64_t rays, std::uint64_t seed) {
+  constexpr std::size_t kBatch = 64;  // displaced surfaces per batch (their far fields held at once)
   StatusResult result;
   CGammaMatrix base = baseFarField.sameGrid(target) ? baseFarField : resample(baseFarField, target.cAngles, target.gammaAngles);
   result.difference = absoluteDifference(base, target);
   std::vector<double> omega = cellSolidAngles(target);
   result.status.resize(parameters.size(), 0.0);
-  for (std::size_t i = 0; i < parameters.size(); ++i) {
+  for (std::size_t first = 0; first < parameters.size(); first += kBatch) {
     // η^i: vertex i displaced by ε, everything else as it is.
-    std::vector<double> displaced = parameters;
-    displaced[i] = displacedValue(parameters[i], epsilonMm, caseHeightMm);
-    Evaluation moved = objective(displaced, rays, seed);
-    result.status[i] = statusValue(absoluteDifference(base, moved.farField), result.difference, omega);
+    const std::size_t end = std::min(parameters.size(), first + kBatch);
+    std::vector<std::vector<double>> displaced(end - first, parameters);
+    for (std::size_t i = first; i < end; ++i) {
+      displaced[i - first][i] = displacedValue(parameters[i], epsilonMm, caseHeightMm);
+    }
+    std::vector<Evaluation> moved = objective(displaced, rays, seed);
+    if (moved.size() != displaced.size()) throw std::logic_error("computeStatus: the batch returned a different count");
+    for (std::size_t i = first; i < end; ++i) {
+      result.status[i] = statusValue(absoluteDifference(base, moved[i - first].farField), result.difference, omega);
+    }
   }
   return result;
 }

@@ -31,6 +31,10 @@ struct StatusResult {
 StatusResult computeStatus(const Objective& objective, const std::vector<double>& parameters,
                            const CGammaMatrix& baseFarField, const CGammaMatrix& target, double epsilonMm,
                            double caseHeightMm, std::uint64_t rays, std::uint64_t seed);
+// The same with the displaced surfaces evaluated in batches (a few dozen at a time).
+StatusResult computeStatus(const BatchObjective& objective, const std::vector<double>& parameters,
+                           const CGammaMatrix& baseFarField, const CGammaMatrix& target, double epsilonMm,
+                           double caseHeightMm, std::uint64_t rays, std::uint64_t seed);
 
 // Parameter indices sorted worst (largest Status) first; ties by index.
 std::vector<std::size_t> rankByStatus(const std::vector<double>& status);

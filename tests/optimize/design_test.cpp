@@ -490,3 +490,33 @@ TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated"
   evaluator.setLattice(designer.lattice());
   CHECK(evaluator.evaluateHeights(designer.heights(), 0, 1).rawErrorUsed == doctest::Approx(designer.bestErrorUsed()).epsilon(1e-9));
 }
+
+TEST_CASE("the fast method's evaluations shared between two cores give the design one core gives") {
+  // Status and the Jacobians go to one evaluator per core (Designer's batches); which evaluator
+  // computes a surface changes nothing, so the run is the same with 1 and 2 threads: passes,
+  // hops, counters and the design.
+  const std::string optimizer =
+      R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 25000, "tolerance_relative": 0, "seed": 5})";
+  Problem problem = test::smallProblem(optimizer, 4, 8);
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
+  DesignSettings one = designSettingsFromProblem(problem), two = one;
+  one.threads = 1;
+  two.threads = 2;
+  Designer serial(problem, target, one), shared(problem, target, two);
+  serial.run();
+  shared.run();
+  checkSameEnd(serial, shared);
+  const DesignSnapshot a = serial.snapshot(), b = shared.snapshot();
+  REQUIRE(a.history.size() == b.history.size());
+  for (std::size_t k = 0; k < a.history.size(); ++k) {
+    CHECK(a.history[k].errorUsed == b.history[k].errorUsed);
+    CHECK(a.history[k].evaluations == b.history[k].evaluations);
+    CHECK(a.history[k].event == b.history[k].event);
+  }
+  CHECK(a.finishReason == "evaluation budget spent");
+  CHECK(std::any_of(a.history.begin(), a.history.end(), [](const DesignHistoryEntry& e) { return e.event == "hop"; }));
+}

@@ -129,3 +129,46 @@ TEST_CASE("on the fast method the residuals recover a 16-parameter lattice targe
                              << coarse.evaluations + result.evaluations << " evaluations, worst parameter "
                              << worst << " mm");
 }
+
+TEST_CASE("a batched Jacobian gives the serial run's result, in batches within the budget") {
+  // The designer hands LM a BatchObjective that shares the Jacobian's columns between cores; it
+  // must be the same search: the same points, the same result, the same budget cut.
+  // Four parameters (two Rosenbrock valleys): Jacobians of 4 columns.
+  auto doubled = [](const std::vector<double>& p, std::uint64_t rays, std::uint64_t seed) {
+    Evaluation a = Rosenbrock{}({p[0], p[1]}, rays, seed), b = Rosenbrock{}({p[2], p[3]}, rays, seed);
+    Evaluation both;
+    both.farField.values = {a.farField.values[0], a.farField.values[1], b.farField.values[0], b.farField.values[1]};
+    both.errorUsed = both.rawErrorUsed = both.error2 = std::hypot(a.errorUsed, b.errorUsed);
+    return both;
+  };
+  LeastSquaresOptions options;
+  options.differenceMm = 1e-4;
+  for (const std::uint64_t budget : {400ull, 23ull, 3ull}) {
+    CAPTURE(budget);
+    options.maxEvaluations = budget;
+    const std::vector<double> start{12.0, 50.0, 30.0, 10.0};
+    LeastSquaresResult serial = levenbergMarquardt(doubled, residualsFromField, start, options);
+    std::vector<std::size_t> sizes;
+    BatchObjective batch = [&](const std::vector<std::vector<double>>& points, std::uint64_t rays, std::uint64_t seed) {
+      sizes.push_back(points.size());
+      return serialBatch(doubled)(points, rays, seed);
+    };
+    LeastSquaresResult batched = levenbergMarquardt(doubled, residualsFromField, start, options, {}, batch);
+    CHECK(batched.parameters == serial.parameters);
+    CHECK(batched.evaluation.errorUsed == serial.evaluation.errorUsed);
+    CHECK(batched.evaluations == serial.evaluations);
+    CHECK(batched.iterations == serial.iterations);
+    CHECK(batched.evaluations <= budget);
+    REQUIRE(!sizes.empty());
+    for (std::size_t size : sizes) CHECK((size >= 1 && size <= 4));
+    if (budget == 400) CHECK(sizes.front() == 4);  // a whole Jacobian per call
+    if (budget == 3) CHECK(sizes.front() == 2);    // the start, then what the budget leaves
+  }
+  // A batch that returns the wrong count is a logic error, not a silent mismatch.
+  BatchObjective broken = [](const std::vector<std::vector<double>>&, std::uint64_t, std::uint64_t) {
+    return std::vector<Evaluation>{};
+  };
+  options.maxEvaluations = 100;
+  CHECK_THROWS_AS(levenbergMarquardt(doubled, residualsFromField, {12.0, 50.0, 30.0, 10.0}, options, {}, broken),
+                  std::logic_error);
+}

@@ -67,3 +67,30 @@ TEST_CASE("Status is sum omega Delta D on a hand-made grid, and the displacement
   CHECK(displacedValue(58.0, 5.0, 60.0) == 53.0);
   CHECK(displacedValue(3.0, 5.0, 4.0) == 0.0);
 }
+
+TEST_CASE("Status from batches of displaced surfaces equals Status one at a time") {
+  // 70 parameters (beyond one batch of 64): a made-up objective whose far field depends on
+  // every parameter differently, evaluated in batches and one by one.
+  Fixture f;
+  Objective objective = [&](const std::vector<double>& p, std::uint64_t, std::uint64_t) {
+    Evaluation evaluation;
+    evaluation.farField = f.target;
+    for (std::size_t k = 0; k < evaluation.farField.values.size(); ++k) {
+      evaluation.farField.values[k] += p[k % p.size()] * static_cast<double>(k % 7 + 1);
+    }
+    return evaluation;
+  };
+  std::vector<double> parameters(70);
+  for (std::size_t i = 0; i < parameters.size(); ++i) parameters[i] = 1.0 + 0.5 * static_cast<double>(i % 5);
+  const CGammaMatrix base = objective(parameters, 0, 1).farField;
+  std::vector<std::size_t> sizes;
+  BatchObjective batch = [&](const std::vector<std::vector<double>>& points, std::uint64_t rays, std::uint64_t seed) {
+    sizes.push_back(points.size());
+    return serialBatch(objective)(points, rays, seed);
+  };
+  StatusResult one = computeStatus(objective, parameters, base, f.target, 5.0, 60.0, 0, 1);
+  StatusResult many = computeStatus(batch, parameters, base, f.target, 5.0, 60.0, 0, 1);
+  CHECK(many.status == one.status);
+  CHECK(sizes == std::vector<std::size_t>{64, 6});
+  for (double s : one.status) CHECK(s > 0.0);
+}
