@@ -105,7 +105,7 @@ void runDesign(const DesignOptions& options) {
   }
   if (!options.optimizer.empty() && !parseOptimizerAlgorithm(options.optimizer, settings.optimizer.algorithm)) {
     throw errorAtKey("design", "--optimizer",
-                     "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation, got '" + options.optimizer + "'");
+                     "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
   if (options.maxEvaluations > 0) settings.optimizer.maxEvaluations = options.maxEvaluations;
@@ -274,7 +274,7 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--out", options->out, "Output directory")->required();
   command->add_option("--method", options->method, "trace or fast (default: the problem's simulation.method)");
-  command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs or continuation");
+  command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation");
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
       ->check(CLI::Range(0.0, 1e9));
   command->add_option("--max-evaluations", options->maxEvaluations,

@@ -470,7 +470,8 @@ void runOptimizers(const ExperimentOptions& options) {
   const OptimizerAlgorithm algorithms[] = {OptimizerAlgorithm::Paper,  OptimizerAlgorithm::Praxis,
                                            OptimizerAlgorithm::Sbplx,  OptimizerAlgorithm::Bobyqa,
                                            OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes,
-                                           OptimizerAlgorithm::Lbfgs,  OptimizerAlgorithm::Continuation};
+                                           OptimizerAlgorithm::Lbfgs,  OptimizerAlgorithm::Lm,
+                                           OptimizerAlgorithm::Continuation};
   Table table;
   table.csvHeader = {"problem", "optimizer", "initial", "initial_bar", "final", "final_bar", "relative", "passes",
                      "evaluations", "rays", "seconds", "wall_seconds", "finish_reason"};
@@ -507,7 +508,7 @@ void runOptimizers(const ExperimentOptions& options) {
                  " (optimizer.max_seconds); the problems' other budgets" +
                  (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
              "Not in the paper: every optimizer of the optimizer block (paper: the Status-ordered brute force; "
-             "praxis, sbplx, bobyqa: NLopt; annealing; cmaes; lbfgs; continuation) on the same problems, the same budgets and the same "
+             "praxis, sbplx, bobyqa: NLopt; annealing; cmaes; lbfgs; lm: Levenberg–Marquardt on the residuals; continuation) on the same problems, the same budgets and the same "
              "final measurement (optimizer.rays.max rays, one seed).",
              stoppedNote(done, 3 * std::size(algorithms)));
 }

@@ -265,6 +265,7 @@ SearchResult runAlternative(OptimizerAlgorithm algorithm, const Objective& objec
     case OptimizerAlgorithm::Cmaes: runCmaes(tracker, start, options, false); break;
     case OptimizerAlgorithm::Continuation: runCmaes(tracker, start, options, true); break;
     case OptimizerAlgorithm::Lbfgs: runNlopt(nlopt::LD_LBFGS, tracker, start, options); break;
+    case OptimizerAlgorithm::Lm: throw std::invalid_argument("runAlternative: lm needs residuals: levenbergMarquardt");
   }
   if (tracker.result().parameters.empty()) tracker.evaluate(start);
   return tracker.result();

@@ -16,6 +16,9 @@
 //   lbfgs      NLopt LD_LBFGS (limited-memory BFGS) on central finite differences (h = 0.1 mm
 //              per parameter, 2n evaluations per gradient), bounds [0, case height]: for the
 //              deterministic fast method, or the tracer under common random numbers
+//   lm         Levenberg–Marquardt on the far field's residuals (optimize/least_squares.h): it
+//              needs the residual vector, not only Error_used, so the Designer runs it itself
+//              (runAlternative refuses it)
 //   continuation  IPOP-CMA-ES (Auger & Hansen 2005): CMA-ES runs from the start, each ended by
 //              stagnation (no gain of the generation's best for 10 + ⌈30n/λ⌉ generations, or
 //              σ·d_max < 1e-3 mm) and followed by another from the start with λ doubled; the

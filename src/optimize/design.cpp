@@ -34,6 +34,7 @@ struct Designer::Helper {
 };
 
 namespace {
+constexpr double kTracedDifferencePerStep = 1.0;  // lm traced: its difference step / the pass's step (0.25: 0.95 of the start on the test target, 1: 0.86)
 constexpr int kStepHalvings = 2;      // step, step/2, step/4 before vertices are added
 constexpr double kMaxExpansion = 4.0;  // the step grows up to 4 × step_mm while the base keeps reaching the family's edge
 constexpr double kMinimumGain = 1e-3;  // a pass must gain this fraction to count as an improvement
@@ -559,12 +560,17 @@ void Designer::runPass() {
       options.maxEvaluations = kContinuationEvaluationsPerParameter * parameters_.size() + kContinuationEvaluationsBase;
     }
     SearchResult result;
-    if (spec.algorithm == OptimizerAlgorithm::Continuation && spec.fastLeastSquares &&
-        evaluator_->method() == SimulationMethod::Fast) {
+    const bool fast = evaluator_->method() == SimulationMethod::Fast;
+    if (spec.algorithm == OptimizerAlgorithm::Lm ||
+        (spec.algorithm == OptimizerAlgorithm::Continuation && spec.fastLeastSquares && fast)) {
       // The fast method is deterministic and its far field continuous in the heights: one
-      // Gauss–Newton step from n + 1 evaluations does what CMA-ES needs hundreds for.
+      // Gauss–Newton step from n + 1 evaluations does what CMA-ES needs hundreds for. Traced
+      // (lm only), every evaluation of a pass has the pass's seed (common random numbers) and the
+      // differences step by the pass's step (step_mm, halved as passes stall), so that they see
+      // more than the noise.
       LeastSquaresOptions least;
       least.upperMm = problem_.caseHeightMm;
+      if (!fast) least.differenceMm = kTracedDifferencePerStep * stepMm_;
       // (Within the run's evaluation budget too, so that a batched Jacobian stops where a serial one would.)
       least.maxEvaluations = std::min<std::uint64_t>(
           options.maxEvaluations,

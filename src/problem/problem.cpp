@@ -214,7 +214,7 @@ class Parser {
     ObjectReader reader(object, "optimizer", sourceName_);
     OptimizerSpec& spec = problem_.optimizerSpec;
     std::string algorithm =
-        reader.choice("algorithm", "paper", {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "continuation"});
+        reader.choice("algorithm", "paper", {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "lm", "continuation"});
     parseOptimizerAlgorithm(algorithm, spec.algorithm);
     spec.epsilonMm = reader.positive("epsilon_mm", 5.0);
     spec.stepMm = reader.positive("step_mm", 2.0);
@@ -485,6 +485,7 @@ const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm) {
     case OptimizerAlgorithm::Annealing: return "annealing";
     case OptimizerAlgorithm::Cmaes: return "cmaes";
     case OptimizerAlgorithm::Lbfgs: return "lbfgs";
+    case OptimizerAlgorithm::Lm: return "lm";
     case OptimizerAlgorithm::Continuation: return "continuation";
   }
   return "paper";
@@ -493,7 +494,7 @@ const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm) {
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm) {
   for (OptimizerAlgorithm candidate : {OptimizerAlgorithm::Paper, OptimizerAlgorithm::Praxis, OptimizerAlgorithm::Sbplx,
                                        OptimizerAlgorithm::Bobyqa, OptimizerAlgorithm::Annealing, OptimizerAlgorithm::Cmaes,
-                                       OptimizerAlgorithm::Lbfgs, OptimizerAlgorithm::Continuation}) {
+                                       OptimizerAlgorithm::Lbfgs, OptimizerAlgorithm::Lm, OptimizerAlgorithm::Continuation}) {
     if (name == optimizerAlgorithmName(candidate)) {
       algorithm = candidate;
       return true;

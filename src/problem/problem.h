@@ -36,9 +36,10 @@
 //                    error bars)
 //   optimizer        object (the inverse design, optimize/design.h; also kept as raw JSON):
 //     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs" |
-//                            "continuation" (default "paper": Status-ordered brute force, paper
-//                            8.3; "continuation": restarting CMA-ES on every vertex of a level
-//                            under a smoothing schedule, optimize/design.h)
+//                            "lm" | "continuation" (default "paper": Status-ordered brute force,
+//                            paper 8.3; "lm": Levenberg–Marquardt on the far field's residuals,
+//                            optimize/least_squares.h; "continuation": a smoothing schedule on
+//                            every vertex of a level, optimize/design.h)
 //     epsilon_mm             5 (> 0): the Status displacement ε of equation (2)
 //     step_mm                2 (> 0): the brute-force step (also the alternatives' initial step)
 //     max_steps              2 (1..10): k_max of the worst vertex (others get fewer, >= 1)
@@ -140,7 +141,7 @@ struct SimulationSpec {
   int batches = 10;
 };
 
-enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes, Lbfgs, Continuation };
+enum class OptimizerAlgorithm { Paper, Praxis, Sbplx, Bobyqa, Annealing, Cmaes, Lbfgs, Lm, Continuation };
 const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm);
 // Returns false when name is not one of the algorithm names above.
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm);

@@ -194,15 +194,15 @@ TEST_CASE("experiment optimizers runs every algorithm on A, B, C at one ray budg
   auto dir = freshTempDir("experiment");
   std::string markdown;
   Csv csv = runTable(dir, "optimizers", markdown);
-  REQUIRE(csv.rows.size() == 24);
+  REQUIRE(csv.rows.size() == 27);
   CHECK(csv.header[1] == "optimizer");
   checkFinite(csv, {"initial", "initial_bar", "final", "final_bar", "relative", "evaluations", "rays", "seconds"});
   checkNoWorse(csv);
-  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "continuation"};
-  for (std::size_t row = 0; row < 24; ++row) {
+  const char* algorithms[] = {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "lm", "continuation"};
+  for (std::size_t row = 0; row < 27; ++row) {
     CAPTURE(row);
-    CHECK(csv.rows[row][1] == algorithms[row % 8]);
-    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 8]);
+    CHECK(csv.rows[row][1] == algorithms[row % 9]);
+    CHECK(csv.rows[row][0] == std::string("paper-") + "ABC"[row / 9]);
   }
   std::filesystem::remove_all(dir);
 }

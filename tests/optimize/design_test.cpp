@@ -53,9 +53,35 @@ TEST_CASE("the paper's optimizer recovers a 4-parameter target from a nearby sta
   }
 }
 
+TEST_CASE("lm, Levenberg–Marquardt on the residuals, recovers the 4-parameter target in far fewer evaluations than the paper's") {
+  Problem paper = test::smallProblem(R"({"step_mm": 2, "max_steps": 2, "family_budget": 625, "tolerance_relative": 1e-3})");
+  Problem lm = test::smallProblem(R"({"algorithm": "lm", "tolerance_relative": 1e-3})");
+  Designer a(paper, test::farFieldOfParameters(paper, kKnown), designSettingsFromProblem(paper));
+  Designer b(lm, test::farFieldOfParameters(lm, kKnown), designSettingsFromProblem(lm));
+  a.run();
+  b.run();
+  const DesignSnapshot sa = a.snapshot(), sb = b.snapshot();
+  INFO(sb.finishReason);
+  CHECK(sb.finishReason == "tolerance reached");
+  CHECK(sb.errorUsed <= 1e-3 * sb.initialError);
+  std::vector<double> found = parametersOf(lm, b);
+  for (std::size_t j = 0; j < kKnown.size(); ++j) CHECK(found[j] == doctest::Approx(kKnown[j]).epsilon(0.03));
+  CHECK(5 * sb.evaluations < sa.evaluations);
+  MESSAGE("4-parameter target: lm " << sb.evaluations << " evaluations, paper " << sa.evaluations);
+  // Traced, its differences step by the pass's step under the pass's seed: it gains about what
+  // the paper's brute force gains with the same budget (0.86 and 0.85 of the start).
+  Problem traced = test::smallProblem(R"({"algorithm": "lm", "max_evaluations": 300, "tolerance_relative": 0})");
+  DesignSettings settings = designSettingsFromProblem(traced);
+  settings.method = SimulationMethod::Trace;
+  Designer c(traced, test::farFieldOfParameters(traced, kKnown), settings);
+  c.run();
+  CHECK(c.snapshot().errorUsed < 0.9 * c.snapshot().initialError);
+  CHECK(c.snapshot().evaluations <= 300 + 64);
+}
+
 TEST_CASE("every optimizer keeps the surface in the case through the penalty") {
   // The target reflector touches the case top: the unconstrained optimum lies above it.
-  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "continuation"}) {
+  for (const char* algorithm : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "lm", "continuation"}) {
     CAPTURE(algorithm);
     Problem problem = test::smallProblem(std::string(R"({"algorithm": ")") + algorithm +
                                          R"(", "max_evaluations": 400, "step_mm": 4, "tolerance_relative": 0})");

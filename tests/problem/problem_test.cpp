@@ -209,6 +209,12 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   Problem defaults = parse(problemText("\"name\": \"d\""));
   CHECK(defaults.optimizerSpec.algorithm == OptimizerAlgorithm::Paper);
   CHECK(defaults.optimizerSpec.epsilonMm == 5.0);
+  CHECK(parse(problemText("\"optimizer\": {\"algorithm\": \"lm\"}")).optimizerSpec.algorithm == OptimizerAlgorithm::Lm);
+  for (const char* name : {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "lm", "continuation"}) {
+    OptimizerAlgorithm algorithm{};
+    REQUIRE(parseOptimizerAlgorithm(name, algorithm));
+    CHECK(std::string(optimizerAlgorithmName(algorithm)) == name);
+  }
   CHECK(refusal(problemText("\"optimizer\": {\"delta_mm\": 5}")).find("key 'optimizer.delta_mm'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"algorithm\": \"newton\"}")).find("key 'optimizer.algorithm'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"rays\": {\"start\": 100, \"max\": 10}}")).find("key 'optimizer.rays.max'") != std::string::npos);
