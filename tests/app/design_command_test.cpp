@@ -73,7 +73,10 @@ TEST_CASE("design resumed from a checkpoint ends where the uninterrupted run end
     auto cutDir = dir / (std::string("cut-") + seconds);
     CommandResult cut = runReflector("design " + quoted(problem) + " --quiet --max-seconds " + seconds + " --out " + quoted(cutDir));
     REQUIRE(cut.exitCode == 0);
-    if (nlohmann::json::parse(slurp(cutDir / "report.json"))["finish_reason"] == "time budget spent") ++cutByClock;
+    // ("time budget spent", or "... (in a pass: its best so far is the design)" when the cut
+    // pass had already found a better surface.)
+    const std::string reason = nlohmann::json::parse(slurp(cutDir / "report.json"))["finish_reason"];
+    if (reason.rfind("time budget spent", 0) == 0) ++cutByClock;
     CommandResult resumed = runReflector("design " + quoted(problem) + " --quiet --resume --max-seconds 0 --out " + quoted(cutDir));
     INFO(resumed.output);
     REQUIRE(resumed.exitCode == 0);
