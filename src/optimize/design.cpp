@@ -120,14 +120,14 @@ BatchObjective Designer::batchObjective() {
     // The helpers follow the level (lattice), its wrapper (exposed set, interpolated heights),
     // the smoothing and the fast split; a fast evaluation depends on nothing else, so which
     // evaluator computes a point does not change its Evaluation.
-    if (helpersLevel_ != level_.get()) helpers_.clear();
+    if (helpersGeneration_ != levelGeneration_) helpers_.clear();
     while (helpers_.size() + 1 < slots) {
       auto helper = std::make_unique<Helper>();
       helper->evaluator = makeEvaluator();
       helper->evaluator->setLattice(*level_->lattice);
       helpers_.push_back(std::move(helper));
     }
-    helpersLevel_ = level_.get();
+    helpersGeneration_ = levelGeneration_;
     const FastOptions& split = evaluator_->fastOptions();
     for (auto& helper : helpers_) {
       helper->wrapper = std::make_unique<SurfaceWrapper>(*level_->wrapper);
@@ -157,13 +157,13 @@ BatchObjective Designer::batchObjective() {
     }
     tasks.wait();
     // The helpers' evaluations count as evaluator_'s; the main wrapper ends at the last point.
-    std::uint64_t evaluations_ = evaluator_->evaluations(), rays_ = evaluator_->raysTraced();
+    std::uint64_t evaluationCount = evaluator_->evaluations(), rayCount = evaluator_->raysTraced();
     for (auto& helper : helpers_) {
-      evaluations_ += helper->evaluator->evaluations();
-      rays_ += helper->evaluator->raysTraced();
+      evaluationCount += helper->evaluator->evaluations();
+      rayCount += helper->evaluator->raysTraced();
       helper->evaluator->setCounters(0, 0);
     }
-    evaluator_->setCounters(evaluations_, rays_);
+    evaluator_->setCounters(evaluationCount, rayCount);
     level_->wrapper->setParameters(points.back());
     for (std::size_t k = 0; k < points.size(); ++k) notePassBest(points[k], evaluations[k]);
     return evaluations;
@@ -178,6 +178,7 @@ void Designer::buildLevel(const Lattice& lattice, std::vector<double> surfaceHei
   level->wrapper = std::make_unique<SurfaceWrapper>(*level->lattice, *level->map, std::move(surfaceHeights));
   level->wrapper->exposeVertices(exposed);
   level_ = std::move(level);
+  ++levelGeneration_;
   evaluator_->setLattice(*level_->lattice);
   parameters_ = level_->wrapper->parameters();
 }

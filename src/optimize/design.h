@@ -224,7 +224,9 @@ class Designer {
   std::unique_ptr<Evaluator> makeEvaluator() const;
   struct Helper;
   std::vector<std::unique_ptr<Helper>> helpers_;
-  const Level* helpersLevel_ = nullptr;  // the level the helpers' lattices and wrappers are for
+  // Levels built so far (buildLevel), and the one the helpers' lattices are for: a count, not
+  // the level's address, which a new level can reuse.
+  std::uint64_t levelGeneration_ = 0, helpersGeneration_ = 0;
   // The best plain Error_used among the evaluations since the last reset (fast method only:
   // traced single evaluations are noisy) and its wrapper parameters; objective() keeps it.
   double passBestError_ = 0;
