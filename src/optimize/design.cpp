@@ -179,6 +179,7 @@ void Designer::buildLevel(const Lattice& lattice, std::vector<double> surfaceHei
   level->wrapper->exposeVertices(exposed);
   level_ = std::move(level);
   ++levelGeneration_;
+  status_.clear();  // (the last level's: measured again by the next pass)
   evaluator_->setLattice(*level_->lattice);
   parameters_ = level_->wrapper->parameters();
 }

@@ -129,7 +129,8 @@ struct DesignSnapshot {
   std::vector<double> heights;               // the current level's wrapped lattice heights (mm)
   std::vector<std::size_t> exposedVertices;  // wrapper vertices
   std::vector<std::size_t> freeVertices;     // not exposed
-  std::vector<double> status;                // per exposed vertex, the latest pass's (cd²·sr)
+  std::vector<double> status;                // per exposed vertex, the latest pass's (cd²·sr); empty
+                                             // before a level's first pass
   CGammaMatrix difference;                   // D of the latest pass (cd)
   CGammaMatrix farField;                     // of the current base (cd)
   double errorUsed = 0, bar = 0, initialError = 0, initialBar = 0;  // plain Error_used

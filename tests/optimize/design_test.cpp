@@ -546,3 +546,28 @@ TEST_CASE("the fast method's evaluations shared between two cores give the desig
   CHECK(a.finishReason == "evaluation budget spent");
   CHECK(std::any_of(a.history.begin(), a.history.end(), [](const DesignHistoryEntry& e) { return e.event == "hop"; }));
 }
+
+TEST_CASE("the snapshot's Status is one value per exposed vertex, or empty before a level's first pass") {
+  // A consumer (the viewer, the terminal) pairs status[i] with exposedVertices[i]: after a
+  // doubling the last level's values would pair with the wrong vertices.
+  ShapeSpec paraboloid;  // out of the 2 × 4 lattice's reach: both runs double
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  for (const std::string optimizer : {R"({"max_evaluations": 6000, "tolerance_relative": 0})",
+                                R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 3000, "tolerance_relative": 0})"}) {
+    CAPTURE(optimizer);
+    Problem problem = test::smallProblem(optimizer, 4, 8);
+    Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {8, 16}), designSettingsFromProblem(problem));
+    int measured = 0;
+    while (designer.step()) {
+      const DesignSnapshot now = designer.snapshot();
+      if (now.status.empty()) continue;
+      CHECK(now.status.size() == now.exposedVertices.size());
+      ++measured;
+    }
+    CHECK(measured >= 2);
+    const auto& history = designer.snapshot().history;
+    CHECK(std::any_of(history.begin(), history.end(), [](const DesignHistoryEntry& e) { return e.event == "resolution doubled"; }));
+  }
+}
