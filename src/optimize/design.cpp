@@ -1,10 +1,10 @@
 #include "optimize/design.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <set>
-#include <atomic>
 #include <string>
 
 #include <tbb/task_group.h>

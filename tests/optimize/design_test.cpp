@@ -29,6 +29,15 @@ void checkSameEnd(const Designer& whole, const Designer& resumed) {
   CHECK(whole.heights() == resumed.heights());
 }
 
+// The paraboloid several tests design for: focus at (0, 0, 10) mm, focal length 48 mm.
+ShapeSpec paraboloidShape() {
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  return paraboloid;
+}
+
 std::vector<double> parametersOf(const Problem& problem, const Designer& designer) {
   Lattice lattice = designer.lattice();
   return ParameterMap(lattice, problem.symmetry).parametersFromHeights(designer.heights());
@@ -228,10 +237,7 @@ TEST_CASE("continuation recovers a 4 x 8 target from the plane, where the paper'
   // others stop at 0.1–0.7; the conic start is what makes it reliable), so: one of four seeds.
   const std::string budget = R"("max_evaluations": 40000, "tolerance_relative": 0.01)";
   Problem paper = test::smallProblem("{" + budget + "}", 4, 8);
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();
   CGammaMatrix target = test::farFieldOfShape(paper, paraboloid, {4, 8});
   Designer a(paper, target, designSettingsFromProblem(paper));
   a.run();
@@ -305,10 +311,7 @@ TEST_CASE("continuation at the finest lattice hops from the best design, a neigh
   const std::string optimizer =
       R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();
   const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
   Designer designer(problem, target, designSettingsFromProblem(problem));
   designer.run();
@@ -418,10 +421,7 @@ TEST_CASE("the conic start climbs to the problem's finest lattice (multiresoluti
   // Max 16 × 32: the grid and heats run on 8 × 16 (the finest with at most 64 parameters), the
   // later stages on 16 × 32. A budget cuts the heats (deterministically); the result is still
   // on the finest lattice, where the lattice search continues.
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();
   Problem problem =
       test::smallProblem(R"({"algorithm": "continuation", "max_evaluations": 2500, "tolerance_relative": 0})", 16, 32);
   Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {16, 32}), designSettingsFromProblem(problem));
@@ -498,10 +498,7 @@ TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated"
     "simulation": {"method": "fast"},
     "optimizer": {"algorithm": "continuation", "conic_start": false, "max_seconds": 2, "tolerance_relative": 0}})";
   Problem problem = parseProblem(text, "cut.json", ".");
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();
   Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {16, 32}), designSettingsFromProblem(problem));
   designer.run();
   const DesignSnapshot snapshot = designer.snapshot();
@@ -524,10 +521,7 @@ TEST_CASE("the fast method's evaluations shared between two cores give the desig
   const std::string optimizer =
       R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 25000, "tolerance_relative": 0, "seed": 5})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();
   const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
   DesignSettings one = designSettingsFromProblem(problem), two = one;
   one.threads = 1;
@@ -550,10 +544,7 @@ TEST_CASE("the fast method's evaluations shared between two cores give the desig
 TEST_CASE("the snapshot's Status is one value per exposed vertex, or empty before a level's first pass") {
   // A consumer (the viewer, the terminal) pairs status[i] with exposedVertices[i]: after a
   // doubling the last level's values would pair with the wrong vertices.
-  ShapeSpec paraboloid;  // out of the 2 × 4 lattice's reach: both runs double
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = paraboloidShape();  // out of the 2 × 4 lattice's reach: both runs double
   for (const std::string optimizer : {R"({"max_evaluations": 6000, "tolerance_relative": 0})",
                                 R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 3000, "tolerance_relative": 0})"}) {
     CAPTURE(optimizer);
