@@ -1,6 +1,6 @@
 # Dependencies run one way: core <- photometry <- ... <- app.
 reflector_add_module(core
-  SOURCES core/error.cpp core/text_scanner.cpp core/text_encoding.cpp core/file_io.cpp)
+  SOURCES core/error.cpp core/text_scanner.cpp core/text_encoding.cpp core/file_io.cpp core/csv.cpp)
 
 reflector_add_module(photometry
   SOURCES photometry/cgamma_matrix.cpp photometry/symmetry.cpp photometry/photometric_file.cpp

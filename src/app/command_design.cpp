@@ -15,6 +15,7 @@
 #include "app/cli.h"
 #include "app/embedded_problem.h"
 #include "app/design_run.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
@@ -86,8 +87,8 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
   csv.precision(10);
   for (const auto& e : history) {
     csv << e.pass << "," << e.nx << "," << e.ny << "," << e.exposed << "," << e.errorUsed << "," << e.bar << ","
-        << e.stepMm << "," << e.smoothingDeg << "," << e.familySize << "," << e.evaluations << "," << e.rays << "," << e.seconds << "," << e.event
-        << "\n";
+        << e.stepMm << "," << e.smoothingDeg << "," << e.familySize << "," << e.evaluations << "," << e.rays << "," << e.seconds << ","
+        << csvField(e.event) << "\n";
   }
   return csv.str();
 }

@@ -21,6 +21,7 @@
 
 #include "app/cli.h"
 #include "app/design_run.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/symmetry_map.h"
@@ -65,12 +66,8 @@ struct Table {
 
 std::string csvText(const Table& table) {
   std::ostringstream out;
-  auto line = [&](const std::vector<std::string>& cells) {
-    for (std::size_t i = 0; i < cells.size(); ++i) out << (i ? "," : "") << cells[i];
-    out << "\n";
-  };
-  line(table.csvHeader);
-  for (const auto& row : table.csvRows) line(row);
+  out << csvLine(table.csvHeader);
+  for (const auto& row : table.csvRows) out << csvLine(row);
   return out.str();
 }
 
