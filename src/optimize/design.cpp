@@ -46,6 +46,9 @@ constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
 constexpr double kHopSmoothingDeg = 20.0;  // a hop's schedule starts here (optimizer.hop_mm)
+constexpr std::size_t kScanMaxParameters = 32;  // scans (optimizer.scan_mm) on levels with at most this many parameters
+constexpr double kScanStepMm = 1.0;             // a scan's grid: each height over the case, each pair's offsets
+constexpr std::size_t kScanBatch = 256;         // a scan's evaluations between two stop checks
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
 constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
@@ -490,7 +493,36 @@ bool Designer::increaseResolution() {
   return true;
 }
 
+// A pass cut by a stop request or the clock is not kept: the state stays at the last complete
+// pass, so a resumed run redoes it exactly. (Evaluation and ray budgets are deterministic:
+// a pass they cut is kept.)
+bool Designer::dropCutPass(bool cut, std::uint64_t evaluationsBefore, std::uint64_t raysBefore) {
+  if (!(stopRequested_ || (cut && timeExhausted()))) return false;
+  // Its evaluations are not counted either: the counters are the kept passes'.
+  evaluator_->setCounters(evaluationsBefore, raysBefore);
+  // Its best surface is still what this run hands out (fast method: a least-squares pass
+  // on a 32 × 64 lattice can be cut after a few Gauss–Newton steps that already gained).
+  const bool kept = !passBestParameters_.empty() && passBestError_ < bestErrorUsed();
+  if (kept) {
+    cutBestError_ = passBestError_;
+    cutBestNx_ = level_->lattice->nx();
+    cutBestNy_ = level_->lattice->ny();
+    level_->wrapper->setParameters(passBestParameters_);
+    cutBestHeights_ = level_->wrapper->wrappedHeights();
+  }
+  level_->wrapper->setParameters(parameters_);
+  if (!stopRequested_) {
+    finished_ = true;
+    finishReason_ = kept ? "time budget spent (in a pass: its best so far is the design)" : "time budget spent";
+  }
+  return true;
+}
+
 void Designer::runPass() {
+  if (scanPending_) {
+    runScan();
+    return;
+  }
   const OptimizerSpec& spec = settings_.optimizer;
   const int pass = pass_ + 1;
   const std::uint64_t seed = passSeed(spec.seed, pass);
@@ -591,29 +623,7 @@ void Designer::runPass() {
     cut = result.stopped;
   }
   lastFamilySize_ = family;
-  // A pass cut by a stop request or the clock is not kept: the state stays at the last complete
-  // pass, so a resumed run redoes it exactly. (Evaluation and ray budgets are deterministic:
-  // a pass they cut is kept.)
-  if (stopRequested_ || (cut && timeExhausted())) {
-    // Its evaluations are not counted either: the counters are the kept passes'.
-    evaluator_->setCounters(evaluationsBefore, raysBefore);
-    // Its best surface is still what this run hands out (fast method: a least-squares pass
-    // on a 32 × 64 lattice can be cut after a few Gauss–Newton steps that already gained).
-    const bool kept = !passBestParameters_.empty() && passBestError_ < bestErrorUsed();
-    if (kept) {
-      cutBestError_ = passBestError_;
-      cutBestNx_ = level_->lattice->nx();
-      cutBestNy_ = level_->lattice->ny();
-      level_->wrapper->setParameters(passBestParameters_);
-      cutBestHeights_ = level_->wrapper->wrappedHeights();
-    }
-    level_->wrapper->setParameters(parameters_);
-    if (!stopRequested_) {
-      finished_ = true;
-      finishReason_ = kept ? "time budget spent (in a pass: its best so far is the design)" : "time budget spent";
-    }
-    return;
-  }
+  if (dropCutPass(cut, evaluationsBefore, raysBefore)) return;
 
   // Keep the pass when it lowers the optimized error (Error_used, smoothed while σ > 0); judge
   // the improvement against the noise.
@@ -664,6 +674,10 @@ void Designer::runPass() {
         } else if (reduceSmoothing()) {
           event = "smoothing halved";
           changed = true;
+        } else if (continuation && planScan()) {
+          // Continuation at the finest lattice, fast method, few parameters: the next pass
+          // scans the best design's heights one and two at a time (runScan).
+          event = "scan next";
         } else if (continuation && hop(pass)) {
           // Continuation at the finest lattice, fast method: the next schedule starts near the
           // best design (basin hopping), until a budget or the tolerance ends the run.
@@ -691,6 +705,10 @@ void Designer::runPass() {
       }
     }
   }
+  recordPass(family, event);
+}
+
+void Designer::recordPass(std::uint64_t family, const std::string& event) {
   checkTermination();  // the clock, after the changes the uninterrupted run makes too
   DesignLevel& level = levels_.back();
   level.exposedVertices = level_->wrapper->exposedVertices();
@@ -845,37 +863,165 @@ void Designer::recordBest() {
   bestParameters_ = parameters_;
 }
 
+std::vector<double> Designer::searchBase() const {
+  if (bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size()) {
+    return bestParameters_;
+  }
+  return parameters_;
+}
+
+bool Designer::neighbours(std::size_t a, std::size_t b) const {
+  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+  const auto& members = level_->map->members();
+  const int nx = level_->lattice->nx();
+  const bool pointless = members[exposed[a]].empty() || members[exposed[b]].empty();
+  // (A rotational profile's knots have no lattice points: a knot and its two neighbours.)
+  if (pointless) return a + 1 >= b && a <= b + 1;
+  for (std::size_t p : members[exposed[a]]) {
+    for (std::size_t q : members[exposed[b]]) {
+      const int dx = static_cast<int>(p % nx) - static_cast<int>(q % nx), dy = static_cast<int>(p / nx) - static_cast<int>(q / nx);
+      if (std::abs(dx) <= 1 && std::abs(dy) <= 1) return true;
+    }
+  }
+  return false;
+}
+
+bool Designer::planScan() {
+  const OptimizerSpec& spec = settings_.optimizer;
+  if (!(spec.scanMm > 0.0) || evaluator_->method() != SimulationMethod::Fast || parameters_.size() > kScanMaxParameters) {
+    return false;
+  }
+  recordBest();  // this pass's result may be the best
+  // A scan that found nothing is not repeated until the best design has moved.
+  if (scannedError_ > 0.0 && !(bestErrorUsed_ < (1.0 - kMinimumGain) * scannedError_)) return false;
+  scanPending_ = true;
+  return true;
+}
+
+void Designer::runScan() {
+  const OptimizerSpec& spec = settings_.optimizer;
+  const int pass = pass_ + 1;
+  const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
+  passBestParameters_.clear();
+  Objective evaluate = objective();
+  BatchObjective evaluateMany = batchObjective();
+  const std::vector<double> base = searchBase();
+  const double top = problem_.caseHeightMm;
+  // The moves: each height to every grid value in [0, case height], then each pair of
+  // neighbouring vertices (lattice points within one cell) offset together by ±1, ±2, … grid
+  // steps up to scan_mm, alike (a + a) and opposite (a − a), clamped into the case. (The whole
+  // square of pair offsets costs 12 times as many evaluations, time the hops then lack: 8 of 15
+  // free-form 4 × 8 runs reached their target in 20 s with it, 13 of 15 with these.)
+  struct Move {
+    std::size_t a, b;  // b == a: one height
+    double va, vb;     // mm: the new heights
+  };
+  std::vector<Move> moves;
+  const int values = static_cast<int>(std::floor(top / kScanStepMm + 1e-9));
+  for (std::size_t a = 0; a < base.size(); ++a) {
+    for (int k = 0; k <= values; ++k) moves.push_back({a, a, k * kScanStepMm, k * kScanStepMm});
+  }
+  const int offsets = static_cast<int>(std::floor(spec.scanMm / kScanStepMm + 1e-9));
+  for (std::size_t a = 0; a < base.size(); ++a) {
+    for (std::size_t b = a + 1; b < base.size(); ++b) {
+      if (!neighbours(a, b)) continue;
+      for (int i = -offsets; i <= offsets; ++i) {
+        if (i == 0) continue;
+        const double d = i * kScanStepMm;
+        for (double sign : {1.0, -1.0}) {
+          moves.push_back({a, b, std::clamp(base[a] + d, 0.0, top), std::clamp(base[b] + sign * d, 0.0, top)});
+        }
+      }
+    }
+  }
+  const std::uint64_t seed = passSeed(spec.seed, pass);
+  Evaluation baseEvaluation = evaluateMany({base}, spec.raysStart, seed).front();
+  Evaluation bestEvaluation = baseEvaluation;
+  std::vector<double> bestPoint = base;
+  std::size_t bestMove = moves.size();
+  bool cut = false;
+  for (std::size_t start = 0, end = 0; start < moves.size(); start = end) {
+    if (stopRequested_ || budgetExhausted()) {
+      cut = true;
+      break;
+    }
+    // (Within the evaluation budget: a scan never passes it.)
+    end = std::min({moves.size(), start + kScanBatch,
+                    start + static_cast<std::size_t>(spec.maxEvaluations - evaluator_->evaluations())});
+    std::vector<std::vector<double>> points;
+    for (std::size_t m = start; m < end; ++m) {
+      std::vector<double> point = base;
+      point[moves[m].a] = moves[m].va;
+      point[moves[m].b] = moves[m].vb;
+      points.push_back(std::move(point));
+    }
+    std::vector<Evaluation> evaluations = evaluateMany(points, spec.raysStart, seed);
+    for (std::size_t m = start; m < end; ++m) {
+      if (evaluations[m - start].errorUsed < bestEvaluation.errorUsed) {
+        bestEvaluation = std::move(evaluations[m - start]);
+        bestPoint = std::move(points[m - start]);
+        bestMove = m;
+      }
+    }
+  }
+  lastFamilySize_ = evaluator_->evaluations() - evaluationsBefore;
+  // Cut by the clock or a stop, it is not kept (a resumed run scans again); cut by an evaluation
+  // or ray budget, its best move so far is (and the budget ends the run).
+  if (dropCutPass(cut, evaluationsBefore, raysBefore)) return;
+  scanPending_ = false;
+  pass_ = pass;
+  ++passesAtLevel_;
+  std::string event;
+  if (bestMove < moves.size() &&
+      baseEvaluation.errorUsed - bestEvaluation.errorUsed > kMinimumGain * baseEvaluation.errorUsed) {
+    // The plain passes go on from the move (one, as after a hop), then the next scan.
+    const Move& move = moves[bestMove];
+    char text[160];
+    const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();  // named as the snapshot names them
+    if (move.a == move.b) {
+      std::snprintf(text, sizeof text, "scan: vertex %zu %.1f -> %.1f mm", exposed[move.a], base[move.a], move.va);
+    } else {
+      std::snprintf(text, sizeof text, "scan: vertices %zu, %zu %+.1f, %+.1f mm", exposed[move.a], exposed[move.b],
+                    move.va - base[move.a], move.vb - base[move.b]);
+    }
+    event = text;
+    parameters_ = std::move(bestPoint);
+    current_ = std::move(bestEvaluation);
+    level_->wrapper->setParameters(parameters_);
+    hopping_ = true;
+  } else {
+    // Nothing better one or two heights away: a hop (when on) from the best design.
+    scannedError_ = baseEvaluation.errorUsed;
+    level_->wrapper->setParameters(parameters_);
+    event = "scan: nothing better";
+    if (!cut && hop(pass)) {
+      event += "; hop";
+      current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
+      roundStartError_ = current_.rawErrorUsed;
+      roundStartBar_ = current_.rawBar;
+    } else if (!cut) {
+      finished_ = true;
+      finishReason_ = "no vertex left to add at the finest lattice";
+    }
+  }
+  checkTermination(false);
+  recordPass(lastFamilySize_, event);
+}
+
 bool Designer::hop(int pass) {
   const OptimizerSpec& spec = settings_.optimizer;
   if (!(spec.hopMm > 0.0) || evaluator_->method() != SimulationMethod::Fast) return false;
   recordBest();  // this pass's result may be the best
   // From the best when it lies on this lattice with these exposed vertices, else from here.
-  std::vector<double> base = parameters_;
-  if (bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size()) {
-    base = bestParameters_;
-  }
+  std::vector<double> base = searchBase();
   Rng random(passSeed(spec.seed, pass), 0x686f70);  // "hop"
   // Local moves: a design that is right but for one region (measured on free-form 4 × 8
   // targets: the corner row 7 mm off, the rest within 0.3 mm) loses what is right under a move
   // of every parameter; moving a neighbourhood keeps it.
-  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
-  const int nx = level_->lattice->nx();
-  auto latticeCells = [&](std::size_t parameter) {
-    std::vector<std::pair<int, int>> cells;
-    for (std::size_t point : level_->map->members()[exposed[parameter]]) {
-      cells.emplace_back(static_cast<int>(point) % nx, static_cast<int>(point) / nx);
-    }
-    return cells;
-  };
   const std::size_t centre =
       std::min(base.size() - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(base.size())));
-  const auto centreCells = latticeCells(centre);
   for (std::size_t i = 0; i < base.size(); ++i) {
-    // (A rotational profile's knots have no lattice points: the centre knot and its two neighbours.)
-    bool near = centreCells.empty() && i + 1 >= centre && i <= centre + 1;
-    for (const auto& a : latticeCells(i)) {
-      for (const auto& b : centreCells) near = near || (std::abs(a.first - b.first) <= 1 && std::abs(a.second - b.second) <= 1);
-    }
+    const bool near = neighbours(i, centre);
     // Box–Muller; both uniforms drawn for every parameter, so the stream does not depend on the centre.
     const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
     if (near) base[i] += spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
@@ -969,6 +1115,8 @@ nlohmann::json Designer::checkpoint() const {
                {"error_used", bestErrorUsed_},
                {"parameters", bestParameters_}};
   j["hopping"] = hopping_;
+  j["scan_pending"] = scanPending_;
+  j["scanned_error"] = scannedError_;
   j["error_used"] = current_.errorUsed;
   j["bar"] = current_.bar;
   j["raw_error_used"] = current_.rawErrorUsed;
@@ -1037,6 +1185,8 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestErrorUsed_ = best.at("error_used").get<double>();
     bestParameters_ = best.value("parameters", std::vector<double>{});
     hopping_ = j.value("hopping", false);
+    scanPending_ = j.value("scan_pending", false);
+    scannedError_ = j.value("scanned_error", 0.0);
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();
     current_.bar = j.at("bar").get<double>();

@@ -206,6 +206,26 @@ class Designer {
   // optimizer.hop_mm × a normal deviate each (seeded by the pass), the schedule from
   // kHopSmoothingDeg. Returns false when hops are off.
   bool hop(int pass);
+  // Scans (continuation, fast method, at most kScanMaxParameters parameters): planScan, at the
+  // end of a schedule at the finest lattice, makes the next pass a scan unless the last scan
+  // found nothing and the best design has not moved since; runScan evaluates the best design
+  // with each height set to every value of a 1 mm grid over the case, then with each pair of
+  // neighbouring vertices offset together by every pair of nonzero grid values within
+  // ±optimizer.scan_mm, and goes on from the best move when it gains (one plain pass, then the
+  // next scan) — else hops. A free-form 4 × 8 design stuck with one or two vertices 5–12 mm off
+  // (a narrow valley each) is found this way where a random hop rarely lands.
+  bool planScan();
+  void runScan();
+  // The best design's parameters when it lies on this level's lattice with these exposed
+  // vertices, else the current ones.
+  std::vector<double> searchBase() const;
+  // Whether two parameters' lattice points lie within one cell of each other.
+  bool neighbours(std::size_t a, std::size_t b) const;
+  // Drops a pass cut by a stop request or the clock (returns true): counters restored, its
+  // best surface kept as the design when it beats the best (fast method).
+  bool dropCutPass(bool cut, std::uint64_t evaluationsBefore, std::uint64_t raysBefore);
+  // The end of every kept pass: the clock, the level's record, the best, the history entry.
+  void recordPass(std::uint64_t family, const std::string& event);
   double initialSmoothingDeg() const;
   // clock false: the deterministic ends only (tolerance, evaluation and ray budgets); a pass
   // that completes past max_seconds still makes its step, vertex, level and σ changes, as the
@@ -259,6 +279,8 @@ class Designer {
   double bestErrorUsed_ = 0;
   std::vector<double> bestParameters_;  // the wrapper's parameters of the best (its lattice: bestNx_ × bestNy_)
   bool hopping_ = false;  // continuation at the finest lattice has started hopping (basin hopping)
+  bool scanPending_ = false;  // the next pass is a scan (planScan)
+  double scannedError_ = 0;   // the base's Error_used at the last scan that found nothing (0: none)
   // A conic start, or a fast-method pass, cut by the clock or a stop: the best surface it
   // evaluated (plain Error_used), handed out as the design while it beats the best (not
   // checkpointed: a resumed run redoes the cut step).

@@ -171,6 +171,10 @@ struct OptimizerSpec {
   // vertex (its 3 × 3 neighbourhood) moved by this much × a normal deviate each (mm), instead
   // of stopping (basin hopping; optimize/design.h). 0: stop there.
   double hopMm = 6.0;
+  // Continuation, fast method, levels with at most 32 parameters: before a hop, scan the best
+  // design's heights one at a time over the case and neighbouring pairs offset within ±scan_mm
+  // (a 1 mm grid; optimize/design.h). 0: no scans.
+  double scanMm = 12.0;
   // Continuation, fast method: each pass's search — Levenberg–Marquardt on the far field's
   // residuals (optimize/least_squares.h; "lm", the default) or IPOP-CMA-ES ("cmaes").
   bool fastLeastSquares = true;

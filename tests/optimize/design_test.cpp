@@ -280,7 +280,7 @@ TEST_CASE("fast continuation's passes are Levenberg–Marquardt on the residuals
 
 TEST_CASE("continuation at the finest lattice restarts its schedule while a round still gains (hops off)") {
   Problem problem = test::smallProblem(
-      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 80000, "tolerance_relative": 0})");
+      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "scan_mm": 0, "max_evaluations": 80000, "tolerance_relative": 0})");
   Designer designer(problem, test::farFieldOfParameters(problem, {52, 18, 44, 9}), designSettingsFromProblem(problem));
   designer.run();
   DesignSnapshot snapshot = designer.snapshot();
@@ -307,9 +307,10 @@ TEST_CASE("continuation at the finest lattice hops from the best design, a neigh
   // The fast method: when a schedule's plain pass no longer gains, the next schedule starts at
   // 20° from the best design with a 3 × 3 neighbourhood of lattice points moved by hop_mm
   // (basin hopping) and ends after its first plain pass. The target (a paraboloid sampled on
-  // 8 × 16) is out of the 4 × 8 lattice's reach, so only the budget ends the run.
+  // 8 × 16) is out of the 4 × 8 lattice's reach, so only the budget ends the run. (Scans off:
+  // the next test has them.)
   const std::string optimizer =
-      R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})";
+      R"({"algorithm": "continuation", "conic_start": false, "scan_mm": 0, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
   const ShapeSpec paraboloid = paraboloidShape();
   const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
@@ -373,11 +374,92 @@ TEST_CASE("continuation at the finest lattice hops from the best design, a neigh
   checkSameEnd(designer, resumed);
   // Off: the run ends when a schedule gains nothing.
   Problem off = test::smallProblem(
-      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})",
+      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "scan_mm": 0, "max_evaluations": 40000, "tolerance_relative": 0, "seed": 3})",
       4, 8);
   Designer stops(off, target, designSettingsFromProblem(off));
   stops.run();
   for (const DesignHistoryEntry& entry : stops.snapshot().history) CHECK(entry.event != "hop");
+}
+
+TEST_CASE("continuation scans the best design one and two heights at a time before it hops") {
+  // A reachable 4 × 8 target (the paraboloid sampled on 4 × 8) and a start that is the target
+  // but for two neighbouring central vertices 6 mm too high, the schedule from σ = 1°: it ends
+  // with the two 5.4 mm high and the others leaning to them (Error_used 168 cd·sr^½; the target
+  // is reachable: 0). Hops off, so that scans alone can find it; the tolerance 1 cd·sr^½.
+  const std::string common =
+      R"("algorithm": "continuation", "conic_start": false, "hop_mm": 0, "tolerance_relative": 0, "tolerance_absolute": 1, "smoothing_deg": 1)";
+  Problem scans = test::smallProblem("{" + common + R"(, "max_evaluations": 200000})", 4, 8);
+  Problem off = test::smallProblem("{" + common + R"(, "max_evaluations": 200000, "scan_mm": 0})", 4, 8);
+  const ShapeSpec paraboloid = paraboloidShape();
+  const CGammaMatrix target = test::farFieldOfShape(scans, paraboloid, {4, 8});
+  std::vector<std::string> warnings;
+  const ReflectorSurface exact = surfaceFromShape(scans, paraboloid, {4, 8}, warnings);
+  const ParameterMap map(exact.lattice(), scans.symmetry);
+  std::vector<double> start = map.parametersFromHeights(exact.heights());
+  REQUIRE(start.size() == 16u);
+  start[13] += 6.0;  // row 3 (and 4), columns 1 and 2
+  start[14] += 6.0;
+  auto settingsOf = [&](const Problem& problem) {
+    DesignSettings settings = designSettingsFromProblem(problem);
+    settings.startLattice = exact.lattice();
+    settings.startHeights = map.heightsFromParameters(start);
+    return settings;
+  };
+  Designer stuck(off, target, settingsOf(off));
+  stuck.run();
+  Designer found(scans, target, settingsOf(scans));
+  found.run();
+  const DesignSnapshot s = stuck.snapshot(), f = found.snapshot();
+  MESSAGE("scans off: " << s.finishReason << " at " << stuck.bestErrorUsed() << " cd·sr^½; on: " << f.finishReason
+                        << " at " << found.bestErrorUsed() << ", " << f.evaluations << " evaluations");
+  CHECK(s.finishReason == "no vertex left to add at the finest lattice");
+  CHECK(stuck.bestErrorUsed() > 100.0);
+  CHECK(f.finishReason == "tolerance reached");
+  CHECK(found.bestErrorUsed() <= 1.0);
+  // Every scan: the base, each height at 0, 1, … 60 mm, and each of the 42 neighbouring pairs
+  // (4 × 4 points, within one cell) offset by ±1 … ±12 mm alike and opposite.
+  const std::uint64_t moves = 1 + 16 * 61 + 42 * 12 * 2 * 2;
+  int scansRun = 0, gained = 0;
+  double bestBefore = f.history.front().errorUsed, lastFruitless = 0;
+  for (std::size_t k = 0; k < f.history.size(); ++k) {
+    const DesignHistoryEntry& entry = f.history[k];
+    if (entry.event.rfind("scan: ", 0) == 0) {
+      ++scansRun;
+      CHECK(entry.familySize == moves);
+      CHECK(entry.smoothingDeg == 0.0);
+      REQUIRE(k > 0);
+      CHECK(f.history[k - 1].event == "scan next");
+      if (entry.event == "scan: nothing better") {
+        // Not again until the best design has moved.
+        CHECK((lastFruitless == 0 || bestBefore < lastFruitless));
+        lastFruitless = bestBefore;
+      } else {
+        ++gained;
+        CHECK(entry.errorUsed < bestBefore);
+      }
+    }
+    bestBefore = std::min(bestBefore, entry.errorUsed);
+  }
+  CHECK(gained >= 1);
+  // The scan's move is one of the two displaced vertices or both.
+  bool pairFound = false;
+  for (const DesignHistoryEntry& entry : f.history) pairFound = pairFound || entry.event.rfind("scan: vertices 13, 14", 0) == 0;
+  CHECK(pairFound);
+  // Resumed from the checkpoint before its first scan, it ends where the uninterrupted run ends.
+  Designer first(scans, target, settingsOf(scans));
+  while (first.step() && first.snapshot().history.back().event != "scan next") {
+  }
+  Designer resumed(scans, target, settingsOf(scans));
+  resumed.restore(nlohmann::json::parse(first.checkpoint().dump()), "checkpoint.json");
+  resumed.run();
+  checkSameEnd(found, resumed);
+  // An evaluation budget that ends inside the scan: the scan stops at it, not a batch later.
+  const std::uint64_t budget = first.snapshot().evaluations + 500;
+  Problem cut = test::smallProblem("{" + common + R"(, "max_evaluations": )" + std::to_string(budget) + "}", 4, 8);
+  Designer short_(cut, target, settingsOf(cut));
+  short_.run();
+  CHECK(short_.snapshot().finishReason == "evaluation budget spent");
+  CHECK(short_.snapshot().evaluations == budget);
 }
 
 TEST_CASE("continuation starts from the conic search on the finest lattice with at most 64 parameters") {
@@ -517,7 +599,7 @@ TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated"
 TEST_CASE("the fast method's evaluations shared between two cores give the design one core gives") {
   // Status and the Jacobians go to one evaluator per core (Designer's batches); which evaluator
   // computes a surface changes nothing, so the run is the same with 1 and 2 threads: passes,
-  // hops, counters and the design.
+  // scans, hops, counters and the design.
   const std::string optimizer =
       R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 25000, "tolerance_relative": 0, "seed": 5})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
@@ -538,7 +620,10 @@ TEST_CASE("the fast method's evaluations shared between two cores give the desig
     CHECK(a.history[k].event == b.history[k].event);
   }
   CHECK(a.finishReason == "evaluation budget spent");
-  CHECK(std::any_of(a.history.begin(), a.history.end(), [](const DesignHistoryEntry& e) { return e.event == "hop"; }));
+  // (A scan, shared out 256 moves at a time, and a hop.)
+  CHECK(std::any_of(a.history.begin(), a.history.end(), [](const DesignHistoryEntry& e) { return e.event.rfind("scan: ", 0) == 0; }));
+  CHECK(std::any_of(a.history.begin(), a.history.end(),
+                    [](const DesignHistoryEntry& e) { return e.event.find("hop") != std::string::npos; }));
 }
 
 TEST_CASE("the snapshot's Status is one value per exposed vertex, or empty before a level's first pass") {
