@@ -364,6 +364,7 @@ void Designer::runConicStart() {
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   buildLevel(resultLattice, found.heights, all);
   current_ = found.evaluation;
+  conicUsed_ = true;
   levels_.push_back({resultLattice.nx(), resultLattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
   recordBest();
   history_.push_back({0, resultLattice.nx(), resultLattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_, 0.0,
@@ -681,7 +682,7 @@ void Designer::runPass() {
         } else if (continuation && hop(pass)) {
           // Continuation at the finest lattice, fast method: the next schedule starts near the
           // best design (basin hopping), until a budget or the tolerance ends the run.
-          event = "hop";
+          event = hopEvent_;
           changed = true;
         } else if (continuation && roundStartError_ - current_.rawErrorUsed >
                                        std::max(roundStartBar_ + current_.rawBar, kMinimumGain * roundStartError_)) {
@@ -855,6 +856,10 @@ DesignSnapshot Designer::snapshot() const {
 }
 
 void Designer::recordBest() {
+  if (chainsStarted_ && (chainBestParameters_[chain_].empty() || current_.rawErrorUsed < chainBestError_[chain_])) {
+    chainBestError_[chain_] = current_.rawErrorUsed;
+    chainBestParameters_[chain_] = parameters_;
+  }
   if (!bestHeights_.empty() && current_.rawErrorUsed >= bestErrorUsed_) return;
   bestErrorUsed_ = current_.rawErrorUsed;
   bestNx_ = level_->lattice->nx();
@@ -864,6 +869,7 @@ void Designer::recordBest() {
 }
 
 std::vector<double> Designer::searchBase() const {
+  if (chainsStarted_ && chainBestParameters_[chain_].size() == parameters_.size()) return chainBestParameters_[chain_];
   if (bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size()) {
     return bestParameters_;
   }
@@ -893,7 +899,8 @@ bool Designer::planScan() {
   }
   recordBest();  // this pass's result may be the best
   // A scan that found nothing is not repeated until the best design has moved.
-  if (scannedError_ > 0.0 && !(bestErrorUsed_ < (1.0 - kMinimumGain) * scannedError_)) return false;
+  const double base = chainsStarted_ ? chainBestError_[chain_] : bestErrorUsed_;
+  if (scannedError_[chain_] > 0.0 && !(base < (1.0 - kMinimumGain) * scannedError_[chain_])) return false;
   scanPending_ = true;
   return true;
 }
@@ -991,11 +998,11 @@ void Designer::runScan() {
     hopping_ = true;
   } else {
     // Nothing better one or two heights away: a hop (when on) from the best design.
-    scannedError_ = baseEvaluation.errorUsed;
+    scannedError_[chain_] = baseEvaluation.errorUsed;
     level_->wrapper->setParameters(parameters_);
     event = "scan: nothing better";
     if (!cut && hop(pass)) {
-      event += "; hop";
+      event += "; " + hopEvent_;
       current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
       roundStartError_ = current_.rawErrorUsed;
       roundStartBar_ = current_.rawBar;
@@ -1012,7 +1019,30 @@ bool Designer::hop(int pass) {
   const OptimizerSpec& spec = settings_.optimizer;
   if (!(spec.hopMm > 0.0) || evaluator_->method() != SimulationMethod::Fast) return false;
   recordBest();  // this pass's result may be the best
-  // From the best when it lies on this lattice with these exposed vertices, else from here.
+  if (conicUsed_ && parameters_.size() <= kScanMaxParameters) {
+    if (!chainsStarted_) {
+      // The first hop after a conic start is a second start: the start shape on this lattice
+      // under the schedule from kHopSmoothingDeg; from then on the hops alternate between the
+      // two chains, each from its own best (a conic start can lead a free-form target into a
+      // basin its hops do not leave; measured in the README).
+      chainsStarted_ = true;
+      chainBestParameters_[0] = searchBase();
+      chainBestError_[0] = bestErrorUsed_;
+      chain_ = 1;
+      std::vector<std::string> warnings;
+      const ReflectorSurface start = surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);
+      const std::vector<double> startParameters = level_->map->parametersFromHeights(start.heights());
+      const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+      for (std::size_t i = 0; i < parameters_.size(); ++i) parameters_[i] = std::clamp(startParameters[exposed[i]], 0.0, problem_.caseHeightMm);
+      level_->wrapper->setParameters(parameters_);
+      evaluator_->setSmoothing(kHopSmoothingDeg);
+      hopping_ = true;
+      hopEvent_ = "second start (the start shape)";
+      return true;
+    }
+    chain_ = 1 - chain_;
+  }
+  // From the best (of this chain) when it lies on this lattice with these exposed vertices, else from here.
   std::vector<double> base = searchBase();
   Rng random(passSeed(spec.seed, pass), 0x686f70);  // "hop"
   // Local moves: a design that is right but for one region (measured on free-form 4 × 8
@@ -1031,6 +1061,7 @@ bool Designer::hop(int pass) {
   level_->wrapper->setParameters(parameters_);
   evaluator_->setSmoothing(kHopSmoothingDeg);
   hopping_ = true;
+  hopEvent_ = chainsStarted_ ? "hop (chain " + std::to_string(chain_) + ")" : "hop";
   return true;
 }
 
@@ -1116,7 +1147,12 @@ nlohmann::json Designer::checkpoint() const {
                {"parameters", bestParameters_}};
   j["hopping"] = hopping_;
   j["scan_pending"] = scanPending_;
-  j["scanned_error"] = scannedError_;
+  j["scanned_error"] = {scannedError_[0], scannedError_[1]};
+  j["conic_used"] = conicUsed_;
+  j["chains"] = {{"started", chainsStarted_},
+                 {"current", chain_},
+                 {"best_error", {chainBestError_[0], chainBestError_[1]}},
+                 {"best_parameters", {chainBestParameters_[0], chainBestParameters_[1]}}};
   j["error_used"] = current_.errorUsed;
   j["bar"] = current_.bar;
   j["raw_error_used"] = current_.rawErrorUsed;
@@ -1186,7 +1222,22 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestParameters_ = best.value("parameters", std::vector<double>{});
     hopping_ = j.value("hopping", false);
     scanPending_ = j.value("scan_pending", false);
-    scannedError_ = j.value("scanned_error", 0.0);
+    const auto scanned = j.value("scanned_error", std::vector<double>{0.0, 0.0});
+    if (scanned.size() != 2) throw errorAtKey(source, "scanned_error", "must hold two values");
+    scannedError_ = {scanned[0], scanned[1]};
+    conicUsed_ = j.value("conic_used", false);
+    if (j.contains("chains")) {
+      const nlohmann::json& chains = j.at("chains");
+      chainsStarted_ = chains.at("started").get<bool>();
+      chain_ = chains.at("current").get<int>();
+      const auto errors = chains.at("best_error").get<std::vector<double>>();
+      const auto parameters = chains.at("best_parameters").get<std::vector<std::vector<double>>>();
+      if (chain_ < 0 || chain_ > 1 || errors.size() != 2 || parameters.size() != 2) {
+        throw errorAtKey(source, "chains", "is malformed");
+      }
+      chainBestError_ = {errors[0], errors[1]};
+      chainBestParameters_ = {parameters[0], parameters[1]};
+    }
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();
     current_.bar = j.at("bar").get<double>();

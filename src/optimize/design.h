@@ -59,6 +59,7 @@
 // it (step, vertices, level, σ) before the clock ends the run. Restoring a checkpoint that ended
 // on the clock or a stop continues it under the new run's budgets.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -205,7 +206,10 @@ class Designer {
   // Basin hopping (continuation, fast method): the best design with the exposed vertices whose
   // lattice points lie in the 3 × 3 neighbourhood of a random exposed vertex's points moved by
   // optimizer.hop_mm × a normal deviate each (seeded by the pass), the schedule from
-  // kHopSmoothingDeg. Returns false when hops are off.
+  // kHopSmoothingDeg. Returns false when hops are off. After a conic start on a level of at most
+  // kScanMaxParameters parameters, the first hop is a second start instead (the start shape on
+  // this lattice, the schedule from kHopSmoothingDeg), and later hops alternate between the two
+  // chains, each from its own best. hopEvent_ names what it did.
   bool hop(int pass);
   // Scans (continuation, fast method, at most kScanMaxParameters parameters): planScan, at the
   // end of a schedule at the finest lattice, makes the next pass a scan unless the last scan
@@ -281,7 +285,15 @@ class Designer {
   std::vector<double> bestParameters_;  // the wrapper's parameters of the best (its lattice: bestNx_ × bestNy_)
   bool hopping_ = false;  // continuation at the finest lattice has started hopping (basin hopping)
   bool scanPending_ = false;  // the next pass is a scan (planScan)
-  double scannedError_ = 0;   // the base's Error_used at the last scan that found nothing (0: none)
+  std::array<double, 2> scannedError_{0.0, 0.0};  // per chain: the base's Error_used at the last scan that found nothing (0: none)
+  bool conicUsed_ = false;  // the lattice search went on from a conic start
+  // Two chains of hops (hop()): 0 from the conic start, 1 from the start shape; each one's best
+  // (parameters on the finest lattice, plain Error_used).
+  bool chainsStarted_ = false;
+  int chain_ = 0;
+  std::array<double, 2> chainBestError_{0.0, 0.0};
+  std::array<std::vector<double>, 2> chainBestParameters_;
+  std::string hopEvent_;  // the history event of the last hop
   // A conic start, or a fast-method pass, cut by the clock or a stop: the best surface it
   // evaluated (plain Error_used), handed out as the design while it beats the best (not
   // checkpointed: a resumed run redoes the cut step).

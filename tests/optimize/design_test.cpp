@@ -462,6 +462,60 @@ TEST_CASE("continuation scans the best design one and two heights at a time befo
   CHECK(short_.snapshot().evaluations == budget);
 }
 
+TEST_CASE("after a conic start the first hop is a second start from the start shape, then the hops alternate between the two") {
+  // A conic start can lead a free-form target into a basin its hops do not leave (README: one
+  // target missed with all three seeds, found from the plane in 1–4 s). The target (the
+  // paraboloid sampled on 8 × 16) is out of the 4 × 8 lattice's reach: only the budget ends it.
+  const std::string optimizer = R"({"algorithm": "continuation", "max_evaluations": 160000, "tolerance_relative": 0, "seed": 2})";
+  Problem problem = test::smallProblem(optimizer, 4, 8);
+  const ShapeSpec paraboloid = paraboloidShape();
+  const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
+  Designer designer(problem, target, designSettingsFromProblem(problem));
+  DesignSnapshot atSecondStart;
+  nlohmann::json checkpoint;
+  while (designer.step()) {
+    const DesignSnapshot now = designer.snapshot();
+    if (atSecondStart.history.empty() && now.history.back().event.find("second start") != std::string::npos) {
+      atSecondStart = now;
+      checkpoint = nlohmann::json::parse(designer.checkpoint().dump());
+    }
+  }
+  const DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  CHECK(snapshot.finishReason == "evaluation budget spent");
+  REQUIRE(snapshot.history.size() > 2);
+  CHECK(snapshot.history[1].event == "conic start");
+  // One second start, from the 30 mm plane on the 4 × 8 lattice under the schedule from 20°.
+  int secondStarts = 0;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    if (entry.event.find("second start") == std::string::npos) continue;
+    ++secondStarts;
+    CHECK(entry.nx == 4);
+    CHECK(entry.smoothingDeg == 20.0);
+  }
+  CHECK(secondStarts == 1);
+  REQUIRE(!atSecondStart.heights.empty());
+  for (double h : atSecondStart.heights) CHECK(h == doctest::Approx(30.0));
+  // Then the hops alternate: chain 0 (from the conic start's best), chain 1, chain 0, …
+  std::vector<int> chains;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    const std::size_t at = entry.event.find("hop (chain ");
+    if (at != std::string::npos) chains.push_back(entry.event[at + 11] - '0');
+    CHECK(entry.event != "hop");  // every hop names its chain
+  }
+  REQUIRE(chains.size() >= 2);
+  for (std::size_t k = 0; k < chains.size(); ++k) CHECK(chains[k] == static_cast<int>(k % 2));
+  // The design is the best of both chains.
+  double lowest = snapshot.history.front().errorUsed;
+  for (const DesignHistoryEntry& entry : snapshot.history) lowest = std::min(lowest, entry.errorUsed);
+  CHECK(designer.bestErrorUsed() <= lowest);
+  // Resumed from the checkpoint after the second start, it ends where the uninterrupted run ends.
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  resumed.restore(checkpoint, "checkpoint.json");
+  resumed.run();
+  checkSameEnd(designer, resumed);
+}
+
 TEST_CASE("continuation starts from the conic search on the finest lattice with at most 64 parameters") {
   // The paper-B trough sampled on 4 × 8: the conic search finds it; the start lattice is 2 × 4.
   const ShapeSpec trough = test::paperBTrough();
