@@ -228,6 +228,10 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK_FALSE(parse(problemText("\"optimizer\": {\"fast_search\": \"cmaes\"}")).optimizerSpec.fastLeastSquares);
   CHECK(refusal(problemText("\"optimizer\": {\"fast_search\": \"newton\"}")).find("key 'optimizer.fast_search'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"hop_mm\": -1}")).find("key 'optimizer.hop_mm'") != std::string::npos);
+  CHECK(defaults.optimizerSpec.scanMm == 12.0);
+  CHECK(parse(problemText("\"optimizer\": {\"scan_mm\": 0}")).optimizerSpec.scanMm == 0.0);
+  CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": -1}")).find("key 'optimizer.scan_mm'") != std::string::npos);
+  CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": \"wide\"}")).find("key 'optimizer.scan_mm'") != std::string::npos);
   CHECK(parse(problemText("\"optimizer\": {\"conic_start\": false}")).optimizerSpec.conicStart == false);
   CHECK(parse(problemText("\"optimizer\": {\"two_stage\": true, \"algorithm\": \"continuation\"}")).optimizerSpec.twoStage);
   std::string l = R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[-100, -50], [100, -50], [100, 0], [0, 0], [0, 50], [-100, 50]]},
