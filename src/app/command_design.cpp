@@ -109,7 +109,13 @@ void runDesign(const DesignOptions& options) {
                      "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation, got '" + options.optimizer + "'");
   }
   if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
-  if (options.maxEvaluations > 0) settings.optimizer.maxEvaluations = options.maxEvaluations;
+  if (options.maxEvaluations > 0) {
+    settings.optimizer.maxEvaluations = options.maxEvaluations;
+  } else if (!settings.optimizer.maxEvaluationsGiven) {
+    // A time budget and no evaluation budget: the clock ends the run (a fast run's conic start
+    // alone spends 65 000 of the default 100 000 on a 4 × 8 lattice).
+    settings.optimizer.maxEvaluations = settings.optimizer.maxSeconds > 0 ? kUnlimitedEvaluations : kDefaultEvaluations;
+  }
   if (options.twoStage) {
     if (settings.method != SimulationMethod::Trace) {
       throw errorAtKey("design", "--two-stage",
@@ -223,6 +229,11 @@ void runDesign(const DesignOptions& options) {
   report["rays_traced"] = snapshot.rays;
   report["wall_seconds"] = snapshot.seconds;
   report["passes"] = snapshot.pass;
+  // The budgets the run was given (null: unlimited).
+  auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
+  report["budgets"] = {{"max_evaluations", limit(spec.maxEvaluations, spec.maxEvaluations >= kUnlimitedEvaluations)},
+                       {"max_rays", limit(spec.maxRays, spec.maxRays == 0)},
+                       {"max_seconds", limit(spec.maxSeconds, spec.maxSeconds <= 0.0)}};
   report["lattice"] = {{"nx", lattice.nx()}, {"ny", lattice.ny()}};
   report["levels"] = nlohmann::json::array();
   for (const auto& level : snapshot.levels) {
@@ -279,7 +290,7 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
       ->check(CLI::Range(0.0, 1e9));
   command->add_option("--max-evaluations", options->maxEvaluations,
-                      "Evaluation budget (default: optimizer.max_evaluations, 100000)")
+                      "Evaluation budget (default: optimizer.max_evaluations; else 100000, unlimited with a time budget)")
       ->check(CLI::Range(1.0, 1e18));
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");
   command->add_flag("--two-stage", options->twoStage,

@@ -224,9 +224,11 @@ class Parser {
     spec.neighbours = reader.smallInteger("neighbours", 2, 1, 8);
     spec.toleranceRelative = reader.inRange("tolerance_relative", 0.02, 0.0, 1e9);
     spec.toleranceAbsolute = reader.inRange("tolerance_absolute", 0.0, 0.0, 1e300);
-    spec.maxEvaluations = reader.integer("max_evaluations", 100000, 1, ~0ull >> 1);
+    spec.maxEvaluations = reader.integer("max_evaluations", kDefaultEvaluations, 1, kUnlimitedEvaluations);
     spec.maxRays = reader.integer("max_rays", 0, 0, ~0ull >> 1);
     spec.maxSeconds = reader.inRange("max_seconds", 0.0, 0.0, 1e9);
+    spec.maxEvaluationsGiven = reader.has("max_evaluations");
+    if (!spec.maxEvaluationsGiven && spec.maxSeconds > 0.0) spec.maxEvaluations = kUnlimitedEvaluations;
     if (reader.has("common_random_numbers")) {
       const Json& value = object.at("common_random_numbers");
       if (!value.is_boolean()) throw reader.error("common_random_numbers", "must be true or false, got " + typeName(value));

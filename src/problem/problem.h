@@ -146,6 +146,9 @@ const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm);
 // Returns false when name is not one of the algorithm names above.
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm);
 
+inline constexpr std::uint64_t kDefaultEvaluations = 100000;  // optimizer.max_evaluations without a time budget
+inline constexpr std::uint64_t kUnlimitedEvaluations = ~0ull >> 1;
+
 struct OptimizerSpec {
   OptimizerAlgorithm algorithm = OptimizerAlgorithm::Paper;
   double epsilonMm = 5.0;
@@ -156,7 +159,10 @@ struct OptimizerSpec {
   int neighbours = 2;
   double toleranceRelative = 0.02;
   double toleranceAbsolute = 0.0;
-  std::uint64_t maxEvaluations = 100000;
+  // 100 000, or unlimited when a time budget is given without an evaluation budget
+  // (max_seconds here, or the design command's --max-seconds): the clock then ends the run.
+  std::uint64_t maxEvaluations = kDefaultEvaluations;
+  bool maxEvaluationsGiven = false;  // optimizer.max_evaluations is in the problem
   std::uint64_t maxRays = 0;    // 0: unlimited
   double maxSeconds = 0.0;      // 0: unlimited
   bool commonRandomNumbers = true;

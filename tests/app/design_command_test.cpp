@@ -91,6 +91,35 @@ TEST_CASE("design resumed from a checkpoint ends where the uninterrupted run end
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design --max-seconds without an evaluation budget runs until the clock, not the default 100 000 evaluations") {
+  // report.json's budgets say what the run was given. (A fast 4 × 8 run's conic start alone
+  // spends 65 000 evaluations: the default would end it seconds before a 20 s clock.)
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "conic_start": false, "tolerance_relative": 0})", 2, 4);
+  auto budgets = [&](const std::string& options, const std::string& out) {
+    CommandResult result = runReflector("design " + quoted(problem) + " --quiet " + options + " --out " + quoted(dir / out));
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    return nlohmann::json::parse(slurp(dir / out / "report.json"));
+  };
+  nlohmann::json timed = budgets("--max-seconds 0.5", "timed");
+  CHECK(timed["budgets"]["max_evaluations"].is_null());
+  CHECK(timed["budgets"]["max_seconds"] == 0.5);
+  CHECK(timed["budgets"]["max_rays"].is_null());
+  CHECK(timed["finish_reason"].get<std::string>().rfind("time budget spent", 0) == 0);
+  nlohmann::json counted = budgets("--max-seconds 30 --max-evaluations 3000", "counted");
+  CHECK(counted["budgets"]["max_evaluations"] == 3000);
+  CHECK(counted["finish_reason"] == "evaluation budget spent");
+  CHECK(counted["evaluations"] == 3000);
+  nlohmann::json untimed = budgets("--max-evaluations 3000", "untimed");
+  CHECK(untimed["budgets"]["max_seconds"].is_null());
+  // No time budget: the default evaluation budget (the same problem file, a tolerance that ends it).
+  writeProblem(dir, R"({"algorithm": "continuation", "conic_start": false, "tolerance_relative": 0.5})", 2, 4);
+  nlohmann::json plain = budgets("", "plain");
+  CHECK(plain["budgets"]["max_evaluations"] == 100000);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("SIGINT stops design cleanly and writes the best so far") {
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"max_evaluations": 100000000, "tolerance_relative": 0})", 32, 64);

@@ -229,6 +229,13 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK(refusal(problemText("\"optimizer\": {\"fast_search\": \"newton\"}")).find("key 'optimizer.fast_search'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"hop_mm\": -1}")).find("key 'optimizer.hop_mm'") != std::string::npos);
   CHECK(defaults.optimizerSpec.scanMm == 12.0);
+  // A time budget without an evaluation budget: the clock ends the run.
+  CHECK(defaults.optimizerSpec.maxEvaluations == 100000u);
+  CHECK_FALSE(defaults.optimizerSpec.maxEvaluationsGiven);
+  CHECK(parse(problemText("\"optimizer\": {\"max_seconds\": 20}")).optimizerSpec.maxEvaluations == kUnlimitedEvaluations);
+  const OptimizerSpec both = parse(problemText("\"optimizer\": {\"max_seconds\": 20, \"max_evaluations\": 5000}")).optimizerSpec;
+  CHECK(both.maxEvaluations == 5000u);
+  CHECK(both.maxEvaluationsGiven);
   CHECK(parse(problemText("\"optimizer\": {\"scan_mm\": 0}")).optimizerSpec.scanMm == 0.0);
   CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": -1}")).find("key 'optimizer.scan_mm'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": \"wide\"}")).find("key 'optimizer.scan_mm'") != std::string::npos);
