@@ -108,14 +108,13 @@ void runDesign(const DesignOptions& options) {
     throw errorAtKey("design", "--optimizer",
                      "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation, got '" + options.optimizer + "'");
   }
-  if (options.maxSeconds >= 0) settings.optimizer.maxSeconds = options.maxSeconds;
   if (options.maxEvaluations > 0) {
     settings.optimizer.maxEvaluations = options.maxEvaluations;
-  } else if (!settings.optimizer.maxEvaluationsGiven) {
-    // A time budget and no evaluation budget: the clock ends the run (a fast run's conic start
-    // alone spends 65 000 of the default 100 000 on a 4 × 8 lattice).
-    settings.optimizer.maxEvaluations = settings.optimizer.maxSeconds > 0 ? kUnlimitedEvaluations : kDefaultEvaluations;
+    settings.optimizer.maxEvaluationsGiven = true;
   }
+  // (A time budget without an evaluation budget: the clock ends the run — a fast run's conic
+  // start alone spends 65 000 of the default 100 000 evaluations on a 4 × 8 lattice.)
+  if (options.maxSeconds >= 0) setTimeBudget(settings.optimizer, options.maxSeconds);
   if (options.twoStage) {
     if (settings.method != SimulationMethod::Trace) {
       throw errorAtKey("design", "--two-stage",

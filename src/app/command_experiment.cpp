@@ -215,7 +215,7 @@ void runTable1(const ExperimentOptions& options) {
       const bool fast = method == SimulationMethod::Fast;
       DesignSettings settings = designSettingsFromProblem(problem);
       settings.method = method;
-      settings.optimizer.maxSeconds = fast ? fastSeconds : traceSeconds;
+      setTimeBudget(settings.optimizer, fast ? fastSeconds : traceSeconds);
       std::string methodName = fast ? "fast" : settings.optimizer.twoStage ? "fast+trace" : "trace";
       RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
       // A two-stage run whose fast design beat the traced stage's at the final accuracy.
@@ -290,7 +290,7 @@ void runTable2(const ExperimentOptions& options) {
     problem.material.specular = total / (1 + paper.ratio);
     DesignSettings settings = designSettingsFromProblem(problem);
     settings.method = SimulationMethod::Trace;
-    settings.optimizer.maxSeconds = seconds;
+    setTimeBudget(settings.optimizer, seconds);
     RunResult r = runOne(problem, settings, options, "table2 " + problem.name + " ratio " + number(paper.ratio, "%g"));
     ++done;
     const DesignSnapshot s = countingFastStage(r.run);
@@ -483,7 +483,7 @@ void runOptimizers(const ExperimentOptions& options) {
       settings.method = SimulationMethod::Trace;
       settings.optimizer.algorithm = algorithm;
       settings.optimizer.maxRays = raysBudget;
-      settings.optimizer.maxSeconds = seconds;
+      setTimeBudget(settings.optimizer, seconds);
       const std::string name = optimizerAlgorithmName(algorithm);
       RunResult r = runOne(problem, settings, options, "optimizers " + problem.name + " " + name);
       ++done;

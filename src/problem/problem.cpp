@@ -226,9 +226,8 @@ class Parser {
     spec.toleranceAbsolute = reader.inRange("tolerance_absolute", 0.0, 0.0, 1e300);
     spec.maxEvaluations = reader.integer("max_evaluations", kDefaultEvaluations, 1, kUnlimitedEvaluations);
     spec.maxRays = reader.integer("max_rays", 0, 0, ~0ull >> 1);
-    spec.maxSeconds = reader.inRange("max_seconds", 0.0, 0.0, 1e9);
     spec.maxEvaluationsGiven = reader.has("max_evaluations");
-    if (!spec.maxEvaluationsGiven && spec.maxSeconds > 0.0) spec.maxEvaluations = kUnlimitedEvaluations;
+    setTimeBudget(spec, reader.inRange("max_seconds", 0.0, 0.0, 1e9));
     if (reader.has("common_random_numbers")) {
       const Json& value = object.at("common_random_numbers");
       if (!value.is_boolean()) throw reader.error("common_random_numbers", "must be true or false, got " + typeName(value));
@@ -492,6 +491,11 @@ const char* optimizerAlgorithmName(OptimizerAlgorithm algorithm) {
     case OptimizerAlgorithm::Continuation: return "continuation";
   }
   return "paper";
+}
+
+void setTimeBudget(OptimizerSpec& spec, double seconds) {
+  spec.maxSeconds = seconds;
+  if (!spec.maxEvaluationsGiven) spec.maxEvaluations = seconds > 0.0 ? kUnlimitedEvaluations : kDefaultEvaluations;
 }
 
 bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algorithm) {

@@ -188,6 +188,10 @@ struct OptimizerSpec {
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
 };
 
+// Sets max_seconds (0: unlimited). Unless the evaluation budget was given (maxEvaluationsGiven),
+// it follows: unlimited under a time budget, so that the clock ends the run, else the default.
+void setTimeBudget(OptimizerSpec& spec, double seconds);
+
 struct Problem {
   std::filesystem::path source;     // the problem file
   std::filesystem::path directory;  // where its relative paths start
