@@ -32,7 +32,9 @@
 //     doubles and the schedule starts again at σ0; at the finest lattice it starts again from its
 //     result as long as the previous round lowered the plain Error_used beyond the noise (traced,
 //     or hop_mm 0), or hops (fast: hop() below, a schedule from 20° after each, ending at its
-//     first plain pass; on levels of at most 32 parameters a scan, runScan below, comes first).
+//     first plain pass; on levels of at most 32 parameters a scan, runScan below, comes first,
+//     and after a conic start the first hop is a second start from the start shape, the later
+//     ones alternating between the two chains).
 //     A blurred far field has one broad basin where
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
