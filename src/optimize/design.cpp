@@ -870,10 +870,11 @@ void Designer::recordBest() {
 
 std::vector<double> Designer::searchBase() const {
   if (chainsStarted_ && chainBestParameters_[chain_].size() == parameters_.size()) return chainBestParameters_[chain_];
-  if (bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size()) {
-    return bestParameters_;
-  }
-  return parameters_;
+  return bestOnThisLevel() ? bestParameters_ : parameters_;
+}
+
+bool Designer::bestOnThisLevel() const {
+  return bestNx_ == level_->lattice->nx() && bestNy_ == level_->lattice->ny() && bestParameters_.size() == parameters_.size();
 }
 
 bool Designer::neighbours(std::size_t a, std::size_t b) const {
@@ -1025,9 +1026,10 @@ bool Designer::hop(int pass) {
       // under the schedule from kHopSmoothingDeg; from then on the hops alternate between the
       // two chains, each from its own best (a conic start can lead a free-form target into a
       // basin its hops do not leave; measured in the README).
+      const bool bestHere = bestOnThisLevel();
+      chainBestParameters_[0] = bestHere ? bestParameters_ : parameters_;
+      chainBestError_[0] = bestHere ? bestErrorUsed_ : current_.rawErrorUsed;
       chainsStarted_ = true;
-      chainBestParameters_[0] = searchBase();
-      chainBestError_[0] = bestErrorUsed_;
       chain_ = 1;
       std::vector<std::string> warnings;
       const ReflectorSurface start = surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);

@@ -223,9 +223,11 @@ class Designer {
   // (a narrow valley each) is found this way where a random hop rarely lands.
   bool planScan();
   void runScan();
-  // The best design's parameters when it lies on this level's lattice with these exposed
-  // vertices, else the current ones.
+  // The current chain's best once there are two chains (hop()); before, the best design's
+  // parameters when it lies on this level's lattice with these exposed vertices, else the current ones.
   std::vector<double> searchBase() const;
+  // Whether the best design lies on this level's lattice with its exposed vertices.
+  bool bestOnThisLevel() const;
   // Whether two parameters' lattice points lie within one cell of each other.
   bool neighbours(std::size_t a, std::size_t b) const;
   // Drops a pass cut by a stop request or the clock (returns true): counters restored, its
