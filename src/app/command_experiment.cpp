@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -21,9 +22,11 @@
 
 #include "app/cli.h"
 #include "app/design_run.h"
+#include "app/unseen_targets.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "geometry/mesh_io.h"
 #include "geometry/symmetry_map.h"
 #include "geometry/wrapper.h"
 #include "simulation/optical_set.h"
@@ -38,6 +41,10 @@ namespace {
 
 struct ExperimentOptions {
   std::string table, out, problems = REFLECTOR_PROBLEMS_DIR;
+  std::string problem;             // unseen: the base problem (default: problems/coarse/paper-A.json)
+  std::string lattice;             // unseen: NXxNY, the base problem's finest lattice replaced
+  std::string method = "fast";     // unseen: the design runs' method
+  int targets = 10, seeds = 3;     // unseen
   double maxSeconds = -1;  // < 0: each table's default budgets
   double rayScale = 1;
   std::uint64_t maxRays = 0;  // 0: the optimizers table's default
@@ -232,7 +239,7 @@ void runTable1(const ExperimentOptions& options) {
                                csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
                                csvNumber(relative(m.final, m.initial)), std::to_string(outer), std::to_string(inner),
                                std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays),
-                               csvNumber(s.seconds), csvNumber(r.wallSeconds), "\"" + s.finishReason + "\"",
+                               csvNumber(s.seconds), csvNumber(r.wallSeconds), s.finishReason,
                                csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paperFinal),
                                csvNumber(paperFinalBar), csvNumber(paperFinal / paper.initial), "2/2"});
       table.markdownRows.push_back(
@@ -301,7 +308,7 @@ void runTable2(const ExperimentOptions& options) {
                              csvNumber(m.initial.bar), csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
                              csvNumber(initialOverFinal), csvNumber(relative(m.final, m.initial)),
                              std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays),
-                             csvNumber(s.seconds), csvNumber(r.wallSeconds), "\"" + s.finishReason + "\"",
+                             csvNumber(s.seconds), csvNumber(r.wallSeconds), s.finishReason,
                              csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paper.final),
                              csvNumber(paper.finalBar), csvNumber(paper.paperRatio)});
     table.markdownRows.push_back(
@@ -493,7 +500,7 @@ void runOptimizers(const ExperimentOptions& options) {
                                csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
                                csvNumber(relative(m.final, m.initial)), std::to_string(s.pass),
                                std::to_string(s.evaluations), std::to_string(s.rays), csvNumber(s.seconds),
-                               csvNumber(r.wallSeconds), "\"" + s.finishReason + "\""});
+                               csvNumber(r.wallSeconds), s.finishReason});
       table.markdownRows.push_back({problem.name, name, withBar(m.initial.errorUsed, m.initial.bar),
                                     withBar(m.final.errorUsed, m.final.bar),
                                     number(relative(m.final, m.initial), "%.3f"), std::to_string(s.evaluations),
@@ -510,6 +517,164 @@ void runOptimizers(const ExperimentOptions& options) {
              stoppedNote(done, 3 * std::size(algorithms)));
 }
 
+// ---- Unseen targets: reachable distributions the optimizer has never seen ----
+
+constexpr std::uint64_t kCheckSeed = 99;  // the re-check's tracer seed (another when the target's)
+
+LatticeSize parseLatticeOption(const std::string& text) {
+  const std::size_t x = text.find_first_of("xX");
+  auto count = [&](const std::string& part) {
+    std::size_t used = 0;
+    int value = 0;
+    try {
+      value = std::stoi(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || value < 1 || value > 4096) {
+      throw errorAtKey("experiment", "--lattice", "expected NXxNY with counts 1..4096 (e.g. 4x8), got '" + text + "'");
+    }
+    return value;
+  };
+  if (x == std::string::npos) count("");
+  return {count(text.substr(0, x)), count(text.substr(x + 1))};
+}
+
+void runUnseen(const ExperimentOptions& options) {
+  const std::filesystem::path problemFile =
+      options.problem.empty() ? std::filesystem::path(options.problems) / "coarse" / "paper-A.json"
+                              : std::filesystem::path(options.problem);
+  if (!std::filesystem::is_regular_file(problemFile)) {
+    throw errorAtKey("experiment", "--problem", "no such file '" + problemFile.string() + "'");
+  }
+  if (options.method != "fast" && options.method != "trace") {
+    throw errorAtKey("experiment", "--method", "expected trace or fast, got '" + options.method + "'");
+  }
+  const SimulationMethod method = options.method == "fast" ? SimulationMethod::Fast : SimulationMethod::Trace;
+  std::optional<LatticeSize> finest;
+  if (!options.lattice.empty()) finest = parseLatticeOption(options.lattice);
+  const nlohmann::json base = portableProblemJson(problemFile, finest);
+  const Problem baseProblem = [&] {
+    std::filesystem::path directory = problemFile.parent_path();
+    if (directory.empty()) directory = ".";
+    try {
+      return parseProblem(base.dump(), problemFile, directory);
+    } catch (const InputError& error) {
+      if (!finest) throw;
+      throw errorAtKey("experiment", "--lattice", options.lattice + " does not fit the problem: " + error.what());
+    }
+  }();
+  const double seconds = options.maxSeconds >= 0 ? options.maxSeconds : method == SimulationMethod::Fast ? kFastSeconds
+                                                                                                         : kTraceSeconds;
+  const std::filesystem::path dir = std::filesystem::path(options.out) / "targets";
+  std::filesystem::create_directories(dir);
+
+  Table table;
+  table.csvHeader = {"target", "lower_mm", "bump_mm", "seed", "initial", "final", "relative", "reached", "seconds",
+                     "evaluations", "finish_reason", "traced_start", "traced_start_bar", "traced_design",
+                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative", "problem",
+                     "design_obj"};
+  table.markdownHeader = {"target", "lower, bump (mm)", "seed", "initial", "final", "relative", "seconds",
+                          "finished", "traced: start", "design", "target reflector", "design / start"};
+  std::size_t done = 0, reached = 0, withinNoise = 0;
+  std::vector<double> reachedSeconds;
+  const std::size_t total = static_cast<std::size_t>(options.targets) * static_cast<std::size_t>(options.seeds);
+  for (int index = 1; index <= options.targets && !stopSignalReceived(); ++index) {
+    const UnseenTarget target = makeUnseenTarget(baseProblem, index);
+    const std::string name = baseProblem.name + "-unseen-" + std::to_string(index);
+    const std::filesystem::path problemPath = writeUnseenProblem(base, baseProblem, target, dir, name);
+    Problem problem = loadProblem(problemPath);
+    scaleRays(problem, options.rayScale);
+
+    // The check: the tracer at the target's ray count with a seed neither the target nor any
+    // design run used, against the traced target (the fast design's target is the fast far
+    // field of the same reflector).
+    const CGammaMatrix grid = targetGridFromProblem(problem);
+    const CGammaMatrix tracedTarget = targetDistribution(problem, grid, options.threads, SimulationMethod::Trace);
+    TraceOptions check = traceOptionsFromProblem(problem, grid, options.threads);
+    check.rays = problem.target.rays;
+    check.seed = problem.target.seed == kCheckSeed ? kCheckSeed + 1 : kCheckSeed;
+    check.batches = static_cast<int>(std::clamp<std::uint64_t>(static_cast<std::uint64_t>(check.batches), 2, check.rays));
+    const Lamp lamp = lampFromProblem(problem);
+    const Material material = materialFromProblem(problem);
+    auto traced = [&](const TriangleMesh& mesh) {
+      return error2Estimate(traceFarField(meshView(mesh), lamp, material, check), tracedTarget);
+    };
+    std::vector<std::string> warnings;
+    const Error2WithBar targetCheck =
+        traced(surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings).mesh());
+    const Error2WithBar startCheck =
+        traced(surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings).mesh());
+
+    for (int seed = 1; seed <= options.seeds && !stopSignalReceived(); ++seed) {
+      DesignSettings settings = designSettingsFromProblem(problem);
+      settings.method = method;
+      settings.optimizer.seed = static_cast<std::uint64_t>(seed);
+      setTimeBudget(settings.optimizer, seconds);
+      RunResult r = runOne(problem, settings, options, "unseen " + name + " seed " + std::to_string(seed));
+      ++done;
+      const DesignSnapshot s = countingFastStage(r.run);
+      const DesignMeasurement& m = r.run.measurement;
+      // The design as the user gets it: written as OBJ, read back, traced.
+      ReflectorSurface design(m.lattice);
+      design.setHeights(m.heights);
+      const std::filesystem::path obj = dir / (name + "-seed-" + std::to_string(seed) + ".obj");
+      writeMesh(obj, design.mesh());
+      const Error2WithBar designCheck = traced(readMesh(obj));
+      const bool hit = s.finishReason == "tolerance reached";
+      if (hit) {
+        ++reached;
+        reachedSeconds.push_back(s.seconds);
+      }
+      // Within three combined bars of the target reflector's own traced error.
+      if (designCheck.error2 <= targetCheck.error2 + 3 * std::hypot(designCheck.error2Bar, targetCheck.error2Bar)) {
+        ++withinNoise;
+      }
+      const double tracedRelative = startCheck.error2 > 0 ? designCheck.error2 / startCheck.error2 : 0.0;
+      table.csvRows.push_back(
+          {name, csvNumber(target.lowerMm), csvNumber(target.bumpMm), std::to_string(seed),
+           csvNumber(m.initial.errorUsed), csvNumber(m.final.errorUsed), csvNumber(relative(m.final, m.initial)),
+           hit ? "1" : "0", csvNumber(s.seconds), std::to_string(s.evaluations), s.finishReason,
+           csvNumber(startCheck.error2), csvNumber(startCheck.error2Bar), csvNumber(designCheck.error2),
+           csvNumber(designCheck.error2Bar), csvNumber(targetCheck.error2), csvNumber(targetCheck.error2Bar),
+           csvNumber(tracedRelative), problemPath.string(), obj.string()});
+      table.markdownRows.push_back(
+          {std::to_string(index), number(target.lowerMm, "%.1f") + ", ±" + number(target.bumpMm, "%.1f"),
+           std::to_string(seed), number(m.initial.errorUsed), number(m.final.errorUsed),
+           number(relative(m.final, m.initial), "%.2g"), number(s.seconds, "%.1f"), s.finishReason,
+           withBar(startCheck.error2, startCheck.error2Bar), withBar(designCheck.error2, designCheck.error2Bar),
+           withBar(targetCheck.error2, targetCheck.error2Bar), number(tracedRelative, "%.3f")});
+    }
+  }
+  std::sort(reachedSeconds.begin(), reachedSeconds.end());
+  std::ostringstream summary;
+  summary << "**" << reached << " of " << done << " runs reached the tolerance";
+  if (!reachedSeconds.empty()) {
+    summary << " (in " << number(reachedSeconds.front(), "%.1f") << "–" << number(reachedSeconds.back(), "%.1f")
+            << " s, median " << number(reachedSeconds[reachedSeconds.size() / 2], "%.1f") << " s)";
+  }
+  summary << "; re-traced, " << withinNoise << " of " << done
+          << " designs are within three bars of the target reflector's own error.**\n\n";
+  writeTable(options, "Unseen reachable targets: " + baseProblem.name + ", " + options.method + " method", table,
+             secondsBudget(seconds) + " per run (optimizer.max_seconds; no evaluation limit unless the problem sets "
+                                      "one); the problem's other budgets" +
+                 (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
+             summary.str() +
+                 "Each target is the base problem's target reflector (" + unseenBaseShape(baseProblem).toString() +
+                 ") on its finest lattice (" + std::to_string(targetLatticeSize(baseProblem).nx) + " × " +
+                 std::to_string(targetLatticeSize(baseProblem).ny) +
+                 "), every parameter of its symmetry lowered by one seeded amount from [4, 8] mm and given its own "
+                 "seeded bump from ±[4, 6] mm, clamped into the case: reachable (it lies on the lattice the "
+                 "optimizer ends at) and outside the families it starts from. Its problem file and heights are in "
+                 "targets/ (`reflector design targets/NAME.json` reruns it). Initial, final and relative: Error_used "
+                 "as `reflector design` measures it (cd·sr^½; the fast method against the fast far field of the "
+                 "target reflector). The traced columns re-check every design afterwards: its OBJ written, read back "
+                 "and traced with the target's ray count under seed " + std::to_string(kCheckSeed) +
+                 ", which neither the target nor the runs used, against the traced target; the target reflector "
+                 "traced alike is the noise floor (the target's own Monte Carlo noise), the start the ceiling.",
+             stoppedNote(done, total));
+}
+
 void runExperiment(const ExperimentOptions& options) {
   using Runner = void (*)(const ExperimentOptions&);
   Runner runner = nullptr;
@@ -517,8 +682,10 @@ void runExperiment(const ExperimentOptions& options) {
   if (options.table == "table2") runner = runTable2;
   if (options.table == "table3") runner = runTable3;
   if (options.table == "optimizers") runner = runOptimizers;
+  if (options.table == "unseen") runner = runUnseen;
   if (!runner) {
-    throw errorAtKey("experiment", "TABLE", "expected table1, table2, table3 or optimizers, got '" + options.table + "'");
+    throw errorAtKey("experiment", "TABLE",
+                     "expected table1, table2, table3, optimizers or unseen, got '" + options.table + "'");
   }
   if (!std::filesystem::is_directory(options.problems)) {
     throw errorAtKey("experiment", "--problems", "no directory '" + options.problems + "'");
@@ -538,18 +705,23 @@ void runExperiment(const ExperimentOptions& options) {
 }  // namespace
 
 void addExperimentCommand(CLI::App& app) {
-  auto* command = app.add_subcommand("experiment", "Regenerate the paper's Tables 1-3 and an optimizer comparison");
+  auto* command = app.add_subcommand(
+      "experiment", "Regenerate the paper's Tables 1-3, an optimizer comparison, and designs of unseen targets");
   command->footer(
       "Example:\n  reflector experiment table1 --out experiments\n"
-      "  reflector experiment optimizers --out experiments --max-seconds 30\n\n"
+      "  reflector experiment optimizers --out experiments --max-seconds 30\n"
+      "  reflector experiment unseen --out experiments --problem assets/problems/street-light.json --lattice 8x4\n\n"
       "table1:     paper-A/B/C with the fast method (20 s each) and the tracer (120 s each)\n"
       "table2:     paper-A traced with Phong diffuse/specular ratio 0, 0.05, 0.44, 1 (120 s each)\n"
       "table3:     the wrap error of the target reflectors, fast method (no optimization)\n"
       "optimizers: every optimizer on paper-A/B/C, traced, at one ray budget (~30 s each)\n"
+      "unseen:     --targets random reachable targets of one problem (default coarse/paper-A: border, lamp,\n"
+      "            case), each designed with --seeds seeds (fast, 20 s each) and every design re-traced\n"
+      "            with a fresh seed; the targets' problem files are written to DIR/targets\n"
       "Writes DIR/TABLE.md and DIR/TABLE.csv with the paper's figures beside ours. Ctrl-C stops the current\n"
       "run, skips the rest and writes what is done.");
   auto options = std::make_shared<ExperimentOptions>();
-  command->add_option("TABLE", options->table, "table1, table2, table3 or optimizers")->required();
+  command->add_option("TABLE", options->table, "table1, table2, table3, optimizers or unseen")->required();
   command->add_option("--out", options->out, "Output directory")->required();
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget of every run (0: unlimited)")
       ->check(CLI::Range(0.0, 1e9));
@@ -559,11 +731,18 @@ void addExperimentCommand(CLI::App& app) {
   command->add_option("--problems", options->problems, "Directory with paper-A/B/C.json (default: the source tree's)");
   command->add_option("--ray-scale", options->rayScale, "Multiply every ray count by this (quick checks)")
       ->check(CLI::Range(1e-6, 1.0));
+  command->add_option("--problem", options->problem, "unseen: the base problem (default: PROBLEMS/coarse/paper-A.json)");
+  command->add_option("--targets", options->targets, "unseen: how many targets (default 10)")->check(CLI::Range(1, 10000));
+  command->add_option("--seeds", options->seeds, "unseen: optimizer seeds 1..N per target (default 3)")
+      ->check(CLI::Range(1, 1000));
+  command->add_option("--lattice", options->lattice, "unseen: NXxNY, the finest lattice instead of the problem's");
+  command->add_option("--method", options->method, "unseen: fast (default) or trace");
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->callback([options, command] {
     ExperimentOptions run = *options;
     run.commandLine = "reflector experiment " + run.table + " --out " + run.out;
-    for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale"}) {
+    for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale", "--problem",
+                             "--targets", "--seeds", "--lattice", "--method"}) {
       auto* option = command->get_option(name);
       if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + option->as<std::string>();
     }

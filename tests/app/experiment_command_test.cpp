@@ -60,6 +60,8 @@ Csv runTable(const std::filesystem::path& dir, const std::string& table, std::st
   REQUIRE(std::filesystem::exists(dir / (table + ".csv")));
   markdown = slurp(dir / (table + ".md"));
   CHECK(markdown.find("reflector experiment " + table) != std::string::npos);
+  // Text cells are quoted once (RFC 4180), never wrapped in quotes of their own.
+  CHECK(slurp(dir / (table + ".csv")).find("\"\"\"") == std::string::npos);
   CHECK(markdown.find("Compare the relative columns") != std::string::npos);
   return readCsv(dir / (table + ".csv"));
 }
@@ -213,12 +215,73 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   INFO(bad.output);
   CHECK(bad.exitCode == 2);
   CHECK(bad.output.find("table9") != std::string::npos);
-  CHECK(bad.output.find("table1, table2, table3 or optimizers") != std::string::npos);
+  CHECK(bad.output.find("table1, table2, table3, optimizers or unseen") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "table9.md"));
   CommandResult noProblems = runReflector("experiment table1 --out " + quoted(dir) + " --problems " + quoted(dir / "none"));
   CHECK(noProblems.exitCode == 2);
   CHECK(noProblems.output.find("--problems") != std::string::npos);
   CHECK(runReflector("experiment table1 --out " + quoted(dir) + " --ray-scale 0").exitCode == 2);
   CHECK(runReflector("experiment table1").exitCode == 2);  // --out is required
+  for (const char* option : {"--lattice 4y8", "--lattice 0x8", "--method slow", "--targets 0", "--seeds 0"}) {
+    CAPTURE(option);
+    CommandResult unseen = runReflector("experiment unseen --out " + quoted(dir) + " " + option);
+    CHECK(unseen.exitCode == 2);
+    CHECK(unseen.output.find(std::string(option).substr(0, std::string(option).find(' '))) != std::string::npos);
+  }
+  CommandResult noProblem = runReflector("experiment unseen --out " + quoted(dir) + " --problem " + quoted(dir / "none.json"));
+  CHECK(noProblem.exitCode == 2);
+  CHECK(noProblem.output.find("--problem") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "targets"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment unseen designs random reachable targets and re-traces every written design") {
+  auto dir = freshTempDir("experiment");
+  CommandResult result = runReflector("experiment unseen --out " + quoted(dir) +
+                                      " --targets 2 --seeds 1 --max-seconds 0.3 --ray-scale 0.05");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const Csv csv = readCsv(dir / "unseen.csv");
+  REQUIRE(csv.rows.size() == 2);
+  checkFinite(csv, {"initial", "final", "relative", "seconds", "traced_start", "traced_start_bar", "traced_design",
+                    "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative"});
+  const std::string markdown = slurp(dir / "unseen.md");
+  CHECK(markdown.find("runs reached the tolerance") != std::string::npos);
+  for (std::size_t row = 0; row < csv.rows.size(); ++row) {
+    CAPTURE(row);
+    const std::string name = csv.rows[row][csv.column("target")];
+    CHECK(name == "paper-A-coarse-unseen-" + std::to_string(row + 1));
+    CHECK(std::filesystem::is_regular_file(dir / "targets" / (name + ".json")));
+    CHECK(std::filesystem::is_regular_file(dir / "targets" / (name + ".csv")));
+    CHECK(std::filesystem::is_regular_file(dir / "targets" / (name + "-seed-1.obj")));
+    // The fast design never ends worse than it started.
+    CHECK(csv.number(row, "final") <= csv.number(row, "initial"));
+    // Re-traced with a fresh seed, the target reflector is far closer to its target than the
+    // start (the noise floor against the ceiling), and the design no worse than the start.
+    CHECK(csv.number(row, "traced_target") < 0.25 * csv.number(row, "traced_start"));
+    CHECK(csv.number(row, "traced_design") <=
+          csv.number(row, "traced_start") + 3 * (csv.number(row, "traced_start_bar") + csv.number(row, "traced_design_bar")));
+    CHECK(csv.number(row, "traced_relative") ==
+          doctest::Approx(csv.number(row, "traced_design") / csv.number(row, "traced_start")).epsilon(1e-4));
+  }
+  CHECK(csv.rows[0][csv.column("target")] != csv.rows[1][csv.column("target")]);
+  CHECK(slurp(dir / "targets" / "paper-A-coarse-unseen-1.csv") != slurp(dir / "targets" / "paper-A-coarse-unseen-2.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment unseen takes another problem, its measured lamp and a lattice of its own") {
+  auto dir = freshTempDir("experiment");
+  const auto problem = sourceDir() / "assets" / "problems" / "measured-lamp.json";
+  CommandResult result = runReflector("experiment unseen --out " + quoted(dir) + " --problem " + quoted(problem) +
+                                      " --lattice 4x8 --targets 1 --seeds 1 --max-seconds 0.3 --ray-scale 0.05");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const Csv csv = readCsv(dir / "unseen.csv");
+  REQUIRE(csv.rows.size() == 1);
+  CHECK(csv.number(0, "traced_target") < 0.25 * csv.number(0, "traced_start"));
+  // The written problem file is the base's with its lattice and an absolute lamp file.
+  const std::string json = slurp(dir / "targets" / (csv.rows[0][csv.column("target")] + ".json"));
+  CHECK(json.find("\"max_nx\": 4") != std::string::npos);
+  CHECK(json.find((sourceDir() / "assets" / "lamps").string()) != std::string::npos);
   std::filesystem::remove_all(dir);
 }

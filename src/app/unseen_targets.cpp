@@ -1,0 +1,101 @@
+#include "app/unseen_targets.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/rng.h"
+#include "geometry/heights_csv.h"
+#include "geometry/symmetry_map.h"
+
+namespace reflector {
+
+namespace {
+
+using Json = nlohmann::json;
+
+// A relative file name in object[key] made absolute against directory (left alone when it is
+// no file name: "isotropic", absent, or not a string).
+void absolutize(Json& object, const char* key, const std::filesystem::path& directory) {
+  if (!object.is_object() || !object.contains(key) || !object[key].is_string()) return;
+  const std::string text = object[key].get<std::string>();
+  if (text.empty() || text == "isotropic") return;
+  std::filesystem::path path(text);
+  if (path.is_relative()) object[key] = std::filesystem::absolute(directory / path).lexically_normal().string();
+}
+
+// Stream 0x756e7365656e ("unseen") of the index's seed: every draw of target `index`.
+constexpr std::uint64_t kUnseenStream = 0x756e7365656eull;
+
+}  // namespace
+
+Json portableProblemJson(const std::filesystem::path& problemFile, std::optional<LatticeSize> finest) {
+  const std::string text = readFile(problemFile, 16u << 20);
+  Json json = Json::parse(text, nullptr, false);
+  if (json.is_discarded() || !json.is_object()) {
+    // Parsing it as a problem names the line of the defect.
+    (void)loadProblem(problemFile);
+    throw errorAtKey(problemFile.string(), "", "is no JSON object");
+  }
+  std::filesystem::path directory = problemFile.parent_path();
+  if (directory.empty()) directory = ".";
+  if (json.contains("lamp")) absolutize(json["lamp"], "distribution", directory);
+  for (const char* key : {"start", "target"}) {
+    if (!json.contains(key)) continue;
+    Json& object = json[key];
+    absolutize(object, "file", directory);
+    if (object.is_object() && object.contains("shape")) absolutize(object["shape"], "file", directory);
+  }
+  if (finest) {
+    if (!json.contains("grid") || !json["grid"].is_object()) json["grid"] = Json::object();
+    json["grid"]["max_nx"] = finest->nx;
+    json["grid"]["max_ny"] = finest->ny;
+  }
+  return json;
+}
+
+ShapeSpec unseenBaseShape(const Problem& problem) {
+  return problem.target.fromFile ? problem.start : problem.target.shape;
+}
+
+UnseenTarget makeUnseenTarget(const Problem& problem, int index, const UnseenRecipe& recipe) {
+  if (index < 1) throw std::invalid_argument("makeUnseenTarget: index must be at least 1");
+  std::vector<std::string> warnings;
+  ReflectorSurface base = surfaceFromShape(problem, unseenBaseShape(problem), targetLatticeSize(problem), warnings);
+  UnseenTarget target{index, base.lattice(), {}, 0, 0, 0};
+  const Vec2 axis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
+  ParameterMap map(target.lattice, problem.symmetry, axis);
+  std::vector<double> parameters = map.parametersFromHeights(map.symmetrize(base.heights()));
+
+  Rng rng(static_cast<std::uint64_t>(index), kUnseenStream);
+  auto between = [&rng](double low, double high) { return low + (high - low) * rng.uniform(); };
+  target.lowerMm = between(recipe.lowerMinMm, recipe.lowerMaxMm);
+  target.bumpMm = between(recipe.bumpMinMm, recipe.bumpMaxMm);
+  for (double& p : parameters) {
+    const double moved = p - target.lowerMm + between(-target.bumpMm, target.bumpMm);
+    const double clamped = std::clamp(moved, 0.0, problem.caseHeightMm);
+    if (clamped != moved) ++target.clampedCount;
+    p = clamped;
+  }
+  target.heights = map.heightsFromParameters(parameters);
+  // Rotational symmetry interpolates between its knots: keep every point inside the case too.
+  for (std::size_t i = 0; i < target.heights.size(); ++i) {
+    if (target.lattice.isFree(i)) target.heights[i] = std::clamp(target.heights[i], 0.0, problem.caseHeightMm);
+  }
+  return target;
+}
+
+std::filesystem::path writeUnseenProblem(const Json& base, const Problem& baseProblem, const UnseenTarget& target,
+                                         const std::filesystem::path& dir, const std::string& name) {
+  const std::filesystem::path csv = dir / (name + ".csv"), problemPath = dir / (name + ".json");
+  Json json = base;
+  json["name"] = name;
+  json["target"] = Json{{"shape", Json{{"shape", "heights"}, {"file", name + ".csv"}}},
+                        {"rays", baseProblem.target.rays},
+                        {"seed", baseProblem.target.seed}};
+  writeFileAtomic(csv, heightsCsvText(target.lattice, target.heights));
+  writeFileAtomic(problemPath, json.dump(2) + "\n");
+  return problemPath;
+}
+
+}  // namespace reflector

@@ -1,0 +1,60 @@
+#pragma once
+// Reachable targets the optimizer has never seen, for `reflector experiment unseen` (the
+// issue's "any reachable distribution for a given border, lamp and case"): a base problem's
+// target reflector on its finest lattice, lowered and roughened by seeded random amounts per
+// parameter of its symmetry, clamped into the case. Every such surface lies on the lattice the
+// optimizer ends at, so its far field is reachable; none belongs to a family the optimizer
+// starts from (the conic start's biconics).
+//
+// Each target is written as a problem file of its own (the base problem with this target, its
+// relative file names made absolute) beside its heights CSV, so `reflector design` reruns it.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/lattice.h"
+#include "problem/problem.h"
+#include "simulation/optical_set.h"
+
+namespace reflector {
+
+// The recipe: every parameter is lowered by one lower_mm drawn per target from
+// [lowerMinMm, lowerMaxMm] and gets its own bump drawn from [−bump_mm, bump_mm], bump_mm drawn
+// per target from [bumpMinMm, bumpMaxMm]; then clamped into [0, case height].
+struct UnseenRecipe {
+  double lowerMinMm = 4, lowerMaxMm = 8;
+  double bumpMinMm = 4, bumpMaxMm = 6;
+};
+
+struct UnseenTarget {
+  int index = 0;                // 1-based; with the recipe it fixes every random draw
+  Lattice lattice;              // the base problem's finest lattice
+  std::vector<double> heights;  // pointCount() values, mm, symmetric, in [0, case]
+  double lowerMm = 0, bumpMm = 0;
+  std::size_t clampedCount = 0;  // parameters the clamp moved
+};
+
+// The base problem file as JSON with its file names (lamp distribution, shape and target
+// files) made absolute against the file's directory, and, when finest is given, its finest
+// lattice (grid.max_nx × grid.max_ny) replaced. Throws InputError naming the file.
+nlohmann::json portableProblemJson(const std::filesystem::path& problemFile, std::optional<LatticeSize> finest);
+
+// The base surface of the recipe: the problem's target shape at targetLatticeSize (its start
+// shape when the target is a distribution file).
+ShapeSpec unseenBaseShape(const Problem& problem);
+
+// Target `index` (≥ 1) of the recipe for the problem (parsed from portableProblemJson).
+UnseenTarget makeUnseenTarget(const Problem& problem, int index, const UnseenRecipe& recipe = {});
+
+// Writes DIR/NAME.csv (the heights) and DIR/NAME.json (base with name NAME and the target
+// {"shape": {"shape": "heights", "file": "NAME.csv"}} at the base target's rays and seed),
+// atomically; returns the problem file's path.
+std::filesystem::path writeUnseenProblem(const nlohmann::json& base, const Problem& baseProblem,
+                                         const UnseenTarget& target, const std::filesystem::path& dir,
+                                         const std::string& name);
+
+}  // namespace reflector

@@ -1,0 +1,109 @@
+#include "app/unseen_targets.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/error.h"
+#include "geometry/symmetry_map.h"
+#include "test_support.h"
+
+using namespace reflector;
+using namespace reflector::test;
+
+namespace {
+
+Problem parsed(const nlohmann::json& json, const std::filesystem::path& file) {
+  return parseProblem(json.dump(), file, file.parent_path());
+}
+
+std::filesystem::path coarseA() { return sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json"; }
+
+}  // namespace
+
+TEST_CASE("portableProblemJson makes the problem's file names absolute and can replace its finest lattice") {
+  const std::filesystem::path measured = sourceDir() / "assets" / "problems" / "measured-lamp.json";
+  const nlohmann::json json = portableProblemJson(measured, LatticeSize{4, 8});
+  const std::filesystem::path lamp = json["lamp"]["distribution"].get<std::string>();
+  CHECK(lamp.is_absolute());
+  CHECK(std::filesystem::is_regular_file(lamp));
+  CHECK(json["grid"]["max_nx"] == 4);
+  CHECK(json["grid"]["max_ny"] == 8);
+  // Parsed from another directory, the lamp is still found.
+  auto dir = freshTempDir("unseen");
+  const Problem problem = parsed(json, dir / "elsewhere.json");
+  CHECK(targetLatticeSize(problem).nx == 4);
+  CHECK(targetLatticeSize(problem).ny == 8);
+  CHECK(problem.lamp.distributionFile == lamp);
+  // Without a lattice the grid is the file's; an isotropic lamp stays isotropic.
+  const nlohmann::json a = portableProblemJson(coarseA(), std::nullopt);
+  CHECK(a["lamp"]["distribution"] == "isotropic");
+  CHECK(a["grid"]["max_nx"] == 4);
+  CHECK_THROWS_AS(portableProblemJson(dir / "missing.json", std::nullopt), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("an unseen target is the base reflector lowered and roughened per parameter, seeded, inside the case") {
+  const Problem problem = parsed(portableProblemJson(coarseA(), std::nullopt), coarseA());
+  std::vector<std::string> warnings;
+  const ReflectorSurface base =
+      surfaceFromShape(problem, unseenBaseShape(problem), targetLatticeSize(problem), warnings);
+  const UnseenTarget one = makeUnseenTarget(problem, 1), again = makeUnseenTarget(problem, 1),
+                     two = makeUnseenTarget(problem, 2);
+  CHECK(one.heights == again.heights);
+  CHECK(one.heights != two.heights);
+  CHECK(one.lattice.nx() == 4);
+  CHECK(one.lattice.ny() == 8);
+  const ParameterMap map(one.lattice, problem.symmetry);
+  for (const UnseenTarget* target : {&one, &two}) {
+    CAPTURE(target->index);
+    CHECK(target->lowerMm >= 4);
+    CHECK(target->lowerMm <= 8);
+    CHECK(target->bumpMm >= 4);
+    CHECK(target->bumpMm <= 6);
+    // Symmetric under the problem's symmetry (bilateral), so every height is a parameter's.
+    const std::vector<double> symmetric = map.symmetrize(target->heights);
+    double moved = 0;
+    for (std::size_t i = 0; i < target->heights.size(); ++i) {
+      CAPTURE(i);
+      CHECK(target->heights[i] == doctest::Approx(symmetric[i]).epsilon(1e-12));
+      if (!target->lattice.isFree(i)) continue;
+      CHECK(target->heights[i] >= 0);
+      CHECK(target->heights[i] <= problem.caseHeightMm);
+      // Lowered by lowerMm give or take the bump, unless the clamp moved it.
+      const double change = target->heights[i] - base.heights()[i];
+      if (target->heights[i] > 0 && target->heights[i] < problem.caseHeightMm) {
+        CHECK(std::abs(change + target->lowerMm) <= target->bumpMm + 1e-9);
+      }
+      moved = std::max(moved, std::abs(change + target->lowerMm));
+    }
+    CHECK(moved > 1.0);  // the bumps are there
+  }
+  CHECK_THROWS(makeUnseenTarget(problem, 0));
+}
+
+TEST_CASE("an unseen target's problem file loads from its own directory and samples to the target's heights") {
+  const std::filesystem::path measured = sourceDir() / "assets" / "problems" / "measured-lamp.json";
+  const nlohmann::json base = portableProblemJson(measured, LatticeSize{4, 8});
+  const Problem baseProblem = parsed(base, measured);
+  const UnseenTarget target = makeUnseenTarget(baseProblem, 3);
+  auto dir = freshTempDir("unseen");
+  const std::filesystem::path path = writeUnseenProblem(base, baseProblem, target, dir, "t3");
+  CHECK(path == dir / "t3.json");
+  CHECK(std::filesystem::is_regular_file(dir / "t3.csv"));
+  const Problem problem = loadProblem(path);
+  CHECK(problem.name == "t3");
+  CHECK(problem.target.rays == baseProblem.target.rays);
+  CHECK(problem.target.seed == baseProblem.target.seed);
+  CHECK(problem.lamp.distributionFile == baseProblem.lamp.distributionFile);
+  std::vector<std::string> warnings;
+  const ReflectorSurface surface =
+      surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings);
+  REQUIRE(surface.heights().size() == target.heights.size());
+  for (std::size_t i = 0; i < target.heights.size(); ++i) {
+    CAPTURE(i);
+    CHECK(surface.heights()[i] == doctest::Approx(target.heights[i]).epsilon(1e-9));
+  }
+  std::filesystem::remove_all(dir);
+}
