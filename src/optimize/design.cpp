@@ -45,6 +45,7 @@ constexpr double kContinuationStepPerDeg = 0.3;       // … at the later stages
 constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the smoothing is off
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
+constexpr double kRestartMm = 8.0;  // a restart's σ about the start shape (optimizer.restart_hops)
 constexpr double kHopSmoothingDeg = 20.0;  // a hop's schedule starts here (optimizer.hop_mm)
 constexpr std::size_t kScanMaxParameters = 32;  // scans (optimizer.scan_mm) on levels with at most this many parameters
 constexpr double kScanStepMm = 1.0;             // a scan's grid: each height over the case, each pair's offsets
@@ -857,6 +858,9 @@ DesignSnapshot Designer::snapshot() const {
 
 void Designer::recordBest() {
   if (chainsStarted_ && (chainBestParameters_[chain_].empty() || current_.rawErrorUsed < chainBestError_[chain_])) {
+    if (chainBestParameters_[chain_].empty() || current_.rawErrorUsed < (1.0 - kMinimumGain) * chainBestError_[chain_]) {
+      hopsSinceBest_[chain_] = 0;
+    }
     chainBestError_[chain_] = current_.rawErrorUsed;
     chainBestParameters_[chain_] = parameters_;
   }
@@ -1043,6 +1047,30 @@ bool Designer::hop(int pass) {
       return true;
     }
     chain_ = 1 - chain_;
+    // A second chain whose best has not gained for restart_hops of its hops restarts: the start
+    // shape, every parameter moved by kRestartMm × a normal deviate (on free-form 4 × 8 targets
+    // the hops of a stuck chain rarely leave its basin; measured in the README).
+    if (chain_ == 1 && spec.restartHops > 0 && ++hopsSinceBest_[1] > spec.restartHops) {
+      std::vector<std::string> warnings;
+      const ReflectorSurface start = surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);
+      const std::vector<double> startParameters = level_->map->parametersFromHeights(start.heights());
+      const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+      Rng random(passSeed(spec.seed, pass), 0x72657374);  // "rest"
+      for (std::size_t i = 0; i < parameters_.size(); ++i) {
+        const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
+        const double offset = kRestartMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+        parameters_[i] = std::clamp(startParameters[exposed[i]] + offset, 0.0, problem_.caseHeightMm);
+      }
+      chainBestParameters_[1].clear();
+      chainBestError_[1] = 0.0;
+      scannedError_[1] = 0.0;
+      hopsSinceBest_[1] = 0;
+      level_->wrapper->setParameters(parameters_);
+      evaluator_->setSmoothing(kHopSmoothingDeg);
+      hopping_ = true;
+      hopEvent_ = "restart (chain 1)";
+      return true;
+    }
   }
   // From the best (of this chain) when it lies on this lattice with these exposed vertices, else from here.
   std::vector<double> base = searchBase();
@@ -1153,6 +1181,7 @@ nlohmann::json Designer::checkpoint() const {
   j["conic_used"] = conicUsed_;
   j["chains"] = {{"started", chainsStarted_},
                  {"current", chain_},
+                 {"hops_since_best", {hopsSinceBest_[0], hopsSinceBest_[1]}},
                  {"best_error", {chainBestError_[0], chainBestError_[1]}},
                  {"best_parameters", {chainBestParameters_[0], chainBestParameters_[1]}}};
   j["error_used"] = current_.errorUsed;
@@ -1239,6 +1268,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       }
       chainBestError_ = {errors[0], errors[1]};
       chainBestParameters_ = {parameters[0], parameters[1]};
+      const auto hops = chains.value("hops_since_best", std::vector<int>{0, 0});
+      if (hops.size() != 2) throw errorAtKey(source, "chains", "is malformed");
+      hopsSinceBest_ = {hops[0], hops[1]};
     }
     current_ = Evaluation{};
     current_.errorUsed = j.at("error_used").get<double>();

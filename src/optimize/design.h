@@ -34,7 +34,8 @@
 //     or hop_mm 0), or hops (fast: hop() below, a schedule from 20° after each, ending at its
 //     first plain pass; on levels of at most 32 parameters a scan, runScan below, comes first,
 //     and after a conic start the first hop is a second start from the start shape, the later
-//     ones alternating between the two chains).
+//     ones alternating between the two chains, the second restarting from the start shape,
+//     moved at random, when optimizer.restart_hops of its hops have not gained).
 //     A blurred far field has one broad basin where
 //     the plain one has many narrow ones (README: from the plane on a 4 × 8 target the paper's
 //     search stops at 0.47 of the start's error, this at 0.01);
@@ -211,7 +212,9 @@ class Designer {
   // kHopSmoothingDeg. Returns false when hops are off. After a conic start on a level of at most
   // kScanMaxParameters parameters, the first hop is a second start instead (the start shape on
   // this lattice, the schedule from kHopSmoothingDeg), and later hops alternate between the two
-  // chains, each from its own best. hopEvent_ names what it did.
+  // chains, each from its own best; the second chain's turn after restart_hops of its hops
+  // without a gain of kMinimumGain restarts it instead (the start shape, every parameter moved
+  // by kRestartMm × a normal deviate, its best forgotten). hopEvent_ names what it did.
   bool hop(int pass);
   // Scans (continuation, fast method, at most kScanMaxParameters parameters): planScan, at the
   // end of a schedule at the finest lattice, makes the next pass a scan unless the last scan
@@ -297,6 +300,7 @@ class Designer {
   int chain_ = 0;
   std::array<double, 2> chainBestError_{0.0, 0.0};
   std::array<std::vector<double>, 2> chainBestParameters_;
+  std::array<int, 2> hopsSinceBest_{0, 0};  // per chain: its hops since its best last gained kMinimumGain (restarts)
   std::string hopEvent_;  // the history event of the last hop
   // A conic start, or a fast-method pass, cut by the clock or a stop: the best surface it
   // evaluated (plain Error_used), handed out as the design while it beats the best (not

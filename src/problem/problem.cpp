@@ -248,6 +248,7 @@ class Parser {
     spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);
     spec.hopMm = reader.inRange("hop_mm", spec.hopMm, 0.0, 1e3);
     spec.scanMm = reader.inRange("scan_mm", spec.scanMm, 0.0, 1e3);
+    spec.restartHops = reader.smallInteger("restart_hops", spec.restartHops, 0, 1000000);
     spec.fastLeastSquares = reader.choice("fast_search", "lm", {"lm", "cmaes"}) == "lm";
     const Json empty = Json::object();
     const Json& rays = reader.has("rays") ? reader.object("rays") : empty;

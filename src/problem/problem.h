@@ -181,6 +181,11 @@ struct OptimizerSpec {
   // design's heights one at a time over the case and neighbouring pairs offset within ±scan_mm
   // (a 1 mm grid; optimize/design.h). 0: no scans.
   double scanMm = 12.0;
+  // Continuation after a conic start, fast method, levels with at most 32 parameters: when the
+  // second chain's best has not gained for this many of its hops, that chain restarts from the
+  // start shape with every parameter moved by 8 mm × a normal deviate (optimize/design.h).
+  // 0: no restarts.
+  int restartHops = 5;
   // Continuation, fast method: each pass's search — Levenberg–Marquardt on the far field's
   // residuals (optimize/least_squares.h; "lm", the default) or IPOP-CMA-ES ("cmaes").
   bool fastLeastSquares = true;

@@ -466,7 +466,8 @@ TEST_CASE("after a conic start the first hop is a second start from the start sh
   // A conic start can lead a free-form target into a basin its hops do not leave (README: one
   // target missed with all three seeds, found from the plane in 1–4 s). The target (the
   // paraboloid sampled on 8 × 16) is out of the 4 × 8 lattice's reach: only the budget ends it.
-  const std::string optimizer = R"({"algorithm": "continuation", "max_evaluations": 160000, "tolerance_relative": 0, "seed": 2})";
+  const std::string optimizer =
+      R"({"algorithm": "continuation", "max_evaluations": 160000, "tolerance_relative": 0, "seed": 2, "restart_hops": 0})";
   Problem problem = test::smallProblem(optimizer, 4, 8);
   const ShapeSpec paraboloid = paraboloidShape();
   const CGammaMatrix target = test::farFieldOfShape(problem, paraboloid, {8, 16});
@@ -510,6 +511,67 @@ TEST_CASE("after a conic start the first hop is a second start from the start sh
   for (const DesignHistoryEntry& entry : snapshot.history) lowest = std::min(lowest, entry.errorUsed);
   CHECK(designer.bestErrorUsed() <= lowest);
   // Resumed from the checkpoint after the second start, it ends where the uninterrupted run ends.
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  resumed.restore(checkpoint, "checkpoint.json");
+  resumed.run();
+  checkSameEnd(designer, resumed);
+}
+
+TEST_CASE("the second chain restarts from the start shape, moved at random, when its hops stop gaining") {
+  // As above (the target out of the lattice's reach, so only the budget ends it), with a
+  // restart after every chain-1 hop that does not gain.
+  const std::string optimizer =
+      R"({"algorithm": "continuation", "max_evaluations": 200000, "tolerance_relative": 0, "seed": 2, "restart_hops": 1})";
+  Problem problem = test::smallProblem(optimizer, 4, 8);
+  REQUIRE(problem.optimizerSpec.restartHops == 1);
+  const CGammaMatrix target = test::farFieldOfShape(problem, paraboloidShape(), {8, 16});
+  Designer designer(problem, target, designSettingsFromProblem(problem));
+  DesignSnapshot atRestart;
+  nlohmann::json checkpoint;
+  while (designer.step()) {
+    const DesignSnapshot now = designer.snapshot();
+    if (atRestart.history.empty() && now.history.back().event == "restart (chain 1)") {
+      atRestart = now;
+      checkpoint = nlohmann::json::parse(designer.checkpoint().dump());
+    }
+  }
+  const DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  CHECK(snapshot.finishReason == "evaluation budget spent");
+  // The turns alternate 0, 1, 0, …; chain 1's turn is a hop or a restart, and a restart comes
+  // only after at least restart_hops (1) hops of chain 1 since its start or last restart.
+  std::vector<int> turns;
+  int restarts = 0, chainOneHops = 0;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    if (entry.event.find("second start") != std::string::npos) chainOneHops = 0;
+    if (entry.event == "restart (chain 1)") {
+      ++restarts;
+      CHECK(chainOneHops >= 1);
+      chainOneHops = 0;
+      turns.push_back(1);
+      CHECK(entry.smoothingDeg == 20.0);
+      CHECK(entry.nx == 4);
+    }
+    const std::size_t at = entry.event.find("hop (chain ");
+    if (at == std::string::npos) continue;
+    turns.push_back(entry.event[at + 11] - '0');
+    if (turns.back() == 1) ++chainOneHops;
+  }
+  CHECK(restarts >= 1);
+  REQUIRE(turns.size() >= 4);
+  for (std::size_t k = 0; k < turns.size(); ++k) CHECK(turns[k] == static_cast<int>(k % 2));
+  // A restart's surface is the 30 mm plane with every parameter moved by 8 mm × a normal deviate.
+  REQUIRE(!atRestart.heights.empty());
+  double deviation = 0;
+  for (double h : atRestart.heights) {
+    CHECK(h >= 0.0);
+    CHECK(h <= 60.0);
+    deviation += std::abs(h - 30.0);
+  }
+  deviation /= static_cast<double>(atRestart.heights.size());
+  CHECK(deviation > 3.0);   // E|N(0, 8)| = 6.4 mm
+  CHECK(deviation < 10.0);
+  // Resumed from the checkpoint at the first restart, it ends where the uninterrupted run ends.
   Designer resumed(problem, target, designSettingsFromProblem(problem));
   resumed.restore(checkpoint, "checkpoint.json");
   resumed.run();

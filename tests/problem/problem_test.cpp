@@ -237,6 +237,10 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK(both.maxEvaluations == 5000u);
   CHECK(both.maxEvaluationsGiven);
   CHECK(parse(problemText("\"optimizer\": {\"scan_mm\": 0}")).optimizerSpec.scanMm == 0.0);
+  CHECK(defaults.optimizerSpec.restartHops == 5);
+  CHECK(parse(problemText("\"optimizer\": {\"restart_hops\": 0}")).optimizerSpec.restartHops == 0);
+  CHECK(refusal(problemText("\"optimizer\": {\"restart_hops\": -1}")).find("key 'optimizer.restart_hops'") != std::string::npos);
+  CHECK(refusal(problemText("\"optimizer\": {\"restart_hops\": 2.5}")).find("key 'optimizer.restart_hops'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": -1}")).find("key 'optimizer.scan_mm'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"scan_mm\": \"wide\"}")).find("key 'optimizer.scan_mm'") != std::string::npos);
   CHECK(parse(problemText("\"optimizer\": {\"conic_start\": false}")).optimizerSpec.conicStart == false);
