@@ -106,6 +106,25 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
           });
         }
       }
+      // The intensity at each midpoint sample of a column that straddles the horizon, looked up
+      // once here instead of at every evaluation (measured: 60 % of a measured lamp's fast
+      // evaluation went into these lookups).
+      sampleIntensity_.resize(cells * static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < grid_.cCount(); ++i) {
+        const CellBounds cBounds = cellBounds(grid_, i, 0);
+        for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
+          const std::size_t k = i * grid_.gammaCount() + j;
+          const double cosLo = cosGammaLo_[j], cosHi = cosGammaHi_[j];
+          for (int a = 0; a < n; ++a) {
+            const double cDeg = cBounds.cLoDeg + (cBounds.cHiDeg - cBounds.cLoDeg) * (a + 0.5) / n;
+            for (int b = 0; b < n; ++b) {
+              const double cosGamma = cosLo + (cosHi - cosLo) * (b + 0.5) / n;
+              sampleIntensity_[(k * n + a) * n + b] =
+                  lamp_.intensity(directionFromCGamma(cDeg, degrees(std::acos(cosGamma))));
+            }
+          }
+        }
+      }
     }
   }
   computeDirect();
@@ -180,13 +199,12 @@ void FastSimulator::computeDirectFromHorizon() {
           flux += columnFlux_[k * n + a];
         } else {
           // The column's midpoint samples, the one that straddles γ* cut to its leaving part.
-          const double cDeg = cBounds.cLoDeg + (cBounds.cHiDeg - cBounds.cLoDeg) * (a + 0.5) / n;
+          const double* intensity = &sampleIntensity_[(k * n + a) * n];
           for (int b = 0; b < n; ++b) {
             const double upper = cosLo + (cosHi - cosLo) * b / n, lower = cosLo + (cosHi - cosLo) * (b + 1) / n;
             if (escape >= upper) break;
             const double share = (upper - std::max(lower, escape)) / (upper - lower);
-            const double cosGamma = cosLo + (cosHi - cosLo) * (b + 0.5) / n;
-            flux += share * lamp_.intensity(directionFromCGamma(cDeg, degrees(std::acos(cosGamma)))) * omega_[k] / (n * n);
+            flux += share * intensity[b] * omega_[k] / (n * n);
           }
         }
       }
