@@ -44,6 +44,7 @@ struct ExperimentOptions {
   std::string problem;             // unseen: the base problem (default: problems/coarse/paper-A.json)
   std::string lattice;             // unseen: NXxNY, the base problem's finest lattice replaced
   std::string method = "fast";     // unseen: the design runs' method
+  std::string optimizer;           // unseen: the design runs' algorithm (default: the problem's)
   int targets = 10, seeds = 3;     // unseen
   double maxSeconds = -1;  // < 0: each table's default budgets
   double rayScale = 1;
@@ -551,6 +552,16 @@ void runUnseen(const ExperimentOptions& options) {
     throw errorAtKey("experiment", "--method", "expected trace or fast, got '" + options.method + "'");
   }
   const SimulationMethod method = options.method == "fast" ? SimulationMethod::Fast : SimulationMethod::Trace;
+  std::optional<OptimizerAlgorithm> algorithm;
+  if (!options.optimizer.empty()) {
+    OptimizerAlgorithm parsed{};
+    if (!parseOptimizerAlgorithm(options.optimizer, parsed)) {
+      throw errorAtKey("experiment", "--optimizer",
+                       "expected paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation, got '" +
+                           options.optimizer + "'");
+    }
+    algorithm = parsed;
+  }
   std::optional<LatticeSize> finest;
   if (!options.lattice.empty()) finest = parseLatticeOption(options.lattice);
   const nlohmann::json base = portableProblemJson(problemFile, finest);
@@ -609,6 +620,7 @@ void runUnseen(const ExperimentOptions& options) {
     for (int seed = 1; seed <= options.seeds && !stopSignalReceived(); ++seed) {
       DesignSettings settings = designSettingsFromProblem(problem);
       settings.method = method;
+      if (algorithm) settings.optimizer.algorithm = *algorithm;
       settings.optimizer.seed = static_cast<std::uint64_t>(seed);
       setTimeBudget(settings.optimizer, seconds);
       RunResult r = runOne(problem, settings, options, "unseen " + name + " seed " + std::to_string(seed));
@@ -655,7 +667,10 @@ void runUnseen(const ExperimentOptions& options) {
   }
   summary << "; re-traced, " << withinNoise << " of " << done
           << " designs are within three bars of the target reflector's own error.**\n\n";
-  writeTable(options, "Unseen reachable targets: " + baseProblem.name + ", " + options.method + " method", table,
+  const std::string algorithmName =
+      optimizerAlgorithmName(algorithm ? *algorithm : designSettingsFromProblem(baseProblem).optimizer.algorithm);
+  writeTable(options, "Unseen reachable targets: " + baseProblem.name + ", " + options.method + " method, " + algorithmName,
+             table,
              secondsBudget(seconds) + " per run (optimizer.max_seconds; no evaluation limit unless the problem sets "
                                       "one); the problem's other budgets" +
                  (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
@@ -666,7 +681,8 @@ void runUnseen(const ExperimentOptions& options) {
                  "), every parameter of its symmetry lowered by one seeded amount from [4, 8] mm and given its own "
                  "seeded bump from ±[4, 6] mm, clamped into the case: reachable (it lies on the lattice the "
                  "optimizer ends at) and outside the families it starts from. Its problem file and heights are in "
-                 "targets/ (`reflector design targets/NAME.json` reruns it). Initial, final and relative: Error_used "
+                 "targets/ (`reflector design targets/NAME.json --method " + options.method +
+                 (algorithm ? " --optimizer " + options.optimizer : std::string()) + "` reruns it). Initial, final and relative: Error_used "
                  "as `reflector design` measures it (cd·sr^½; the fast method against the fast far field of the "
                  "target reflector). The traced columns re-check every design afterwards: its OBJ written, read back "
                  "and traced with the target's ray count under seed " + std::to_string(kCheckSeed) +
@@ -710,7 +726,8 @@ void addExperimentCommand(CLI::App& app) {
   command->footer(
       "Example:\n  reflector experiment table1 --out experiments\n"
       "  reflector experiment optimizers --out experiments --max-seconds 30\n"
-      "  reflector experiment unseen --out experiments --problem assets/problems/street-light.json --lattice 8x4\n\n"
+      "  reflector experiment unseen --out experiments --problem assets/problems/street-light.json --lattice 8x4 \\\n"
+      "    --optimizer continuation\n\n"
       "table1:     paper-A/B/C with the fast method (20 s each) and the tracer (120 s each)\n"
       "table2:     paper-A traced with Phong diffuse/specular ratio 0, 0.05, 0.44, 1 (120 s each)\n"
       "table3:     the wrap error of the target reflectors, fast method (no optimization)\n"
@@ -718,6 +735,7 @@ void addExperimentCommand(CLI::App& app) {
       "unseen:     --targets random reachable targets of one problem (default coarse/paper-A: border, lamp,\n"
       "            case), each designed with --seeds seeds (fast, 20 s each) and every design re-traced\n"
       "            with a fresh seed; the targets' problem files are written to DIR/targets\n"
+      "            (--optimizer NAME: the runs' algorithm instead of the problem's)\n"
       "Writes DIR/TABLE.md and DIR/TABLE.csv with the paper's figures beside ours. Ctrl-C stops the current\n"
       "run, skips the rest and writes what is done.");
   auto options = std::make_shared<ExperimentOptions>();
@@ -737,12 +755,13 @@ void addExperimentCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   command->add_option("--lattice", options->lattice, "unseen: NXxNY, the finest lattice instead of the problem's");
   command->add_option("--method", options->method, "unseen: fast (default) or trace");
+  command->add_option("--optimizer", options->optimizer, "unseen: the algorithm (default: the problem's optimizer block)");
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->callback([options, command] {
     ExperimentOptions run = *options;
     run.commandLine = "reflector experiment " + run.table + " --out " + run.out;
     for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale", "--problem",
-                             "--targets", "--seeds", "--lattice", "--method"}) {
+                             "--targets", "--seeds", "--lattice", "--method", "--optimizer"}) {
       auto* option = command->get_option(name);
       if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + option->as<std::string>();
     }
