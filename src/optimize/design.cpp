@@ -885,11 +885,14 @@ bool Designer::neighbours(std::size_t a, std::size_t b) const {
   const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
   const auto& members = level_->map->members();
   const int nx = level_->lattice->nx();
-  const bool pointless = members[exposed[a]].empty() || members[exposed[b]].empty();
-  // (A rotational profile's knots have no lattice points: a knot and its two neighbours.)
-  if (pointless) return a + 1 >= b && a <= b + 1;
-  for (std::size_t p : members[exposed[a]]) {
-    for (std::size_t q : members[exposed[b]]) {
+  // A rotational profile's knots have no lattice points (members() is empty): a knot and its
+  // two neighbours.
+  auto points = [&](std::size_t i) { return exposed[i] < members.size() ? &members[exposed[i]] : nullptr; };
+  const std::vector<std::size_t>* pa = points(a);
+  const std::vector<std::size_t>* pb = points(b);
+  if (!pa || !pb || pa->empty() || pb->empty()) return a + 1 >= b && a <= b + 1;
+  for (std::size_t p : *pa) {
+    for (std::size_t q : *pb) {
       const int dx = static_cast<int>(p % nx) - static_cast<int>(q % nx), dy = static_cast<int>(p / nx) - static_cast<int>(q / nx);
       if (std::abs(dx) <= 1 && std::abs(dy) <= 1) return true;
     }

@@ -180,6 +180,33 @@ TEST_CASE("the design handed out is the best of every level, and rotational prob
   for (double h : round.heights()) CHECK(h <= 50.05);
 }
 
+TEST_CASE("continuation on a rotational problem scans and hops its profile's knots") {
+  // A profile's knots have no lattice points: scans pair neighbouring knots, hops move a knot
+  // and its neighbours (this crashed on indexing the lattice points until 2026-12-18).
+  Problem circle = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
+    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": 8, "max_ny": 8}, "symmetry": "rotational",
+    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
+    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
+    "optimizer": {"algorithm": "continuation", "max_evaluations": 120000, "tolerance_relative": 0}})",
+                                "round.json", ".");
+  Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
+                 designSettingsFromProblem(circle));
+  round.run();
+  const DesignSnapshot snapshot = round.snapshot();
+  INFO(snapshot.finishReason);
+  CHECK(snapshot.finishReason == "evaluation budget spent");
+  bool scanned = false, hopped = false;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    scanned = scanned || entry.event.rfind("scan", 0) == 0;
+    hopped = hopped || entry.event.find("hop") != std::string::npos;
+  }
+  CHECK(scanned);
+  CHECK(hopped);
+  CHECK(round.bestErrorUsed() < 0.5 * snapshot.initialError);
+  for (double h : round.heights()) CHECK(h <= 50.05);
+}
+
 TEST_CASE("graduated smoothing halves at every doubling and at the finest lattice until it is off") {
   Problem problem = test::smallProblem(R"({"smoothing_deg": 12, "max_passes_per_level": 2, "family_budget": 20})", 4, 8);
   Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
