@@ -349,6 +349,22 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       bestClosed = run.closed;
       result.evaluation = std::move(run.plain);
     }
+    // Cut during the heats (a stop or the clock; no finals ran): the heat that had got lowest
+    // is the result, not the grid's best point, so a run whose clock ends here is handed what
+    // the conic start had found (measured: a 64 × 64 rotational run cut in its heats at 20 s
+    // was handed a grid point worse than its start, and ended at the start).
+    if (!std::isfinite(best) && result.stopped) {
+      const Run* lowestHeat = nullptr;
+      for (const Run& run : heats) {
+        if (std::isfinite(run.value) && !run.parameters.empty() && (!lowestHeat || run.value < lowestHeat->value)) {
+          lowestHeat = &run;
+        }
+      }
+      if (lowestHeat) {
+        bestParameters = lowestHeat->parameters;
+        bestClosed = lowestHeat->closed;
+      }
+    }
   }
   std::uint64_t extraEvaluations = 0, extraRays = 0;
   for (const auto& helper : helpers) {

@@ -230,6 +230,38 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(none.gridSize == 0u);
 }
 
+TEST_CASE("a conic start stopped during its heats hands out its lowest heat, not the grid's best point") {
+  // The trough target, one heat of 5 stages × 2500 evaluations; the stop arrives after the grid
+  // (900) and 1 500 evaluations of the heat's first stage (σ 20°).
+  Fixture whole(test::paperBTrough()), stoppedEarly(test::paperBTrough());
+  ConicStartOptions options;
+  options.caseHeightMm = kCase;
+  options.starts = 1;
+  options.finalists = 1;
+  options.closedRuns = 0;
+  const ConicStartResult gridOnly = [&] {
+    ConicStartOptions none = options;
+    none.schedule.clear();  // the grid alone: its best point is the result
+    Fixture fixture(test::paperBTrough());
+    return conicStart(fixture.evaluator, fixture.map, none);
+  }();
+  Evaluator& evaluator = stoppedEarly.evaluator;
+  const std::uint64_t stopAt = evaluator.evaluations() + 900 + 1500;
+  ConicStartResult cut = conicStart(stoppedEarly.evaluator, stoppedEarly.map, options,
+                                    [&] { return evaluator.evaluations() >= stopAt; });
+  REQUIRE(cut.stopped);
+  CHECK(cut.startsRun == 1u);
+  INFO("grid's best " << gridOnly.evaluation.rawErrorUsed << ", cut " << cut.evaluation.rawErrorUsed);
+  // Plain, the heat's best so far beats the grid's best point (which a cut run used to get).
+  CHECK(cut.evaluation.rawErrorUsed < 0.9 * gridOnly.evaluation.rawErrorUsed);
+  CHECK(stoppedEarly.evaluator.evaluateHeights(cut.heights, 0, 1).rawErrorUsed ==
+        doctest::Approx(cut.evaluation.rawErrorUsed));
+  // Uncut it goes on from there.
+  const ConicStartResult done = conicStart(whole.evaluator, whole.map, options);
+  CHECK_FALSE(done.stopped);
+  CHECK(done.evaluation.rawErrorUsed <= cut.evaluation.rawErrorUsed);
+}
+
 TEST_CASE("a multiresolution conic start: heats on a coarse lattice, the later stages and the result on a finer one") {
   // A paraboloid sampled on 8 × 16; the grid and the heats on 4 × 8, the plain stage on 8 × 16.
   ShapeSpec paraboloid;
