@@ -575,6 +575,21 @@ void runUnseen(const ExperimentOptions& options) {
       throw errorAtKey("experiment", "--lattice", options.lattice + " does not fit the problem: " + error.what());
     }
   }();
+  // The optimizer ends on the start lattice doubled while it fits the finest (geometry/resolution.h):
+  // a target on any other lattice would not be reachable.
+  {
+    const LatticeSize start = startLatticeSize(baseProblem), finestSize = targetLatticeSize(baseProblem);
+    LatticeSize reached = start;
+    while (2 * reached.nx <= finestSize.nx && 2 * reached.ny <= finestSize.ny) reached = {2 * reached.nx, 2 * reached.ny};
+    if (reached.nx != finestSize.nx || reached.ny != finestSize.ny) {
+      const std::string sizes = std::to_string(finestSize.nx) + "x" + std::to_string(finestSize.ny);
+      const std::string why = " is not the start lattice " + std::to_string(start.nx) + "x" + std::to_string(start.ny) +
+                              " doubled: the optimizer ends on " + std::to_string(reached.nx) + "x" +
+                              std::to_string(reached.ny) + ", so a target there would not be reachable";
+      if (finest) throw errorAtKey("experiment", "--lattice", sizes + why);
+      throw errorAtKey(problemFile.string(), "grid.max_nx", "the finest lattice " + sizes + why);
+    }
+  }
   const double seconds = options.maxSeconds >= 0 ? options.maxSeconds : method == SimulationMethod::Fast ? kFastSeconds
                                                                                                          : kTraceSeconds;
   const std::filesystem::path dir = std::filesystem::path(options.out) / "targets";
