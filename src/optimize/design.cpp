@@ -1038,15 +1038,7 @@ bool Designer::hop(int pass) {
       chainBestError_[0] = bestHere ? bestErrorUsed_ : current_.rawErrorUsed;
       chainsStarted_ = true;
       chain_ = 1;
-      std::vector<std::string> warnings;
-      const ReflectorSurface start = surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);
-      const std::vector<double> startParameters = level_->map->parametersFromHeights(start.heights());
-      const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
-      for (std::size_t i = 0; i < parameters_.size(); ++i) parameters_[i] = std::clamp(startParameters[exposed[i]], 0.0, problem_.caseHeightMm);
-      level_->wrapper->setParameters(parameters_);
-      evaluator_->setSmoothing(kHopSmoothingDeg);
-      hopping_ = true;
-      hopEvent_ = "second start (the start shape)";
+      fromStartShape(0.0, pass, "second start (the start shape)");
       return true;
     }
     chain_ = 1 - chain_;
@@ -1054,24 +1046,11 @@ bool Designer::hop(int pass) {
     // shape, every parameter moved by kRestartMm × a normal deviate (on free-form 4 × 8 targets
     // the hops of a stuck chain rarely leave its basin; measured in the README).
     if (chain_ == 1 && spec.restartHops > 0 && ++hopsSinceBest_[1] > spec.restartHops) {
-      std::vector<std::string> warnings;
-      const ReflectorSurface start = surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);
-      const std::vector<double> startParameters = level_->map->parametersFromHeights(start.heights());
-      const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
-      Rng random(passSeed(spec.seed, pass), 0x72657374);  // "rest"
-      for (std::size_t i = 0; i < parameters_.size(); ++i) {
-        const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
-        const double offset = kRestartMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
-        parameters_[i] = std::clamp(startParameters[exposed[i]] + offset, 0.0, problem_.caseHeightMm);
-      }
       chainBestParameters_[1].clear();
       chainBestError_[1] = 0.0;
       scannedError_[1] = 0.0;
       hopsSinceBest_[1] = 0;
-      level_->wrapper->setParameters(parameters_);
-      evaluator_->setSmoothing(kHopSmoothingDeg);
-      hopping_ = true;
-      hopEvent_ = "restart (chain 1)";
+      fromStartShape(kRestartMm, pass, "restart (chain 1)");
       return true;
     }
   }
@@ -1096,6 +1075,27 @@ bool Designer::hop(int pass) {
   hopping_ = true;
   hopEvent_ = chainsStarted_ ? "hop (chain " + std::to_string(chain_) + ")" : "hop";
   return true;
+}
+
+void Designer::fromStartShape(double sigmaMm, int pass, const std::string& event) {
+  std::vector<std::string> warnings;
+  const ReflectorSurface start =
+      surfaceFromShape(problem_, problem_.start, {level_->lattice->nx(), level_->lattice->ny()}, warnings);
+  const std::vector<double> startParameters = level_->map->parametersFromHeights(start.heights());
+  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+  Rng random(passSeed(settings_.optimizer.seed, pass), 0x72657374);  // "rest"
+  for (std::size_t i = 0; i < parameters_.size(); ++i) {
+    double offset = 0.0;
+    if (sigmaMm > 0.0) {
+      const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
+      offset = sigmaMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+    }
+    parameters_[i] = std::clamp(startParameters[exposed[i]] + offset, 0.0, problem_.caseHeightMm);
+  }
+  level_->wrapper->setParameters(parameters_);
+  evaluator_->setSmoothing(kHopSmoothingDeg);
+  hopping_ = true;
+  hopEvent_ = event;
 }
 
 bool Designer::cutBestBetter() const {

@@ -216,6 +216,10 @@ class Designer {
   // without a gain of kMinimumGain restarts it instead (the start shape, every parameter moved
   // by kRestartMm × a normal deviate, its best forgotten). hopEvent_ names what it did.
   bool hop(int pass);
+  // A chain's (re)start for hop(): the start shape on this lattice, every parameter moved by
+  // sigmaMm × a normal deviate (seeded by the pass; 0: unmoved), the schedule from
+  // kHopSmoothingDeg, hopEvent_ = event.
+  void fromStartShape(double sigmaMm, int pass, const std::string& event);
   // Scans (continuation, fast method, at most kScanMaxParameters parameters): planScan, at the
   // end of a schedule at the finest lattice, makes the next pass a scan unless the last scan
   // found nothing and the best design has not moved since; runScan evaluates the best design
