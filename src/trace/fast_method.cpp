@@ -106,10 +106,12 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
           });
         }
       }
-      // The intensity at each midpoint sample of a column that straddles the horizon, looked up
-      // once here instead of at every evaluation (measured: 60 % of a measured lamp's fast
-      // evaluation went into these lookups).
-      sampleIntensity_.resize(cells * static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+      // Per column that straddles the horizon, the running flux of its midpoint samples from
+      // cos γ_lo down, looked up once here instead of at every evaluation (measured: 60 % of a
+      // measured lamp's fast evaluation went into these lookups), so that a straddling column
+      // costs O(1): the samples wholly in view, plus the straddling one's leaving share.
+      const std::size_t stride = static_cast<std::size_t>(n) + 1;
+      samplePrefixFlux_.assign(cells * static_cast<std::size_t>(n) * stride, 0.0);
       for (std::size_t i = 0; i < grid_.cCount(); ++i) {
         const CellBounds cBounds = cellBounds(grid_, i, 0);
         for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
@@ -117,10 +119,11 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
           const double cosLo = cosGammaLo_[j], cosHi = cosGammaHi_[j];
           for (int a = 0; a < n; ++a) {
             const double cDeg = cBounds.cLoDeg + (cBounds.cHiDeg - cBounds.cLoDeg) * (a + 0.5) / n;
+            double* prefix = &samplePrefixFlux_[(k * n + a) * stride];
             for (int b = 0; b < n; ++b) {
               const double cosGamma = cosLo + (cosHi - cosLo) * (b + 0.5) / n;
-              sampleIntensity_[(k * n + a) * n + b] =
-                  lamp_.intensity(directionFromCGamma(cDeg, degrees(std::acos(cosGamma))));
+              prefix[b + 1] = prefix[b] + lamp_.intensity(directionFromCGamma(cDeg, degrees(std::acos(cosGamma)))) *
+                                              omega_[k] / (n * n);
             }
           }
         }
@@ -198,14 +201,12 @@ void FastSimulator::computeDirectFromHorizon() {
         } else if (escape <= cosHi) {
           flux += columnFlux_[k * n + a];
         } else {
-          // The column's midpoint samples, the one that straddles γ* cut to its leaving part.
-          const double* intensity = &sampleIntensity_[(k * n + a) * n];
-          for (int b = 0; b < n; ++b) {
-            const double upper = cosLo + (cosHi - cosLo) * b / n, lower = cosLo + (cosHi - cosLo) * (b + 1) / n;
-            if (escape >= upper) break;
-            const double share = (upper - std::max(lower, escape)) / (upper - lower);
-            flux += share * intensity[b] * omega_[k] / (n * n);
-          }
+          // The column's midpoint samples above γ* (in view), and the one that straddles γ* cut
+          // to its leaving part: γ* lies `position` samples below cos γ_lo, 0 < position < n.
+          const double* prefix = &samplePrefixFlux_[(k * n + a) * (n + 1)];
+          const double position = (cosLo - escape) / (cosLo - cosHi) * n;
+          const int b = std::clamp(static_cast<int>(position), 0, n - 1);
+          flux += prefix[b] + (position - b) * (prefix[b + 1] - prefix[b]);
         }
       }
       directFlux_[k] = flux;

@@ -112,7 +112,7 @@ class FastSimulator {
   bool sceneStale_ = false;                 // mesh_ moved since scene_ was last refit
   std::vector<double> cosGammaLo_, cosGammaHi_;  // per γ cell, cos of its lower and upper edge
   std::vector<double> columnFlux_;  // measured lamps: per cell and C sample, the unoccluded flux of that column (lm)
-  std::vector<double> sampleIntensity_;  // measured lamps: per cell, C sample and cos γ sample, the lamp's intensity (cd)
+  std::vector<double> samplePrefixFlux_;  // measured lamps: per cell and C sample, n + 1 running fluxes over its cos γ samples (lm)
   std::vector<double> unoccludedFlux_;      // lm per cell, the lamp's flux into the cell
   std::vector<float> occlusionDirections_;   // xyz per classifying ray, occlusionSamples² per cell
   std::vector<float> visibilityDirections_;  // xyz per visibility ray, visibilitySamples² per cell

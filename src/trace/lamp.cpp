@@ -117,6 +117,32 @@ LampSampler::LampSampler(const Lamp& lamp) : lamp_(lamp) {
   intensityScale_ = lamp_.fluxLm > 0.0 ? lamp_.fluxLm / ownFlux : 1.0;
   emittedFluxLm_ = intensityScale_ * ownFlux;
 
+  rotational_ = true;
+  for (std::size_t i = 1; i < s && rotational_; ++i) {
+    for (std::size_t j = 0; j < t && rotational_; ++j) rotational_ = m.at(i, j) == m.at(0, j);
+  }
+  if (rotational_) {
+    // In radians, scaled to the lamp's flux, with each bracket's slope: no division per read.
+    for (double gamma : m.gammaAngles) {
+      profileGamma_.push_back(radians(gamma));
+      profile_.push_back(intensityScale_ * interpolate(m, m.cAngles[0], gamma));
+    }
+    for (std::size_t j = 0; j + 1 < t; ++j) {
+      profileSlope_.push_back((profile_[j + 1] - profile_[j]) / (profileGamma_[j + 1] - profileGamma_[j]));
+    }
+    profileLo_ = radians(firstEdge);
+    profileHi_ = radians(lastEdge);
+    if (t > 1) {
+      const double step = (m.gammaAngles[t - 1] - m.gammaAngles[0]) / static_cast<double>(t - 1);
+      bool even = step > 0.0;
+      for (std::size_t j = 0; j < t && even; ++j) {
+        even = std::abs(m.gammaAngles[j] - (m.gammaAngles[0] + static_cast<double>(j) * step)) <= 1e-9 * step;
+      }
+      profileInverseStep_ = even ? 1.0 / radians(step) : 0.0;
+    }
+  }
+
+
   // Vose's alias table: each slot holds its own patch with aliasProbability_, else alias_.
   const std::size_t n = patches_.size();
   aliasProbability_.assign(n, 1.0);
@@ -146,8 +172,28 @@ LampSampler::LampSampler(const Lamp& lamp) : lamp_(lamp) {
 
 double LampSampler::intensity(const Vec3& direction) const {
   if (!lamp_.distribution) return emittedFluxLm_ / (4.0 * kPi);
+  const double lengthSquared = glm::dot(direction, direction);
+  if (rotational_ && lengthSquared > 0.0) return rotationalIntensity(-direction.z / std::sqrt(lengthSquared));
   CGammaAngles angles = cGammaFromDirection(direction);
   return intensityScale_ * reflector::interpolate(*lamp_.distribution, angles.cDeg, angles.gammaDeg);
+}
+
+double LampSampler::rotationalIntensity(double cosGamma) const {
+  const double gamma = std::acos(std::clamp(cosGamma, -1.0, 1.0));
+  const std::vector<double>& g = profileGamma_;
+  const std::size_t t = g.size();
+  if (gamma <= g[0]) return gamma >= profileLo_ ? profile_[0] : 0.0;
+  if (gamma >= g[t - 1]) return gamma <= profileHi_ ? profile_[t - 1] : 0.0;
+  std::size_t j0;
+  if (profileInverseStep_ > 0.0) {
+    j0 = std::min(t - 2, static_cast<std::size_t>((gamma - g[0]) * profileInverseStep_));
+    // Rounding next to a sample angle: the bracket interpolate() takes.
+    while (j0 > 0 && gamma < g[j0]) --j0;
+    while (j0 + 2 < t && gamma >= g[j0 + 1]) ++j0;
+  } else {
+    j0 = static_cast<std::size_t>(std::upper_bound(g.begin(), g.end(), gamma) - g.begin()) - 1;
+  }
+  return profile_[j0] + profileSlope_[j0] * (gamma - g[j0]);
 }
 
 std::vector<double> LampSampler::cellFluxes(const CGammaMatrix& grid) const {

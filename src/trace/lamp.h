@@ -71,6 +71,15 @@ class LampSampler {
   static double patchFlux(const Patch& patch);
   Vec3 samplePatch(const Patch& patch, Rng& rng) const;
 
+  // A distribution the same in every C plane (one plane, or all planes equal) is read from
+  // its γ profile: no C angle (atan2) and, with evenly spaced γ angles, no search; the same
+  // values as interpolate() to rounding.
+  double rotationalIntensity(double cosGamma) const;
+  bool rotational_ = false;
+  std::vector<double> profileGamma_, profile_, profileSlope_;  // γ (rad), cd (scaled), cd/rad
+  double profileLo_ = 0, profileHi_ = kPi;  // γ edges (rad) beyond which the lamp is dark
+  double profileInverseStep_ = 0;           // > 0: 1 / the even γ spacing (1/rad)
+
   Lamp lamp_;
   double emittedFluxLm_ = 0;
   double intensityScale_ = 1;  // multiplies the distribution's candela

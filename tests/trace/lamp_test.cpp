@@ -97,6 +97,47 @@ TEST_CASE("Lamp: a positive flux rescales a measured distribution") {
         doctest::Approx(500.0 / own.emittedFlux()));
 }
 
+TEST_CASE("Lamp: a distribution alike in every C plane reads its γ profile as interpolate() does") {
+  // Evenly spaced γ from 0 to 90 (a downlight file: dark above its last edge), unevenly
+  // spaced γ over the sphere, each as one C plane and as 8 identical planes; directions not
+  // unit, at the sample angles, between them, at the poles and beyond the last edge.
+  auto profile = [](const std::vector<double>& gammas, int planes) {
+    CGammaMatrix m;
+    for (int i = 0; i < planes; ++i) m.cAngles.push_back(45.0 * i);
+    m.gammaAngles = gammas;
+    for (int i = 0; i < planes; ++i) {
+      for (double g : gammas) m.values.push_back(20.0 + 100.0 * std::sin(radians(g) * 0.9) + 0.3 * g);
+    }
+    return m;
+  };
+  std::vector<double> even, uneven = {0, 3, 10, 25, 40, 60, 80, 90, 120, 150, 175, 180};
+  for (int k = 0; k <= 18; ++k) even.push_back(5.0 * k);
+  for (const auto& gammas : {even, uneven}) {
+    for (int planes : {1, 8}) {
+      CAPTURE(gammas.size());
+      CAPTURE(planes);
+      CGammaMatrix m = profile(gammas, planes);
+      LampSampler sampler(Lamp{.positionMm = {}, .fluxLm = 0.0, .distribution = m, .radiusMm = 0.0});
+      std::vector<double> probes;
+      for (double g : gammas) probes.insert(probes.end(), {g, g + 1e-9, g - 1e-9, g + 2.5, g + 0.37});
+      probes.insert(probes.end(), {0.0, 91.0, 92.4, 97.0, 179.99, 180.0});
+      int dark = 0;
+      for (double g : probes) {
+        if (g < 0.0 || g > 180.0) continue;
+        for (double c : {0.0, 17.0, 200.0}) {
+          Vec3 d = 3.7 * directionFromCGamma(c, g);
+          CGammaAngles angles = cGammaFromDirection(d);
+          double expected = interpolate(m, angles.cDeg, angles.gammaDeg);
+          CAPTURE(g);
+          CHECK(sampler.intensity(d) == doctest::Approx(expected).epsilon(1e-9));
+          if (expected == 0.0) ++dark;
+        }
+      }
+      CHECK((dark > 0) == (gammas.back() == 90.0));  // beyond the downlight's last edge (92.5°)
+    }
+  }
+}
+
 TEST_CASE("Lamp: a spherical lamp starts rays on its surface, leaving outwards") {
   Lamp lamp;
   lamp.positionMm = {1, 2, 3};
