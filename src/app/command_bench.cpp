@@ -86,7 +86,9 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
   return figures;
 }
 
-double measureFastEvaluations(double seconds, const FastOptions& fastOptions) {
+// everyVertex: every interior vertex moves at every evaluation (no triangle is replayed from
+// the fast method's per-triangle cache), as in a conic start; else one, as in a scan.
+double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bool everyVertex = false) {
   // The optimizer's kind of surface: the border at z = 0, the inside at 30 mm (a height field,
   // so the direct light's visibility is exact unless fastOptions turns that off).
   TriangleMeshView mesh = lattice(16, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
@@ -102,8 +104,16 @@ double measureFastEvaluations(double seconds, const FastOptions& fastOptions) {
   double elapsed = 0.0;
   while (elapsed < seconds) {
     // Move one interior vertex, as the optimizer does, then evaluate.
-    std::size_t vertex = (1 + (evaluations / 14) % 14) * 16 + 1 + evaluations % 14;  // interior only
-    positions[3 * vertex + 2] = 30.0f + static_cast<float>(evaluations % 5);
+    if (everyVertex) {
+      for (std::size_t row = 1; row < 15; ++row) {
+        for (std::size_t column = 1; column < 15; ++column) {
+          positions[3 * (row * 16 + column) + 2] = 30.0f + static_cast<float>((evaluations + row + column) % 5);
+        }
+      }
+    } else {
+      std::size_t vertex = (1 + (evaluations / 14) % 14) * 16 + 1 + evaluations % 14;  // interior only
+      positions[3 * vertex + 2] = 30.0f + static_cast<float>(evaluations % 5);
+    }
     simulator.updatePositions(positions);
     checksum += simulator.evaluate().reflectedFlux;
     ++evaluations;
@@ -217,6 +227,8 @@ void addBenchCommand(CLI::App& app) {
     }
     report["fast_evaluations_per_s_16x16_1_thread"] = measureFastEvaluations(1.0, FastOptions{.threads = 1});
     report["fast_evaluations_per_s_16x16"] = measureFastEvaluations(1.0, FastOptions{});
+    report["fast_evaluations_per_s_16x16_every_vertex_1_thread"] =
+        measureFastEvaluations(1.0, FastOptions{.threads = 1}, true);
     // The adaptive split trades accuracy for speed; its accuracy is not what the tests check.
     report["fast_evaluations_per_s_16x16_adaptive_1_cell"] = measureFastEvaluations(1.0, FastOptions{.footprintCells = 1.0});
     report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"] =
@@ -249,6 +261,9 @@ void addBenchCommand(CLI::App& app) {
                 "(3 x 3 sub-triangles)\n",
                 report["fast_evaluations_per_s_16x16_1_thread"].get<double>(),
                 report["fast_evaluations_per_s_16x16"].get<double>(), allThreads);
+    std::printf("                             %.0f evaluations/s (1 thread, every interior vertex moved at every "
+                "evaluation: no triangle replayed)\n",
+                report["fast_evaluations_per_s_16x16_every_vertex_1_thread"].get<double>());
     std::printf("                             %.0f evaluations/s (adaptive split, footprints <= 1 cell; less accurate)\n",
                 report["fast_evaluations_per_s_16x16_adaptive_1_cell"].get<double>());
     std::printf("                             %.0f evaluations/s (1 thread, the direct light by occlusion rays instead of "

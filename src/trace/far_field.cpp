@@ -94,11 +94,24 @@ CellSplatter::CellSplatter(const CGammaMatrix& grid)
 }
 
 bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vector<double>& cellFlux) const {
+  return splatTo(d, solidAngle, flux, [&cellFlux](std::size_t k, double value) { cellFlux[k] += value; });
+}
+
+bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vector<double>& cellFlux,
+                         std::vector<Deposit>& record) const {
+  return splatTo(d, solidAngle, flux, [&cellFlux, &record](std::size_t k, double value) {
+    cellFlux[k] += value;
+    record.push_back({static_cast<std::uint32_t>(k), value});
+  });
+}
+
+template <class Add>
+bool CellSplatter::splatTo(const Vec3& d, double solidAngle, double flux, Add&& add) const {
   const std::size_t centre = locator_.cellOf(d);
   const double halfSide = 0.5 * std::sqrt(std::max(solidAngle, 0.0));
   if (halfSide == 0.0) {
     if (centre == CellLocator::kOutside) return false;
-    cellFlux[centre] += flux;
+    add(centre, flux);
     return true;
   }
   // The square's γ range [γ − h, γ + h] in cosines, cos(γ ∓ h) = cos γ cos h ± sin γ sin h
@@ -115,7 +128,7 @@ bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vec
   const double cosLo = std::min(cosTop, cosGammaEdges_.front()), cosHi = std::max(cosBottom, cosGammaEdges_.back());
   if (!(cosLo > cosHi)) {
     if (centre == CellLocator::kOutside) return false;
-    cellFlux[centre] += flux;
+    add(centre, flux);
     return true;
   }
   const double normalization = (gammaEdgesRad_.front() == 0.0 ? cosLo : cosTop) -
@@ -134,7 +147,7 @@ bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vec
     const std::size_t jCentre = centre % gammaCount_;
     if (cosTop <= cosGammaEdges_[jCentre] && cosBottom >= cosGammaEdges_[jCentre + 1]) {
       if (cCount_ == 1) {
-        cellFlux[centre] += flux;
+        add(centre, flux);
         return true;
       }
       if (halfC < 0.25 && cEdgesRad_[iCentre + 1] - cEdgesRad_[iCentre] < 0.5 * kPi) {
@@ -144,7 +157,7 @@ bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vec
         const double pastLower = cEdgeCos_[iCentre] * d.y - cEdgeSin_[iCentre] * d.x;
         const double beforeUpper = cEdgeSin_[iNext] * d.x - cEdgeCos_[iNext] * d.y;
         if (pastLower >= reach && beforeUpper >= reach) {
-          cellFlux[centre] += flux;
+          add(centre, flux);
           return true;
         }
       }
@@ -161,8 +174,8 @@ bool CellSplatter::splat(const Vec3& d, double solidAngle, double flux, std::vec
   }
   // Overlaps in C; the whole ring near a pole.
   auto deposit = [&](std::size_t i, double cWeight) {
-    double* row = cellFlux.data() + i * gammaCount_ + jFirst;
-    for (std::size_t g = 0; g < gammaCells; ++g) row[g] += cWeight * gammaWeights[g];
+    const std::size_t row = i * gammaCount_ + jFirst;
+    for (std::size_t g = 0; g < gammaCells; ++g) add(row + g, cWeight * gammaWeights[g]);
   };
   if (cCount_ == 1) {
     deposit(0, 1.0);

@@ -84,8 +84,18 @@ class CellSplatter {
   // Adds flux to cellFlux (C-major, grid-sized); returns false (and adds nothing) when the
   // centre lies outside the grid's γ cells.
   bool splat(const Vec3& direction, double solidAngle, double flux, std::vector<double>& cellFlux) const;
+  // The same, and appends each addition (cell, flux) to record in the order it was made:
+  // replaying record onto the same buffer adds exactly what this call added.
+  struct Deposit {
+    std::uint32_t cell;
+    double flux;
+  };
+  bool splat(const Vec3& direction, double solidAngle, double flux, std::vector<double>& cellFlux,
+             std::vector<Deposit>& record) const;
 
  private:
+  template <class Add>
+  bool splatTo(const Vec3& direction, double solidAngle, double flux, Add&& add) const;
   CellLocator locator_;
   std::size_t cCount_, gammaCount_;
   std::vector<double> cEdgesRad_;      // s + 1 ascending edges, cEdgesRad_[s] = cEdgesRad_[0] + 2π

@@ -1,6 +1,7 @@
 #include "trace/fast_method.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -48,6 +49,7 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   if (options.occlusionSamples < 1) throw errorAtKey("fast method", "occlusion_samples", "must be >= 1");
   if (options.visibilitySamples < 1) throw errorAtKey("fast method", "visibility_samples", "must be >= 1");
   omega_ = cellSolidAngles(grid_);
+  triangleCache_.resize(mesh_.triangleCount());
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
   const std::size_t cells = omega_.size();
@@ -176,16 +178,17 @@ void FastSimulator::computeDirectFromHorizon() {
   for (std::size_t i = 0; i < cCount; ++i) {
     const CellBounds cBounds = cellBounds(grid_, i, 0);
     const double cStepRad = radians(cBounds.cHiDeg - cBounds.cLoDeg) / n;
+    // Per azimuth a the cell's directions leave for cos γ > escapeCosine: all (for every a when
+    // the largest is ≤ cos γ_hi), none (the smallest ≥ cos γ_lo) or a part.
+    double lowestEscape = horizon_->escapeCosine(i * n), highestEscape = lowestEscape;
+    for (int a = 1; a < n; ++a) {
+      lowestEscape = std::min(lowestEscape, horizon_->escapeCosine(i * n + a));
+      highestEscape = std::max(highestEscape, horizon_->escapeCosine(i * n + a));
+    }
     for (std::size_t j = 0; j < gammaCount; ++j) {
       const std::size_t k = i * gammaCount + j;
       const double cosLo = cosGammaLo_[j], cosHi = cosGammaHi_[j];
-      // Per azimuth a the cell's directions leave for cos γ > escapeCosine: all, none or a part.
-      bool whole = true, none = true;
-      for (int a = 0; a < n; ++a) {
-        const double escape = horizon_->escapeCosine(i * n + a);
-        whole = whole && escape <= cosHi;
-        none = none && escape >= cosLo;
-      }
+      const bool whole = highestEscape <= cosHi, none = lowestEscape >= cosLo;
       if (whole) {
         directFlux_[k] = unoccludedFlux_[k];
         continue;
@@ -328,6 +331,31 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
   samples.resize(static_cast<std::size_t>(maxSubdivision * maxSubdivision));
 
   for (std::size_t t = firstTriangle; t < endTriangle; ++t) {
+    // A triangle whose corners have not moved since it was last computed adds what it added
+    // then, replayed in the same order: the same sums bit for bit as computing it again.
+    TriangleCache& cache = triangleCache_[t];
+    std::array<float, 9> corners;
+    for (int v = 0; v < 3; ++v) {
+      const float* position = &mesh_.positions[3 * static_cast<std::size_t>(mesh_.indices[3 * t + v])];
+      corners[3 * v] = position[0];
+      corners[3 * v + 1] = position[1];
+      corners[3 * v + 2] = position[2];
+    }
+    const bool moved = cache.corners != corners;
+    if (cache.recorded && !moved) {
+      for (double flux : cache.sampleFlux) total += flux;
+      for (const CellSplatter::Deposit& deposit : cache.deposits) cellFlux[deposit.cell] += deposit.flux;
+      continue;
+    }
+    // Recording costs ~15 % of a triangle's time: a triangle that moved at each of its last
+    // two evaluations (all of them do in a conic start) is computed without it until it stays.
+    cache.movedInARow = moved ? std::min(cache.movedInARow + 1, 2) : 0;
+    cache.corners = corners;
+    cache.recorded = cache.movedInARow < 2;
+    cache.sampleFlux.clear();
+    cache.deposits.clear();
+    const bool record = cache.recorded;
+
     const Vec3 a = mesh_.vertex(mesh_.indices[3 * t]) - lampPosition;
     const Vec3 b = mesh_.vertex(mesh_.indices[3 * t + 1]) - lampPosition;
     const Vec3 c = mesh_.vertex(mesh_.indices[3 * t + 2]) - lampPosition;
@@ -376,7 +404,13 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
       double intensity = isotropic ? isotropicIntensity : lamp_.intensity(d);
       double flux = intensity * samples[k].weight * scale;
       total += flux;
-      splatter_.splat(d - 2.0 * glm::dot(d, normal) * normal, samples[k].weight * scale, factor * flux, cellFlux);
+      const Vec3 mirrored = d - 2.0 * glm::dot(d, normal) * normal;
+      if (record) {
+        cache.sampleFlux.push_back(flux);
+        splatter_.splat(mirrored, samples[k].weight * scale, factor * flux, cellFlux, cache.deposits);
+      } else {
+        splatter_.splat(mirrored, samples[k].weight * scale, factor * flux, cellFlux);
+      }
     }
   }
   return total;

@@ -37,6 +37,7 @@
 //
 // For a single-bounce mirror with no shadowing it is exact up to its sampling.
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -84,6 +85,8 @@ class FastSimulator {
   // recomputed when any vertex moved. Throws std::invalid_argument on a count mismatch.
   void updatePositions(const std::vector<float>& positions);
 
+  // Not to be called from two threads at once on one simulator (it keeps a per-triangle
+  // cache; the result does not depend on it).
   FastResult evaluate() const;
 
  private:
@@ -119,6 +122,17 @@ class FastSimulator {
   std::vector<double> visibilityWeights_;    // the lamp's intensity along each visibility ray
   std::vector<double> directFlux_;  // lm per cell
   double directTotal_ = 0;
+  // Per triangle, what depositReflected added for it and the corners it had then (an
+  // optimizer's evaluations mostly move a few vertices: the other triangles are replayed).
+  // Each block of triangles touches only its own entries.
+  struct TriangleCache {
+    bool recorded = false;  // sampleFlux and deposits are those of corners
+    int movedInARow = 0;    // evaluations in a row (up to 2) at which the corners had moved
+    std::array<float, 9> corners{};
+    std::vector<double> sampleFlux;  // each sample's intercepted flux, in order
+    std::vector<CellSplatter::Deposit> deposits;
+  };
+  mutable std::vector<TriangleCache> triangleCache_;
 };
 
 // One-off evaluation.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/rng.h"
 #include "trace/light_tracer.h"
 #include "trace/test_meshes.h"
 
@@ -173,6 +174,48 @@ TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direc
   // Back to the first shape: the first result again, bit for bit.
   simulator.updatePositions(high.positions);
   CHECK(simulator.evaluate().farField.values == before.farField.values);
+}
+
+TEST_CASE("FastMethod: evaluations after moves of a few vertices equal fresh simulators bit for bit") {
+  // The optimizer's pattern: one or two vertices move per evaluation, sometimes back to where
+  // they were (the triangles around the others are replayed from the per-triangle cache).
+  // Fixed and adaptive split, isotropic and measured lamp, 512 triangles (four blocks) on two
+  // threads, a point moved twice in a row, and every vertex moved at once.
+  CGammaMatrix measured = makeGridMatrix(1, 19);
+  for (std::size_t j = 0; j < measured.gammaCount(); ++j) measured.values[j] = 40.0 + 6.0 * static_cast<double>(j);
+  Lamp measuredLamp = isotropicLamp(1000.0, Vec3(0, 0, 10));
+  measuredLamp.distribution = measured;
+  const CGammaMatrix grid = makeGridMatrix(24, 19);
+  for (const Lamp& lamp : {isotropicLamp(1000.0, Vec3(0, 0, 10)), measuredLamp}) {
+    for (double footprint : {0.0, 0.5}) {
+      CAPTURE(footprint);
+      FastOptions options;
+      options.footprintCells = footprint;
+      options.threads = 2;
+      const TriangleMeshView start = shallowDome(17);
+      FastSimulator simulator(start, lamp, 0.9, grid, options);
+      std::vector<float> positions = start.positions;
+      Rng rng(5, 17);
+      for (int step = 0; step < 24; ++step) {
+        CAPTURE(step);
+        const int moved = step == 20 ? 289 : 1 + step % 2;
+        for (int m = 0; m < moved; ++m) {
+          const std::size_t v = moved == 289 ? static_cast<std::size_t>(m)
+                                             : static_cast<std::size_t>(rng.uniform() * 289.0);
+          if (step == 9 && m == 0) continue;  // nothing moves: every triangle replayed
+          positions[3 * v + 2] = static_cast<float>(20.0 + 30.0 * rng.uniform());
+        }
+        simulator.updatePositions(positions);
+        const FastResult result = simulator.evaluate();
+        TriangleMeshView now = start;
+        now.positions = positions;
+        const FastResult fresh = fastFarField(now, lamp, 0.9, grid, options);
+        REQUIRE(result.farField.values == fresh.farField.values);
+        CHECK(result.interceptedFlux == fresh.interceptedFlux);
+        CHECK(result.directFlux == fresh.directFlux);
+      }
+    }
+  }
 }
 
 TEST_CASE("FastMethod: the direct light is the lamp's flux through the opening, exact for open and covered cells") {
