@@ -123,10 +123,8 @@ void runDesign(const DesignOptions& options) {
     settings.optimizer.twoStage = true;
   }
   settings.threads = options.threads;
-  const std::filesystem::path dir(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error || !std::filesystem::is_directory(dir)) throw errorAtKey("design", "--out", "cannot create directory '" + options.out + "'");
+  const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
+  const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
   settings.checkpointPath = checkpointPath;
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
@@ -321,10 +319,8 @@ void addDemoCommand(CLI::App& app) {
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   command->callback([options] {
-    const std::filesystem::path dir(options->out);
-    std::error_code error;
-    std::filesystem::create_directories(dir, error);
-    if (error || !std::filesystem::is_directory(dir)) throw errorAtKey("demo", "--out", "cannot create directory '" + options->out + "'");
+    const OutputDirectory out(options->out, "demo", "--out");
+    const std::filesystem::path& dir = out.path();
     const std::filesystem::path problem = dir / kDemoProblemName;
     writeFileAtomic(problem, kDemoProblemJson);
     DesignOptions run = *options;

@@ -721,12 +721,8 @@ void runExperiment(const ExperimentOptions& options) {
   if (!std::filesystem::is_directory(options.problems)) {
     throw errorAtKey("experiment", "--problems", "no directory '" + options.problems + "'");
   }
-  const std::filesystem::path dir(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error || !std::filesystem::is_directory(dir)) {
-    throw errorAtKey("experiment", "--out", "cannot create directory '" + options.out + "'");
-  }
+  // Made here, gone again if the run fails before it writes anything (a bad --lattice, say).
+  const OutputDirectory dir(options.out, "experiment", "--out");
   // A signal stops the current run (its best so far is measured) and skips the rest; what is
   // done is written.
   StopSignalGuard signals;

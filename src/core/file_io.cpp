@@ -72,6 +72,33 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view content
   }
 }
 
+OutputDirectory::OutputDirectory(const std::filesystem::path& path, const std::string& what, const std::string& key)
+    : path_(path) {
+  // The ancestors that do not exist yet, outermost first.
+  std::error_code error;
+  std::filesystem::path normal = path.lexically_normal();  // "a/b/" and "a/./b" name "a/b"
+  if (!normal.has_filename() && normal.has_parent_path()) normal = normal.parent_path();
+  for (std::filesystem::path missing = normal; !missing.empty() && !std::filesystem::exists(missing, error);
+       missing = missing.parent_path()) {
+    created_.insert(created_.begin(), missing);
+    if (missing == missing.parent_path()) break;
+  }
+  std::filesystem::create_directories(path, error);
+  if (error || !std::filesystem::is_directory(path)) {
+    throw errorAtKey(what, key, "cannot create directory '" + path.string() + "'");
+  }
+}
+
+OutputDirectory::~OutputDirectory() {
+  std::error_code error;
+  for (auto it = created_.rbegin(); it != created_.rend(); ++it) {
+    if (!std::filesystem::exists(*it, error)) continue;
+    if (!std::filesystem::is_empty(*it, error) || error) break;
+    std::filesystem::remove(*it, error);
+    if (error) break;
+  }
+}
+
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace reflector {
 
@@ -20,6 +21,23 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = k
 // Writes content to path atomically. Throws InputError naming the path when the directory
 // does not exist or cannot be written; the target is then untouched.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content);
+
+// An output directory made for one command: the constructor creates it with its missing
+// ancestors (throws InputError naming `what` and `key`, e.g. "experiment" and "--out", when it
+// cannot); the destructor removes again, deepest first, those it created that are still empty,
+// so a command that fails before writing anything leaves no trace behind.
+class OutputDirectory {
+ public:
+  OutputDirectory(const std::filesystem::path& path, const std::string& what, const std::string& key);
+  ~OutputDirectory();
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<std::filesystem::path> created_;  // outermost first
+};
 
 // Lower-cased extension including the dot (".ies"), or "" when there is none.
 std::string lowerExtension(const std::filesystem::path& path);

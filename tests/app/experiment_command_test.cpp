@@ -232,6 +232,12 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   CHECK(noProblem.exitCode == 2);
   CHECK(noProblem.output.find("--problem") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "targets"));
+  // An --out that did not exist is not left behind, empty, by a rejected run.
+  for (const char* option : {"--lattice 3x8", "--problem /no/such/problem.json", "--method slow"}) {
+    CAPTURE(option);
+    CHECK(runReflector("experiment unseen --out " + quoted(dir / "new" / "out") + " " + option).exitCode == 2);
+    CHECK_FALSE(std::filesystem::exists(dir / "new"));
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -45,3 +45,31 @@ TEST_CASE("lowerExtension") {
   CHECK(lowerExtension("a/b/Lamp.IES") == ".ies");
   CHECK(lowerExtension("noext") == "");
 }
+
+TEST_CASE("OutputDirectory creates the missing directories and removes those still empty") {
+  auto dir = test::freshTempDir("file-io");
+  {
+    // Nothing written: the three levels it made go again, the existing parent stays.
+    OutputDirectory out(dir / "a" / "b" / "c/", "test", "--out");
+    CHECK(std::filesystem::is_directory(dir / "a" / "b" / "c"));
+  }
+  CHECK(std::filesystem::exists(dir));
+  CHECK_FALSE(std::filesystem::exists(dir / "a"));
+  {
+    // A file in a/b keeps a and a/b; the empty c below it goes.
+    OutputDirectory out(dir / "a" / "b" / "c", "test", "--out");
+    writeFileAtomic(dir / "a" / "b" / "kept.txt", "x");
+  }
+  CHECK(std::filesystem::exists(dir / "a" / "b" / "kept.txt"));
+  CHECK_FALSE(std::filesystem::exists(dir / "a" / "b" / "c"));
+  {
+    // A directory that existed before is never removed, empty or not.
+    std::filesystem::create_directories(dir / "old");
+    OutputDirectory out(dir / "old", "test", "--out");
+  }
+  CHECK(std::filesystem::is_directory(dir / "old"));
+  // A path under a file cannot be a directory: one message naming the key.
+  CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt" / "sub", "test", "--out"),
+                    doctest::Contains("--out"));
+  std::filesystem::remove_all(dir);
+}
