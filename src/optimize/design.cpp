@@ -51,6 +51,7 @@ constexpr std::size_t kScanMaxParameters = 32;  // scans (optimizer.scan_mm) on 
 constexpr double kScanStepMm = 1.0;             // a scan's grid: each height over the case, each pair's offsets
 constexpr std::size_t kScanBatch = 256;         // a scan's evaluations between two stop checks
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
+constexpr std::size_t kConicLatticeVertices = 128;   // … and at most this many free vertices (what an evaluation costs)
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
 constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
 constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
@@ -252,11 +253,18 @@ void Designer::initialize() {
 void Designer::runConicStart() {
   const OptimizerSpec& spec = settings_.optimizer;
   const Vec2 axis(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y);
-  // The finest lattice the doublings reach with at most kConicLatticeParameters parameters.
+  // The finest lattice the doublings reach with at most kConicLatticeParameters parameters and
+  // kConicLatticeVertices free vertices. The biconic has 3–7 parameters whatever the lattice,
+  // so what bounds its grid and heats is an evaluation's cost, the vertices: a rotational
+  // 64 × 64 lattice has 33 parameters but 3 228 free vertices (its heats took 29 s there, on
+  // 8 × 8 they take a fraction of a second).
   Lattice lattice = *level_->lattice;
   while (canDouble(lattice, problem_.grid.maxNx, problem_.grid.maxNy)) {
     Lattice next = lattice.withResolution(2 * lattice.nx(), 2 * lattice.ny());
-    if (ParameterMap(next, problem_.symmetry, axis).parameterCount() > kConicLatticeParameters) break;
+    if (ParameterMap(next, problem_.symmetry, axis).parameterCount() > kConicLatticeParameters ||
+        next.freeCount() > kConicLatticeVertices) {
+      break;
+    }
     lattice = next;
   }
   ParameterMap map(lattice, problem_.symmetry, axis);

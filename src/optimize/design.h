@@ -41,7 +41,7 @@
 //     search stops at 0.47 of the start's error, this at 0.01);
 //   conic start (optimizer.conic_start, default with continuation and the fast method; not in the paper): before
 //     the first pass, the biconic search of conic_start.h: its grid and heats on the finest
-//     lattice with at most 64 parameters, each later stage on the next doubling up to the
+//     lattice with at most 64 parameters and 128 free vertices, each later stage on the next doubling up to the
 //     problem's finest lattice (multiresolution; stages on the finest lattice after the first
 //     refine: σ0 3, 1.5, 0.75, 1000 evaluations each); when it beats the start shape the passes
 //     continue from it on its last stage's lattice (every vertex exposed, σ from 5°), otherwise

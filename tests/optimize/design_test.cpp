@@ -668,6 +668,32 @@ TEST_CASE("the conic start climbs to the problem's finest lattice (multiresoluti
   CHECK(snapshot.finishReason == "evaluation budget spent");
 }
 
+TEST_CASE("a rotational problem's conic start runs its grid and heats on a lattice bounded by its vertices") {
+  // Max 32 × 32 under rotational symmetry: 17 parameters but 812 free vertices; the grid and
+  // heats run on 8 × 8 (52 free vertices; 16 × 16 has 208 > 128), the later stages climb to
+  // 32 × 32, where the search goes on.
+  Problem circle = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
+    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": 32, "max_ny": 32}, "symmetry": "rotational",
+    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
+    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
+    "optimizer": {"algorithm": "continuation", "max_evaluations": 50000, "tolerance_relative": 0}})",
+                                "round.json", ".");
+  Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
+                 designSettingsFromProblem(circle));
+  std::vector<std::string> activity;
+  round.setActivityListener([&](const std::string& line) { activity.push_back(line); });
+  round.run();
+  REQUIRE_FALSE(activity.empty());
+  CHECK(activity.front().rfind("conic start: grid 60/60 on 8x8, best ", 0) == 0);
+  const DesignSnapshot snapshot = round.snapshot();
+  INFO(snapshot.finishReason);
+  REQUIRE(snapshot.history.size() >= 2);
+  CHECK(snapshot.history[1].event == "conic start");
+  CHECK(snapshot.history[1].nx == 32);
+  CHECK(round.lattice().nx() == 32);
+}
+
 TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends where the uninterrupted one does") {
   const ShapeSpec trough = test::paperBTrough();
   // 3 000 evaluations: the grid and part of the heats (a deterministic cut), then passes.
