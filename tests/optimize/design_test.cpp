@@ -42,6 +42,19 @@ std::vector<double> parametersOf(const Problem& problem, const Designer& designe
   Lattice lattice = designer.lattice();
   return ParameterMap(lattice, problem.symmetry).parametersFromHeights(designer.heights());
 }
+
+// A rotational problem: an 80 mm circle, the lamp 10 mm up on its axis, a 40 mm paraboloid
+// target, fast method; lattices 4 × 4 up to maxN × maxN; optimizer: the block's JSON members.
+Problem roundProblem(int maxN, const std::string& optimizer) {
+  const std::string n = std::to_string(maxN);
+  return parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
+    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": )" + n + R"(, "max_ny": )" + n + R"(}, "symmetry": "rotational",
+    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
+    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
+    "optimizer": {)" + optimizer + R"(}})",
+                      "round.json", ".");
+}
 }  // namespace
 
 TEST_CASE("the paper's optimizer recovers a 4-parameter target from a nearby start") {
@@ -166,13 +179,7 @@ TEST_CASE("the design handed out is the best of every level, and rotational prob
   evaluator.setLattice(designer.lattice());
   CHECK(evaluator.evaluateHeights(designer.heights(), 0, 1).errorUsed == doctest::Approx(lowest).epsilon(1e-9));
 
-  Problem circle = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
-    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": 8, "max_ny": 8}, "symmetry": "rotational",
-    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
-    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
-    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
-    "optimizer": {"max_evaluations": 600, "tolerance_relative": 0}})",
-                                "round.json", ".");
+  Problem circle = roundProblem(8, R"("max_evaluations": 600, "tolerance_relative": 0)");
   Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
                  designSettingsFromProblem(circle));
   round.run();
@@ -183,13 +190,7 @@ TEST_CASE("the design handed out is the best of every level, and rotational prob
 TEST_CASE("continuation on a rotational problem scans and hops its profile's knots") {
   // A profile's knots have no lattice points: scans pair neighbouring knots, hops move a knot
   // and its neighbours (this crashed on indexing the lattice points until 2026-12-18).
-  Problem circle = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
-    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": 8, "max_ny": 8}, "symmetry": "rotational",
-    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
-    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
-    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
-    "optimizer": {"algorithm": "continuation", "max_evaluations": 120000, "tolerance_relative": 0}})",
-                                "round.json", ".");
+  Problem circle = roundProblem(8, R"("algorithm": "continuation", "max_evaluations": 120000, "tolerance_relative": 0)");
   Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
                  designSettingsFromProblem(circle));
   round.run();
@@ -672,13 +673,7 @@ TEST_CASE("a rotational problem's conic start runs its grid and heats on a latti
   // Max 32 × 32 under rotational symmetry: 17 parameters but 812 free vertices; the grid and
   // heats run on 8 × 8 (52 free vertices; 16 × 16 has 208 > 128), the later stages climb to
   // 32 × 32, where the search goes on.
-  Problem circle = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 32},
-    "case_height_mm": 50, "grid": {"nx": 4, "ny": 4, "max_nx": 32, "max_ny": 32}, "symmetry": "rotational",
-    "lamp": {"position_mm": [0, 0, 10]}, "start": {"shape": "plane", "height_mm": 25},
-    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}},
-    "target_grid": {"c_count": 8, "gamma_count": 13}, "simulation": {"method": "fast"},
-    "optimizer": {"algorithm": "continuation", "max_evaluations": 50000, "tolerance_relative": 0}})",
-                                "round.json", ".");
+  Problem circle = roundProblem(32, R"("algorithm": "continuation", "max_evaluations": 50000, "tolerance_relative": 0)");
   Designer round(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
                  designSettingsFromProblem(circle));
   std::vector<std::string> activity;
