@@ -142,7 +142,6 @@ LampSampler::LampSampler(const Lamp& lamp) : lamp_(lamp) {
     }
   }
 
-
   // Vose's alias table: each slot holds its own patch with aliasProbability_, else alias_.
   const std::size_t n = patches_.size();
   aliasProbability_.assign(n, 1.0);
