@@ -325,7 +325,9 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
   struct SubSample {
     Vec3 direction;
     double weight;
+    double spread;  // sr added to the footprint: a spherical lamp's mirror image (0 for a point)
   };
+  const double lampRadius = lamp_.lamp().radiusMm;
   // At most maxSubdivision² samples per triangle; no allocation per evaluation.
   thread_local std::vector<SubSample> samples;
   samples.resize(static_cast<std::size_t>(maxSubdivision * maxSubdivision));
@@ -388,14 +390,22 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
           double inverseDistance = 1.0 / std::sqrt(distanceSquared);
           // dω = cos θ dA / r² with cos θ = planeDistance / r.
           double weight = planeDistance * inverseDistance / distanceSquared;
-          samples[count++] = {p * inverseDistance, weight};
+          double spread = 0.0;
+          if (lampRadius > 0.0) {
+            // The lamp seen from p: a disc of angular radius ρ; so is its image in the mirror.
+            // A footprint square of side s convolved with that disc has per-axis variance
+            // s²/12 + ρ²/4: the square of the same variance has side² s² + 3ρ².
+            const double rho = std::asin(std::min(1.0, lampRadius * inverseDistance));
+            spread = 3.0 * rho * rho;
+          }
+          samples[count++] = {p * inverseDistance, weight, spread};
           weightSum += weight;
         }
       }
     }
     if (!(weightSum > 0.0)) {
       // The lamp lies in the triangle's plane: spread the (zero-measure) solid angle evenly.
-      for (std::size_t k = 0; k < count; ++k) samples[k].weight = 1.0;
+      for (std::size_t k = 0; k < count; ++k) samples[k].weight = 1.0;  // (spread kept)
       weightSum = static_cast<double>(count);
     }
     const double scale = solidAngle / weightSum;
@@ -407,9 +417,9 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
       const Vec3 mirrored = d - 2.0 * glm::dot(d, normal) * normal;
       if (record) {
         cache.sampleFlux.push_back(flux);
-        splatter_.splat(mirrored, samples[k].weight * scale, factor * flux, cellFlux, cache.deposits);
+        splatter_.splat(mirrored, samples[k].weight * scale + samples[k].spread, factor * flux, cellFlux, cache.deposits);
       } else {
-        splatter_.splat(mirrored, samples[k].weight * scale, factor * flux, cellFlux);
+        splatter_.splat(mirrored, samples[k].weight * scale + samples[k].spread, factor * flux, cellFlux);
       }
     }
   }

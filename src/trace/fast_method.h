@@ -1,10 +1,17 @@
 #pragma once
-// The paper's fast, approximate light simulation (section 7), for a point lamp.
+// The paper's fast, approximate light simulation (section 7).
 //
 // Hypotheses, as the paper states them: perfectly specular reflector (reflectance R, no
 // other BRDF attenuation), no attenuation with distance, no visibility and hence no
 // interreflections, far field, polygonal reflector. The lamp is a point (isotropic or
-// measured) at any position.
+// measured) at any position — or, beyond the paper, a sphere of radius r (Lamp::radiusMm):
+// seen from a reflector point at distance d it is a disc of angular radius ρ = asin(r / d),
+// and a flat mirror sends its light over the disc's mirror image, so each sub-triangle's
+// footprint below is widened to the square of the same spread (side² Ω + 3ρ²). Without it a
+// paraboloid with the lamp at its focus sends a spike the tracer does not see (measured on
+// assets/problems/circle.json's target: Error_2 against the traced far field 9 192 as a
+// point, 159 with the lamp's extent, the tracer's own noise 25). The direct light (below)
+// still treats the lamp as a point: the opening's edge is sharp.
 //
 // Each triangle reflects the flux the lamp sends into its solid angle. That flux arrives
 // from a region of directions (the triangle's spherical projection from the lamp) and
@@ -77,7 +84,7 @@ struct FastResult {
 
 class FastSimulator {
  public:
-  // reflectance in [0, 1]; the lamp's radius is ignored (a point lamp is a hypothesis).
+  // reflectance in [0, 1]; a lamp's radius widens the reflected footprints (see above).
   FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,
                 const FastOptions& options = {});
 

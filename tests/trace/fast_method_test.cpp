@@ -143,6 +143,51 @@ TEST_CASE("FastMethod and the tracer agree within the noise for a shallow single
   }
 }
 
+TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam as the tracer sees it") {
+  // A point at the focus would leave as one parallel beam; a 6 mm sphere leaves as a cone of
+  // half-angle asin(6 / d) from each point of the dish, which the footprints now carry.
+  const TriangleMeshView dish = test::paraboloidLattice(24, 60.0, 20.0, 80.0);  // focus (0, 0, 60)
+  const CGammaMatrix grid = makeGridMatrix(24, 37);
+  Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 60));
+  lamp.radiusMm = 6.0;
+  TraceOptions options;
+  options.rays = 400000;
+  options.batches = 32;
+  options.grid = grid;
+  options.seed = 11;
+  Material mirror;
+  mirror.reflectance = 0.9;
+  const TraceResult traced = traceFarField(dish, lamp, mirror, options);
+  const FastOptions fastOptions{.subdivision = 6, .directSamples = 12};
+  const FastResult extended = fastFarField(dish, lamp, 0.9, grid, fastOptions);
+  Lamp point = lamp;
+  point.radiusMm = 0.0;
+  const FastResult asPoint = fastFarField(dish, point, 0.9, grid, fastOptions);
+  // The same flux either way: the spread moves light between cells only.
+  CHECK(extended.reflectedFlux == doctest::Approx(asPoint.reflectedFlux).epsilon(1e-12));
+  std::vector<double> omega = cellSolidAngles(grid);
+  double noise = 0.0;
+  for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
+  noise = std::sqrt(noise);
+  const double extendedError = error2(traced.farField, extended.farField), pointError = error2(traced.farField, asPoint.farField);
+  CAPTURE(noise);
+  CAPTURE(extendedError);
+  CAPTURE(pointError);
+  // Measured: traced noise 25, the extended lamp's error 273, the point's 2 281. What is left
+  // is the splatter's fold at the pole (a square reaching over the pole becomes a cap out to
+  // its far edge): its nadir peak 6 598 cd against the traced 9 186, the point's 35 554.
+  CHECK(pointError > 6.0 * extendedError);
+  const double nadir = traced.farField.at(0, 0);
+  CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.35 * nadir);
+  CHECK(asPoint.farField.at(0, 0) > 3.0 * nadir);
+  // 10° off the axis, where only the sphere's spread reaches (the point's: its direct light).
+  for (std::size_t c : {0, 6, 12, 18}) {
+    CAPTURE(c);
+    CHECK(extended.farField.at(c, 2) == doctest::Approx(traced.farField.at(c, 2)).epsilon(0.15));
+    CHECK(asPoint.farField.at(c, 2) < 0.1 * traced.farField.at(c, 2));
+  }
+}
+
 TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direct light included") {
   // The paper's setting: the border at z = 0, the lamp 10 mm up, the dome above it; then a dome
   // that dips below the lamp (a ridge 20 mm out), which shadows part of the opening although no
