@@ -233,6 +233,8 @@ void addBenchCommand(CLI::App& app) {
     report["fast_evaluations_per_s_16x16_adaptive_1_cell"] = measureFastEvaluations(1.0, FastOptions{.footprintCells = 1.0});
     report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"] =
         measureFastEvaluations(1.0, FastOptions{.exactVisibility = false, .threads = 1});
+    report["fast_evaluations_per_s_16x16_bounces_4_1_thread"] =
+        measureFastEvaluations(1.0, FastOptions{.bounces = 4, .threads = 1});
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
@@ -269,6 +271,9 @@ void addBenchCommand(CLI::App& app) {
     std::printf("                             %.0f evaluations/s (1 thread, the direct light by occlusion rays instead of "
                 "the exact height-field horizon)\n",
                 report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"].get<double>());
+    std::printf("                             %.0f evaluations/s (1 thread, simulation.fast_bounces 4: the reflected "
+                "light traced against the reflector, no replay)\n",
+                report["fast_evaluations_per_s_16x16_bounces_4_1_thread"].get<double>());
   });
 }
 

@@ -386,6 +386,7 @@ void runTable3(const ExperimentOptions& options) {
     EvaluatorOptions evaluatorOptions;
     evaluatorOptions.method = SimulationMethod::Fast;
     evaluatorOptions.threads = options.threads;
+    evaluatorOptions.fast = fastOptionsFromProblem(problem);
     Evaluator measure(lampFromProblem(problem), materialFromProblem(problem),
                       targetDistribution(problem, grid, options.threads, SimulationMethod::Fast), problem.caseHeightMm,
                       evaluatorOptions);

@@ -129,11 +129,16 @@ void runSimulate(const SimulateOptions& options) {
       std::cerr << "warning: the fast method is perfectly specular: the Phong diffuse part is ignored\n";
     }
     auto start = std::chrono::steady_clock::now();
-    FastResult result = fastFarField(mesh, lamp, fastReflectance(material), grid);
+    FastResult result = fastFarField(mesh, lamp, fastReflectance(material), grid, fastOptionsFromProblem(problem));
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     output.matrix = result.farField;
     FluxSplit split = fluxSplit(result.farField);
-    std::cout << "method     fast (the paper's approximation: one specular bounce, no visibility)\n";
+    if (problem.simulation.fastBounces == 0) {
+      std::cout << "method     fast (the paper's approximation: one specular bounce, no visibility)\n";
+    } else {
+      std::cout << "method     fast (specular, the reflector's visibility and up to " << problem.simulation.fastBounces
+                << " further bounces: simulation.fast_bounces)\n";
+    }
     std::cout << "flux       emitted " << number(lamp.fluxLm) << " lm: direct " << number(result.directFlux)
               << ", reflected " << number(result.reflectedFlux) << " of " << number(result.interceptedFlux)
               << " intercepted; downward " << number(split.downward) << ", upward " << number(split.upward) << "\n";

@@ -49,6 +49,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   evaluatorOptions.maxBounces = problem.simulation.maxBounces;
   evaluatorOptions.batches = std::max(2, problem.simulation.batches);
   evaluatorOptions.threads = settings.threads;
+  evaluatorOptions.fast = fastOptionsFromProblem(problem);
   Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, evaluatorOptions);
   const std::uint64_t finalSeed = spec.seed + 1000003;
   bool keptStart = false;

@@ -63,6 +63,7 @@ EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& 
   options.maxBounces = problem.simulation.maxBounces;
   options.batches = std::max(2, problem.simulation.batches);
   options.threads = settings.threads;
+  options.fast = fastOptionsFromProblem(problem);
   return options;
 }
 

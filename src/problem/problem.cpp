@@ -464,6 +464,7 @@ class Parser {
     simulation.method = reader.choice("method", "trace", {"trace", "fast"}) == "fast" ? SimulationMethod::Fast : SimulationMethod::Trace;
     simulation.rays = reader.integer("rays", 200000, 1, 1000000000000ull);
     simulation.maxBounces = reader.smallInteger("max_bounces", 50, 1, 10000);
+    simulation.fastBounces = reader.smallInteger("fast_bounces", 0, 0, 1000);
     simulation.seed = reader.integer("seed", 1, 0, ~0ull >> 1);
     simulation.batches = reader.smallInteger("batches", 10, 1, 100000);
     if (static_cast<std::uint64_t>(simulation.batches) > simulation.rays) {

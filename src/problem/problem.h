@@ -32,8 +32,9 @@
 //   target_grid      object: c_count 34 (1..3600), gamma_count 25 (2..1801), gamma_max_deg 90
 //                    (0 < max <= 180): the paper's 34 C × 25 γ over the lower hemisphere
 //   simulation       object: method "trace" | "fast", rays 200000 (>= 1), max_bounces 50
-//                    (1..10000), seed 1 (>= 0), batches 10 (1..rays: independent batches for
-//                    error bars)
+//                    (1..10000), fast_bounces 0 (0..1000: FastOptions::bounces; 0 is the
+//                    paper's fast method, no visibility), seed 1 (>= 0), batches 10 (1..rays:
+//                    independent batches for error bars)
 //   optimizer        object (the inverse design, optimize/design.h; also kept as raw JSON):
 //     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs" |
 //                            "lm" | "continuation" (default "paper": Status-ordered brute force,
@@ -137,6 +138,7 @@ struct SimulationSpec {
   SimulationMethod method = SimulationMethod::Trace;
   std::uint64_t rays = 200000;
   int maxBounces = 50;
+  int fastBounces = 0;  // FastOptions::bounces
   std::uint64_t seed = 1;
   int batches = 10;
 };

@@ -58,6 +58,12 @@ TraceOptions traceOptionsFromProblem(const Problem& problem, const CGammaMatrix&
   return options;
 }
 
+FastOptions fastOptionsFromProblem(const Problem& problem) {
+  FastOptions options;
+  options.bounces = problem.simulation.fastBounces;
+  return options;
+}
+
 LatticeSize startLatticeSize(const Problem& problem) { return {problem.grid.nx, problem.grid.ny}; }
 LatticeSize targetLatticeSize(const Problem& problem) { return {problem.grid.maxNx, problem.grid.maxNy}; }
 
@@ -87,7 +93,7 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   ReflectorSurface surface = surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings);
   if (method == SimulationMethod::Fast) {
     return fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
-                        fastReflectance(materialFromProblem(problem)), grid)
+                        fastReflectance(materialFromProblem(problem)), grid, fastOptionsFromProblem(problem))
         .farField;
   }
   TraceOptions options = traceOptionsFromProblem(problem, grid, threads);
@@ -104,7 +110,8 @@ FarFieldWrapError farFieldWrapError(const Problem& problem, const Lattice& latti
   ReflectorSurface surface(lattice);
   surface.setHeights(unwrappedHeights);
   const Lamp lamp = lampFromProblem(problem);
-  FastSimulator simulator(meshView(surface.mesh()), lamp, fastReflectance(materialFromProblem(problem)), grid);
+  FastSimulator simulator(meshView(surface.mesh()), lamp, fastReflectance(materialFromProblem(problem)), grid,
+                          fastOptionsFromProblem(problem));
   CGammaMatrix unwrapped = simulator.evaluate().farField;
   // Same topology: only the vertex heights change, so the simulator updates in place.
   surface.setHeights(wrappedHeights);

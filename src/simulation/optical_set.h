@@ -9,6 +9,7 @@
 
 #include "geometry/reflector_surface.h"
 #include "problem/problem.h"
+#include "trace/fast_method.h"
 #include "trace/lamp.h"
 #include "trace/light_tracer.h"
 #include "trace/material.h"
@@ -29,6 +30,10 @@ CGammaMatrix targetGridFromProblem(const Problem& problem);
 
 // The problem's simulation block as tracer options on grid (threads: 0 = all cores).
 TraceOptions traceOptionsFromProblem(const Problem& problem, const CGammaMatrix& grid, int threads = 0);
+
+// The problem's fast-method options: FastOptions' defaults but for bounces
+// (simulation.fast_bounces).
+FastOptions fastOptionsFromProblem(const Problem& problem);
 
 // The lattice resolution a shape is built at when none is asked for: the start at grid.nx ×
 // grid.ny (where the optimizer starts), a target shape at max_nx × max_ny (the finest surface

@@ -48,8 +48,10 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   }
   if (options.occlusionSamples < 1) throw errorAtKey("fast method", "occlusion_samples", "must be >= 1");
   if (options.visibilitySamples < 1) throw errorAtKey("fast method", "visibility_samples", "must be >= 1");
+  if (options.bounces < 0) throw errorAtKey("fast method", "bounces", "must be >= 0");
   omega_ = cellSolidAngles(grid_);
   triangleCache_.resize(mesh_.triangleCount());
+  if (options_.bounces > 0) occlusionScene();  // the reflected rays' scene
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
   const std::size_t cells = omega_.size();
@@ -154,6 +156,26 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
   mesh_.positions = positions;
   sceneStale_ = true;
   computeDirect();
+  if (options_.bounces > 0) occlusionScene();  // evaluate() casts the reflected rays into it
+}
+
+bool FastSimulator::litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const {
+  SurfaceHit hit;
+  return !scene_->intersect(lamp, direction, 0.0, distanceMm * (1.0 - 1e-6), hit);
+}
+
+bool FastSimulator::followReflections(Vec3 origin, Vec3& direction, double& carried) const {
+  // Offset along the ray, not the normal: the ray leaves the mirror's lit side.
+  const double tNear = 1e-5 * std::max(1.0, scene_->extentMm());
+  for (int bounce = 0;; ++bounce) {
+    SurfaceHit hit;
+    if (!scene_->intersect(origin, direction, tNear, std::numeric_limits<double>::infinity(), hit)) return true;
+    if (bounce == options_.bounces) return false;
+    origin += hit.distanceMm * direction;
+    const Vec3& normal = scene_->frontNormal(hit.triangle);
+    direction = glm::normalize(direction - 2.0 * glm::dot(direction, normal) * normal);
+    carried *= reflectance_;
+  }
 }
 
 template <class Body>
@@ -313,7 +335,7 @@ void FastSimulator::computeDirect() {
 }
 
 double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t endTriangle,
-                                       std::vector<double>& cellFlux) const {
+                                       std::vector<double>& cellFlux, double& left) const {
   const double factor = reflectance_;
   const Vec3 lampPosition = lamp_.lamp().positionMm;
   const bool isotropic = !lamp_.lamp().distribution;
@@ -322,8 +344,10 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
   const double footprintRad = options_.footprintCells * smallestGammaStepRad_;
   double total = 0.0;
 
+  const bool visibility = options_.bounces > 0;
   struct SubSample {
     Vec3 direction;
+    double distance;  // mm from the lamp
     double weight;
     double spread;  // sr added to the footprint: a spherical lamp's mirror image (0 for a point)
   };
@@ -347,13 +371,13 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
     if (cache.recorded && !moved) {
       for (double flux : cache.sampleFlux) total += flux;
       for (const CellSplatter::Deposit& deposit : cache.deposits) cellFlux[deposit.cell] += deposit.flux;
-      continue;
+      continue;  // (replayed only when bounces = 0, where what leaves is R × intercepted)
     }
     // Recording costs ~15 % of a triangle's time: a triangle that moved at each of its last
     // two evaluations (all of them do in a conic start) is computed without it until it stays.
     cache.movedInARow = moved ? std::min(cache.movedInARow + 1, 2) : 0;
     cache.corners = corners;
-    cache.recorded = cache.movedInARow < 2;
+    cache.recorded = cache.movedInARow < 2 && !visibility;
     cache.sampleFlux.clear();
     cache.deposits.clear();
     const bool record = cache.recorded;
@@ -398,7 +422,7 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
             const double rho = std::asin(std::min(1.0, lampRadius * inverseDistance));
             spread = 3.0 * rho * rho;
           }
-          samples[count++] = {p * inverseDistance, weight, spread};
+          samples[count++] = {p * inverseDistance, distanceSquared * inverseDistance, weight, spread};
           weightSum += weight;
         }
       }
@@ -412,14 +436,20 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
     for (std::size_t k = 0; k < count; ++k) {
       const Vec3& d = samples[k].direction;
       double intensity = isotropic ? isotropicIntensity : lamp_.intensity(d);
-      double flux = intensity * samples[k].weight * scale;
+      const double flux = intensity * samples[k].weight * scale;
+      // With visibility: lit only when the lamp sees the centroid (a tooth in front shadows it).
+      if (visibility && !litFromLamp(lampPosition, d, samples[k].distance)) continue;
       total += flux;
-      const Vec3 mirrored = d - 2.0 * glm::dot(d, normal) * normal;
+      Vec3 mirrored = d - 2.0 * glm::dot(d, normal) * normal;
+      double carried = factor * flux;
+      if (visibility && !followReflections(lampPosition + samples[k].distance * d, mirrored, carried)) continue;
+      const double footprint = samples[k].weight * scale + samples[k].spread;
+      left += carried;
       if (record) {
         cache.sampleFlux.push_back(flux);
-        splatter_.splat(mirrored, samples[k].weight * scale + samples[k].spread, factor * flux, cellFlux, cache.deposits);
+        splatter_.splat(mirrored, footprint, carried, cellFlux, cache.deposits);
       } else {
-        splatter_.splat(mirrored, samples[k].weight * scale + samples[k].spread, factor * flux, cellFlux);
+        splatter_.splat(mirrored, footprint, carried, cellFlux);
       }
     }
   }
@@ -433,17 +463,18 @@ FastResult FastSimulator::evaluate() const {
   const std::size_t triangles = mesh_.triangleCount();
   const std::size_t blocks = (triangles + kTrianglesPerBlock - 1) / kTrianglesPerBlock;
   std::vector<std::vector<double>> blockFlux(blocks);
-  std::vector<double> blockIntercepted(blocks, 0.0);
+  std::vector<double> blockIntercepted(blocks, 0.0), blockLeft(blocks, 0.0);
   auto depositBlock = [&](std::size_t block) {
     blockFlux[block].assign(cellFlux.size(), 0.0);
-    blockIntercepted[block] = depositReflected(block * kTrianglesPerBlock,
-                                               std::min(triangles, (block + 1) * kTrianglesPerBlock), blockFlux[block]);
+    blockIntercepted[block] = depositReflected(block * kTrianglesPerBlock, std::min(triangles, (block + 1) * kTrianglesPerBlock),
+                                               blockFlux[block], blockLeft[block]);
   };
   parallelOver(blocks, depositBlock);
-  double intercepted = 0.0;
+  double intercepted = 0.0, left = 0.0;
   for (std::size_t block = 0; block < blocks; ++block) {
     for (std::size_t k = 0; k < cellFlux.size(); ++k) cellFlux[k] += blockFlux[block][k];
     intercepted += blockIntercepted[block];
+    left += blockLeft[block];
   }
   FastResult result;
   result.farField = grid_;
@@ -451,7 +482,7 @@ FastResult FastSimulator::evaluate() const {
   for (std::size_t k = 0; k < cellFlux.size(); ++k) result.farField.values[k] = std::max(0.0, cellFlux[k]) / omega_[k];
   correctPoles(result.farField);
   result.directFlux = directTotal_;
-  result.reflectedFlux = reflectance_ * intercepted;
+  result.reflectedFlux = options_.bounces > 0 ? left : reflectance_ * intercepted;
   result.interceptedFlux = intercepted;
   return result;
 }

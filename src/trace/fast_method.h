@@ -69,6 +69,16 @@ struct FastOptions {
   // are at most that many cells across), capped at subdivision. 0 splits every triangle
   // into subdivision² (the paper's fixed sampling).
   double footprintCells = 0.0;
+  // Beyond the paper's "no visibility": 0 lets the reflected light through the reflector (the
+  // paper's hypothesis); n ≥ 1 tests each sub-triangle's reflected ray from its centroid
+  // against the reflector (Embree, the BVH refit at every move) and follows it through up to
+  // n further mirror reflections (R each), depositing where it leaves with the same footprint
+  // (a plane mirror keeps a bundle's solid angle); light still blocked after them is dropped.
+  // A sample the lamp does not see (a tooth in front of it) gets no light: it is not counted
+  // as intercepted either.
+  // It costs a ray per sample and turns off the replay of unmoved triangles (a move anywhere
+  // can block or free any triangle's light).
+  int bounces = 0;
   // Threads for the reflected and the direct light (0: all cores). Triangles are split into fixed blocks of
   // kTrianglesPerBlock, each deposited into its own buffer and the buffers added in block
   // order, so the result is the same bit for bit whatever the thread count.
@@ -78,7 +88,7 @@ struct FastOptions {
 struct FastResult {
   CGammaMatrix farField;  // cd
   double directFlux = 0;     // lm leaving unreflected
-  double reflectedFlux = 0;  // lm reflected (R × intercepted)
+  double reflectedFlux = 0;  // lm that leaves after reflections (R × intercepted when bounces = 0)
   double interceptedFlux = 0;  // lm the lamp sends into the triangles' solid angles (exact)
 };
 
@@ -97,9 +107,17 @@ class FastSimulator {
   FastResult evaluate() const;
 
  private:
-  // Adds R × the flux sampled over every triangle into cellFlux at the mirrored directions;
-  // returns the intercepted flux (lm).
-  double depositReflected(std::size_t firstTriangle, std::size_t endTriangle, std::vector<double>& cellFlux) const;
+  // Adds R × the flux sampled over every triangle into cellFlux at the mirrored directions
+  // (followed through further reflections when bounces > 0); returns the intercepted flux (lm)
+  // and adds what leaves to left.
+  double depositReflected(std::size_t firstTriangle, std::size_t endTriangle, std::vector<double>& cellFlux,
+                          double& left) const;
+  // bounces > 0: the ray from origin along direction (unit) through up to bounces further
+  // reflections; false when it is still blocked after them. direction becomes the leaving
+  // one, carried is multiplied by R per reflection.
+  bool followReflections(Vec3 origin, Vec3& direction, double& carried) const;
+  // bounces > 0: whether the lamp's ray along direction (unit) reaches distanceMm unblocked.
+  bool litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const;
   static constexpr std::size_t kTrianglesPerBlock = 128;
   void computeDirect();
   // The direct light from horizon_'s thresholds (its last update succeeded).

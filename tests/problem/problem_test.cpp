@@ -90,6 +90,7 @@ TEST_CASE("defaults") {
   CHECK(problem.simulation.method == SimulationMethod::Trace);
   CHECK(problem.simulation.rays == 200000);
   CHECK(problem.simulation.maxBounces == 50);
+  CHECK(problem.simulation.fastBounces == 0);
   CHECK(problem.simulation.seed == 1);
   CHECK(problem.optimizer.is_object());
   CHECK(problem.lattice().freeCount() == 8);
@@ -150,6 +151,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"simulation\": {\"method\": \"exact\"}"), "key 'simulation.method'", "trace, fast"},
       {problemText("\"simulation\": {\"rays\": 0}"), "key 'simulation.rays'", "[1,"},
       {problemText("\"simulation\": {\"max_bounces\": 0}"), "key 'simulation.max_bounces'", "[1, 10000]"},
+      {problemText("\"simulation\": {\"fast_bounces\": -1}"), "key 'simulation.fast_bounces'", "[0, 1000]"},
       {problemText("\"simulation\": {\"rays\": 5, \"batches\": 10}"), "key 'simulation.batches'", "<= rays"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},
       {problemText("\"optimizer\": 5"), "key 'optimizer'", "must be an object"},

@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "core/error.h"
@@ -13,7 +14,8 @@ using namespace reflector;
 
 namespace {
 
-Problem problemFrom(const std::string& lampAndTarget, const std::filesystem::path& directory) {
+Problem problemFrom(const std::string& lampAndTarget, const std::filesystem::path& directory,
+                    const std::string& simulationKeys = "") {
   std::string text = R"({
     "name": "t",
     "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
@@ -22,7 +24,7 @@ Problem problemFrom(const std::string& lampAndTarget, const std::filesystem::pat
     "material": {"type": "mirror", "reflectance": 0.9},
     "start": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40},
     "target_grid": {"c_count": 12, "gamma_count": 10, "gamma_max_deg": 90},
-    "simulation": {"method": "trace", "rays": 20000, "max_bounces": 20, "seed": 3, "batches": 8},
+    "simulation": {"method": "trace", "rays": 20000, "max_bounces": 20, "seed": 3, "batches": 8)" + simulationKeys + R"(},
     )" + lampAndTarget + "}";
   return parseProblem(text, directory / "t.json", directory);
 }
@@ -82,6 +84,28 @@ TEST_CASE("shapes are sampled at the lattice points and the target is simulated 
   // (Its footprints reach into the cell that straddles the horizon, half of which counts as up.)
   CHECK(fluxSplit(fastTarget).upward < 0.005 * luminousFlux(fastTarget));
   CHECK(luminousFlux(fastTarget) == doctest::Approx(split.downward).epsilon(0.05));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulation.fast_bounces reaches the fast method: the plane's border slopes stop its light as traced") {
+  auto dir = test::freshTempDir("optical-set");
+  const std::string lampAndTarget = R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 200000, "seed": 2})";
+  Problem paper = problemFrom(lampAndTarget, dir);
+  CHECK(fastOptionsFromProblem(paper).bounces == 0);
+  Problem followed = problemFrom(lampAndTarget, dir, R"(, "fast_bounces": 20)");
+  CHECK(fastOptionsFromProblem(followed).bounces == 20);
+  CGammaMatrix grid = makeGridMatrix(12, 19, 0, 180);
+  const double traced = luminousFlux(targetDistribution(paper, grid, 1));
+  const double fastPaper = luminousFlux(targetDistribution(paper, grid, 1, SimulationMethod::Fast));
+  const double fastFollowed = luminousFlux(targetDistribution(followed, grid, 1, SimulationMethod::Fast));
+  CAPTURE(traced);
+  CAPTURE(fastPaper);
+  CAPTURE(fastFollowed);
+  // Measured: traced 928.72 lm, the paper's fast method 942.97 (light reflected into the
+  // slopes leaves through them), followed 928.69.
+  CHECK(std::abs(fastFollowed - traced) < 0.002 * traced);
+  CHECK(fastPaper - traced > 5.0 * std::abs(fastFollowed - traced));
   std::filesystem::remove_all(dir);
 }
 

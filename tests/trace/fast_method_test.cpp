@@ -188,6 +188,58 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   }
 }
 
+TEST_CASE("FastMethod with bounces follows light between a grooved reflector's teeth as the tracer does") {
+  // Radial grooves 12 mm deep every 8 mm over a dome: light hitting a tooth's flank reflects
+  // into the next one. The paper's hypothesis lets it through; bounces follow it.
+  const TriangleMeshView grooved = test::heightFieldLattice(49, -60.0, 60.0, -60.0, 60.0, [](double x, double y) {
+    const double r = std::hypot(x, y);
+    return 45.0 - r * r / 240.0 + 12.0 * std::abs(std::sin(kPi * r / 8.0));
+  });
+  const CGammaMatrix grid = makeGridMatrix(24, 37);
+  const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 20));
+  TraceOptions options;
+  options.rays = 400000;
+  options.batches = 32;
+  options.grid = grid;
+  options.seed = 5;
+  Material mirror;
+  mirror.reflectance = 0.9;
+  const TraceResult traced = traceFarField(grooved, lamp, mirror, options);
+  std::vector<double> omega = cellSolidAngles(grid);
+  double noise = 0.0;
+  for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
+  noise = std::sqrt(noise);
+  const FastResult paper = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4});
+  const FastResult once = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 1});
+  const FastResult followed = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 8});
+  const double paperError = error2(traced.farField, paper.farField), onceError = error2(traced.farField, once.farField),
+               followedError = error2(traced.farField, followed.farField);
+  CAPTURE(noise);
+  CAPTURE(paperError);
+  CAPTURE(onceError);
+  CAPTURE(followedError);
+  CAPTURE(traced.balance.escaped());
+  CAPTURE(paper.directFlux + paper.reflectedFlux);
+  CAPTURE(followed.directFlux + followed.reflectedFlux);
+  // Measured: noise 12.2; the paper's hypothesis 279 (and 1 330 lm leaving a 1 000 lm lamp:
+  // shadowed flanks reflect too), one bounce 76, eight 15.6; leaving 914.8 against 913.1.
+  CHECK(paper.directFlux + paper.reflectedFlux > 1100.0);
+  CHECK(followedError < 1.6 * noise);
+  CHECK(paperError > 10.0 * followedError);
+  CHECK(onceError > 2.0 * followedError);
+  CHECK(followed.directFlux + followed.reflectedFlux == doctest::Approx(traced.balance.escaped()).epsilon(4e-3));
+  CHECK(followed.reflectedFlux < 0.9 * followed.interceptedFlux);
+  // Deterministic on any thread count, and a moved simulator gives what a fresh one gives
+  // (its BVH refit for the reflected rays).
+  const FastResult oneThread = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 8, .threads = 1});
+  CHECK(oneThread.farField.values == followed.farField.values);
+  const TriangleMeshView flat = test::heightFieldLattice(49, -60.0, 60.0, -60.0, 60.0, [](double, double) { return 40.0; });
+  FastSimulator moved(flat, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 8});
+  (void)moved.evaluate();
+  moved.updatePositions(grooved.positions);
+  CHECK(moved.evaluate().farField.values == followed.farField.values);
+}
+
 TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direct light included") {
   // The paper's setting: the border at z = 0, the lamp 10 mm up, the dome above it; then a dome
   // that dips below the lamp (a ridge 20 mm out), which shadows part of the opening although no
