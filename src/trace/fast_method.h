@@ -89,7 +89,7 @@ struct FastResult {
   CGammaMatrix farField;  // cd
   double directFlux = 0;     // lm leaving unreflected
   double reflectedFlux = 0;  // lm that leaves after reflections (R × intercepted when bounces = 0)
-  double interceptedFlux = 0;  // lm the lamp sends into the triangles' solid angles (exact)
+  double interceptedFlux = 0;  // lm the lamp sends into the triangles' solid angles (exact; with bounces, into their lit samples)
 };
 
 class FastSimulator {
