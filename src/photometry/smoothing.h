@@ -41,6 +41,8 @@ class AngularSmoother {
   bool identity() const { return sigmaDeg_ == 0.0; }
   // True when the weights use the periodic layout (see SmoothingLayout::Automatic).
   bool periodic() const { return periodic_; }
+  // True when a periodic layout is applied in its spectral form (see below; wide σ).
+  bool spectral() const { return spectral_; }
   // matrix must be on the constructor's grid (same C and γ counts).
   CGammaMatrix apply(const CGammaMatrix& matrix) const;
 
@@ -68,6 +70,21 @@ class AngularSmoother {
   std::vector<std::size_t> periodicRowStart_;  // entries of output γ index j: [start[j], start[j + 1])
   std::vector<std::size_t> periodicInputs_;
   std::vector<double> periodicWeights_;  // each γ row sums to 1
+
+  // Spectral form of the periodic layout, used when it needs fewer multiplications (wide σ):
+  // the weights from input γ row j' to output row j are a circular correlation over C whose
+  // kernel K_jj'(d) is even in d (cos θ depends on cos(C offset)), so its discrete Fourier
+  // transform is real, K̂_jj'(k) = Σ_d K_jj'(d) cos(2π k d / s), and each output row's
+  // transform is Σ_j' K̂_jj'(k) × the input row's. Rows go through a direct real DFT (s is
+  // small: 34 C planes) of h = s/2 + 1 frequencies.
+  void buildSpectral();
+  void applySpectral(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const;
+  bool spectral_ = false;
+  std::size_t frequencies_ = 0;             // h
+  std::vector<double> cosTable_, sinTable_;  // [k · s + i]: cos, sin of 2π k i / s, k < h
+  std::vector<std::size_t> pairStart_;      // pairs of output γ index j: [start[j], start[j + 1])
+  std::vector<std::size_t> pairInput_;      // each pair's input γ index j'
+  std::vector<double> pairSpectrum_;        // each pair's K̂(k), h values
 };
 
 }  // namespace reflector

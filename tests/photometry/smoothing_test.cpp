@@ -118,6 +118,9 @@ TEST_CASE("AngularSmoother: the periodic layout equals the general one on unifor
       const AngularSmoother periodic(grid, sigma), general(grid, sigma, SmoothingLayout::General);
       REQUIRE(periodic.periodic());
       REQUIRE_FALSE(general.periodic());
+      // Wide kernels go through the spectral form (fewer multiplications), narrow ones not.
+      CHECK(periodic.spectral() == (sigma >= 20.0));
+      CHECK_FALSE(general.spectral());
       CHECK(maxRelativeDifference(periodic.apply(input), general.apply(input)) < 1e-12);
     }
   }
