@@ -160,8 +160,7 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
 }
 
 bool FastSimulator::litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const {
-  SurfaceHit hit;
-  return !scene_->intersect(lamp, direction, 0.0, distanceMm * (1.0 - 1e-6), hit);
+  return !scene_->occluded(lamp, direction, 0.0, distanceMm * (1.0 - 1e-6));
 }
 
 bool FastSimulator::followReflections(Vec3 origin, Vec3& direction, double& carried) const {

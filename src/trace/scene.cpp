@@ -139,6 +139,28 @@ void Scene::computeDerived() {
   extentMm_ = 0.5 * glm::length(hi - lo);
 }
 
+bool Scene::occluded(const Vec3& origin, const Vec3& direction, double tNear, double tFar) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = static_cast<float>(origin.x);
+  ray.org_y = static_cast<float>(origin.y);
+  ray.org_z = static_cast<float>(origin.z);
+  ray.dir_x = static_cast<float>(direction.x);
+  ray.dir_y = static_cast<float>(direction.y);
+  ray.dir_z = static_cast<float>(direction.z);
+  ray.tnear = static_cast<float>(tNear);
+  ray.tfar = tFar >= static_cast<double>(std::numeric_limits<float>::max()) ? std::numeric_limits<float>::infinity()
+                                                                           : static_cast<float>(tFar);
+  ray.time = 0.0f;
+  ray.mask = 0xFFFFFFFFu;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene_, &context, &ray);
+  // Embree sets tfar to −inf when the ray is occluded.
+  return ray.tfar < 0.0f;
+}
+
 bool Scene::intersect(const Vec3& origin, const Vec3& direction, double tNear, double tFar, SurfaceHit& hit) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);

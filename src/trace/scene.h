@@ -69,6 +69,10 @@ class Scene {
   bool intersect(const Vec3& originMm, const Vec3& direction, double tNearMm, double tFarMm,
                  SurfaceHit& hit) const;
 
+  // Whether anything lies on the ray origin + t·direction for t in (tNearMm, tFarMm): an
+  // occlusion query (cheaper than intersect, no hit record); direction unit.
+  bool occluded(const Vec3& originMm, const Vec3& direction, double tNearMm, double tFarMm) const;
+
   RTCSceneTy* handle() const { return scene_; }
   // Unit front normal of a triangle, (v1 − v0) × (v2 − v0) normalized.
   const Vec3& frontNormal(unsigned triangle) const { return frontNormals_[triangle]; }

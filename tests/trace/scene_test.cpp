@@ -27,6 +27,13 @@ TEST_CASE("Scene: a ray hits a downward-facing plane at the right distance with 
   CHECK_FALSE(scene.intersect(Vec3(0, 0, 0), Vec3(0, 0, -1), 0.0, kInfinity, hit));
   CHECK_FALSE(scene.intersect(Vec3(60, 0, 0), Vec3(0, 0, 1), 0.0, kInfinity, hit));
   CHECK_FALSE(scene.intersect(Vec3(0, 0, 0), Vec3(0, 0, 1), 0.0, 29.0, hit));
+  // The occlusion query agrees: blocked only when the plane lies within (tNear, tFar).
+  CHECK(scene.occluded(Vec3(1, 2, 0), direction, 0.0, kInfinity));
+  CHECK(scene.occluded(Vec3(0, 0, 0), Vec3(0, 0, 1), 0.0, 31.0));
+  CHECK_FALSE(scene.occluded(Vec3(0, 0, 0), Vec3(0, 0, 1), 0.0, 29.0));
+  CHECK_FALSE(scene.occluded(Vec3(0, 0, 0), Vec3(0, 0, 1), 31.0, kInfinity));
+  CHECK_FALSE(scene.occluded(Vec3(0, 0, 0), Vec3(0, 0, -1), 0.0, kInfinity));
+  CHECK_FALSE(scene.occluded(Vec3(60, 0, 0), Vec3(0, 0, 1), 0.0, kInfinity));
 }
 
 TEST_CASE("Scene: updatePositions refits so rays see the moved surface") {
