@@ -174,8 +174,10 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   CAPTURE(extendedError);
   CAPTURE(pointError);
   // Measured: traced noise 25, the extended lamp's error 273, the point's 2 281. What is left
-  // is the splatter's fold at the pole (a square reaching over the pole becomes a cap out to
-  // its far edge): its nadir peak 6 598 cd against the traced 9 186, the point's 35 554.
+  // is the footprint's shape, a square (a cap at the pole) of the disc's variance against the
+  // disc: its nadir peak 6 598 cd against the traced 9 186 (the point's 35 554), its tails high
+  // (217 against 176 at 20°). Half the spread (1.5 ρ²) trades one for the other: peak 10 777,
+  // 89 at 20°, Error_2 262.
   CHECK(pointError > 6.0 * extendedError);
   const double nadir = traced.farField.at(0, 0);
   CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.35 * nadir);
