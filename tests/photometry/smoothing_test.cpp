@@ -110,7 +110,7 @@ TEST_CASE("AngularSmoother: smoothed Error_2 grows with the distance between two
 }
 
 TEST_CASE("AngularSmoother: the periodic layout equals the general one on uniform C grids") {
-  for (const CGammaMatrix& grid : {makeGridMatrix(34, 25, 0.0, 90.0), makeGridMatrix(36, 37)}) {
+  for (const CGammaMatrix& grid : {makeGridMatrix(34, 25, 0.0, 90.0), makeGridMatrix(36, 37), makeGridMatrix(35, 19)}) {
     CAPTURE(grid.toString());
     const CGammaMatrix input = randomValues(grid, 20240611u);
     for (double sigma : {2.5, 5.0, 20.0, 60.0}) {
