@@ -47,6 +47,26 @@ Agreement compare(const CGammaMatrix& fast, const TraceResult& traced, double sa
   return agreement;
 }
 
+// The tracer's far field of mesh under a 0.9 mirror: 400 000 rays in 32 batches on grid.
+TraceResult traceMirror(const TriangleMeshView& mesh, const Lamp& lamp, const CGammaMatrix& grid, std::uint64_t seed = 1) {
+  TraceOptions options;
+  options.rays = 400000;
+  options.batches = 32;
+  options.grid = grid;
+  options.seed = seed;
+  Material mirror;
+  mirror.reflectance = 0.9;
+  return traceFarField(mesh, lamp, mirror, options);
+}
+
+// The tracer's noise level in Error_2: sqrt(Σ ω σ²).
+double tracerNoise(const TraceResult& traced, const CGammaMatrix& grid) {
+  const std::vector<double> omega = cellSolidAngles(grid);
+  double noise = 0.0;
+  for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
+  return std::sqrt(noise);
+}
+
 }  // namespace
 
 TEST_CASE("FastMethod: the intercepted flux is the lamp's flux into the mirror's exact solid angle") {
@@ -100,15 +120,9 @@ TEST_CASE("FastMethod: a plane mirror doubles the lower-hemisphere intensity it 
 TEST_CASE("FastMethod and the tracer agree within the noise for a shallow single-bounce mirror") {
   const TriangleMeshView dome = shallowDome(17);
   const CGammaMatrix grid = makeGridMatrix(24, 19);
-  TraceOptions options;
-  options.rays = 400000;
-  options.batches = 32;
-  options.grid = grid;
-  Material mirror;
-  mirror.reflectance = 0.9;
   SUBCASE("isotropic lamp") {
     Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 10));
-    TraceResult traced = traceFarField(dome, lamp, mirror, options);
+    TraceResult traced = traceMirror(dome, lamp, grid);
     FastResult fast = fastFarField(dome, lamp, 0.9, grid, FastOptions{.subdivision = 8, .directSamples = 12});
     Agreement agreement = compare(fast.farField, traced, 0.005);
     CAPTURE(agreement.meanZSquared);
@@ -117,11 +131,8 @@ TEST_CASE("FastMethod and the tracer agree within the noise for a shallow single
     CHECK(agreement.meanZSquared < 1.5);
     // Single bounce: nothing is cut and the traced reflected flux matches.
     CHECK(traced.balance.escaped() == doctest::Approx(1000.0 - 0.1 * fast.interceptedFlux).epsilon(3e-3));
-    // The Error_2 between them is the tracer's noise level: sqrt(Σ ω σ²).
-    std::vector<double> omega = cellSolidAngles(grid);
-    double noise = 0.0;
-    for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
-    CHECK(error2(traced.farField, fast.farField) < 1.3 * std::sqrt(noise));
+    // The Error_2 between them is the tracer's noise level.
+    CHECK(error2(traced.farField, fast.farField) < 1.3 * tracerNoise(traced, grid));
   }
   SUBCASE("measured lamp off the origin") {
     Lamp lamp = isotropicLamp(0.0, Vec3(12, -6, 12));
@@ -133,7 +144,7 @@ TEST_CASE("FastMethod and the tracer agree within the noise for a shallow single
       }
     correctPoles(distribution);
     lamp.distribution = distribution;
-    TraceResult traced = traceFarField(dome, lamp, mirror, options);
+    TraceResult traced = traceMirror(dome, lamp, grid);
     FastResult fast = fastFarField(dome, lamp, 0.9, grid, FastOptions{.subdivision = 8, .directSamples = 12});
     Agreement agreement = compare(fast.farField, traced, 0.005);
     CAPTURE(agreement.meanZSquared);
@@ -150,14 +161,7 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   const CGammaMatrix grid = makeGridMatrix(24, 37);
   Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 60));
   lamp.radiusMm = 6.0;
-  TraceOptions options;
-  options.rays = 400000;
-  options.batches = 32;
-  options.grid = grid;
-  options.seed = 11;
-  Material mirror;
-  mirror.reflectance = 0.9;
-  const TraceResult traced = traceFarField(dish, lamp, mirror, options);
+  const TraceResult traced = traceMirror(dish, lamp, grid, 11);
   const FastOptions fastOptions{.subdivision = 6, .directSamples = 12};
   const FastResult extended = fastFarField(dish, lamp, 0.9, grid, fastOptions);
   Lamp point = lamp;
@@ -165,10 +169,7 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   const FastResult asPoint = fastFarField(dish, point, 0.9, grid, fastOptions);
   // The same flux either way: the spread moves light between cells only.
   CHECK(extended.reflectedFlux == doctest::Approx(asPoint.reflectedFlux).epsilon(1e-12));
-  std::vector<double> omega = cellSolidAngles(grid);
-  double noise = 0.0;
-  for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
-  noise = std::sqrt(noise);
+  const double noise = tracerNoise(traced, grid);
   const double extendedError = error2(traced.farField, extended.farField), pointError = error2(traced.farField, asPoint.farField);
   CAPTURE(noise);
   CAPTURE(extendedError);
@@ -199,18 +200,8 @@ TEST_CASE("FastMethod with bounces follows light between a grooved reflector's t
   });
   const CGammaMatrix grid = makeGridMatrix(24, 37);
   const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 20));
-  TraceOptions options;
-  options.rays = 400000;
-  options.batches = 32;
-  options.grid = grid;
-  options.seed = 5;
-  Material mirror;
-  mirror.reflectance = 0.9;
-  const TraceResult traced = traceFarField(grooved, lamp, mirror, options);
-  std::vector<double> omega = cellSolidAngles(grid);
-  double noise = 0.0;
-  for (std::size_t k = 0; k < omega.size(); ++k) noise += omega[k] * std::pow(traced.standardError.values[k], 2);
-  noise = std::sqrt(noise);
+  const TraceResult traced = traceMirror(grooved, lamp, grid, 5);
+  const double noise = tracerNoise(traced, grid);
   const FastResult paper = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4});
   const FastResult once = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 1});
   const FastResult followed = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 8});
