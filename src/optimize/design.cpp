@@ -57,13 +57,23 @@ constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (Co
 constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
 constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of each refining stage
 
-EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& settings) {
+EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp) {
   EvaluatorOptions options;
   options.method = settings.method;
   options.maxBounces = problem.simulation.maxBounces;
   options.batches = std::max(2, problem.simulation.batches);
   options.threads = settings.threads;
   options.fast = fastOptionsFromProblem(problem);
+  // simulation.fast_rotational_average: the search's fast evaluations follow one triangle per
+  // orbit and compare C averages (FastOptions::rotationalSymmetry); the design is measured
+  // afterwards in full. The problem file checked the luminaire's shape, this its lamp.
+  if (problem.simulation.fastRotationalAverage) {
+    if (!rotationallySymmetric(problem, lamp)) {
+      throw errorAtKey(problem.source.string(), "simulation.fast_rotational_average",
+                       "needs a lamp with the same intensity in every C plane");
+    }
+    options.fast.rotationalSymmetry = true;
+  }
   return options;
 }
 
@@ -81,8 +91,9 @@ DesignSettings designSettingsFromProblem(const Problem& problem) {
 
 Designer::Designer(const Problem& problem, CGammaMatrix target, DesignSettings settings)
     : problem_(problem), settings_(std::move(settings)) {
-  evaluator_ = std::make_unique<Evaluator>(lampFromProblem(problem), materialFromProblem(problem), std::move(target),
-                                           problem.caseHeightMm, evaluatorOptions(problem, settings_));
+  const Lamp lamp = lampFromProblem(problem);
+  evaluator_ = std::make_unique<Evaluator>(lamp, materialFromProblem(problem), std::move(target), problem.caseHeightMm,
+                                           evaluatorOptions(problem, settings_, lamp));
   stepMm_ = settings_.optimizer.stepMm;
   startTime_ = std::chrono::steady_clock::now();
 }
@@ -114,8 +125,9 @@ int Designer::threadCount() const {
 }
 
 std::unique_ptr<Evaluator> Designer::makeEvaluator() const {
-  return std::make_unique<Evaluator>(lampFromProblem(problem_), materialFromProblem(problem_), evaluator_->target(),
-                                     problem_.caseHeightMm, evaluatorOptions(problem_, settings_));
+  const Lamp lamp = lampFromProblem(problem_);
+  return std::make_unique<Evaluator>(lamp, materialFromProblem(problem_), evaluator_->target(), problem_.caseHeightMm,
+                                     evaluatorOptions(problem_, settings_, lamp));
 }
 
 BatchObjective Designer::batchObjective() {
@@ -321,7 +333,18 @@ void Designer::runConicStart() {
   // the tracer parallelizes each evaluation instead.
   options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threadCount()) : 1;
   options.maxEvaluations = spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0;
-  auto makeEvaluator = [this] { return this->makeEvaluator(); };
+  // With simulation.fast_bounces the biconics are searched with the paper's fast method: smooth
+  // conics cast little light between facets, and the bounces cost 4–5× an evaluation (on the
+  // 64 × 64 circle they kept a 90 s run in its conic start; without them it is done in 29 s).
+  // What the search found is evaluated again with the bounces before the lattice search goes on.
+  const int bounces = evaluator_->fastOptions().bounces;
+  const bool paperModel = evaluator_->method() == SimulationMethod::Fast && bounces > 0;
+  if (paperModel) evaluator_->setFastBounces(0);
+  auto makeEvaluator = [this, paperModel] {
+    std::unique_ptr<Evaluator> made = this->makeEvaluator();
+    if (paperModel) made->setFastBounces(0);
+    return made;
+  };
   // Polled from parallel runs too: then only the stop flag and the clock (the evaluation budget
   // is shared out between the runs; the fast method traces no rays); one at a time, every budget.
   const bool serial = options.parallel == 1;
@@ -334,6 +357,14 @@ void Designer::runConicStart() {
       [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
   const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   const Lattice resultLattice = options.stageLattices.empty() ? lattice : options.stageLattices.back();
+  if (paperModel) {
+    evaluator_->setFastBounces(bounces);
+    if (!found.evaluation.farField.values.empty()) {
+      evaluator_->setLattice(resultLattice);
+      evaluator_->setSmoothing(0.0);
+      found.evaluation = evaluator_->evaluateHeights(found.heights, options.rays, options.seed);
+    }
+  }
   if (found.stopped && (stopRequested_ || timeExhausted())) {
     // Cut by a stop request or the clock: dropped like a cut pass (its evaluations uncounted,
     // the history and the checkpoint as before it), and a resumed run does it again from the

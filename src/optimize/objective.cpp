@@ -12,7 +12,8 @@ Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix ta
                      const EvaluatorOptions& options)
     : lamp_(lamp),
       material_(material),
-      target_(std::move(target)),
+      target_(options.method == SimulationMethod::Fast && options.fast.rotationalSymmetry ? averagedOverC(std::move(target))
+                                                                                             : std::move(target)),
       solidAngles_(cellSolidAngles(target_)),
       caseHeightMm_(caseHeightMm),
       options_(options) {}
@@ -34,6 +35,15 @@ void Evaluator::setFastSplit(int subdivision, double footprintCells) {
   if (subdivision == options_.fast.subdivision && footprintCells == options_.fast.footprintCells) return;
   options_.fast.subdivision = subdivision;
   options_.fast.footprintCells = footprintCells;
+  if (options_.method != SimulationMethod::Fast || !surface_) return;
+  fast_.reset();
+  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+}
+
+void Evaluator::setFastBounces(int bounces) {
+  if (bounces < 0) throw std::invalid_argument("Evaluator::setFastBounces: bounces >= 0");
+  if (bounces == options_.fast.bounces) return;
+  options_.fast.bounces = bounces;
   if (options_.method != SimulationMethod::Fast || !surface_) return;
   fast_.reset();
   fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);

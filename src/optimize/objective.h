@@ -68,6 +68,9 @@ struct EvaluatorOptions {
 class Evaluator {
  public:
   // The target is on the grid the far fields are tallied on. The lamp and material are copied.
+  // With the fast method's rotationalSymmetry the far fields are C averages, and so is the
+  // target kept (averagedOverC): Error_2 then vanishes at the target's own surface, which
+  // against the target as given it would not (its C ripple).
   Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix target, double caseHeightMm,
             const EvaluatorOptions& options = {});
   ~Evaluator();
@@ -88,6 +91,9 @@ class Evaluator {
   // rebuilds the simulator on the current surface when it changes. No effect with the tracer.
   void setFastSplit(int subdivision, double footprintCells);
   const FastOptions& fastOptions() const { return options_.fast; }
+  // The fast method's further reflections (FastOptions::bounces ≥ 0); rebuilds the simulator on
+  // the current surface when they change. No effect with the tracer.
+  void setFastBounces(int bounces);
 
   // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
   void setSmoothing(double sigmaDeg);

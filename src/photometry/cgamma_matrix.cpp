@@ -256,6 +256,24 @@ void correctPoles(CGammaMatrix& m) {
   }
 }
 
+CGammaMatrix averagedOverC(CGammaMatrix m) {
+  const std::vector<double> omega = cellSolidAngles(m);
+  const std::size_t gammas = m.gammaCount();
+  for (std::size_t j = 0; j < gammas; ++j) {
+    bool even = true;  // a row already the same everywhere is kept as it is (idempotent bit for bit)
+    for (std::size_t i = 1; i < m.cCount() && even; ++i) even = m.at(i, j) == m.at(0, j);
+    if (even) continue;
+    double flux = 0.0, solidAngle = 0.0;
+    for (std::size_t i = 0; i < m.cCount(); ++i) {
+      flux += m.at(i, j) * omega[i * gammas + j];
+      solidAngle += omega[i * gammas + j];
+    }
+    const double mean = solidAngle > 0.0 ? flux / solidAngle : rowAverage(m, j);
+    for (std::size_t i = 0; i < m.cCount(); ++i) m.at(i, j) = mean;
+  }
+  return m;
+}
+
 CGammaMatrix resample(const CGammaMatrix& m, const std::vector<double>& cAngles,
                       const std::vector<double>& gammaAngles) {
   CGammaMatrix out;

@@ -98,6 +98,11 @@ double interpolate(const CGammaMatrix& matrix, double cDeg, double gammaDeg);
 // its C-average. Call after every manipulation that may break it.
 void correctPoles(CGammaMatrix& matrix);
 
+// Each γ row replaced by its mean over C weighted by the cells' solid angles (the row's flux
+// over its solid angle): the distribution of a rotationally symmetric luminaire with the same
+// flux in every γ zone. Pole rows stay single directions.
+CGammaMatrix averagedOverC(CGammaMatrix matrix);
+
 // Interpolates onto another grid (C angles in [0, 360), γ in [0, 180]); poles corrected.
 CGammaMatrix resample(const CGammaMatrix& matrix, const std::vector<double>& cAngles,
                       const std::vector<double>& gammaAngles);

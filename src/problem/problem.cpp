@@ -465,6 +465,15 @@ class Parser {
     simulation.rays = reader.integer("rays", 200000, 1, 1000000000000ull);
     simulation.maxBounces = reader.smallInteger("max_bounces", 50, 1, 10000);
     simulation.fastBounces = reader.smallInteger("fast_bounces", 0, 0, 1000);
+    if (reader.has("fast_rotational_average")) {
+      const Json& value = object.at("fast_rotational_average");
+      if (!value.is_boolean()) throw reader.error("fast_rotational_average", "must be true or false, got " + typeName(value));
+      simulation.fastRotationalAverage = value.get<bool>();
+      if (simulation.fastRotationalAverage && !roundAboutLamp(problem_)) {
+        throw reader.error("fast_rotational_average",
+                           "needs a round luminaire: symmetry \"rotational\", a circle border and the lamp on its axis");
+      }
+    }
     simulation.seed = reader.integer("seed", 1, 0, ~0ull >> 1);
     simulation.batches = reader.smallInteger("batches", 10, 1, 100000);
     if (static_cast<std::uint64_t>(simulation.batches) > simulation.rays) {
@@ -514,6 +523,22 @@ bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algori
 
 Problem parseProblem(const std::string& text, const std::filesystem::path& source, const std::filesystem::path& directory) {
   return Parser(source, directory).parse(text);
+}
+
+bool roundAboutLamp(const Problem& problem) {
+  if (problem.symmetry != SymmetryKind::Rotational || !problem.border) return false;
+  const BorderSpec& spec = problem.borderSpec;
+  const bool round = spec.kind == BorderKind::Circle || (spec.kind == BorderKind::Ellipse && spec.rxMm == spec.ryMm);
+  if (!round) return false;
+  const Vec2 axis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
+  const std::vector<Vec2>& points = problem.border->points();
+  if (points.empty()) return false;
+  const double radius = glm::length(points.front() - axis);
+  if (!(radius > 0.0)) return false;
+  for (const Vec2& point : points) {
+    if (std::abs(glm::length(point - axis) - radius) > 1e-6 * radius) return false;
+  }
+  return true;
 }
 
 Problem loadProblem(const std::filesystem::path& path) {

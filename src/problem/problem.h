@@ -139,6 +139,7 @@ struct SimulationSpec {
   std::uint64_t rays = 200000;
   int maxBounces = 50;
   int fastBounces = 0;  // FastOptions::bounces
+  bool fastRotationalAverage = false;  // FastOptions::rotationalSymmetry in the optimizer's evaluations
   std::uint64_t seed = 1;
   int batches = 10;
 };
@@ -222,6 +223,11 @@ struct Problem {
   Lattice lattice() const { return Lattice(*border, grid.nx, grid.ny); }
   Lattice lattice(int nx, int ny) const { return Lattice(*border, nx, ny); }
 };
+
+// Whether the problem's surfaces are round about the lamp's vertical: rotational symmetry and a
+// circular border (a circle, or an ellipse with equal radii) whose points all lie at one
+// distance from that vertical (to 1e-6 of it). The lamp's distribution is not looked at.
+bool roundAboutLamp(const Problem& problem);
 
 // Reads and validates a problem file. Throws InputError ("FILE: key 'a.b': what", or
 // "FILE:LINE: invalid JSON ...") for anything wrong.

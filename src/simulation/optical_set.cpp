@@ -1,5 +1,6 @@
 #include "simulation/optical_set.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -62,6 +63,21 @@ FastOptions fastOptionsFromProblem(const Problem& problem) {
   FastOptions options;
   options.bounces = problem.simulation.fastBounces;
   return options;
+}
+
+bool rotationallySymmetric(const Problem& problem, const Lamp& lamp) {
+  if (!roundAboutLamp(problem)) return false;
+  if (lamp.distribution) {
+    const CGammaMatrix& d = *lamp.distribution;
+    double peak = 0.0;
+    for (double value : d.values) peak = std::max(peak, std::abs(value));
+    for (std::size_t i = 1; i < d.cCount(); ++i) {
+      for (std::size_t j = 0; j < d.gammaCount(); ++j) {
+        if (std::abs(d.at(i, j) - d.at(0, j)) > 1e-9 * peak) return false;
+      }
+    }
+  }
+  return true;
 }
 
 LatticeSize startLatticeSize(const Problem& problem) { return {problem.grid.nx, problem.grid.ny}; }

@@ -35,6 +35,12 @@ TraceOptions traceOptionsFromProblem(const Problem& problem, const CGammaMatrix&
 // (simulation.fast_bounces).
 FastOptions fastOptionsFromProblem(const Problem& problem);
 
+// Whether every surface an optimizer searches for the problem, with this lamp, is symmetric
+// under rotations about the lamp's vertical (FastOptions::rotationalSymmetry may be set):
+// roundAboutLamp (problem.h), and a lamp that is isotropic or has the same intensity in every
+// C plane (to 1e-9 of its peak).
+bool rotationallySymmetric(const Problem& problem, const Lamp& lamp);
+
 // The lattice resolution a shape is built at when none is asked for: the start at grid.nx ×
 // grid.ny (where the optimizer starts), a target shape at max_nx × max_ny (the finest surface
 // the optimizer can reach, so the target is reachable).

@@ -51,6 +51,7 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   if (options.bounces < 0) throw errorAtKey("fast method", "bounces", "must be >= 0");
   omega_ = cellSolidAngles(grid_);
   triangleCache_.resize(mesh_.triangleCount());
+  chooseEmitters();
   if (options_.bounces > 0) occlusionScene();  // the reflected rays' scene
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
@@ -333,7 +334,73 @@ void FastSimulator::computeDirect() {
   for (double flux : directFlux_) directTotal_ += flux;
 }
 
-double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t endTriangle,
+void FastSimulator::chooseEmitters() {
+  const std::size_t triangles = mesh_.triangleCount();
+  emitters_.clear();
+  emitterWeight_.clear();
+  if (!options_.rotationalSymmetry) {
+    emitters_.resize(triangles);
+    for (std::size_t t = 0; t < triangles; ++t) emitters_[t] = static_cast<std::uint32_t>(t);
+    emitterWeight_.assign(triangles, 1.0);
+    return;
+  }
+  // Plan centroids about the lamp's vertical, found again by position to within kTolerance.
+  constexpr double kTolerance = 1e-3;  // mm
+  const Vec3 lamp = lamp_.lamp().positionMm;
+  std::vector<Vec2> centroids(triangles);
+  std::map<std::pair<long long, long long>, std::vector<std::uint32_t>> buckets;
+  auto bucket = [](double v) { return static_cast<long long>(std::floor(v / kTolerance)); };
+  for (std::size_t t = 0; t < triangles; ++t) {
+    Vec3 sum(0.0);
+    for (int v = 0; v < 3; ++v) sum += mesh_.vertex(mesh_.indices[3 * t + v]);
+    centroids[t] = Vec2(sum.x / 3.0 - lamp.x, sum.y / 3.0 - lamp.y);
+    buckets[{bucket(centroids[t].x), bucket(centroids[t].y)}].push_back(static_cast<std::uint32_t>(t));
+  }
+  auto find = [&](Vec2 p) -> long long {
+    const long long bx = bucket(p.x), by = bucket(p.y);
+    for (long long dx = -1; dx <= 1; ++dx) {
+      for (long long dy = -1; dy <= 1; ++dy) {
+        auto it = buckets.find({bx + dx, by + dy});
+        if (it == buckets.end()) continue;
+        for (std::uint32_t t : it->second) {
+          if (glm::length(centroids[t] - p) <= kTolerance) return t;
+        }
+      }
+    }
+    return -1;
+  };
+  // The square's symmetries about the vertical (the identity first), kept when they map every
+  // centroid onto one: they form a group, and each orbit of it is found from any member.
+  const std::array<std::array<double, 4>, 8> square{{{1, 0, 0, 1}, {0, -1, 1, 0}, {-1, 0, 0, -1}, {0, 1, -1, 0},
+                                                     {1, 0, 0, -1}, {-1, 0, 0, 1}, {0, 1, 1, 0}, {0, -1, -1, 0}}};
+  std::vector<std::vector<long long>> images;  // per kept symmetry, the image of each triangle
+  for (const auto& m : square) {
+    std::vector<long long> image(triangles);
+    bool kept = true;
+    for (std::size_t t = 0; t < triangles && kept; ++t) {
+      const Vec2 c = centroids[t];
+      image[t] = find(Vec2(m[0] * c.x + m[1] * c.y, m[2] * c.x + m[3] * c.y));
+      kept = image[t] >= 0;
+    }
+    if (kept) images.push_back(std::move(image));
+  }
+  std::vector<bool> assigned(triangles, false);
+  for (std::size_t t = 0; t < triangles; ++t) {
+    if (assigned[t]) continue;
+    double size = 0.0;
+    for (const std::vector<long long>& image : images) {
+      const std::size_t member = static_cast<std::size_t>(image[t]);
+      if (!assigned[member]) {
+        assigned[member] = true;
+        size += 1.0;
+      }
+    }
+    emitters_.push_back(static_cast<std::uint32_t>(t));
+    emitterWeight_.push_back(size);
+  }
+}
+
+double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t endEmitter,
                                        std::vector<double>& cellFlux, double& left) const {
   const double factor = reflectance_;
   const Vec3 lampPosition = lamp_.lamp().positionMm;
@@ -355,7 +422,9 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
   thread_local std::vector<SubSample> samples;
   samples.resize(static_cast<std::size_t>(maxSubdivision * maxSubdivision));
 
-  for (std::size_t t = firstTriangle; t < endTriangle; ++t) {
+  for (std::size_t e = firstEmitter; e < endEmitter; ++e) {
+    const std::size_t t = emitters_[e];
+    const double orbit = emitterWeight_[e];
     // A triangle whose corners have not moved since it was last computed adds what it added
     // then, replayed in the same order: the same sums bit for bit as computing it again.
     TriangleCache& cache = triangleCache_[t];
@@ -435,7 +504,7 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
     for (std::size_t k = 0; k < count; ++k) {
       const Vec3& d = samples[k].direction;
       double intensity = isotropic ? isotropicIntensity : lamp_.intensity(d);
-      const double flux = intensity * samples[k].weight * scale;
+      const double flux = orbit * intensity * samples[k].weight * scale;
       // With visibility: lit only when the lamp sees the centroid (a tooth in front shadows it).
       if (visibility && !litFromLamp(lampPosition, d, samples[k].distance)) continue;
       total += flux;
@@ -456,10 +525,12 @@ double FastSimulator::depositReflected(std::size_t firstTriangle, std::size_t en
 }
 
 FastResult FastSimulator::evaluate() const {
-  std::vector<double> cellFlux = directFlux_;
+  // (The direct light is added first, or after a wedge's light has been spread over C.)
+  const bool wedge = options_.rotationalSymmetry;
+  std::vector<double> cellFlux = wedge ? std::vector<double>(directFlux_.size(), 0.0) : directFlux_;
   // Reflected light: fixed blocks of triangles in parallel, each into its own buffer, added
   // in block order (deterministic for any thread count).
-  const std::size_t triangles = mesh_.triangleCount();
+  const std::size_t triangles = emitters_.size();
   const std::size_t blocks = (triangles + kTrianglesPerBlock - 1) / kTrianglesPerBlock;
   std::vector<std::vector<double>> blockFlux(blocks);
   std::vector<double> blockIntercepted(blocks, 0.0), blockLeft(blocks, 0.0);
@@ -474,6 +545,20 @@ FastResult FastSimulator::evaluate() const {
     for (std::size_t k = 0; k < cellFlux.size(); ++k) cellFlux[k] += blockFlux[block][k];
     intercepted += blockIntercepted[block];
     left += blockLeft[block];
+  }
+  if (wedge) {
+    // The orbits' light, spread evenly over C, row by row.
+    const std::size_t cCount = grid_.cCount(), gammaCount = grid_.gammaCount();
+    for (std::size_t j = 0; j < gammaCount; ++j) {
+      double flux = 0.0, omega = 0.0;
+      for (std::size_t i = 0; i < cCount; ++i) {
+        flux += cellFlux[i * gammaCount + j];
+        omega += omega_[i * gammaCount + j];
+      }
+      const double perSteradian = omega > 0.0 ? flux / omega : 0.0;
+      for (std::size_t i = 0; i < cCount; ++i) cellFlux[i * gammaCount + j] = perSteradian * omega_[i * gammaCount + j];
+    }
+    for (std::size_t k = 0; k < cellFlux.size(); ++k) cellFlux[k] += directFlux_[k];
   }
   FastResult result;
   result.farField = grid_;

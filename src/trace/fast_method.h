@@ -45,6 +45,7 @@
 // For a single-bounce mirror with no shadowing it is exact up to its sampling.
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -79,6 +80,20 @@ struct FastOptions {
   // It costs a ray per sample and turns off the replay of unmoved triangles (a move anywhere
   // can block or free any triangle's light).
   int bounces = 0;
+  // Rotational symmetry: the caller vouches that the surface's heights and the lamp's
+  // distribution are symmetric under every rotation about the vertical through the lamp (the
+  // mesh's plan, being a lattice's, need not be). The simulator then finds, from the positions
+  // it is built with (a height field's vertices move only in z), which of the square's eight
+  // symmetries about that vertical map the triangles' plan centroids onto each other, and only
+  // one triangle of each orbit under them reflects light, carrying the light of the whole orbit
+  // (its size); the reflected far field is then averaged over C in each γ row, by solid angle.
+  // Each orbit member's light is its representative's moved by an isometry that keeps γ, so
+  // this is exactly the C average of the whole mesh's reflected far field (up to the splat's
+  // cells), from 4× fewer samples on a lattice with one diagonal per cell (its plan is
+  // symmetric under the half turn and the two diagonal mirrors), 8× on an eight-fold mesh, 1×
+  // on one with no plan symmetry. What the average drops is the far field's C ripple, which a
+  // square lattice's facets give a round surface. The direct light is computed in full.
+  bool rotationalSymmetry = false;
   // Threads for the reflected and the direct light (0: all cores). Triangles are split into fixed blocks of
   // kTrianglesPerBlock, each deposited into its own buffer and the buffers added in block
   // order, so the result is the same bit for bit whatever the thread count.
@@ -105,12 +120,14 @@ class FastSimulator {
   // Not to be called from two threads at once on one simulator (it keeps a per-triangle
   // cache; the result does not depend on it).
   FastResult evaluate() const;
+  // The triangles whose reflected light is computed: all of them, or one per orbit (rotationalSymmetry).
+  std::size_t emitterCount() const { return emitters_.size(); }
 
  private:
-  // Adds R × the flux sampled over every triangle into cellFlux at the mirrored directions
+  // Adds R × the flux sampled over the emitters first..end (emitters_) into cellFlux at the mirrored directions
   // (followed through further reflections when bounces > 0); returns the intercepted flux (lm)
   // and adds what leaves to left.
-  double depositReflected(std::size_t firstTriangle, std::size_t endTriangle, std::vector<double>& cellFlux,
+  double depositReflected(std::size_t firstEmitter, std::size_t endEmitter, std::vector<double>& cellFlux,
                           double& left) const;
   // bounces > 0: the ray from origin along direction (unit) through up to bounces further
   // reflections; false when it is still blocked after them. direction becomes the leaving
@@ -119,6 +136,8 @@ class FastSimulator {
   // bounces > 0: whether the lamp's ray along direction (unit) reaches distanceMm unblocked.
   bool litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const;
   static constexpr std::size_t kTrianglesPerBlock = 128;
+  // emitters_ and emitterWeight_ from the construction positions (rotationalSymmetry).
+  void chooseEmitters();
   void computeDirect();
   // The direct light from horizon_'s thresholds (its last update succeeded).
   void computeDirectFromHorizon();
@@ -158,6 +177,8 @@ class FastSimulator {
     std::vector<CellSplatter::Deposit> deposits;
   };
   mutable std::vector<TriangleCache> triangleCache_;
+  std::vector<std::uint32_t> emitters_;  // the triangles that reflect (all, or one per orbit: rotationalSymmetry)
+  std::vector<double> emitterWeight_;    // per emitter, the triangles whose light it carries (its orbit's size)
 };
 
 // One-off evaluation.

@@ -8,7 +8,11 @@
 #include <chrono>
 #include <thread>
 
+#include "core/error.h"
+#include "core/file_io.h"
+#include "photometry/cgamma_format.h"
 #include "test_problem.h"
+#include "test_support.h"
 
 using namespace reflector;
 
@@ -687,6 +691,64 @@ TEST_CASE("a rotational problem's conic start runs its grid and heats on a latti
   CHECK(snapshot.history[1].event == "conic start");
   CHECK(snapshot.history[1].nx == 32);
   CHECK(round.lattice().nx() == 32);
+}
+
+TEST_CASE("with fast bounces the conic start searches with the paper's fast method, and its design is judged with the bounces") {
+  // Biconics cast little light between facets: the conic start runs without the bounces (4–5×
+  // cheaper), and what it hands the lattice search is evaluated again as the problem asks.
+  // The target: a hemisphere about the lamp's foot, whose light returns past the lamp to the far side.
+  Problem circle = roundProblem(8, R"("algorithm": "continuation", "tolerance_relative": 0.99)");
+  circle.simulation.fastBounces = 2;
+  circle.target.shape.kind = ShapeKind::Sphere;
+  circle.target.shape.centreMm = Vec3(0, 0, 0);
+  circle.target.shape.radiusMm = 50;
+  const CGammaMatrix target = targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast);
+  Designer round(circle, target, designSettingsFromProblem(circle));
+  round.run();
+  const DesignSnapshot snapshot = round.snapshot();
+  INFO(snapshot.finishReason);
+  REQUIRE(snapshot.history.size() >= 2);
+  CHECK(snapshot.history[1].event == "conic start");
+  CHECK(snapshot.finishReason == "tolerance reached");
+  auto judged = [&](int bounces) {
+    EvaluatorOptions options;
+    options.fast.bounces = bounces;
+    Evaluator evaluator(lampFromProblem(circle), materialFromProblem(circle), target, circle.caseHeightMm, options);
+    evaluator.setLattice(round.lattice());
+    return evaluator.evaluateHeights(round.heights(), 0, 1).rawErrorUsed;
+  };
+  CHECK(round.bestErrorUsed() == judged(2));
+  CHECK(round.bestErrorUsed() != judged(0));
+}
+
+TEST_CASE("with the rotational average the search compares C averages, and a lamp that differs between C planes is refused") {
+  Problem circle = roundProblem(8, R"("algorithm": "continuation", "tolerance_relative": 0.99)");
+  circle.simulation.fastRotationalAverage = true;
+  const CGammaMatrix target = targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast);
+  Designer round(circle, target, designSettingsFromProblem(circle));
+  round.run();
+  INFO(round.snapshot().finishReason);
+  EvaluatorOptions options;
+  options.fast.rotationalSymmetry = true;
+  Evaluator averaged(lampFromProblem(circle), materialFromProblem(circle), target, circle.caseHeightMm, options);
+  CHECK(averaged.target().values == averagedOverC(target).values);
+  averaged.setLattice(round.lattice());
+  CHECK(round.bestErrorUsed() == averaged.evaluateHeights(round.heights(), 0, 1).rawErrorUsed);
+
+  auto dir = test::freshTempDir("rotational-average");
+  CGammaMatrix lamp = makeGridMatrix(8, 19, 0, 180);
+  for (std::size_t k = 0; k < lamp.values.size(); ++k) lamp.values[k] = 100.0 + static_cast<double>(k % 5);
+  writeFileAtomic(dir / "lamp.cgamma", formatCGamma(lamp));
+  Problem measured = circle;
+  measured.lamp.isotropic = false;
+  measured.lamp.distributionFile = dir / "lamp.cgamma";
+  try {
+    Designer refused(measured, target, designSettingsFromProblem(measured));
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("key 'simulation.fast_rotational_average'") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends where the uninterrupted one does") {

@@ -101,6 +101,38 @@ TEST_CASE("the fast split can be changed on a live evaluator: a fresh simulation
   CHECK_THROWS_AS(evaluator.setFastSplit(3, -1.0), std::invalid_argument);
 }
 
+TEST_CASE("the fast bounces can be changed on a live evaluator: a fresh simulation with them, and back exactly") {
+  Problem problem = test::smallProblem("", 4, 8);
+  Lattice lattice = problem.lattice(4, 8);
+  ParameterMap map(lattice, problem.symmetry);
+  const CGammaMatrix grid = targetGridFromProblem(problem);
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm);
+  evaluator.setLattice(lattice);
+  // Deep ridges across x: light reflected off one flank meets the next.
+  std::vector<double> heights(lattice.pointCount(), 0.0);
+  for (std::size_t index : lattice.freeIndices()) {
+    const Vec2 p = lattice.point(index);
+    heights[index] = 30.0 + 25.0 * std::abs(std::sin(p.x / 15.0));
+  }
+  heights = map.symmetrize(heights);
+  const Evaluation paper = evaluator.evaluateHeights(heights, 0, 1);
+  REQUIRE(evaluator.fastOptions().bounces == 0);
+  evaluator.setFastBounces(3);
+  CHECK(evaluator.fastOptions().bounces == 3);
+  const Evaluation followed = evaluator.evaluateHeights(heights, 0, 1);
+  ReflectorSurface surface(lattice);
+  surface.setHeights(heights);
+  FastOptions options;
+  options.bounces = 3;
+  const FastResult fresh = fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
+                                        fastReflectance(materialFromProblem(problem)), grid, options);
+  CHECK(followed.farField.values == fresh.farField.values);
+  CHECK(followed.farField.values != paper.farField.values);
+  evaluator.setFastBounces(0);
+  CHECK(evaluator.evaluateHeights(heights, 0, 1).farField.values == paper.farField.values);
+  CHECK_THROWS_AS(evaluator.setFastBounces(-1), std::invalid_argument);
+}
+
 TEST_CASE("with smoothing the optimized error is the smoothed one and the raw one is kept beside it") {
   Problem problem = test::smallProblem();
   const std::vector<double> known{36, 28, 33, 25};

@@ -138,6 +138,28 @@ TEST_CASE("pole correction sets pole rows to their C-average") {
   CHECK(m.at(0, 1) == 5);
 }
 
+TEST_CASE("the average over C keeps each gamma zone's flux and is the same in every C plane") {
+  // Uneven C cells (0, 30, 180, 270): the mean is weighted by their solid angles.
+  CGammaMatrix m;
+  m.cAngles = {0, 30, 180, 270};
+  m.gammaAngles = {0, 45, 90, 135, 180};
+  m.values.resize(20);
+  for (std::size_t k = 0; k < m.values.size(); ++k) m.values[k] = 1.0 + static_cast<double>((7 * k) % 11);
+  const CGammaMatrix averaged = averagedOverC(m);
+  const std::vector<double> omega = cellSolidAngles(m);
+  for (std::size_t j = 0; j < 5; ++j) {
+    double before = 0.0, after = 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      before += m.at(i, j) * omega[i * 5 + j];
+      after += averaged.at(i, j) * omega[i * 5 + j];
+      CHECK(averaged.at(i, j) == averaged.at(0, j));
+    }
+    CHECK(after == doctest::Approx(before).epsilon(1e-12));
+  }
+  CHECK(averaged.at(0, 1) != doctest::Approx((m.at(0, 1) + m.at(1, 1) + m.at(2, 1) + m.at(3, 1)) / 4.0));  // weighted, not plain
+  CHECK(averagedOverC(averaged).values == averaged.values);  // bit for bit
+}
+
 TEST_CASE("resampling a smooth distribution keeps its flux") {
   CGammaMatrix m = makeGridMatrix(72, 181, 0, 180);
   for (std::size_t i = 0; i < m.cCount(); ++i)

@@ -91,6 +91,7 @@ TEST_CASE("defaults") {
   CHECK(problem.simulation.rays == 200000);
   CHECK(problem.simulation.maxBounces == 50);
   CHECK(problem.simulation.fastBounces == 0);
+  CHECK_FALSE(problem.simulation.fastRotationalAverage);
   CHECK(problem.simulation.seed == 1);
   CHECK(problem.optimizer.is_object());
   CHECK(problem.lattice().freeCount() == 8);
@@ -153,6 +154,9 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"simulation\": {\"max_bounces\": 0}"), "key 'simulation.max_bounces'", "[1, 10000]"},
       {problemText("\"simulation\": {\"fast_bounces\": -1}"), "key 'simulation.fast_bounces'", "[0, 1000]"},
       {problemText("\"simulation\": {\"rays\": 5, \"batches\": 10}"), "key 'simulation.batches'", "<= rays"},
+      {problemText("\"simulation\": {\"fast_rotational_average\": 1}"), "key 'simulation.fast_rotational_average'", "true or false"},
+      {problemText("\"symmetry\": \"rotational\", \"simulation\": {\"fast_rotational_average\": true}"),
+       "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},
       {problemText("\"optimizer\": 5"), "key 'optimizer'", "must be an object"},
   };
@@ -180,6 +184,16 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
     CHECK(message.find(c.key) != std::string::npos);
     CHECK(message.find(c.what) != std::string::npos);
   }
+}
+
+TEST_CASE("the rotational average is accepted on a round luminaire only") {
+  const std::string round = R"({"case_height_mm": 60, "border": {"type": "circle", "radius_mm": 80}, "symmetry": "rotational",
+    "target": {"shape": {"shape": "plane", "height_mm": 20}}, "simulation": {"fast_rotational_average": true}, )";
+  Problem problem = parse(round + R"("lamp": {"position_mm": [0, 0, 10]}})");
+  CHECK(problem.simulation.fastRotationalAverage);
+  CHECK(roundAboutLamp(problem));
+  CHECK(refusal(round + R"("lamp": {"position_mm": [3, 0, 10]}})").find("key 'simulation.fast_rotational_average'") !=
+        std::string::npos);
 }
 
 TEST_CASE("relative paths start at the problem file's directory; files must exist") {

@@ -109,6 +109,35 @@ TEST_CASE("simulation.fast_bounces reaches the fast method: the plane's border s
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a luminaire is rotationally symmetric when its symmetry, its border about the lamp and its lamp all are") {
+  auto dir = test::freshTempDir("optical-set");
+  auto problem = [&](const std::string& border, const std::string& symmetry, const std::string& lampXy) {
+    return parseProblem(R"({"name": "round", "border": )" + border + R"(, "case_height_mm": 50,
+      "grid": {"nx": 4, "ny": 4}, "symmetry": ")" + symmetry + R"(", "lamp": {"position_mm": [)" + lampXy + R"(, 10]},
+      "start": {"shape": "plane", "height_mm": 25}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})",
+                        dir / "round.json", dir);
+  };
+  const std::string circle = R"({"type": "circle", "radius_mm": 80, "segments": 48})";
+  const Problem round = problem(circle, "rotational", "0, 0");
+  const Lamp isotropic = lampFromProblem(round);
+  CHECK(rotationallySymmetric(round, isotropic));
+  CHECK_FALSE(rotationallySymmetric(problem(circle, "biaxial", "0, 0"), isotropic));
+  CHECK_FALSE(rotationallySymmetric(problem(R"({"type": "rectangle", "width_mm": 160, "depth_mm": 160})", "rotational", "0, 0"), isotropic));
+  // The lamp off the border's centre: the border is no circle about the lamp's vertical.
+  const Problem offCentre = problem(circle, "rotational", "5, 0");
+  CHECK_FALSE(rotationallySymmetric(offCentre, lampFromProblem(offCentre)));
+  // A measured lamp: the same in every C plane, or not.
+  Lamp measured = isotropic;
+  measured.distribution = makeGridMatrix(8, 19, 0, 180);
+  for (std::size_t i = 0; i < 8; ++i) {
+    for (std::size_t j = 0; j < 19; ++j) measured.distribution->at(i, j) = 100.0 + 10.0 * j;
+  }
+  CHECK(rotationallySymmetric(round, measured));
+  measured.distribution->at(3, 7) *= 1.01;
+  CHECK_FALSE(rotationallySymmetric(round, measured));
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a target file is resampled onto the target grid") {
   auto dir = test::freshTempDir("optical-set");
   std::filesystem::copy_file(test::sourceDir() / "assets/samples/downlight.cgamma", dir / "target.cgamma");

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/error.h"
 #include "core/rng.h"
 #include "trace/light_tracer.h"
 #include "trace/test_meshes.h"
@@ -231,6 +232,80 @@ TEST_CASE("FastMethod with bounces follows light between a grooved reflector's t
   (void)moved.evaluate();
   moved.updatePositions(grooved.positions);
   CHECK(moved.evaluate().farField.values == followed.farField.values);
+}
+
+namespace {
+// mesh without the triangles whose centroid lies farther than radius from the z axis.
+TriangleMeshView cutToDisc(TriangleMeshView mesh, double radius) {
+  std::vector<unsigned> kept;
+  for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
+    Vec3 centroid(0.0);
+    for (int v = 0; v < 3; ++v) centroid += mesh.vertex(mesh.indices[3 * t + v]) / 3.0;
+    if (std::hypot(centroid.x, centroid.y) > radius) continue;
+    kept.insert(kept.end(), {mesh.indices[3 * t], mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]});
+  }
+  mesh.indices = kept;
+  return mesh;
+}
+
+}  // namespace
+
+TEST_CASE("FastMethod: a rotationally symmetric reflector's light from one triangle per orbit is the whole's, spread over C") {
+  // The grooved dish of the test above cut to a disc (its lattice is symmetric under the
+  // square's eight symmetries but for the fixed diagonal split), the lamp on its axis.
+  const TriangleMeshView grooved = cutToDisc(test::heightFieldLattice(49, -60.0, 60.0, -60.0, 60.0, [](double x, double y) {
+    const double r = std::hypot(x, y);
+    return 45.0 - r * r / 240.0 + 12.0 * std::abs(std::sin(kPi * r / 8.0));
+  }), 58.0);
+  const CGammaMatrix grid = makeGridMatrix(34, 25);  // 34 C planes: no multiple of 8
+  const Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 20));
+  // One diagonal per cell: the plan is symmetric under the half turn and the two diagonal
+  // mirrors, not under the quarter turn, so a quarter of the triangles reflect (off the
+  // anti-diagonal, where the mirror maps a triangle onto itself, orbits have four members).
+  const std::size_t triangles = grooved.triangleCount();
+  const std::size_t emitters = FastSimulator(grooved, lamp, 0.9, grid, FastOptions{.rotationalSymmetry = true}).emitterCount();
+  CHECK(emitters > triangles / 4);
+  CHECK(emitters < triangles / 4 + 60);
+  // Off the lamp's axis the plan has no symmetry about it: every triangle reflects.
+  CHECK(FastSimulator(grooved, isotropicLamp(1000.0, Vec3(1, 0, 20)), 0.9, grid, FastOptions{.rotationalSymmetry = true})
+            .emitterCount() == triangles);
+  for (int bounces : {0, 8}) {
+    CAPTURE(bounces);
+    const FastResult whole = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = bounces});
+    const FastResult wedge =
+        fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = bounces, .rotationalSymmetry = true});
+    const FastResult dark = fastFarField(grooved, lamp, 0.0, grid, FastOptions{.subdivision = 4, .bounces = bounces});
+    // The same flux and the same direct light (with bounces, rays that graze an edge may
+    // decide otherwise for a triangle than for its mirror image).
+    const double tolerance = bounces == 0 ? 1e-9 : 1e-4;
+    CHECK(wedge.interceptedFlux == doctest::Approx(whole.interceptedFlux).epsilon(tolerance));
+    CHECK(wedge.reflectedFlux == doctest::Approx(whole.reflectedFlux).epsilon(tolerance));
+    CHECK(wedge.directFlux == whole.directFlux);
+    // What is reflected is the same in every C plane …
+    double spread = 0.0, peak = 0.0;
+    for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+      for (std::size_t i = 0; i < grid.cCount(); ++i) {
+        const double reflected = wedge.farField.at(i, j) - dark.farField.at(i, j);
+        const double first = wedge.farField.at(0, j) - dark.farField.at(0, j);
+        spread = std::max(spread, std::abs(reflected - first));
+        peak = std::max(peak, std::abs(reflected));
+      }
+    }
+    CHECK(spread <= 1e-9 * peak);
+    // … and what the whole reflects, averaged over C (the direct light is the same in both).
+    CGammaMatrix reflected = whole.farField;
+    for (std::size_t k = 0; k < reflected.values.size(); ++k) reflected.values[k] -= dark.farField.values[k];
+    CGammaMatrix expected = averagedOverC(reflected);
+    for (std::size_t k = 0; k < expected.values.size(); ++k) expected.values[k] += dark.farField.values[k];
+    const double size = error2(whole.farField, makeGridMatrix(34, 25));
+    const double difference = error2(wedge.farField, expected), ripple = error2(whole.farField, expected);
+    CAPTURE(difference / size);
+    CAPTURE(ripple / size);
+    // Measured: below 1e-6 of the far field's size (paper), 1.2e-5 (bounces); the whole's own
+    // C ripple, which the average drops, is 0.28 and 0.13 of it (the lattice's octants differ).
+    CHECK(difference < tolerance * 10.0 * size);
+    CHECK(ripple > 0.05 * size);
+  }
 }
 
 TEST_CASE("FastMethod: updatePositions gives what a fresh simulator gives, direct light included") {
