@@ -43,6 +43,7 @@ struct ExperimentOptions {
   std::string table, out, problems = REFLECTOR_PROBLEMS_DIR;
   std::string problem;             // unseen: the base problem (default: problems/coarse/paper-A.json)
   std::string lattice;             // unseen: NXxNY, the base problem's finest lattice replaced
+  std::string bumpLattice;         // unseen: NXxNY, the lattice the bumps are drawn on (UnseenRecipe)
   std::string method = "fast";     // unseen: the design runs' method
   std::string optimizer;           // unseen: the design runs' algorithm (default: the problem's)
   int targets = 10, seeds = 3;     // unseen
@@ -523,7 +524,7 @@ void runOptimizers(const ExperimentOptions& options) {
 
 constexpr std::uint64_t kCheckSeed = 99;  // the re-check's tracer seed (another when the target's)
 
-LatticeSize parseLatticeOption(const std::string& text) {
+LatticeSize parseLatticeOption(const std::string& text, const std::string& option = "--lattice") {
   const std::size_t x = text.find_first_of("xX");
   auto count = [&](const std::string& part) {
     std::size_t used = 0;
@@ -534,7 +535,7 @@ LatticeSize parseLatticeOption(const std::string& text) {
       used = 0;
     }
     if (part.empty() || used != part.size() || value < 1 || value > 4096) {
-      throw errorAtKey("experiment", "--lattice", "expected NXxNY with counts 1..4096 (e.g. 4x8), got '" + text + "'");
+      throw errorAtKey("experiment", option, "expected NXxNY with counts 1..4096 (e.g. 4x8), got '" + text + "'");
     }
     return value;
   };
@@ -591,6 +592,23 @@ void runUnseen(const ExperimentOptions& options) {
       throw errorAtKey(problemFile.string(), "grid.max_nx", "the finest lattice " + sizes + why);
     }
   }
+  UnseenRecipe recipe;
+  if (!options.bumpLattice.empty()) {
+    const LatticeSize bump = parseLatticeOption(options.bumpLattice, "--bump-lattice");
+    const LatticeSize finestSize = targetLatticeSize(baseProblem);
+    if (bump.nx > finestSize.nx || bump.ny > finestSize.ny) {
+      throw errorAtKey("experiment", "--bump-lattice",
+                       options.bumpLattice + " is finer than the targets' lattice " + std::to_string(finestSize.nx) + "x" +
+                           std::to_string(finestSize.ny));
+    }
+    try {
+      (void)ParameterMap(baseProblem.lattice(bump.nx, bump.ny), baseProblem.symmetry,
+                         Vec2(baseProblem.lamp.positionMm.x, baseProblem.lamp.positionMm.y));
+    } catch (const std::exception& error) {
+      throw errorAtKey("experiment", "--bump-lattice", options.bumpLattice + " does not fit the problem: " + error.what());
+    }
+    recipe.bumpLattice = bump;
+  }
   const double seconds = options.maxSeconds >= 0 ? options.maxSeconds : method == SimulationMethod::Fast ? kFastSeconds
                                                                                                          : kTraceSeconds;
   const std::filesystem::path dir = std::filesystem::path(options.out) / "targets";
@@ -607,7 +625,7 @@ void runUnseen(const ExperimentOptions& options) {
   std::vector<double> reachedSeconds;
   const std::size_t total = static_cast<std::size_t>(options.targets) * static_cast<std::size_t>(options.seeds);
   for (int index = 1; index <= options.targets && !stopSignalReceived(); ++index) {
-    const UnseenTarget target = makeUnseenTarget(baseProblem, index);
+    const UnseenTarget target = makeUnseenTarget(baseProblem, index, recipe);
     const std::string name = baseProblem.name + "-unseen-" + std::to_string(index);
     const std::filesystem::path problemPath = writeUnseenProblem(base, baseProblem, target, dir, name);
     Problem problem = loadProblem(problemPath);
@@ -695,7 +713,11 @@ void runUnseen(const ExperimentOptions& options) {
                  ") on its finest lattice (" + std::to_string(targetLatticeSize(baseProblem).nx) + " × " +
                  std::to_string(targetLatticeSize(baseProblem).ny) +
                  "), every parameter of its symmetry lowered by one seeded amount from [4, 8] mm and given its own "
-                 "seeded bump from ±[4, 6] mm, clamped into the case: reachable (it lies on the lattice the "
+                 "seeded bump from ±[4, 6] mm" +
+                 (recipe.bumpLattice ? " (the bumps drawn per parameter of the " + options.bumpLattice +
+                                           " lattice and interpolated onto the finest: a smooth profile)"
+                                     : std::string()) +
+                 ", clamped into the case: reachable (it lies on the lattice the "
                  "optimizer ends at) and outside the families it starts from. Its problem file and heights are in "
                  "targets/ (`reflector design targets/NAME.json --method " + options.method +
                  (algorithm ? " --optimizer " + options.optimizer : std::string()) + "` reruns it). Initial, final and relative: Error_used "
@@ -766,6 +788,8 @@ void addExperimentCommand(CLI::App& app) {
   command->add_option("--seeds", options->seeds, "unseen: optimizer seeds 1..N per target (default 3)")
       ->check(CLI::Range(1, 1000));
   command->add_option("--lattice", options->lattice, "unseen: NXxNY, the finest lattice instead of the problem's");
+  command->add_option("--bump-lattice", options->bumpLattice,
+                      "unseen: NXxNY, draw the bumps on this coarser lattice and interpolate them (smooth targets)");
   command->add_option("--method", options->method, "unseen: fast (default) or trace");
   command->add_option("--optimizer", options->optimizer, "unseen: the algorithm (default: the problem's optimizer block)");
   command->add_flag("--quiet", options->quiet, "No progress output");

@@ -6,6 +6,7 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "geometry/heights_csv.h"
+#include "geometry/resolution.h"
 #include "geometry/symmetry_map.h"
 
 namespace reflector {
@@ -71,11 +72,23 @@ UnseenTarget makeUnseenTarget(const Problem& problem, int index, const UnseenRec
   auto between = [&rng](double low, double high) { return low + (high - low) * rng.uniform(); };
   target.lowerMm = between(recipe.lowerMinMm, recipe.lowerMaxMm);
   target.bumpMm = between(recipe.bumpMinMm, recipe.bumpMaxMm);
-  for (double& p : parameters) {
-    const double moved = p - target.lowerMm + between(-target.bumpMm, target.bumpMm);
+  std::vector<double> bumps(parameters.size());
+  if (recipe.bumpLattice) {
+    // Drawn on the coarser lattice, interpolated onto the finest, read back as its parameters.
+    const Lattice coarse = problem.lattice(recipe.bumpLattice->nx, recipe.bumpLattice->ny);
+    ParameterMap coarseMap(coarse, problem.symmetry, axis);
+    std::vector<double> coarseBumps(coarseMap.parameterCount());
+    for (double& b : coarseBumps) b = between(-target.bumpMm, target.bumpMm);
+    bumps = map.parametersFromHeights(
+        map.symmetrize(resampleHeights(coarse, coarseMap.heightsFromParameters(coarseBumps), target.lattice)));
+  } else {
+    for (double& b : bumps) b = between(-target.bumpMm, target.bumpMm);
+  }
+  for (std::size_t k = 0; k < parameters.size(); ++k) {
+    const double moved = parameters[k] - target.lowerMm + bumps[k];
     const double clamped = std::clamp(moved, 0.0, problem.caseHeightMm);
     if (clamped != moved) ++target.clampedCount;
-    p = clamped;
+    parameters[k] = clamped;
   }
   target.heights = map.heightsFromParameters(parameters);
   // Rotational symmetry interpolates between its knots: keep every point inside the case too.

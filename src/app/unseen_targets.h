@@ -25,9 +25,14 @@ namespace reflector {
 // The recipe: every parameter is lowered by one lower_mm drawn per target from
 // [lowerMinMm, lowerMaxMm] and gets its own bump drawn from [−bump_mm, bump_mm], bump_mm drawn
 // per target from [bumpMinMm, bumpMaxMm]; then clamped into [0, case height].
+// With bumpLattice the bumps are drawn per parameter of that coarser lattice (of the same
+// border) and interpolated onto the finest (ScatteredAkima, resolution.h), then the surface is
+// symmetrized and clamped: a smooth reachable target whose profile varies on that lattice's
+// scale, where the default draws a bump per parameter of the finest (a saw-tooth on fine lattices).
 struct UnseenRecipe {
   double lowerMinMm = 4, lowerMaxMm = 8;
   double bumpMinMm = 4, bumpMaxMm = 6;
+  std::optional<LatticeSize> bumpLattice;
 };
 
 struct UnseenTarget {

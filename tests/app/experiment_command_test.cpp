@@ -222,7 +222,8 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   CHECK(noProblems.output.find("--problems") != std::string::npos);
   CHECK(runReflector("experiment table1 --out " + quoted(dir) + " --ray-scale 0").exitCode == 2);
   CHECK(runReflector("experiment table1").exitCode == 2);  // --out is required
-  for (const char* option : {"--lattice 4y8", "--lattice 0x8", "--lattice 3x8", "--method slow", "--optimizer best", "--targets 0", "--seeds 0"}) {
+  for (const char* option : {"--lattice 4y8", "--lattice 0x8", "--lattice 3x8", "--bump-lattice 2y4", "--bump-lattice 8x16",
+                             "--method slow", "--optimizer best", "--targets 0", "--seeds 0"}) {
     CAPTURE(option);
     CommandResult unseen = runReflector("experiment unseen --out " + quoted(dir) + " " + option);
     CHECK(unseen.exitCode == 2);
@@ -233,7 +234,7 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   CHECK(noProblem.output.find("--problem") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "targets"));
   // An --out that did not exist is not left behind, empty, by a rejected run.
-  for (const char* option : {"--lattice 3x8", "--problem /no/such/problem.json", "--method slow"}) {
+  for (const char* option : {"--lattice 3x8", "--bump-lattice 8x16", "--problem /no/such/problem.json", "--method slow"}) {
     CAPTURE(option);
     CHECK(runReflector("experiment unseen --out " + quoted(dir / "new" / "out") + " " + option).exitCode == 2);
     CHECK_FALSE(std::filesystem::exists(dir / "new"));

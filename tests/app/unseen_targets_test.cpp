@@ -83,6 +83,50 @@ TEST_CASE("an unseen target is the base reflector lowered and roughened per para
   CHECK_THROWS(makeUnseenTarget(problem, 0));
 }
 
+TEST_CASE("bumps drawn on a coarser lattice give a smooth reachable target where per-parameter bumps give a saw-tooth") {
+  // The 64 × 64 circle: 33 profile knots 2.4 mm apart; bumps drawn on 8 × 8 (its 5 knots) and
+  // interpolated.
+  const std::filesystem::path circle = sourceDir() / "assets" / "problems" / "circle.json";
+  const Problem problem = parsed(portableProblemJson(circle, std::nullopt), circle);
+  UnseenRecipe smooth;
+  smooth.bumpLattice = LatticeSize{8, 8};
+  const UnseenTarget rough = makeUnseenTarget(problem, 1), gentle = makeUnseenTarget(problem, 1, smooth),
+                     again = makeUnseenTarget(problem, 1, smooth);
+  CHECK(gentle.heights == again.heights);
+  CHECK(gentle.lowerMm == rough.lowerMm);  // the same draws first
+  CHECK(gentle.bumpMm == rough.bumpMm);
+  std::vector<std::string> warnings;
+  const ReflectorSurface base = surfaceFromShape(problem, unseenBaseShape(problem), targetLatticeSize(problem), warnings);
+  const ParameterMap map(rough.lattice, problem.symmetry, Vec2(0, 0));
+  const std::vector<double> baseKnots = map.parametersFromHeights(map.symmetrize(base.heights()));
+  // Σ |second difference| of the bump over knots the clamp left alone.
+  auto roughness = [&](const UnseenTarget& target) {
+    const std::vector<double> knots = map.parametersFromHeights(target.heights);
+    std::vector<double> bump(knots.size());
+    std::vector<bool> free(knots.size());
+    for (std::size_t k = 0; k < knots.size(); ++k) {
+      bump[k] = knots[k] - baseKnots[k] + target.lowerMm;
+      free[k] = knots[k] > 1e-6 && knots[k] < problem.caseHeightMm - 1e-6;
+      CHECK(knots[k] >= -1e-6);  // (read back from the heights: to rounding)
+      CHECK(knots[k] <= problem.caseHeightMm + 1e-6);
+    }
+    double sum = 0;
+    int counted = 0;
+    for (std::size_t k = 1; k + 1 < knots.size(); ++k) {
+      if (!free[k - 1] || !free[k] || !free[k + 1]) continue;
+      sum += std::abs(bump[k + 1] - 2 * bump[k] + bump[k - 1]);
+      ++counted;
+    }
+    CHECK(counted >= 10);
+    return sum / counted;
+  };
+  const double roughKnots = roughness(rough), gentleKnots = roughness(gentle);
+  CAPTURE(roughKnots);
+  CAPTURE(gentleKnots);
+  CHECK(roughKnots > 3.0);
+  CHECK(gentleKnots < 0.2 * roughKnots);
+}
+
 TEST_CASE("an unseen target's problem file loads from its own directory and samples to the target's heights") {
   const std::filesystem::path measured = sourceDir() / "assets" / "problems" / "measured-lamp.json";
   const nlohmann::json base = portableProblemJson(measured, LatticeSize{4, 8});
