@@ -465,6 +465,14 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     if (footprintRad > 0.0) {
       m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / footprintRad)), 1, maxSubdivision);
     }
+    if (lampRadius > 0.0) {
+      // A spherical lamp blurs every footprint by its image, at least √3 ρ across with ρ seen
+      // from the triangle's farthest corner: samples closer than half that add nothing a
+      // coarser split does not (the footprint keeps the triangle's whole solid angle).
+      const double farthest = std::max({glm::length(a), glm::length(b), glm::length(c)});
+      const double blur = std::sqrt(3.0) * std::asin(std::min(1.0, lampRadius / farthest));
+      m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (0.5 * blur))), 1, m);
+    }
     const double inverseM = 1.0 / m;
     // Sub-triangle centroids of the regular m × m split, in barycentric steps of 1/m:
     // "upright" ones at (i + 1/3, j + 1/3), "inverted" ones at (i + 2/3, j + 2/3).

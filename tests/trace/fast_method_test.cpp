@@ -170,16 +170,22 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   const FastResult asPoint = fastFarField(dish, point, 0.9, grid, fastOptions);
   // The same flux either way: the spread moves light between cells only.
   CHECK(extended.reflectedFlux == doctest::Approx(asPoint.reflectedFlux).epsilon(1e-12));
+  // The lamp's image blurs every footprint by more than twice any triangle's size here, so no
+  // triangle is split (the split follows the blur): as with subdivision 1, bit for bit.
+  FastOptions unsplit = fastOptions;
+  unsplit.subdivision = 1;
+  CHECK(fastFarField(dish, lamp, 0.9, grid, unsplit).farField.values == extended.farField.values);
+  CHECK(fastFarField(dish, point, 0.9, grid, unsplit).farField.values != asPoint.farField.values);
   const double noise = tracerNoise(traced, grid);
   const double extendedError = error2(traced.farField, extended.farField), pointError = error2(traced.farField, asPoint.farField);
   CAPTURE(noise);
   CAPTURE(extendedError);
   CAPTURE(pointError);
-  // Measured: traced noise 25, the extended lamp's error 273, the point's 2 281. What is left
+  // Measured: traced noise 25, the extended lamp's error 184, the point's 2 281. What is left
   // is the footprint's shape, a square (a cap at the pole) of the disc's variance against the
-  // disc: its nadir peak 6 598 cd against the traced 9 186 (the point's 35 554), its tails high
-  // (217 against 176 at 20°). Half the spread (1.5 ρ²) trades one for the other: peak 10 777,
-  // 89 at 20°, Error_2 262.
+  // disc: its nadir peak 7 262 cd against the traced 9 186 (the point's 35 554), 137 against
+  // 176 at 20°. (Before the split followed the lamp's blur, below: 273, a peak of 6 598 and
+  // tails high, 217 at 20°.)
   CHECK(pointError > 6.0 * extendedError);
   const double nadir = traced.farField.at(0, 0);
   CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.35 * nadir);
