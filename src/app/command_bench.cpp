@@ -88,7 +88,8 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
 
 // everyVertex: every interior vertex moves at every evaluation (no triangle is replayed from
 // the fast method's per-triangle cache), as in a conic start; else one, as in a scan.
-double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bool everyVertex = false) {
+double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bool everyVertex = false,
+                              double lampRadiusMm = 0.0) {
   // The optimizer's kind of surface: the border at z = 0, the inside at 30 mm (a height field,
   // so the direct light's visibility is exact unless fastOptions turns that off).
   TriangleMeshView mesh = lattice(16, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
@@ -96,6 +97,7 @@ double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bo
   });
   Lamp lamp;
   lamp.positionMm = {0, 0, 10};
+  lamp.radiusMm = lampRadiusMm;
   FastSimulator simulator(mesh, lamp, 0.9, makeGridMatrix(36, 37), fastOptions);
   std::vector<float> positions = mesh.positions;
   std::size_t evaluations = 0;
@@ -235,6 +237,9 @@ void addBenchCommand(CLI::App& app) {
         measureFastEvaluations(1.0, FastOptions{.exactVisibility = false, .threads = 1});
     report["fast_evaluations_per_s_16x16_bounces_4_1_thread"] =
         measureFastEvaluations(1.0, FastOptions{.bounces = 4, .threads = 1});
+    // A 5 mm spherical lamp: wider footprints, and the split follows their blur.
+    report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"] =
+        measureFastEvaluations(1.0, FastOptions{.threads = 1}, true, 5.0);
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
@@ -274,6 +279,9 @@ void addBenchCommand(CLI::App& app) {
     std::printf("                             %.0f evaluations/s (1 thread, simulation.fast_bounces 4: the reflected "
                 "light traced against the reflector, no replay)\n",
                 report["fast_evaluations_per_s_16x16_bounces_4_1_thread"].get<double>());
+    std::printf("                             %.0f evaluations/s (1 thread, every interior vertex moved, a 5 mm "
+                "spherical lamp: footprints widened by its image, the split following that blur)\n",
+                report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"].get<double>());
   });
 }
 
