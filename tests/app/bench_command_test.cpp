@@ -1,0 +1,38 @@
+// `reflector bench` through the real binary: every figure the README quotes is there and positive.
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+using namespace reflector::test;
+
+TEST_CASE("bench --json reports every throughput figure, each positive") {
+  CommandResult result = runReflector("bench --json --rays 10000 --repeats 1");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const nlohmann::json report = nlohmann::json::parse(result.output);
+  for (const char* key : {"fast_evaluations_per_s_16x16", "fast_evaluations_per_s_16x16_1_thread",
+                          "fast_evaluations_per_s_16x16_every_vertex_1_thread", "fast_evaluations_per_s_16x16_adaptive_1_cell",
+                          "fast_evaluations_per_s_16x16_occlusion_rays_1_thread",
+                          "fast_evaluations_per_s_16x16_bounces_4_1_thread",
+                          "fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"}) {
+    CAPTURE(key);
+    REQUIRE(report.contains(key));
+    CHECK(report[key].get<double>() > 0.0);
+  }
+  for (const char* mesh : {"paraboloid_64x64", "start_reflector"}) {
+    CAPTURE(mesh);
+    REQUIRE(report.contains(mesh));
+    CHECK(report[mesh]["triangles"].get<int>() > 0);
+    CHECK(report[mesh]["raw_rays_per_s_1_thread"].get<double>() > 0.0);
+    CHECK(report[mesh]["tracer_paths_per_s_all_threads"].get<double>() > 0.0);
+    CHECK(report[mesh]["tracer_share_of_raw_1_thread"].get<double>() > 0.0);
+  }
+}
+
+TEST_CASE("bench refuses a ray count out of range with exit 2") {
+  CommandResult result = runReflector("bench --rays 5");
+  CHECK(result.exitCode == 2);
+  CHECK(result.output.find("--rays") != std::string::npos);
+}
