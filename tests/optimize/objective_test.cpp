@@ -2,6 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <functional>
+
 #include "test_problem.h"
 #include "trace/fast_method.h"
 
@@ -73,27 +76,41 @@ TEST_CASE("the fast evaluator gives what a fresh simulation of the same surface 
   }
 }
 
-TEST_CASE("the fast split can be changed on a live evaluator: a fresh simulation with that split, and back exactly") {
+namespace {
+// A live fast evaluator on the small problem's 4 × 8 lattice, and fresh simulations beside it.
+struct LiveEvaluator {
   Problem problem = test::smallProblem("", 4, 8);
   Lattice lattice = problem.lattice(4, 8);
-  ParameterMap map(lattice, problem.symmetry);
-  const CGammaMatrix grid = targetGridFromProblem(problem);
-  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm);
-  evaluator.setLattice(lattice);
-  std::vector<double> heights(lattice.pointCount(), 0.0);
-  for (std::size_t index : lattice.freeIndices()) heights[index] = 50.0 - 0.002 * glm::dot(lattice.point(index), lattice.point(index));
-  heights = map.symmetrize(heights);
+  ParameterMap map{lattice, problem.symmetry};
+  CGammaMatrix grid = targetGridFromProblem(problem);
+  Evaluator evaluator{lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm};
+  LiveEvaluator() { evaluator.setLattice(lattice); }
+  // Symmetric heights from height(x, y) at the free points.
+  std::vector<double> heights(const std::function<double(Vec2)>& height) const {
+    std::vector<double> h(lattice.pointCount(), 0.0);
+    for (std::size_t index : lattice.freeIndices()) h[index] = height(lattice.point(index));
+    return map.symmetrize(h);
+  }
+  // A fresh fast simulation of those heights with options.
+  std::vector<double> fresh(const std::vector<double>& heights, const FastOptions& options) const {
+    ReflectorSurface surface(lattice);
+    surface.setHeights(heights);
+    return fastFarField(meshView(surface.mesh()), lampFromProblem(problem), fastReflectance(materialFromProblem(problem)),
+                        grid, options)
+        .farField.values;
+  }
+};
+}  // namespace
+
+TEST_CASE("the fast split can be changed on a live evaluator: a fresh simulation with that split, and back exactly") {
+  LiveEvaluator live;
+  Evaluator& evaluator = live.evaluator;
+  const std::vector<double> heights = live.heights([](Vec2 p) { return 50.0 - 0.002 * glm::dot(p, p); });
   const Evaluation before = evaluator.evaluateHeights(heights, 0, 1);
   REQUIRE(evaluator.fastOptions().subdivision == 3);
   evaluator.setFastSplit(3, 2.0);  // adaptive: most triangles unsplit
   const Evaluation adaptive = evaluator.evaluateHeights(heights, 0, 1);
-  ReflectorSurface surface(lattice);
-  surface.setHeights(heights);
-  FastOptions options;
-  options.footprintCells = 2.0;
-  const FastResult fresh = fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
-                                        fastReflectance(materialFromProblem(problem)), grid, options);
-  CHECK(adaptive.farField.values == fresh.farField.values);
+  CHECK(adaptive.farField.values == live.fresh(heights, FastOptions{.footprintCells = 2.0}));
   CHECK(adaptive.farField.values != before.farField.values);
   evaluator.setFastSplit(3, 0.0);
   CHECK(evaluator.evaluateHeights(heights, 0, 1).farField.values == before.farField.values);
@@ -102,31 +119,16 @@ TEST_CASE("the fast split can be changed on a live evaluator: a fresh simulation
 }
 
 TEST_CASE("the fast bounces can be changed on a live evaluator: a fresh simulation with them, and back exactly") {
-  Problem problem = test::smallProblem("", 4, 8);
-  Lattice lattice = problem.lattice(4, 8);
-  ParameterMap map(lattice, problem.symmetry);
-  const CGammaMatrix grid = targetGridFromProblem(problem);
-  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), grid, problem.caseHeightMm);
-  evaluator.setLattice(lattice);
+  LiveEvaluator live;
+  Evaluator& evaluator = live.evaluator;
   // Deep ridges across x: light reflected off one flank meets the next.
-  std::vector<double> heights(lattice.pointCount(), 0.0);
-  for (std::size_t index : lattice.freeIndices()) {
-    const Vec2 p = lattice.point(index);
-    heights[index] = 30.0 + 25.0 * std::abs(std::sin(p.x / 15.0));
-  }
-  heights = map.symmetrize(heights);
+  const std::vector<double> heights = live.heights([](Vec2 p) { return 30.0 + 25.0 * std::abs(std::sin(p.x / 15.0)); });
   const Evaluation paper = evaluator.evaluateHeights(heights, 0, 1);
   REQUIRE(evaluator.fastOptions().bounces == 0);
   evaluator.setFastBounces(3);
   CHECK(evaluator.fastOptions().bounces == 3);
   const Evaluation followed = evaluator.evaluateHeights(heights, 0, 1);
-  ReflectorSurface surface(lattice);
-  surface.setHeights(heights);
-  FastOptions options;
-  options.bounces = 3;
-  const FastResult fresh = fastFarField(meshView(surface.mesh()), lampFromProblem(problem),
-                                        fastReflectance(materialFromProblem(problem)), grid, options);
-  CHECK(followed.farField.values == fresh.farField.values);
+  CHECK(followed.farField.values == live.fresh(heights, FastOptions{.bounces = 3}));
   CHECK(followed.farField.values != paper.farField.values);
   evaluator.setFastBounces(0);
   CHECK(evaluator.evaluateHeights(heights, 0, 1).farField.values == paper.farField.values);
