@@ -533,9 +533,9 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
 }
 
 FastResult FastSimulator::evaluate() const {
-  // (The direct light is added first, or after a wedge's light has been spread over C.)
-  const bool wedge = options_.rotationalSymmetry;
-  std::vector<double> cellFlux = wedge ? std::vector<double>(directFlux_.size(), 0.0) : directFlux_;
+  // (The direct light is added first, or after the orbits' light has been spread over C.)
+  const bool averaged = options_.rotationalSymmetry;
+  std::vector<double> cellFlux = averaged ? std::vector<double>(directFlux_.size(), 0.0) : directFlux_;
   // Reflected light: fixed blocks of triangles in parallel, each into its own buffer, added
   // in block order (deterministic for any thread count).
   const std::size_t triangles = emitters_.size();
@@ -554,7 +554,7 @@ FastResult FastSimulator::evaluate() const {
     intercepted += blockIntercepted[block];
     left += blockLeft[block];
   }
-  if (wedge) {
+  if (averaged) {
     // The orbits' light, spread evenly over C, row by row.
     const std::size_t cCount = grid_.cCount(), gammaCount = grid_.gammaCount();
     for (std::size_t j = 0; j < gammaCount; ++j) {

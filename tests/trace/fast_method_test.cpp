@@ -278,21 +278,21 @@ TEST_CASE("FastMethod: a rotationally symmetric reflector's light from one trian
   for (int bounces : {0, 8}) {
     CAPTURE(bounces);
     const FastResult whole = fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = bounces});
-    const FastResult wedge =
+    const FastResult orbits =
         fastFarField(grooved, lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = bounces, .rotationalSymmetry = true});
     const FastResult dark = fastFarField(grooved, lamp, 0.0, grid, FastOptions{.subdivision = 4, .bounces = bounces});
     // The same flux and the same direct light (with bounces, rays that graze an edge may
     // decide otherwise for a triangle than for its mirror image).
     const double tolerance = bounces == 0 ? 1e-9 : 1e-4;
-    CHECK(wedge.interceptedFlux == doctest::Approx(whole.interceptedFlux).epsilon(tolerance));
-    CHECK(wedge.reflectedFlux == doctest::Approx(whole.reflectedFlux).epsilon(tolerance));
-    CHECK(wedge.directFlux == whole.directFlux);
+    CHECK(orbits.interceptedFlux == doctest::Approx(whole.interceptedFlux).epsilon(tolerance));
+    CHECK(orbits.reflectedFlux == doctest::Approx(whole.reflectedFlux).epsilon(tolerance));
+    CHECK(orbits.directFlux == whole.directFlux);
     // What is reflected is the same in every C plane …
     double spread = 0.0, peak = 0.0;
     for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
       for (std::size_t i = 0; i < grid.cCount(); ++i) {
-        const double reflected = wedge.farField.at(i, j) - dark.farField.at(i, j);
-        const double first = wedge.farField.at(0, j) - dark.farField.at(0, j);
+        const double reflected = orbits.farField.at(i, j) - dark.farField.at(i, j);
+        const double first = orbits.farField.at(0, j) - dark.farField.at(0, j);
         spread = std::max(spread, std::abs(reflected - first));
         peak = std::max(peak, std::abs(reflected));
       }
@@ -304,7 +304,7 @@ TEST_CASE("FastMethod: a rotationally symmetric reflector's light from one trian
     CGammaMatrix expected = averagedOverC(reflected);
     for (std::size_t k = 0; k < expected.values.size(); ++k) expected.values[k] += dark.farField.values[k];
     const double size = error2(whole.farField, makeGridMatrix(34, 25));
-    const double difference = error2(wedge.farField, expected), ripple = error2(whole.farField, expected);
+    const double difference = error2(orbits.farField, expected), ripple = error2(whole.farField, expected);
     CAPTURE(difference / size);
     CAPTURE(ripple / size);
     // Measured: below 1e-6 of the far field's size (paper), 1.2e-5 (bounces); the whole's own
