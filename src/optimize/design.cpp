@@ -476,6 +476,9 @@ bool Designer::addVertices() {
   if (chosen.empty()) return false;
   wrapper.exposeVertices(std::vector<std::size_t>(chosen.begin(), chosen.end()));
   keepInsideCase();
+  // The Status measured before holds fewer vertices than are exposed now: a reader pairing
+  // status[i] with exposedVertices[i] would misread it (the next pass measures it again).
+  status_.clear();
   return true;
 }
 

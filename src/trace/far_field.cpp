@@ -123,6 +123,27 @@ bool CellSplatter::splatTo(const Vec3& d, double solidAngle, double flux, Add&& 
   const double sinGamma = std::sqrt(d.x * d.x + d.y * d.y);
   double cosH, sinH;
   cosineAndSine(halfSide, cosH, sinH);
+  if (halfSide < kPoleDiscMaxHalfSide && (gammaEdgesRad_.front() == 0.0 || gammaEdgesRad_.back() >= kPi)) {
+    // Near a pole the γ × C rectangle below is not the square it stands for: it would fold
+    // the square into a cap about the pole (spreading it out to γ + h in every C it spans),
+    // and a square of a fixed orientation would print its corners into the rings around the
+    // pole. Within two disc radii of a pole the footprint is deposited as the disc of the
+    // square's variance instead (radius² = side² / 3), exactly round; from two to three radii
+    // the disc's share falls smoothly to nothing and the rectangle's grows (at the handover
+    // a quarter of the flux would move at once: a cliff for an optimizer).
+    const double radius = halfSide * (2.0 / std::sqrt(3.0));
+    double cosReach, sinReach;
+    cosineAndSine(kPoleDiscReach * radius, cosReach, sinReach);
+    const bool nadir = gammaEdgesRad_.front() == 0.0 && cosGamma > cosReach;
+    if (nadir || (gammaEdgesRad_.back() >= kPi && -cosGamma > cosReach)) {
+      const double fromPole = std::atan2(sinGamma, nadir ? cosGamma : -cosGamma);
+      const double x = std::min(1.0, (kPoleDiscReach * radius - fromPole) / radius);
+      const double discShare = x * x * (3.0 - 2.0 * x);  // (smooth at both ends)
+      splatDiscAtPole(d, fromPole, radius, nadir, flux * discShare, add);
+      if (discShare >= 1.0) return true;
+      flux *= 1.0 - discShare;
+    }
+  }
   const double cosTop = cosGamma >= cosH ? 1.0 : cosGamma * cosH + sinGamma * sinH;
   const double cosBottom = cosGamma <= -cosH ? -1.0 : cosGamma * cosH - sinGamma * sinH;
   const double cosLo = std::min(cosTop, cosGammaEdges_.front()), cosHi = std::max(cosBottom, cosGammaEdges_.back());
@@ -208,6 +229,97 @@ bool CellSplatter::splatTo(const Vec3& d, double solidAngle, double flux, Add&& 
     }
   }
   return true;
+}
+
+template <class Add>
+void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool nadir, double flux, Add&& add) const {
+  // In the pole's tangent plane (the angle r from the pole, C kept) the disc centred at r0
+  // covers, on the circle of radius r, the C range c0 ± φ(r) with
+  // cos φ = (r² + r0² − R²) / (2 r r0) (the whole circle where r ≤ R − r0). The disc is cut
+  // into rings at the γ edges and at most R / 4 apart; each ring's share is exact (the
+  // difference of the disc's overlaps with the caps inside and outside it, closed-form
+  // lenses) and spread evenly over c0 ± the mean φ over the ring's area.
+  const double sinGamma = std::sqrt(d.x * d.x + d.y * d.y);
+  const double firstEdge = cEdgesRad_.front(), turn = 2.0 * kPi;
+  double c0 = sinGamma > 0.0 ? std::atan2(d.y, d.x) : 0.0;
+  c0 -= turn * std::floor((c0 - firstEdge) / turn);  // in [first edge, first edge + 2π)
+  const std::size_t t = gammaCount_;
+  // Edge k of the rows counted from this pole, as an angle from it.
+  auto edge = [&](std::size_t k) { return nadir ? gammaEdgesRad_[k] : kPi - gammaEdgesRad_[t - k]; };
+  auto rowOf = [&](std::size_t k) { return nadir ? k : t - 1 - k; };
+  const double radiusSquared = radius * radius;
+  // The disc's area inside the cap of radius g about the pole (in the tangent plane).
+  auto inCap = [&](double g) {
+    if (g <= r0 - radius || g <= 0.0) return 0.0;
+    if (g >= r0 + radius) return kPi * radiusSquared;
+    if (g + r0 <= radius) return kPi * g * g;
+    const double g2 = g * g, r02 = r0 * r0;
+    const double alpha = std::acos(std::clamp((r02 + g2 - radiusSquared) / (2.0 * r0 * g), -1.0, 1.0));
+    const double beta = std::acos(std::clamp((r02 + radiusSquared - g2) / (2.0 * r0 * radius), -1.0, 1.0));
+    const double kite = (-r0 + g + radius) * (r0 + g - radius) * (r0 - g + radius) * (r0 + g + radius);
+    return g2 * alpha + radiusSquared * beta - 0.5 * std::sqrt(std::max(kite, 0.0));
+  };
+  struct Slice {
+    std::size_t row;
+    double halfC, weight;
+  };
+  constexpr std::size_t kMaxSlices = 160;
+  Slice slices[kMaxSlices];
+  std::size_t count = 0;
+  const double rLo = std::max(0.0, r0 - radius), rHi = r0 + radius, widest = radius / 4.0;
+  double sum = 0.0, inside = 0.0;
+  std::size_t k = 0;
+  while (k < t && edge(k + 1) <= rLo) ++k;
+  // (The cuts R / 4 apart lie at fixed angles from the pole, so that the rings change
+  // continuously as the disc moves.)
+  for (double r = rLo; k < t && r < rHi && count < kMaxSlices;) {
+    double cut = (std::floor(r / widest) + 1.0) * widest;
+    if (cut <= r) cut += widest;
+    const double rowEnd = edge(k + 1), end = std::min({rHi, rowEnd, cut});
+    const double outside = inCap(end), weight = std::max(outside - inside, 0.0);
+    inside = outside;
+    // The C range of the ring's own area: the disc covers weight of the ring's (end² − r²) / 2
+    // per radian.
+    const double ringArea = end * end - r * r;
+    const double halfC = ringArea > 0.0 ? std::min(kPi, weight / ringArea) : kPi;
+    slices[count++] = {rowOf(k), halfC, weight};
+    sum += weight;
+    if (end >= rowEnd) ++k;
+    r = end;
+  }
+  if (!(sum > 0.0)) return;
+  const double perWeight = flux / sum;
+  for (std::size_t s = 0; s < count; ++s) {
+    const std::size_t row = slices[s].row;
+    const double value = slices[s].weight * perWeight;
+    if (cCount_ == 1) {
+      add(row, value);
+      continue;
+    }
+    if (slices[s].halfC >= kPi) {
+      for (std::size_t i = 0; i < cCount_; ++i) add(i * t + row, value * (cEdgesRad_[i + 1] - cEdgesRad_[i]) / turn);
+      continue;
+    }
+    // The C range [lo, hi) walked from the cell holding lo, wrapping past the last edge.
+    const double perC = value / (2.0 * slices[s].halfC);
+    double lo = c0 - slices[s].halfC, hi = c0 + slices[s].halfC;
+    if (lo < firstEdge) {
+      lo += turn;
+      hi += turn;
+    }
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(cEdgesRad_.begin(), cEdgesRad_.end() - 1, lo) - cEdgesRad_.begin()) - 1;
+    double shift = 0.0;
+    for (std::size_t step = 0; step <= cCount_; ++step) {
+      const double cellLo = cEdgesRad_[i] + shift, cellHi = cEdgesRad_[i + 1] + shift;
+      if (cellLo >= hi) break;
+      const double overlap = std::min(hi, cellHi) - std::max(lo, cellLo);
+      if (overlap > 0.0) add(i * t + row, overlap * perC);
+      if (++i == cCount_) {
+        i = 0;
+        shift += turn;
+      }
+    }
+  }
 }
 
 }  // namespace reflector

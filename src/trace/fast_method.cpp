@@ -469,9 +469,19 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
       // A spherical lamp blurs every footprint by its image, at least √3 ρ across with ρ seen
       // from the triangle's farthest corner: samples closer than half that add nothing a
       // coarser split does not (the footprint keeps the triangle's whole solid angle).
-      const double farthest = std::max({glm::length(a), glm::length(b), glm::length(c)});
-      const double blur = std::sqrt(3.0) * std::asin(std::min(1.0, lampRadius / farthest));
-      m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (0.5 * blur))), 1, m);
+      const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+      const double blur = std::sqrt(3.0) * std::asin(std::min(1.0, lampRadius / std::max({la, lb, lc})));
+      // Near a pole the splatter deposits a footprint as the disc of its variance, whose
+      // peak falls short of the true one (the lamp's disc blurred by the sub-triangle) by
+      // ρ² / (ρ² + s² / 3): the triangles whose light lands there are split five times finer
+      // than the blur (a 1 % shortfall) — measured on the 64 × 64 circle's paraboloid, 100 → 48
+      // against a 4 M-ray trace (at half the blur everywhere).
+      double finest = 0.5;
+      const Vec3 towardCentroid = glm::normalize(a + b + c);
+      const double nearestRho = std::asin(std::min(1.0, lampRadius / std::min({la, lb, lc})));
+      const double reach = std::sqrt(solidAngle) + 2.0 * std::sqrt(solidAngle / 3.0 + nearestRho * nearestRho);
+      if (splatter_.nearPole(towardCentroid - 2.0 * glm::dot(towardCentroid, normal) * normal, reach)) finest = 0.2;
+      m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (finest * blur))), 1, m);
     }
     const double inverseM = 1.0 / m;
     // Sub-triangle centroids of the regular m × m split, in barycentric steps of 1/m:

@@ -107,8 +107,96 @@ TEST_CASE("CellSplatter's deposit is continuous in the direction: across the gri
   for (double v : half) total += v;
   CHECK(total == doctest::Approx(0.5).epsilon(1e-3));  // centred on the edge: half stays (sin γ ≈ 1)
   worst = 0.0;
-  for (double gamma = 1e-4; gamma < 0.1; gamma += 0.0005) {
+  for (double gamma = 1e-4; gamma < 0.2; gamma += 0.0005) {
     worst = std::max(worst, largestChange(cellsAt(gamma, 1.0), cellsAt(gamma + step, 1.0)));
   }
   CHECK(worst < 1e-3);
+}
+
+namespace {
+
+// The share of a unit disc's flux that a splat puts into the first `rows` γ rows.
+double shareOfFirstRows(const CGammaMatrix& grid, const std::vector<double>& cells, std::size_t rows) {
+  double share = 0.0;
+  for (std::size_t i = 0; i < grid.cCount(); ++i) {
+    for (std::size_t j = 0; j < rows; ++j) share += cells[i * grid.gammaCount() + j];
+  }
+  return share;
+}
+
+// The area shared by discs of radii a and b whose centres lie d apart (a plane lens).
+double lensArea(double a, double b, double d) {
+  if (d >= a + b) return 0.0;
+  if (d <= std::abs(a - b)) return kPi * std::min(a, b) * std::min(a, b);
+  const double alpha = std::acos((d * d + a * a - b * b) / (2.0 * d * a)), beta = std::acos((d * d + b * b - a * a) / (2.0 * d * b));
+  return a * a * alpha + b * b * beta - 0.5 * std::sqrt((-d + a + b) * (d + a - b) * (d - a + b) * (d + a + b));
+}
+
+}  // namespace
+
+TEST_CASE("CellSplatter deposits a footprint near a pole as the round disc of its variance") {
+  // Regression: a square reaching the pole was folded into a cap about it out to γ + h — on the
+  // 64 × 64 circle the nadir rows came out 44 % and 27 % below the tracer's — and a square of
+  // one orientation printed its corners into the rings (a four-fold ripple of ±40 % in C).
+  const CGammaMatrix grid = makeGridMatrix(36, 61);  // 3° rows, 0–180°
+  CellSplatter splatter(grid);
+  const double solidAngle = 0.03, radius = std::sqrt(solidAngle / 3.0);  // 0.1 rad: the square's variance
+  auto splatAt = [&](double gamma, double c, double flux) {
+    std::vector<double> cells(grid.values.size(), 0.0);
+    CHECK(splatter.splat(Vec3(std::sin(gamma) * std::cos(c), std::sin(gamma) * std::sin(c), -std::cos(gamma)), solidAngle, flux, cells));
+    return cells;
+  };
+  // Centred on the nadir: the same in every C cell of a row, and all of the flux kept.
+  const std::vector<double> centred = splatAt(0.0, 0.0, 2.0);
+  double total = 0.0;
+  for (double v : centred) total += v;
+  CHECK(total == doctest::Approx(2.0).epsilon(1e-12));
+  for (std::size_t j = 0; j < 5; ++j) {
+    for (std::size_t i = 1; i < grid.cCount(); ++i) CHECK(centred[i * 61 + j] == doctest::Approx(centred[j]).epsilon(1e-12));
+  }
+  CHECK(centred[2] > 0.0);
+  // The share within the first rows is the disc's inside the cap about the pole: (g / R)²
+  // centred, a lens off the pole (plane closed forms; the sphere differs by ~R² / 6 = 0.2 %).
+  for (double fromPole : {0.0, 0.03, 0.06, 0.11, 0.15, 0.19}) {
+    CAPTURE(fromPole);
+    const std::vector<double> cells = splatAt(fromPole, 0.4, 1.0);
+    for (std::size_t rows : {1, 2, 3, 4}) {
+      CAPTURE(rows);
+      const double cap = radians(1.5 + 3.0 * static_cast<double>(rows - 1));
+      const double expected = lensArea(cap, radius, fromPole) / (kPi * radius * radius);
+      CHECK(std::abs(shareOfFirstRows(grid, cells, rows) - expected) < 0.01);
+    }
+  }
+  // The zenith is a pole too: the mirror image of the nadir's deposit.
+  std::vector<double> up(grid.values.size(), 0.0);
+  CHECK(splatter.splat(Vec3(std::sin(0.05) * std::cos(0.4), std::sin(0.05) * std::sin(0.4), std::cos(0.05)), solidAngle, 1.0, up));
+  const std::vector<double> down = splatAt(0.05, 0.4, 1.0);
+  for (std::size_t i = 0; i < grid.cCount(); ++i) {
+    for (std::size_t j = 0; j < 61; ++j) CHECK(up[i * 61 + 60 - j] == doctest::Approx(down[i * 61 + j]).epsilon(1e-9));
+  }
+  // In C: symmetric about the centre's C.
+  const std::vector<double> off = splatAt(0.12, radians(45.0), 1.0);  // on a C edge (10° cells: 40–50° holds 45°)
+  for (std::size_t k = 0; k < 5; ++k) {
+    for (std::size_t j = 0; j < 10; ++j) CHECK(off[(5 + k) * 61 + j] == doctest::Approx(off[(4 - k) * 61 + j]).epsilon(1e-9));
+  }
+  for (std::size_t j = 0; j < 61; ++j) CHECK(off[11 * 61 + j] == 0.0);  // 45 + asin(R / 0.12) = 101° < 105°
+  // From two to three radii the disc hands over to the γ × C rectangle: the deposit is
+  // continuous there (a quarter of the flux moved at once without the blend) and all the way out.
+  auto moved = [&](double from, double to) {
+    const std::vector<double> a = splatAt(from, 0.4, 1.0), b = splatAt(to, 0.4, 1.0);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) sum += std::abs(a[k] - b[k]);
+    return sum;
+  };
+  for (double handover : {2.0 * radius, 3.0 * radius}) CHECK(moved(handover * (1.0 - 1e-9), handover * (1.0 + 1e-9)) < 1e-6);
+  double worst = 0.0;
+  for (double fromPole = 0.0; fromPole < 0.4; fromPole += 0.0005) worst = std::max(worst, moved(fromPole, fromPole + 1e-5));
+  CHECK(worst < 1e-3);
+  // A grid without the pole keeps the γ × C rectangle there (the share beyond its first edge leaves).
+  const CGammaMatrix cut = makeGridMatrix(36, 30, 3.0, 90.0);
+  std::vector<double> cells(cut.values.size(), 0.0);
+  CellSplatter(cut).splat(Vec3(std::sin(0.08), 0.0, -std::cos(0.08)), solidAngle, 1.0, cells);
+  total = 0.0;
+  for (double v : cells) total += v;
+  CHECK(total < 0.999);
 }

@@ -170,25 +170,28 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   const FastResult asPoint = fastFarField(dish, point, 0.9, grid, fastOptions);
   // The same flux either way: the spread moves light between cells only.
   CHECK(extended.reflectedFlux == doctest::Approx(asPoint.reflectedFlux).epsilon(1e-12));
-  // The lamp's image blurs every footprint by more than twice any triangle's size here, so no
-  // triangle is split (the split follows the blur): as with subdivision 1, bit for bit.
+  // Every triangle here reflects its light within the blur of the nadir, where the footprint
+  // is deposited as a disc and the triangles are split five times finer than the lamp's blur:
+  // unsplit, the disc of a whole triangle's variance is wider than the beam and its peak low.
   FastOptions unsplit = fastOptions;
   unsplit.subdivision = 1;
-  CHECK(fastFarField(dish, lamp, 0.9, grid, unsplit).farField.values == extended.farField.values);
+  const FastResult extendedUnsplit = fastFarField(dish, lamp, 0.9, grid, unsplit);
   CHECK(fastFarField(dish, point, 0.9, grid, unsplit).farField.values != asPoint.farField.values);
   const double noise = tracerNoise(traced, grid);
   const double extendedError = error2(traced.farField, extended.farField), pointError = error2(traced.farField, asPoint.farField);
   CAPTURE(noise);
   CAPTURE(extendedError);
   CAPTURE(pointError);
-  // Measured: traced noise 25, the extended lamp's error 184, the point's 2 281. What is left
-  // is the footprint's shape, a square (a cap at the pole) of the disc's variance against the
-  // disc: its nadir peak 7 262 cd against the traced 9 186 (the point's 35 554), 137 against
-  // 176 at 20°. (Before the split followed the lamp's blur, below: 273, a peak of 6 598 and
-  // tails high, 217 at 20°.)
-  CHECK(pointError > 6.0 * extendedError);
+  // Measured: traced noise 25, the extended lamp's error 43 (its nadir peak 8 779 cd against
+  // the traced 9 186, the point's 35 554; 188 against 176 at 20°), unsplit 108 (8 063), the
+  // point's 2 281. (With the square folded into a cap at the pole, split at half the blur:
+  // 184, a peak of 7 262; before the split followed the blur: 273, a peak of 6 598.)
+  CHECK(pointError > 30.0 * extendedError);
+  CHECK(extendedError < 2.5 * noise);
+  CHECK(error2(traced.farField, extendedUnsplit.farField) > 2.0 * extendedError);
   const double nadir = traced.farField.at(0, 0);
-  CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.35 * nadir);
+  CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.08 * nadir);
+  CHECK(std::abs(extendedUnsplit.farField.at(0, 0) - nadir) > 0.1 * nadir);
   CHECK(asPoint.farField.at(0, 0) > 3.0 * nadir);
   // 10° off the axis, where only the sphere's spread reaches (the point's: its direct light).
   for (std::size_t c : {0, 6, 12, 18}) {
