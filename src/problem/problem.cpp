@@ -465,6 +465,11 @@ class Parser {
     simulation.rays = reader.integer("rays", 200000, 1, 1000000000000ull);
     simulation.maxBounces = reader.smallInteger("max_bounces", 50, 1, 10000);
     simulation.fastBounces = reader.smallInteger("fast_bounces", 0, 0, 1000);
+    if (reader.has("fast_pole_disc")) {
+      const Json& value = object.at("fast_pole_disc");
+      if (!value.is_boolean()) throw reader.error("fast_pole_disc", "must be true or false, got " + typeName(value));
+      simulation.fastPoleDisc = value.get<bool>();
+    }
     if (reader.has("fast_rotational_average")) {
       const Json& value = object.at("fast_rotational_average");
       if (!value.is_boolean()) throw reader.error("fast_rotational_average", "must be true or false, got " + typeName(value));

@@ -139,6 +139,7 @@ struct SimulationSpec {
   std::uint64_t rays = 200000;
   int maxBounces = 50;
   int fastBounces = 0;  // FastOptions::bounces
+  bool fastPoleDisc = false;  // FastOptions::poleDisc
   bool fastRotationalAverage = false;  // FastOptions::rotationalSymmetry in the optimizer's evaluations
   std::uint64_t seed = 1;
   int batches = 10;

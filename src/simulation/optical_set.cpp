@@ -62,6 +62,7 @@ TraceOptions traceOptionsFromProblem(const Problem& problem, const CGammaMatrix&
 FastOptions fastOptionsFromProblem(const Problem& problem) {
   FastOptions options;
   options.bounces = problem.simulation.fastBounces;
+  options.poleDisc = problem.simulation.fastPoleDisc;
   return options;
 }
 

@@ -64,6 +64,17 @@ double arctangentUnit(double r) {
   return base + r * series;
 }
 
+// acos(x) for |x| ≤ 1 without the library call, error below 3e-8 rad (Abramowitz and
+// Stegun 4.4.46: √(1 − x) times a degree-7 polynomial on [0, 1], acos(−x) = π − acos(x)).
+double arccosine(double x) {
+  const double a = std::abs(x);
+  const double p =
+      1.5707963050 +
+      a * (-0.2145988016 + a * (0.0889789874 + a * (-0.0501743046 + a * (0.0308918810 + a * (-0.0170881256 + a * (0.0066700901 - a * 0.0012624911))))));
+  const double r = std::sqrt(1.0 - a) * p;
+  return x >= 0.0 ? r : kPi - r;
+}
+
 // cos h and sin h; the Taylor series for the small half-sides splats have (error < 1e-11).
 void cosineAndSine(double h, double& cosH, double& sinH) {
   if (h < 0.25) {
@@ -78,8 +89,8 @@ void cosineAndSine(double h, double& cosH, double& sinH) {
 
 }  // namespace
 
-CellSplatter::CellSplatter(const CGammaMatrix& grid)
-    : locator_(grid), cCount_(grid.cCount()), gammaCount_(grid.gammaCount()) {
+CellSplatter::CellSplatter(const CGammaMatrix& grid, bool poleDisc)
+    : locator_(grid), cCount_(grid.cCount()), gammaCount_(grid.gammaCount()), poleDisc_(poleDisc) {
   for (std::size_t i = 0; i < cCount_; ++i) cEdgesRad_.push_back(radians(cellBounds(grid, i, 0).cLoDeg));
   cEdgesRad_.push_back(cEdgesRad_[0] + 2.0 * kPi);
   for (std::size_t i = 0; i < cCount_; ++i) {
@@ -123,12 +134,12 @@ bool CellSplatter::splatTo(const Vec3& d, double solidAngle, double flux, Add&& 
   const double sinGamma = std::sqrt(d.x * d.x + d.y * d.y);
   double cosH, sinH;
   cosineAndSine(halfSide, cosH, sinH);
-  if (halfSide < kPoleDiscMaxHalfSide && (gammaEdgesRad_.front() == 0.0 || gammaEdgesRad_.back() >= kPi)) {
+  if (poleDisc_ && halfSide < kPoleDiscMaxHalfSide && (gammaEdgesRad_.front() == 0.0 || gammaEdgesRad_.back() >= kPi)) {
     // Near a pole the γ × C rectangle below is not the square it stands for: it would fold
     // the square into a cap about the pole (spreading it out to γ + h in every C it spans),
     // and a square of a fixed orientation would print its corners into the rings around the
     // pole. Within two disc radii of a pole the footprint is deposited as the disc of the
-    // square's variance instead (radius² = side² / 3), exactly round; from two to three radii
+    // square's variance instead (radius² = side² / 3), exactly round; from two to 2.5 radii
     // the disc's share falls smoothly to nothing and the rectangle's grows (at the handover
     // a quarter of the flux would move at once: a cliff for an optimizer).
     const double radius = halfSide * (2.0 / std::sqrt(3.0));
@@ -137,7 +148,7 @@ bool CellSplatter::splatTo(const Vec3& d, double solidAngle, double flux, Add&& 
     const bool nadir = gammaEdgesRad_.front() == 0.0 && cosGamma > cosReach;
     if (nadir || (gammaEdgesRad_.back() >= kPi && -cosGamma > cosReach)) {
       const double fromPole = std::atan2(sinGamma, nadir ? cosGamma : -cosGamma);
-      const double x = std::min(1.0, (kPoleDiscReach * radius - fromPole) / radius);
+      const double x = std::min(1.0, (kPoleDiscReach * radius - fromPole) / (0.5 * radius));
       const double discShare = x * x * (3.0 - 2.0 * x);  // (smooth at both ends)
       splatDiscAtPole(d, fromPole, radius, nadir, flux * discShare, add);
       if (discShare >= 1.0) return true;
@@ -254,8 +265,8 @@ void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool
     if (g >= r0 + radius) return kPi * radiusSquared;
     if (g + r0 <= radius) return kPi * g * g;
     const double g2 = g * g, r02 = r0 * r0;
-    const double alpha = std::acos(std::clamp((r02 + g2 - radiusSquared) / (2.0 * r0 * g), -1.0, 1.0));
-    const double beta = std::acos(std::clamp((r02 + radiusSquared - g2) / (2.0 * r0 * radius), -1.0, 1.0));
+    const double alpha = arccosine(std::clamp((r02 + g2 - radiusSquared) / (2.0 * r0 * g), -1.0, 1.0));
+    const double beta = arccosine(std::clamp((r02 + radiusSquared - g2) / (2.0 * r0 * radius), -1.0, 1.0));
     const double kite = (-r0 + g + radius) * (r0 + g - radius) * (r0 - g + radius) * (r0 + g + radius);
     return g2 * alpha + radiusSquared * beta - 0.5 * std::sqrt(std::max(kite, 0.0));
   };
@@ -282,43 +293,72 @@ void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool
     // per radian.
     const double ringArea = end * end - r * r;
     const double halfC = ringArea > 0.0 ? std::min(kPi, weight / ringArea) : kPi;
-    slices[count++] = {rowOf(k), halfC, weight};
-    sum += weight;
+    if (weight > 0.0) {
+      slices[count++] = {rowOf(k), halfC, weight};
+      sum += weight;
+    }
     if (end >= rowEnd) ++k;
     r = end;
   }
   if (!(sum > 0.0)) return;
   const double perWeight = flux / sum;
-  for (std::size_t s = 0; s < count; ++s) {
-    const std::size_t row = slices[s].row;
-    const double value = slices[s].weight * perWeight;
+  // The rings of one row together: each spreads evenly over c0 ± its φ, so the row's share
+  // from c0 out to c0 ± x is F(x) = Σ w min(x, φ) / 2φ, and a cell [a, b] gets G(b − c0) −
+  // G(a − c0) with G(x) = sign(x) F(|x|) — one addition per cell and row.
+  const std::size_t iCentre = cCount_ == 1 ? 0 : locator_.cIndex(d.x, d.y);
+  for (std::size_t first = 0; first < count;) {
+    const std::size_t row = slices[first].row;
+    std::size_t last = first;
+    double rowValue = 0.0, reach = 0.0;
+    while (last < count && slices[last].row == row) {
+      rowValue += slices[last].weight;
+      reach = std::max(reach, slices[last].halfC);
+      ++last;
+    }
+    rowValue *= perWeight;
     if (cCount_ == 1) {
-      add(row, value);
+      add(row, rowValue);
+      first = last;
       continue;
     }
-    if (slices[s].halfC >= kPi) {
-      for (std::size_t i = 0; i < cCount_; ++i) add(i * t + row, value * (cEdgesRad_[i + 1] - cEdgesRad_[i]) / turn);
-      continue;
-    }
-    // The C range [lo, hi) walked from the cell holding lo, wrapping past the last edge.
-    const double perC = value / (2.0 * slices[s].halfC);
-    double lo = c0 - slices[s].halfC, hi = c0 + slices[s].halfC;
-    if (lo < firstEdge) {
-      lo += turn;
-      hi += turn;
-    }
-    std::size_t i = static_cast<std::size_t>(std::upper_bound(cEdgesRad_.begin(), cEdgesRad_.end() - 1, lo) - cEdgesRad_.begin()) - 1;
-    double shift = 0.0;
-    for (std::size_t step = 0; step <= cCount_; ++step) {
-      const double cellLo = cEdgesRad_[i] + shift, cellHi = cEdgesRad_[i + 1] + shift;
-      if (cellLo >= hi) break;
-      const double overlap = std::min(hi, cellHi) - std::max(lo, cellLo);
-      if (overlap > 0.0) add(i * t + row, overlap * perC);
+    for (std::size_t k = first; k < last; ++k) slices[k].weight *= perWeight / (2.0 * slices[k].halfC);  // per radian
+    auto spread = [&](double x) {  // G(x), |x| ≤ 2π
+      const double a = std::abs(x);
+      double share = 0.0;
+      for (std::size_t k = first; k < last; ++k) share += slices[k].weight * std::min(a, slices[k].halfC);
+      return x < 0.0 ? -share : share;
+    };
+    // Up from the cell holding c0 until a cell starts beyond the reach, then down likewise
+    // (a cell straddling c0 ± π is met by both walks, each adding its own side).
+    const double cellOffset = c0 - (cEdgesRad_[iCentre] + (c0 < cEdgesRad_[iCentre] ? -turn : 0.0));
+    double shift = -cellOffset;  // the cell's lower edge relative to c0 is cEdgesRad_[i] - cEdgesRad_[iCentre] + shift
+    double below = spread(-cellOffset);  // G at the lower edge of the next cell up
+    for (std::size_t step = 0, i = iCentre; step < cCount_; ++step) {
+      const double a = cEdgesRad_[i] - cEdgesRad_[iCentre] + shift, b = a + (cEdgesRad_[i + 1] - cEdgesRad_[i]);
+      if (a >= reach) break;
+      const double above = spread(b);
+      add(i * t + row, above - below);
+      below = above;
       if (++i == cCount_) {
         i = 0;
         shift += turn;
       }
     }
+    shift = -cellOffset;
+    double above = spread(-cellOffset);  // G at the upper edge of the next cell down
+    for (std::size_t step = 1, i = iCentre; step < cCount_; ++step) {
+      if (i == 0) {
+        i = cCount_;
+        shift -= turn;
+      }
+      --i;
+      const double a = cEdgesRad_[i] - cEdgesRad_[iCentre] + shift;
+      if (a + (cEdgesRad_[i + 1] - cEdgesRad_[i]) <= -reach) break;
+      const double below = spread(a);
+      add(i * t + row, above - below);
+      above = below;
+    }
+    first = last;
   }
 }
 

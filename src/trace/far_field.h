@@ -73,15 +73,17 @@ class CellLocator {
 // region (solid angle Ω around a centre direction) is taken as a square of side √Ω on the
 // sphere, i.e. [γ ± √Ω/2] × [C ± √Ω/(2 sin γ)], and its flux is shared among the cells it
 // overlaps in proportion to the overlapped solid angle (cos γ measure in γ, angle in C).
-// Flux stays in the grid's γ range (the square is clipped and renormalized there). Within
-// three disc radii (side / √3) of a pole the grid holds, the footprint is deposited in whole
-// or part as the disc of the square's variance, round about the pole. This removes most of the aliasing a
+// Flux stays in the grid's γ range (the square is clipped and renormalized there); a square
+// around a pole spreads over the whole ring of C cells — or, with poleDisc, within 2.5 disc
+// radii (side / √3) of a pole the grid holds, the footprint is deposited in whole or part as
+// the disc of the square's variance, round about the pole. This removes most of the aliasing a
 // point deposit shows when regions are comparable to cells. No trigonometric call in the
 // common case: the square's γ edges come from angle-addition formulas on precomputed cosines,
 // its C position from a short arctangent series of the offset to the centre cell's edge.
 class CellSplatter {
  public:
-  explicit CellSplatter(const CGammaMatrix& grid);
+  // poleDisc: footprints near a pole as discs (below); else as γ × C rectangles everywhere.
+  explicit CellSplatter(const CGammaMatrix& grid, bool poleDisc = false);
   // Adds flux to cellFlux (C-major, grid-sized); returns false (and adds nothing) when the
   // centre lies outside the grid's γ cells.
   bool splat(const Vec3& direction, double solidAngle, double flux, std::vector<double>& cellFlux) const;
@@ -94,8 +96,8 @@ class CellSplatter {
   bool splat(const Vec3& direction, double solidAngle, double flux, std::vector<double>& cellFlux,
              std::vector<Deposit>& record) const;
   // Whether the unit direction lies within reach (rad) of a pole the grid's γ cells hold,
-  // where a footprint within three of its disc radii (side / √3) is deposited as a disc, in
-  // part or whole (see splatTo).
+  // where (with poleDisc) a footprint within 2.5 of its disc radii (side / √3) is deposited as
+  // a disc, in part or whole (see splatTo).
   bool nearPole(const Vec3& direction, double reach) const {
     const double cosReach = reach < kPi ? std::cos(reach) : -1.0;
     return (gammaEdgesRad_.front() == 0.0 && -direction.z > cosReach) ||
@@ -107,7 +109,7 @@ class CellSplatter {
   bool splatTo(const Vec3& direction, double solidAngle, double flux, Add&& add) const;
   // A footprint near a pole, as the disc of its variance (see splatTo): its centre r0 from the
   // pole, radius in rad.
-  static constexpr double kPoleDiscMaxHalfSide = 0.5, kPoleDiscReach = 3.0;
+  static constexpr double kPoleDiscMaxHalfSide = 0.5, kPoleDiscReach = 2.5;
   template <class Add>
   void splatDiscAtPole(const Vec3& direction, double r0, double radius, bool nadir, double flux, Add&& add) const;
   CellLocator locator_;
@@ -117,6 +119,7 @@ class CellSplatter {
   std::vector<double> gammaEdgesRad_;  // t + 1 ascending edges
   std::vector<double> cosGammaEdges_;  // their cosines, descending
   double sinFirstGammaEdge_ = 0, sinLastGammaEdge_ = 0;
+  bool poleDisc_ = false;
 };
 
 }  // namespace reflector

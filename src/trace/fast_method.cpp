@@ -31,7 +31,7 @@ double triangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance,
                              const CGammaMatrix& grid, const FastOptions& options)
-    : mesh_(mesh), lamp_(lamp), reflectance_(reflectance), grid_(grid), options_(options), splatter_(grid) {
+    : mesh_(mesh), lamp_(lamp), reflectance_(reflectance), grid_(grid), options_(options), splatter_(grid, options.poleDisc) {
   validateMesh(mesh_, "fast method");
   validateMatrix(grid_, "fast method grid");
   if (!(reflectance >= 0.0 && reflectance <= 1.0)) throw errorAtKey("fast method", "reflectance", "must be in [0, 1]");
@@ -480,7 +480,7 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
       const Vec3 towardCentroid = glm::normalize(a + b + c);
       const double nearestRho = std::asin(std::min(1.0, lampRadius / std::min({la, lb, lc})));
       const double reach = std::sqrt(solidAngle) + 2.0 * std::sqrt(solidAngle / 3.0 + nearestRho * nearestRho);
-      if (splatter_.nearPole(towardCentroid - 2.0 * glm::dot(towardCentroid, normal) * normal, reach)) finest = 0.2;
+      if (options_.poleDisc && splatter_.nearPole(towardCentroid - 2.0 * glm::dot(towardCentroid, normal) * normal, reach)) finest = 0.2;
       m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (finest * blur))), 1, m);
     }
     const double inverseM = 1.0 / m;

@@ -96,6 +96,10 @@ struct FastOptions {
   // on one with no plan symmetry. What the average drops is the far field's C ripple, which a
   // square lattice's facets give a round surface. The direct light is computed in full.
   bool rotationalSymmetry = false;
+  // Footprints near a pole deposited as the round disc of their variance, and the triangles whose
+  // light lands there split five times finer than a spherical lamp's blur (CellSplatter): far
+  // more exact at the nadir, 2–2.5× the cost of an evaluation on a downlight (README).
+  bool poleDisc = false;
   // Threads for the reflected and the direct light (0: all cores). Triangles are split into fixed blocks of
   // kTrianglesPerBlock, each deposited into its own buffer and the buffers added in block
   // order, so the result is the same bit for bit whatever the thread count.

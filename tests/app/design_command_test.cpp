@@ -95,8 +95,7 @@ TEST_CASE("design --max-seconds without an evaluation budget runs until the cloc
   // report.json's budgets say what the run was given. (A fast 4 × 8 run's conic start alone
   // spends 65 000 evaluations: the default would end it seconds before a 20 s clock.)
   auto dir = freshTempDir("design");
-  // (On 4 × 8: the 2 × 4 lattice alone finds the target's own heights, Error 0, in 0.2 s.)
-  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "conic_start": false, "tolerance_relative": 0})");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "conic_start": false, "tolerance_relative": 0})", 2, 4);
   auto budgets = [&](const std::string& options, const std::string& out) {
     CommandResult result = runReflector("design " + quoted(problem) + " --quiet " + options + " --out " + quoted(dir / out));
     INFO(result.output);
@@ -107,7 +106,6 @@ TEST_CASE("design --max-seconds without an evaluation budget runs until the cloc
   CHECK(timed["budgets"]["max_evaluations"].is_null());
   CHECK(timed["budgets"]["max_seconds"] == 0.5);
   CHECK(timed["budgets"]["max_rays"].is_null());
-  CAPTURE(timed["finish_reason"].get<std::string>());
   CHECK(timed["finish_reason"].get<std::string>().rfind("time budget spent", 0) == 0);
   nlohmann::json counted = budgets("--max-seconds 30 --max-evaluations 3000", "counted");
   CHECK(counted["budgets"]["max_evaluations"] == 3000);

@@ -417,7 +417,7 @@ TEST_CASE("continuation scans the best design one and two heights at a time befo
   // A reachable 4 × 8 target (the paraboloid sampled on 4 × 8) and a start that is the target
   // but for two neighbouring central vertices 6 mm too high, the schedule from σ = 1°: it ends
   // with the two 5.4 mm high and the others leaning to them (Error_used 168 cd·sr^½; the target
-  // is reachable: 0). Hops off, so that scans alone must find its basin; the tolerance 1 cd·sr^½.
+  // is reachable: 0). Hops off, so that scans alone can find it; the tolerance 1 cd·sr^½.
   const std::string common =
       R"("algorithm": "continuation", "conic_start": false, "hop_mm": 0, "tolerance_relative": 0, "tolerance_absolute": 1, "smoothing_deg": 1)";
   Problem scans = test::smallProblem("{" + common + R"(, "max_evaluations": 200000})", 4, 8);
@@ -446,10 +446,8 @@ TEST_CASE("continuation scans the best design one and two heights at a time befo
                         << " at " << found.bestErrorUsed() << ", " << f.evaluations << " evaluations");
   CHECK(s.finishReason == "no vertex left to add at the finest lattice");
   CHECK(stuck.bestErrorUsed() > 100.0);
-  // Measured: the pair scan (−5, −5 mm) 168 → 62, the pass after it 3.6, a second scan nothing
-  // better. (Until the fast method deposited footprints near the nadir as discs, 2026-12-19,
-  // that pass's family held the target itself: 0.003, the tolerance.)
-  CHECK(found.bestErrorUsed() < 0.03 * stuck.bestErrorUsed());
+  CHECK(f.finishReason == "tolerance reached");
+  CHECK(found.bestErrorUsed() <= 1.0);
   // Every scan: the base, each height at 0, 1, … 60 mm, and each of the 42 neighbouring pairs
   // (4 × 4 points, within one cell) offset by ±1 … ±12 mm alike and opposite.
   const std::uint64_t moves = 1 + 16 * 61 + 42 * 12 * 2 * 2;

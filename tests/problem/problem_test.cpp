@@ -92,6 +92,7 @@ TEST_CASE("defaults") {
   CHECK(problem.simulation.maxBounces == 50);
   CHECK(problem.simulation.fastBounces == 0);
   CHECK_FALSE(problem.simulation.fastRotationalAverage);
+  CHECK_FALSE(problem.simulation.fastPoleDisc);
   CHECK(problem.simulation.seed == 1);
   CHECK(problem.optimizer.is_object());
   CHECK(problem.lattice().freeCount() == 8);
@@ -155,6 +156,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"simulation\": {\"fast_bounces\": -1}"), "key 'simulation.fast_bounces'", "[0, 1000]"},
       {problemText("\"simulation\": {\"rays\": 5, \"batches\": 10}"), "key 'simulation.batches'", "<= rays"},
       {problemText("\"simulation\": {\"fast_rotational_average\": 1}"), "key 'simulation.fast_rotational_average'", "true or false"},
+      {problemText("\"simulation\": {\"fast_pole_disc\": \"yes\"}"), "key 'simulation.fast_pole_disc'", "true or false"},
       {problemText("\"symmetry\": \"rotational\", \"simulation\": {\"fast_rotational_average\": true}"),
        "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},

@@ -139,7 +139,7 @@ TEST_CASE("CellSplatter deposits a footprint near a pole as the round disc of it
   // 64 × 64 circle the nadir rows came out 44 % and 27 % below the tracer's — and a square of
   // one orientation printed its corners into the rings (a four-fold ripple of ±40 % in C).
   const CGammaMatrix grid = makeGridMatrix(36, 61);  // 3° rows, 0–180°
-  CellSplatter splatter(grid);
+  CellSplatter splatter(grid, true);
   const double solidAngle = 0.03, radius = std::sqrt(solidAngle / 3.0);  // 0.1 rad: the square's variance
   auto splatAt = [&](double gamma, double c, double flux) {
     std::vector<double> cells(grid.values.size(), 0.0);
@@ -155,6 +155,11 @@ TEST_CASE("CellSplatter deposits a footprint near a pole as the round disc of it
     for (std::size_t i = 1; i < grid.cCount(); ++i) CHECK(centred[i * 61 + j] == doctest::Approx(centred[j]).epsilon(1e-12));
   }
   CHECK(centred[2] > 0.0);
+  // Without poleDisc the square centred on the pole is a cap of radius h = 0.087 < R: a third
+  // more in the nadir cell than the disc.
+  std::vector<double> folded(grid.values.size(), 0.0);
+  CellSplatter(grid).splat(Vec3(0, 0, -1), solidAngle, 2.0, folded);
+  CHECK(shareOfFirstRows(grid, folded, 1) > 1.25 * shareOfFirstRows(grid, centred, 1));
   // The share within the first rows is the disc's inside the cap about the pole: (g / R)²
   // centred, a lens off the pole (plane closed forms; the sphere differs by ~R² / 6 = 0.2 %).
   for (double fromPole : {0.0, 0.03, 0.06, 0.11, 0.15, 0.19}) {
@@ -180,7 +185,7 @@ TEST_CASE("CellSplatter deposits a footprint near a pole as the round disc of it
     for (std::size_t j = 0; j < 10; ++j) CHECK(off[(5 + k) * 61 + j] == doctest::Approx(off[(4 - k) * 61 + j]).epsilon(1e-9));
   }
   for (std::size_t j = 0; j < 61; ++j) CHECK(off[11 * 61 + j] == 0.0);  // 45 + asin(R / 0.12) = 101° < 105°
-  // From two to three radii the disc hands over to the γ × C rectangle: the deposit is
+  // From two to 2.5 radii the disc hands over to the γ × C rectangle: the deposit is
   // continuous there (a quarter of the flux moved at once without the blend) and all the way out.
   auto moved = [&](double from, double to) {
     const std::vector<double> a = splatAt(from, 0.4, 1.0), b = splatAt(to, 0.4, 1.0);
@@ -188,14 +193,14 @@ TEST_CASE("CellSplatter deposits a footprint near a pole as the round disc of it
     for (std::size_t k = 0; k < a.size(); ++k) sum += std::abs(a[k] - b[k]);
     return sum;
   };
-  for (double handover : {2.0 * radius, 3.0 * radius}) CHECK(moved(handover * (1.0 - 1e-9), handover * (1.0 + 1e-9)) < 1e-6);
+  for (double handover : {2.0 * radius, 2.5 * radius}) CHECK(moved(handover * (1.0 - 1e-9), handover * (1.0 + 1e-9)) < 1e-6);
   double worst = 0.0;
   for (double fromPole = 0.0; fromPole < 0.4; fromPole += 0.0005) worst = std::max(worst, moved(fromPole, fromPole + 1e-5));
   CHECK(worst < 1e-3);
   // A grid without the pole keeps the γ × C rectangle there (the share beyond its first edge leaves).
   const CGammaMatrix cut = makeGridMatrix(36, 30, 3.0, 90.0);
   std::vector<double> cells(cut.values.size(), 0.0);
-  CellSplatter(cut).splat(Vec3(std::sin(0.08), 0.0, -std::cos(0.08)), solidAngle, 1.0, cells);
+  CellSplatter(cut, true).splat(Vec3(std::sin(0.08), 0.0, -std::cos(0.08)), solidAngle, 1.0, cells);
   total = 0.0;
   for (double v : cells) total += v;
   CHECK(total < 0.999);

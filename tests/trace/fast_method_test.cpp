@@ -163,7 +163,7 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 60));
   lamp.radiusMm = 6.0;
   const TraceResult traced = traceMirror(dish, lamp, grid, 11);
-  const FastOptions fastOptions{.subdivision = 6, .directSamples = 12};
+  const FastOptions fastOptions{.subdivision = 6, .directSamples = 12, .poleDisc = true};
   const FastResult extended = fastFarField(dish, lamp, 0.9, grid, fastOptions);
   Lamp point = lamp;
   point.radiusMm = 0.0;
@@ -177,6 +177,13 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   unsplit.subdivision = 1;
   const FastResult extendedUnsplit = fastFarField(dish, lamp, 0.9, grid, unsplit);
   CHECK(fastFarField(dish, point, 0.9, grid, unsplit).farField.values != asPoint.farField.values);
+  // Without poleDisc the lamp's image blurs every footprint by more than twice any triangle's
+  // size here, so no triangle is split (the split follows the blur): as with subdivision 1,
+  // bit for bit.
+  FastOptions squares = fastOptions, squaresUnsplit = unsplit;
+  squares.poleDisc = squaresUnsplit.poleDisc = false;
+  const FastResult asSquares = fastFarField(dish, lamp, 0.9, grid, squares);
+  CHECK(fastFarField(dish, lamp, 0.9, grid, squaresUnsplit).farField.values == asSquares.farField.values);
   const double noise = tracerNoise(traced, grid);
   const double extendedError = error2(traced.farField, extended.farField), pointError = error2(traced.farField, asPoint.farField);
   CAPTURE(noise);
@@ -184,11 +191,12 @@ TEST_CASE("FastMethod: a spherical lamp at a paraboloid's focus spreads the beam
   CAPTURE(pointError);
   // Measured: traced noise 25, the extended lamp's error 43 (its nadir peak 8 779 cd against
   // the traced 9 186, the point's 35 554; 188 against 176 at 20°), unsplit 108 (8 063), the
-  // point's 2 281. (With the square folded into a cap at the pole, split at half the blur:
-  // 184, a peak of 7 262; before the split followed the blur: 273, a peak of 6 598.)
+  // point's 2 281. Without poleDisc (the square folded into a cap at the pole, split at half
+  // the blur): 184, a peak of 7 262; before the split followed the blur: 273, 6 598.)
   CHECK(pointError > 30.0 * extendedError);
   CHECK(extendedError < 2.5 * noise);
   CHECK(error2(traced.farField, extendedUnsplit.farField) > 2.0 * extendedError);
+  CHECK(error2(traced.farField, asSquares.farField) > 3.0 * extendedError);
   const double nadir = traced.farField.at(0, 0);
   CHECK(std::abs(extended.farField.at(0, 0) - nadir) < 0.08 * nadir);
   CHECK(std::abs(extendedUnsplit.farField.at(0, 0) - nadir) > 0.1 * nadir);
