@@ -854,22 +854,30 @@ TEST_CASE("the fast method's evaluations shared between two cores give the desig
 
 TEST_CASE("the snapshot's Status is one value per exposed vertex, or empty before a level's first pass") {
   // A consumer (the viewer, the terminal) pairs status[i] with exposedVertices[i]: after a
-  // doubling the last level's values would pair with the wrong vertices.
+  // doubling the last level's values would pair with the wrong vertices, and after vertices were
+  // added the last pass's, for fewer vertices.
   const ShapeSpec paraboloid = paraboloidShape();  // out of the 2 × 4 lattice's reach: both runs double
-  for (const std::string optimizer : {R"({"max_evaluations": 6000, "tolerance_relative": 0})",
+  int additions = 0;
+  for (const std::string optimizer : {R"({"max_evaluations": 20000, "tolerance_relative": 0})",
                                 R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 3000, "tolerance_relative": 0})"}) {
     CAPTURE(optimizer);
     Problem problem = test::smallProblem(optimizer, 4, 8);
     Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {8, 16}), designSettingsFromProblem(problem));
-    int measured = 0;
+    int measured = 0, added = 0;
     while (designer.step()) {
       const DesignSnapshot now = designer.snapshot();
+      if (!now.history.empty() && now.history.back().event == "vertices added") {
+        ++added;
+        CHECK(now.status.empty());  // (the last pass's, for fewer vertices: measured again by the next)
+      }
       if (now.status.empty()) continue;
       CHECK(now.status.size() == now.exposedVertices.size());
       ++measured;
     }
     CHECK(measured >= 2);
+    additions += added;
     const auto& history = designer.snapshot().history;
     CHECK(std::any_of(history.begin(), history.end(), [](const DesignHistoryEntry& e) { return e.event == "resolution doubled"; }));
   }
+  CHECK(additions >= 1);  // (the paper's run adds vertices three times at 4 × 8)
 }
