@@ -477,10 +477,12 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
       // than the blur (a 1 % shortfall) — measured on the 64 × 64 circle's paraboloid, 100 → 48
       // against a 4 M-ray trace (at half the blur everywhere).
       double finest = 0.5;
-      const Vec3 towardCentroid = glm::normalize(a + b + c);
-      const double nearestRho = std::asin(std::min(1.0, lampRadius / std::min({la, lb, lc})));
-      const double reach = std::sqrt(solidAngle) + 2.0 * std::sqrt(solidAngle / 3.0 + nearestRho * nearestRho);
-      if (options_.poleDisc && splatter_.nearPole(towardCentroid - 2.0 * glm::dot(towardCentroid, normal) * normal, reach)) finest = 0.2;
+      if (options_.poleDisc) {
+        const Vec3 towardCentroid = glm::normalize(a + b + c);
+        const double nearestRho = std::asin(std::min(1.0, lampRadius / std::min({la, lb, lc})));
+        const double reach = std::sqrt(solidAngle) + 2.0 * std::sqrt(solidAngle / 3.0 + nearestRho * nearestRho);
+        if (splatter_.nearPole(towardCentroid - 2.0 * glm::dot(towardCentroid, normal) * normal, reach)) finest = 0.2;
+      }
       m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (finest * blur))), 1, m);
     }
     const double inverseM = 1.0 / m;
