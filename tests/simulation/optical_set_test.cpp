@@ -201,4 +201,5 @@ TEST_CASE("simulation.fast_pole_disc reaches the fast method: the nadir of a poi
   const CGammaMatrix b = targetDistribution(discs, grid, 1, SimulationMethod::Fast);
   CHECK(luminousFlux(a) == doctest::Approx(luminousFlux(b)).epsilon(1e-9));
   CHECK(a.values != b.values);
+  std::filesystem::remove_all(dir);
 }
