@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -46,6 +47,7 @@ constexpr double kContinuationPlainStep = 0.15;       // … × step_mm once the
 constexpr std::uint64_t kContinuationEvaluationsPerParameter = 300;  // a continuation pass: 300 n + 1000 evaluations
 constexpr std::uint64_t kContinuationEvaluationsBase = 1000;
 constexpr double kRestartMm = 8.0;  // a restart's σ about the start shape (optimizer.restart_hops)
+constexpr double kFineHopSmoothingDeg = 5.0;  // a smooth hop's schedule (levels above kScanMaxParameters) starts here
 constexpr double kHopSmoothingDeg = 20.0;  // a hop's schedule starts here (optimizer.hop_mm)
 constexpr std::size_t kScanMaxParameters = 32;  // scans (optimizer.scan_mm) on levels with at most this many parameters
 constexpr double kScanStepMm = 1.0;             // a scan's grid: each height over the case, each pair's offsets
@@ -333,16 +335,24 @@ void Designer::runConicStart() {
   // the tracer parallelizes each evaluation instead.
   options.parallel = evaluator_->method() == SimulationMethod::Fast ? std::max(1, threadCount()) : 1;
   options.maxEvaluations = spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0;
-  // With simulation.fast_bounces the biconics are searched with the paper's fast method: smooth
-  // conics cast little light between facets, and the bounces cost 4–5× an evaluation (on the
-  // 64 × 64 circle they kept a 90 s run in its conic start; without them it is done in 29 s).
-  // What the search found is evaluated again with the bounces before the lattice search goes on.
+  // With simulation.fast_bounces or fast_pole_disc the biconics are searched with the paper's
+  // fast method: smooth conics cast little light between facets, and the bounces cost 4–5× an
+  // evaluation (on the 64 × 64 circle they kept a 90 s run in its conic start; without them it
+  // is done in 29 s); the pole disc costs about 2× (the same conic start 67 s with it, 29 s
+  // without), and a biconic's basin is found as well by the plain square. What the search found
+  // is evaluated again with the problem's model before the lattice search goes on.
   const int bounces = evaluator_->fastOptions().bounces;
-  const bool paperModel = evaluator_->method() == SimulationMethod::Fast && bounces > 0;
-  if (paperModel) evaluator_->setFastBounces(0);
-  auto makeEvaluator = [this, paperModel] {
+  const bool poleDisc = evaluator_->fastOptions().poleDisc;
+  const bool paperModel = evaluator_->method() == SimulationMethod::Fast && (bounces > 0 || poleDisc);
+  auto paper = [paperModel](Evaluator& evaluator) {
+    if (!paperModel) return;
+    evaluator.setFastBounces(0);
+    evaluator.setFastPoleDisc(false);
+  };
+  paper(*evaluator_);
+  auto makeEvaluator = [this, paper] {
     std::unique_ptr<Evaluator> made = this->makeEvaluator();
-    if (paperModel) made->setFastBounces(0);
+    paper(*made);
     return made;
   };
   // Polled from parallel runs too: then only the stop flag and the clock (the evaluation budget
@@ -359,6 +369,7 @@ void Designer::runConicStart() {
   const Lattice resultLattice = options.stageLattices.empty() ? lattice : options.stageLattices.back();
   if (paperModel) {
     evaluator_->setFastBounces(bounces);
+    evaluator_->setFastPoleDisc(poleDisc);
     if (!found.evaluation.farField.values.empty()) {
       evaluator_->setLattice(resultLattice);
       evaluator_->setSmoothing(0.0);
@@ -943,6 +954,26 @@ bool Designer::neighbours(std::size_t a, std::size_t b) const {
   return false;
 }
 
+double Designer::latticeDistance(std::size_t a, std::size_t b) const {
+  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
+  const auto& members = level_->map->members();
+  const int nx = level_->lattice->nx();
+  auto points = [&](std::size_t i) { return exposed[i] < members.size() ? &members[exposed[i]] : nullptr; };
+  const std::vector<std::size_t>* pa = points(a);
+  const std::vector<std::size_t>* pb = points(b);
+  // A rotational profile's knots: their index distance (knots about one lattice spacing apart).
+  if (!pa || !pb || pa->empty() || pb->empty()) return std::abs(static_cast<double>(a) - static_cast<double>(b));
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t p : *pa) {
+    for (std::size_t q : *pb) {
+      const double dx = static_cast<double>(p % nx) - static_cast<double>(q % nx);
+      const double dy = static_cast<double>(p / nx) - static_cast<double>(q / nx);
+      nearest = std::min(nearest, std::hypot(dx, dy));
+    }
+  }
+  return nearest;
+}
+
 bool Designer::planScan() {
   const OptimizerSpec& spec = settings_.optimizer;
   if (!(spec.scanMm > 0.0) || evaluator_->method() != SimulationMethod::Fast || parameters_.size() > kScanMaxParameters) {
@@ -1105,16 +1136,33 @@ bool Designer::hop(int pass) {
   // of every parameter; moving a neighbourhood keeps it.
   const std::size_t centre =
       std::min(base.size() - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(base.size())));
-  for (std::size_t i = 0; i < base.size(); ++i) {
-    const bool near = neighbours(i, centre);
-    // Box–Muller; both uniforms drawn for every parameter, so the stream does not depend on the centre.
+  if (base.size() > kScanMaxParameters) {
+    // Fine levels: one smooth bump instead, hop_mm × a normal deviate at the centre, a Gaussian
+    // in lattice units of a random width of ½, ¼ or ⅛ of the lattice's extent. Why (measured on
+    // the 64 × 64 circle's smooth targets): a 3 × 3 neighbourhood there is a saw-tooth of
+    // 2.5 mm-wide facets, and every such hop ended worse than the design it left, which
+    // differed from the target smoothly (12–25 mm too high across the whole profile).
     const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
-    if (near) base[i] += spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+    const double amplitude = spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+    const int scale = 1 + std::min(2, static_cast<int>(random.uniform() * 3.0));
+    const double extent = std::max(level_->lattice->nx(), level_->lattice->ny());
+    const double width = extent / static_cast<double>(1 << scale);
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const double d = latticeDistance(i, centre) / width;
+      base[i] += amplitude * std::exp(-0.5 * d * d);
+    }
+  } else {
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const bool near = neighbours(i, centre);
+      // Box–Muller; both uniforms drawn for every parameter, so the stream does not depend on the centre.
+      const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
+      if (near) base[i] += spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+    }
   }
   for (double& value : base) value = std::clamp(value, 0.0, problem_.caseHeightMm);
   parameters_ = std::move(base);
   level_->wrapper->setParameters(parameters_);
-  evaluator_->setSmoothing(kHopSmoothingDeg);
+  evaluator_->setSmoothing(parameters_.size() > kScanMaxParameters ? kFineHopSmoothingDeg : kHopSmoothingDeg);
   hopping_ = true;
   hopEvent_ = chainsStarted_ ? "hop (chain " + std::to_string(chain_) + ")" : "hop";
   return true;

@@ -208,7 +208,8 @@ class Designer {
   bool reduceSmoothing();
   // Basin hopping (continuation, fast method): the best design with the exposed vertices whose
   // lattice points lie in the 3 × 3 neighbourhood of a random exposed vertex's points moved by
-  // optimizer.hop_mm × a normal deviate each (seeded by the pass), the schedule from
+  // optimizer.hop_mm × a normal deviate each (seeded by the pass; on levels of more than
+  // kScanMaxParameters parameters one smooth Gaussian bump about that vertex instead), the schedule from
   // kHopSmoothingDeg. Returns false when hops are off. After a conic start on a level of at most
   // kScanMaxParameters parameters, the first hop is a second start instead (the start shape on
   // this lattice, the schedule from kHopSmoothingDeg), and later hops alternate between the two
@@ -237,6 +238,9 @@ class Designer {
   bool bestOnThisLevel() const;
   // Whether two parameters' lattice points lie within one cell of each other.
   bool neighbours(std::size_t a, std::size_t b) const;
+  // The distance in lattice spacings between the nearest lattice points of two parameters
+  // (a rotational profile's knots: their index distance).
+  double latticeDistance(std::size_t a, std::size_t b) const;
   // Drops a pass cut by a stop request or the clock (returns true): counters restored, its
   // best surface kept as the design when it beats the best (fast method).
   bool dropCutPass(bool cut, std::uint64_t evaluationsBefore, std::uint64_t raysBefore);

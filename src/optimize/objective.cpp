@@ -49,6 +49,14 @@ void Evaluator::setFastBounces(int bounces) {
   fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
 }
 
+void Evaluator::setFastPoleDisc(bool poleDisc) {
+  if (poleDisc == options_.fast.poleDisc) return;
+  options_.fast.poleDisc = poleDisc;
+  if (options_.method != SimulationMethod::Fast || !surface_) return;
+  fast_.reset();
+  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+}
+
 void Evaluator::setSmoothing(double sigmaDeg) {
   if (sigmaDeg == smoother_.sigmaDeg()) return;
   smoother_ = AngularSmoother(target_, sigmaDeg);

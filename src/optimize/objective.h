@@ -94,6 +94,9 @@ class Evaluator {
   // The fast method's further reflections (FastOptions::bounces ≥ 0); rebuilds the simulator on
   // the current surface when they change. No effect with the tracer.
   void setFastBounces(int bounces);
+  // The fast method's round disc at a pole (FastOptions::poleDisc); rebuilds the simulator on
+  // the current surface when it changes. No effect with the tracer.
+  void setFastPoleDisc(bool poleDisc);
 
   // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
   void setSmoothing(double sigmaDeg);

@@ -693,32 +693,60 @@ TEST_CASE("a rotational problem's conic start runs its grid and heats on a latti
   CHECK(round.lattice().nx() == 32);
 }
 
-TEST_CASE("with fast bounces the conic start searches with the paper's fast method, and its design is judged with the bounces") {
+TEST_CASE("with fast bounces or the pole disc the conic start searches with the paper's fast method, and its design is judged as the problem asks") {
   // Biconics cast little light between facets: the conic start runs without the bounces (4–5×
-  // cheaper), and what it hands the lattice search is evaluated again as the problem asks.
-  // The target: a hemisphere about the lamp's foot, whose light returns past the lamp to the far side.
-  Problem circle = roundProblem(8, R"("algorithm": "continuation", "tolerance_relative": 0.99)");
-  circle.simulation.fastBounces = 2;
-  circle.target.shape.kind = ShapeKind::Sphere;
-  circle.target.shape.centreMm = Vec3(0, 0, 0);
-  circle.target.shape.radiusMm = 50;
-  const CGammaMatrix target = targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast);
-  Designer round(circle, target, designSettingsFromProblem(circle));
-  round.run();
-  const DesignSnapshot snapshot = round.snapshot();
-  INFO(snapshot.finishReason);
-  REQUIRE(snapshot.history.size() >= 2);
-  CHECK(snapshot.history[1].event == "conic start");
-  CHECK(snapshot.finishReason == "tolerance reached");
-  auto judged = [&](int bounces) {
-    EvaluatorOptions options;
-    options.fast.bounces = bounces;
-    Evaluator evaluator(lampFromProblem(circle), materialFromProblem(circle), target, circle.caseHeightMm, options);
-    evaluator.setLattice(round.lattice());
-    return evaluator.evaluateHeights(round.heights(), 0, 1).rawErrorUsed;
-  };
-  CHECK(round.bestErrorUsed() == judged(2));
-  CHECK(round.bestErrorUsed() != judged(0));
+  // cheaper) and without the pole disc (about 2×), and what it hands the lattice search is
+  // evaluated again as the problem asks. The target: a hemisphere about the lamp's foot, whose
+  // light returns past the lamp to the far side; the disc needs a lamp with an extent.
+  for (const bool disc : {false, true}) {
+    CAPTURE(disc);
+    Problem circle = roundProblem(8, R"("algorithm": "continuation", "tolerance_relative": 0.99)");
+    circle.simulation.fastBounces = disc ? 0 : 2;
+    circle.simulation.fastPoleDisc = disc;
+    if (disc) circle.lamp.radiusMm = 5;
+    circle.target.shape.kind = ShapeKind::Sphere;
+    circle.target.shape.centreMm = Vec3(0, 0, 0);
+    circle.target.shape.radiusMm = 50;
+    const CGammaMatrix target = targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast);
+    // The search itself is the paper model's: the same biconic as the problem without the
+    // bounces and the disc finds (a tolerance too tight to end either search early), handed on
+    // with the error of the problem's own model.
+    // (On the 4 × 4 lattice, to be quick.)
+    auto conicOf = [&](Problem problem) {
+      problem.optimizerSpec.toleranceRelative = 1e-12;
+      problem.grid.maxNx = problem.grid.maxNy = 4;
+      Designer designer(problem, target, designSettingsFromProblem(problem));
+      while (designer.step() && designer.snapshot().history.back().event != "conic start") {
+      }
+      return designer.snapshot();
+    };
+    Problem paperModel = circle;
+    paperModel.simulation.fastBounces = 0;
+    paperModel.simulation.fastPoleDisc = false;
+    const DesignSnapshot asked = conicOf(circle), paper = conicOf(paperModel);
+    REQUIRE(asked.history.back().event == "conic start");
+    REQUIRE(paper.history.back().event == "conic start");
+    CHECK(asked.heights == paper.heights);
+    CHECK(asked.history.back().errorUsed != paper.history.back().errorUsed);
+
+    Designer round(circle, target, designSettingsFromProblem(circle));
+    round.run();
+    const DesignSnapshot snapshot = round.snapshot();
+    INFO(snapshot.finishReason);
+    REQUIRE(snapshot.history.size() >= 2);
+    CHECK(snapshot.history[1].event == "conic start");
+    CHECK(snapshot.finishReason == "tolerance reached");
+    auto judged = [&](int bounces, bool poleDisc) {
+      EvaluatorOptions options;
+      options.fast.bounces = bounces;
+      options.fast.poleDisc = poleDisc;
+      Evaluator evaluator(lampFromProblem(circle), materialFromProblem(circle), target, circle.caseHeightMm, options);
+      evaluator.setLattice(round.lattice());
+      return evaluator.evaluateHeights(round.heights(), 0, 1).rawErrorUsed;
+    };
+    CHECK(round.bestErrorUsed() == judged(circle.simulation.fastBounces, disc));
+    CHECK(round.bestErrorUsed() != judged(0, false));
+  }
 }
 
 TEST_CASE("with the rotational average the search compares C averages, and a lamp that differs between C planes is refused") {
@@ -880,4 +908,68 @@ TEST_CASE("the snapshot's Status is one value per exposed vertex, or empty befor
     CHECK(std::any_of(history.begin(), history.end(), [](const DesignHistoryEntry& e) { return e.event == "resolution doubled"; }));
   }
   CHECK(additions >= 1);  // (the paper's run adds vertices three times at 4 × 8)
+}
+
+TEST_CASE("on a level of more than 32 parameters a hop moves the best design by one smooth bump, its schedule from 5°") {
+  // 8 × 16 under bilateral symmetry: 64 parameters. A 3 × 3 neighbourhood there is a saw-tooth
+  // of narrow facets (README: such hops never gained on the 64 × 64 circle); a Gaussian bump of
+  // hop_mm × a normal deviate at a random vertex, ½, ¼ or ⅛ of the lattice's extent wide, does.
+  const std::string optimizer =
+      R"({"algorithm": "continuation", "conic_start": false, "scan_mm": 0, "max_evaluations": 400000, "tolerance_relative": 0, "seed": 3})";
+  Problem problem = test::smallProblem(optimizer, 8, 16);
+  const CGammaMatrix target = test::farFieldOfShape(problem, paraboloidShape(), {16, 32});
+  Designer designer(problem, target, designSettingsFromProblem(problem));
+  DesignSnapshot hopped;
+  while (designer.step()) {
+    const DesignSnapshot now = designer.snapshot();
+    if (!now.history.empty() && now.history.back().event == "hop") {
+      hopped = now;
+      break;
+    }
+  }
+  REQUIRE(!hopped.heights.empty());
+  CHECK(hopped.nx == 8);
+  CHECK(hopped.history.back().smoothingDeg == 5.0);
+  const std::vector<double> best = designer.heights();  // the hop's base, still the design
+  REQUIRE(hopped.heights.size() == best.size());
+  const int nx = 8, ny = 16;
+  // The moved amounts, folded over the mirror (row l and row 15 − l share a parameter).
+  std::size_t centre = 0;
+  double peak = 0.0;
+  auto inside = [&](std::size_t i) {
+    return best[i] > 0.0 && best[i] < problem.caseHeightMm && hopped.heights[i] > 0.0 && hopped.heights[i] < problem.caseHeightMm;
+  };
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    if (!inside(i)) continue;
+    const double moved = hopped.heights[i] - best[i];
+    if (std::abs(moved) > std::abs(peak)) {
+      peak = moved;
+      centre = i;
+    }
+  }
+  REQUIRE(std::abs(peak) > 0.1);
+  const int ck = static_cast<int>(centre) % nx, cl = static_cast<int>(centre) / nx;
+  int fits = 0;
+  for (const double width : {8.0, 4.0, 2.0}) {
+    bool all = true;
+    int checked = 0;
+    for (std::size_t i = 0; i < best.size(); ++i) {
+      if (!inside(i)) continue;
+      const int k = static_cast<int>(i) % nx, l = static_cast<int>(i) / nx;
+      const double d = std::min(std::hypot(k - ck, l - cl), std::hypot(k - ck, (ny - 1 - l) - cl));
+      const double expected = peak * std::exp(-0.5 * (d / width) * (d / width));
+      all = all && std::abs(hopped.heights[i] - best[i] - expected) < 1e-9 * (1.0 + std::abs(peak));
+      ++checked;
+    }
+    CHECK(checked > 64);
+    if (all) ++fits;
+  }
+  CHECK(fits == 1);  // one width fits every unclamped point
+  // Unlike a neighbourhood hop, points far outside the 3 × 3 square move too.
+  int far = 0;
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    const int k = static_cast<int>(i) % nx, l = static_cast<int>(i) / nx;
+    if (std::min(std::abs(l - cl), std::abs((ny - 1 - l) - cl)) > 1 || std::abs(k - ck) > 1) far += hopped.heights[i] != best[i];
+  }
+  CHECK(far > 0);
 }
