@@ -338,9 +338,10 @@ void Designer::runConicStart() {
   // With simulation.fast_bounces or fast_pole_disc the biconics are searched with the paper's
   // fast method: smooth conics cast little light between facets, and the bounces cost 4–5× an
   // evaluation (on the 64 × 64 circle they kept a 90 s run in its conic start; without them it
-  // is done in 29 s); the pole disc costs about 2× (the same conic start 67 s with it, 29 s
-  // without), and a biconic's basin is found as well by the plain square. What the search found
-  // is evaluated again with the problem's model before the lattice search goes on.
+  // is done in 29 s); the pole disc about 3× there (with both keys that conic start took 67 s
+  // with the disc, 17 s without, ending at 169 against 178, and the 90 s runs ended better
+  // without: README). What the search found is evaluated again with the problem's model before
+  // the lattice search goes on.
   const int bounces = evaluator_->fastOptions().bounces;
   const bool poleDisc = evaluator_->fastOptions().poleDisc;
   const bool paperModel = evaluator_->method() == SimulationMethod::Fast && (bounces > 0 || poleDisc);
