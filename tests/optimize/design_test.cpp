@@ -933,43 +933,55 @@ TEST_CASE("on a level of more than 32 parameters a hop moves the best design by 
   const std::vector<double> best = designer.heights();  // the hop's base, still the design
   REQUIRE(hopped.heights.size() == best.size());
   const int nx = 8, ny = 16;
-  // The moved amounts, folded over the mirror (row l and row 15 − l share a parameter).
-  std::size_t centre = 0;
-  double peak = 0.0;
+  // The moved amounts (hopped − best) of the points the clamp into [0, case] left alone are one
+  // Gaussian bump: some centre (its mirror image too: row l and row 15 − l share a parameter)
+  // and one of the three widths fit every one of them to rounding, the amplitude by least
+  // squares (the centre itself may be clamped).
   auto inside = [&](std::size_t i) {
     return best[i] > 0.0 && best[i] < problem.caseHeightMm && hopped.heights[i] > 0.0 && hopped.heights[i] < problem.caseHeightMm;
   };
-  for (std::size_t i = 0; i < best.size(); ++i) {
-    if (!inside(i)) continue;
-    const double moved = hopped.heights[i] - best[i];
-    if (std::abs(moved) > std::abs(peak)) {
-      peak = moved;
-      centre = i;
+  int checked = 0;
+  for (std::size_t i = 0; i < best.size(); ++i) checked += inside(i);
+  CHECK(checked > 64);
+  int fits = 0, fitK = -1, fitL = -1;
+  double fitAmplitude = 0.0;
+  for (int cl = 0; cl < ny; ++cl) {
+    for (int ck = 0; ck < nx; ++ck) {
+      for (const double width : {8.0, 4.0, 2.0}) {
+        std::vector<double> shape(best.size(), 0.0);
+        double moment = 0.0, norm = 0.0, largest = 0.0;
+        for (std::size_t i = 0; i < best.size(); ++i) {
+          const int k = static_cast<int>(i) % nx, l = static_cast<int>(i) / nx;
+          const double d = std::min(std::hypot(k - ck, l - cl), std::hypot(k - ck, (ny - 1 - l) - cl)) / width;
+          shape[i] = std::exp(-0.5 * d * d);
+          if (!inside(i)) continue;
+          moment += (hopped.heights[i] - best[i]) * shape[i];
+          norm += shape[i] * shape[i];
+        }
+        const double amplitude = moment / norm;
+        for (std::size_t i = 0; i < best.size(); ++i) {
+          if (inside(i)) largest = std::max(largest, std::abs(hopped.heights[i] - best[i] - amplitude * shape[i]));
+        }
+        if (largest < 1e-9 * (1.0 + std::abs(amplitude))) {
+          ++fits;
+          fitK = ck;
+          fitL = cl;
+          fitAmplitude = amplitude;
+        }
+      }
     }
   }
-  REQUIRE(std::abs(peak) > 0.1);
-  const int ck = static_cast<int>(centre) % nx, cl = static_cast<int>(centre) / nx;
-  int fits = 0;
-  for (const double width : {8.0, 4.0, 2.0}) {
-    bool all = true;
-    int checked = 0;
-    for (std::size_t i = 0; i < best.size(); ++i) {
-      if (!inside(i)) continue;
-      const int k = static_cast<int>(i) % nx, l = static_cast<int>(i) / nx;
-      const double d = std::min(std::hypot(k - ck, l - cl), std::hypot(k - ck, (ny - 1 - l) - cl));
-      const double expected = peak * std::exp(-0.5 * (d / width) * (d / width));
-      all = all && std::abs(hopped.heights[i] - best[i] - expected) < 1e-9 * (1.0 + std::abs(peak));
-      ++checked;
-    }
-    CHECK(checked > 64);
-    if (all) ++fits;
-  }
-  CHECK(fits == 1);  // one width fits every unclamped point
+  CHECK(fits >= 1);  // a centre and its mirror image fit alike
+  CHECK(fits <= 2);
+  REQUIRE(fitK >= 0);
+  CHECK(std::abs(fitAmplitude) > 0.01);
   // Unlike a neighbourhood hop, points far outside the 3 × 3 square move too.
   int far = 0;
   for (std::size_t i = 0; i < best.size(); ++i) {
     const int k = static_cast<int>(i) % nx, l = static_cast<int>(i) / nx;
-    if (std::min(std::abs(l - cl), std::abs((ny - 1 - l) - cl)) > 1 || std::abs(k - ck) > 1) far += hopped.heights[i] != best[i];
+    if (std::min(std::abs(l - fitL), std::abs((ny - 1 - l) - fitL)) > 1 || std::abs(k - fitK) > 1) {
+      far += hopped.heights[i] != best[i];
+    }
   }
   CHECK(far > 0);
 }
