@@ -222,9 +222,11 @@ void runDesign(const DesignOptions& options) {
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
   report["relative_error"] = initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
   report["relative_to_target"] = relativeError2(final.farField, target);
-  report["evaluations"] = snapshot.evaluations;
+  // A two-stage run's evaluations and seconds count both stages (as the experiment tables do);
+  // its passes, levels and history are the traced stage's, the fast stage's are in fast_stage.
+  report["evaluations"] = snapshot.evaluations + (fastStage ? fastStage->snapshot.evaluations : 0);
   report["rays_traced"] = snapshot.rays;
-  report["wall_seconds"] = snapshot.seconds;
+  report["wall_seconds"] = snapshot.seconds + (fastStage ? fastStage->wallSeconds : 0.0);
   report["passes"] = snapshot.pass;
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };

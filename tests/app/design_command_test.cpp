@@ -146,6 +146,12 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   REQUIRE(report.contains("fast_stage"));
   CHECK(report["fast_stage"]["evaluations"].get<int>() > 0);
+  // The top-level counts are both stages' (the traced stage's last pass: its own count).
+  const auto& history = report["history"];
+  REQUIRE(!history.empty());
+  CHECK(report["evaluations"].get<std::uint64_t>() ==
+        report["fast_stage"]["evaluations"].get<std::uint64_t>() + history.back()["evaluations"].get<std::uint64_t>());
+  CHECK(report["wall_seconds"].get<double>() > report["fast_stage"]["wall_seconds"].get<double>());
   CHECK(report["fast_stage"]["final_fast_error"].get<double>() < report["fast_stage"]["initial_fast_error"].get<double>());
   CHECK(report["method"] == "trace");
   CHECK(report["final_error"]["bar"].get<double>() > 0.0);
