@@ -937,22 +937,9 @@ bool Designer::bestOnThisLevel() const {
 }
 
 bool Designer::neighbours(std::size_t a, std::size_t b) const {
-  const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
-  const auto& members = level_->map->members();
-  const int nx = level_->lattice->nx();
-  // A rotational profile's knots have no lattice points (members() is empty): a knot and its
-  // two neighbours.
-  auto points = [&](std::size_t i) { return exposed[i] < members.size() ? &members[exposed[i]] : nullptr; };
-  const std::vector<std::size_t>* pa = points(a);
-  const std::vector<std::size_t>* pb = points(b);
-  if (!pa || !pb || pa->empty() || pb->empty()) return a + 1 >= b && a <= b + 1;
-  for (std::size_t p : *pa) {
-    for (std::size_t q : *pb) {
-      const int dx = static_cast<int>(p % nx) - static_cast<int>(q % nx), dy = static_cast<int>(p / nx) - static_cast<int>(q / nx);
-      if (std::abs(dx) <= 1 && std::abs(dy) <= 1) return true;
-    }
-  }
-  return false;
+  // Lattice offsets are integers: a distance of at most √2 (below 1.5, above the next, 2) is
+  // one cell at most along each axis; a rotational profile's knots: a knot and its two neighbours.
+  return latticeDistance(a, b) < 1.5;
 }
 
 double Designer::latticeDistance(std::size_t a, std::size_t b) const {

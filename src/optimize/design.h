@@ -236,10 +236,10 @@ class Designer {
   std::vector<double> searchBase() const;
   // Whether the best design lies on this level's lattice with its exposed vertices.
   bool bestOnThisLevel() const;
-  // Whether two parameters' lattice points lie within one cell of each other.
+  // Whether two parameters' lattice points lie within one cell of each other (3 × 3).
   bool neighbours(std::size_t a, std::size_t b) const;
   // The distance in lattice spacings between the nearest lattice points of two parameters
-  // (a rotational profile's knots: their index distance).
+  // (a rotational profile's knots, which have no lattice points: their index distance).
   double latticeDistance(std::size_t a, std::size_t b) const;
   // Drops a pass cut by a stop request or the clock (returns true): counters restored, its
   // best surface kept as the design when it beats the best (fast method).
