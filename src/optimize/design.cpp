@@ -740,8 +740,7 @@ void Designer::runPass() {
           // best design (basin hopping), until a budget or the tolerance ends the run.
           event = hopEvent_;
           changed = true;
-        } else if (continuation && roundStartError_ - current_.rawErrorUsed >
-                                       std::max(roundStartBar_ + current_.rawBar, kMinimumGain * roundStartError_)) {
+        } else if (continuation && roundGained()) {
           // Continuation at the finest lattice otherwise: a schedule that still gained starts
           // again from its result (another basin may open under the blur); one that gained
           // nothing ends it.
@@ -962,6 +961,10 @@ double Designer::latticeDistance(std::size_t a, std::size_t b) const {
   return nearest;
 }
 
+bool Designer::roundGained() const {
+  return roundStartError_ - current_.rawErrorUsed > std::max(roundStartBar_ + current_.rawBar, kMinimumGain * roundStartError_);
+}
+
 bool Designer::planScan() {
   const OptimizerSpec& spec = settings_.optimizer;
   if (!(spec.scanMm > 0.0) || evaluator_->method() != SimulationMethod::Fast || parameters_.size() > kScanMaxParameters) {
@@ -1073,6 +1076,14 @@ void Designer::runScan() {
     event = "scan: nothing better";
     if (!cut && hop(pass)) {
       event += "; " + hopEvent_;
+      current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
+      roundStartError_ = current_.rawErrorUsed;
+      roundStartBar_ = current_.rawBar;
+    } else if (!cut && roundGained()) {
+      // Hops off: as after a round without a scan, a round that still gained starts its
+      // schedule again from its result (it used to end the run here).
+      evaluator_->setSmoothing(initialSmoothingDeg());
+      event += "; schedule restarted";
       current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
       roundStartError_ = current_.rawErrorUsed;
       roundStartBar_ = current_.rawBar;

@@ -227,9 +227,13 @@ class Designer {
   // with each height set to every value of a 1 mm grid over the case, then with each pair of
   // neighbouring vertices offset together by every pair of nonzero grid values within
   // ±optimizer.scan_mm, and goes on from the best move when it gains (one plain pass, then the
-  // next scan) — else hops. A free-form 4 × 8 design stuck with one or two vertices 5–12 mm off
+  // next scan) — else hops (hops off: restarts the schedule when the round still gained, else
+  // ends the run). A free-form 4 × 8 design stuck with one or two vertices 5–12 mm off
   // (a narrow valley each) is found this way where a random hop rarely lands.
   bool planScan();
+  // The round since the last level change, hop or restart gained more than both bars and
+  // kMinimumGain of its start (continuation at the finest lattice restarts its schedule then).
+  bool roundGained() const;
   void runScan();
   // The current chain's best once there are two chains (hop()); before, the best design's
   // parameters when it lies on this level's lattice with these exposed vertices, else the current ones.

@@ -335,6 +335,36 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
   }
 }
 
+TEST_CASE("with hops off, a scan that finds nothing restarts the schedule while the round gained, and ends the run only when it did not") {
+  // Scans on, the 2 × 4 lattice, a target out of its reach (the paraboloid sampled on 8 × 16): a
+  // scan that found nothing used to end the run even when the round before it had still gained
+  // (1302 → 1199 here), where without scans the schedule starts again.
+  Problem problem = test::smallProblem(
+      R"({"algorithm": "continuation", "conic_start": false, "hop_mm": 0, "max_evaluations": 80000, "tolerance_relative": 0})");
+  Designer designer(problem, test::farFieldOfShape(problem, paraboloidShape(), {8, 16}), designSettingsFromProblem(problem));
+  designer.run();
+  const DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  double roundStart = snapshot.history.front().errorUsed;
+  int fruitless = 0, restartedThere = 0;
+  for (const DesignHistoryEntry& entry : snapshot.history) {
+    if (entry.event.rfind("resolution doubled", 0) == 0) roundStart = entry.errorUsed;
+    if (entry.event.find("scan: nothing better") != std::string::npos) ++fruitless;
+    if (entry.event.find("schedule restarted") == std::string::npos) continue;
+    restartedThere += entry.event == "scan: nothing better; schedule restarted";
+    CHECK(entry.smoothingDeg == 20.0);
+    CHECK(entry.errorUsed < (1.0 - 1e-3) * roundStart);  // the round before it gained
+    roundStart = entry.errorUsed;
+  }
+  CHECK(fruitless >= 1);
+  CHECK(restartedThere >= 1);
+  if (snapshot.finishReason == "no vertex left to add at the finest lattice") {
+    CHECK(snapshot.history.back().errorUsed >= (1.0 - 1e-3) * roundStart);  // the last round gained nothing
+  } else {
+    CHECK(snapshot.finishReason == "evaluation budget spent");
+  }
+}
+
 TEST_CASE("continuation at the finest lattice hops from the best design, a neighbourhood at a time, until a budget ends it") {
   // The fast method: when a schedule's plain pass no longer gains, the next schedule starts at
   // 20° from the best design with a 3 × 3 neighbourhood of lattice points moved by hop_mm
