@@ -394,7 +394,8 @@ void runTable3(const ExperimentOptions& options) {
     ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
     ParameterMap startMap(start.lattice(), problem.symmetry, axis);
     measure.setLattice(start.lattice());
-    const double startError = measure.evaluateHeights(startMap.symmetrize(start.heights()), 0, 1).errorUsed;
+    const double startError =
+        measure.evaluateHeights(startMap.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm), 0, 1).errorUsed;
 
     std::vector<std::string> csv = {problem.name, std::to_string(fine.nx()) + "x" + std::to_string(fine.ny()),
                                     csvNumber(startError)};

@@ -73,7 +73,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
     ReflectorSurface shape = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
     ParameterMap shapeMap(shape.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
     measure.setLattice(shape.lattice());
-    const std::vector<double> shapeHeights = shapeMap.symmetrize(shape.heights());
+    const std::vector<double> shapeHeights = shapeMap.symmetrizeWithin(shape.heights(), 0.0, problem.caseHeightMm);
     if (measure.evaluateHeights(shapeHeights, spec.raysMax, selectionSeed).errorUsed < std::min(startError, designError)) {
       lattice = shape.lattice();
       heights = shapeHeights;
@@ -86,7 +86,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
   ParameterMap startMap(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
   measure.setLattice(start.lattice());
-  Evaluation initial = measure.evaluateHeights(startMap.symmetrize(start.heights()), spec.raysMax, finalSeed);
+  Evaluation initial =
+      measure.evaluateHeights(startMap.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm), spec.raysMax, finalSeed);
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 

@@ -185,4 +185,10 @@ std::vector<double> ParameterMap::symmetrize(const std::vector<double>& heights)
   return heightsFromParameters(parametersFromHeights(heights));
 }
 
+std::vector<double> ParameterMap::symmetrizeWithin(const std::vector<double>& heights, double low, double high) const {
+  std::vector<double> parameters = parametersFromHeights(heights);
+  for (double& value : parameters) value = std::clamp(value, low, high);
+  return heightsFromParameters(parameters);
+}
+
 }  // namespace reflector

@@ -43,6 +43,11 @@ class ParameterMap {
   std::vector<double> parametersFromHeights(const std::vector<double>& heights) const;
   // heightsFromParameters(parametersFromHeights(h)): the symmetric part of h.
   std::vector<double> symmetrize(const std::vector<double>& heights) const;
+  // The same with every parameter clamped into [low, high] first, so the symmetric part stays
+  // in that range wherever h does: a class mean already does, but the rotational least-squares
+  // profile overshoots at a kink between knots (a shape clamped at 0 before the border, e.g. the
+  // 64 × 64 circle's sphere start: knots up to 0.1 mm below 0, the case penalty 17× its Error_2).
+  std::vector<double> symmetrizeWithin(const std::vector<double>& heights, double low, double high) const;
 
   // Class maps (none, bilateral, biaxial): the free lattice points each parameter sets, and
   // the parameter of a free point (−1 for fixed points or rotational maps).

@@ -127,7 +127,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   };
   const std::size_t lastStage = stageCount == 0 ? 0 : stageCount - 1;
   auto heightsOn = [&](const std::vector<double>& parameters, bool closed, const Lattice& on, const ParameterMap& onMap) {
-    return onMap.symmetrize(biconicHeights(on, fromParameters(parameters, kind, extents, closed), options.axis, h));
+    return onMap.symmetrizeWithin(biconicHeights(on, fromParameters(parameters, kind, extents, closed), options.axis, h), 0.0, h);
   };
   auto evaluateOn = [&](Evaluator& on, const std::vector<double>& parameters, bool closed) {
     return on.evaluateHeights(heightsOn(parameters, closed, lattice, gridMap), options.rays, options.seed);

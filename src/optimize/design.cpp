@@ -246,7 +246,7 @@ void Designer::initialize() {
   ParameterMap map(lattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
   std::vector<std::size_t> all(map.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  buildLevel(lattice, map.symmetrize(startHeights), all);
+  buildLevel(lattice, map.symmetrizeWithin(startHeights, 0.0, problem_.caseHeightMm), all);
   evaluator_->setSmoothing(settings_.startPlain ? 0.0 : initialSmoothingDeg());
   current_ = objective()(parameters_, settings_.optimizer.raysStart, passSeed(settings_.optimizer.seed, 0));
   initialError_ = current_.rawErrorUsed;
@@ -416,6 +416,17 @@ void Designer::runConicStart() {
   std::vector<std::size_t> all(resultMap.parameterCount());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   buildLevel(resultLattice, found.heights, all);
+  if (problem_.symmetry == SymmetryKind::Rotational) {
+    // A biconic clamped at 0 or at the case is a profile with kinks (symmetrizeWithin), which
+    // the wrapper's least-squares fit reproduces to ~1e-8 mm only: the lattice search's own
+    // surface is what is judged (class maps reproduce their heights as they are).
+    const std::vector<double> wrapped = level_->wrapper->wrappedHeights();
+    if (wrapped != found.heights) {
+      evaluator_->setLattice(resultLattice);
+      evaluator_->setSmoothing(0.0);
+      found.evaluation = evaluator_->evaluateHeights(wrapped, options.rays, options.seed);
+    }
+  }
   current_ = found.evaluation;
   conicUsed_ = true;
   levels_.push_back({resultLattice.nx(), resultLattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
@@ -1207,14 +1218,14 @@ std::vector<double> Designer::heights() const {
   if (!bestHeights_.empty()) return bestHeights_;
   if (!level_ && settings_.startLattice) {
     ParameterMap map(*settings_.startLattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
-    return map.symmetrize(settings_.startHeights);
+    return map.symmetrizeWithin(settings_.startHeights, 0.0, problem_.caseHeightMm);
   }
   if (!level_) {
     // Stopped before the first evaluation: the start shape is the best so far.
     std::vector<std::string> warnings;
     ReflectorSurface start = surfaceFromShape(problem_, problem_.start, startLatticeSize(problem_), warnings);
     ParameterMap map(start.lattice(), problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y));
-    return map.symmetrize(start.heights());
+    return map.symmetrizeWithin(start.heights(), 0.0, problem_.caseHeightMm);
   }
   return level_->wrapper->wrappedHeights();
 }

@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "geometry/reflector_surface.h"
@@ -103,4 +105,43 @@ TEST_CASE("rotational: a radial profile in knots, exact for piecewise-linear pro
   CHECK(offCentre.knotRadii().front() < offCentre.knotRadii().back());
   ParameterMap single(Lattice(Border::rectangle(100, 100), 2, 2), SymmetryKind::Rotational, Vec2(0.0));
   CHECK(single.parameterCount() == 1);
+}
+
+TEST_CASE("symmetrizeWithin keeps a shape clamped at 0 in the case, where the rotational fit overshoots") {
+  // The 64 × 64 circle's start, a sphere of radius 60 about the border's centre clamped at 0
+  // beyond r = 60: the profile's least-squares fit rings below 0 at that kink (the case penalty
+  // read 13 960 against its Error_2 of 804).
+  Lattice lattice(Border::circle(80, 96), 64, 64);
+  ParameterMap map(lattice, SymmetryKind::Rotational, Vec2(0.0));
+  std::vector<double> sphere(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) {
+    const Vec2 p = lattice.point(i);
+    sphere[i] = std::sqrt(std::max(0.0, 3600.0 - p.x * p.x - p.y * p.y));
+  }
+  const std::vector<double> fitted = map.symmetrize(sphere), within = map.symmetrizeWithin(sphere, 0.0, 70.0);
+  double lowest = 0.0, lowestWithin = 1e9, largestMove = 0.0;
+  for (std::size_t i : lattice.freeIndices()) {
+    lowest = std::min(lowest, fitted[i]);
+    lowestWithin = std::min(lowestWithin, within[i]);
+    CHECK(within[i] <= 70.0);
+    largestMove = std::max(largestMove, std::abs(within[i] - fitted[i]));
+  }
+  CHECK(lowest < -0.01);        // the plain fit leaves the case
+  CHECK(lowestWithin >= 0.0);   // the clamped one does not
+  // Its parameters are the fit's, clamped (no height moves by more than the worst knot's
+  // overshoot), and a round trip keeps them.
+  std::vector<double> clamped = map.parametersFromHeights(sphere);
+  double overshoot = 0.0;
+  for (double& value : clamped) {
+    overshoot = std::max(overshoot, -value);
+    value = std::clamp(value, 0.0, 70.0);
+  }
+  CHECK(largestMove <= overshoot + 1e-12);
+  const std::vector<double> back = map.parametersFromHeights(within);
+  for (std::size_t k = 0; k < clamped.size(); ++k) CHECK(back[k] == doctest::Approx(clamped[k]).epsilon(1e-6).scale(1.0));
+  // A class map's means stay where the heights are: the same as symmetrize, bit for bit.
+  Lattice rectangle(Border::rectangle(200, 100), 6, 8);
+  ParameterMap bilateral(rectangle, SymmetryKind::Bilateral);
+  std::vector<double> heights = randomParameters(rectangle.pointCount(), 4);
+  CHECK(bilateral.symmetrizeWithin(heights, 0.0, 60.0) == bilateral.symmetrize(heights));
 }

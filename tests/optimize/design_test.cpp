@@ -1015,3 +1015,34 @@ TEST_CASE("on a level of more than 32 parameters a hop moves the best design by 
   }
   CHECK(far > 0);
 }
+
+TEST_CASE("a rotational start clamped at 0 before the border starts without a case penalty") {
+  // The sphere of radius 60 about the centre on the 64 × 64 circle: its profile's fit rings
+  // below 0 where the sphere meets the plane, and the start read its case penalty as error
+  // (13 960 against 804 on the circle problem; a relative tolerance was then met at once).
+  Problem circle = roundProblem(64, R"("algorithm": "continuation", "conic_start": false, "max_evaluations": 1)");
+  circle.grid.nx = circle.grid.ny = 64;
+  circle.start.kind = ShapeKind::Sphere;
+  circle.start.centreMm = Vec3(0, 0, 0);
+  circle.start.radiusMm = 40;
+  const CGammaMatrix target = targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast);
+  Designer designer(circle, target, designSettingsFromProblem(circle));
+  designer.run();
+  const DesignSnapshot snapshot = designer.snapshot();
+  REQUIRE_FALSE(snapshot.history.empty());
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Fast;
+  Evaluator evaluator(lampFromProblem(circle), materialFromProblem(circle), target, circle.caseHeightMm, options);
+  const Lattice lattice = circle.lattice(64, 64);
+  evaluator.setLattice(lattice);
+  evaluator.setSmoothing(20.0);  // continuation's first σ
+  std::vector<std::string> warnings;
+  const ReflectorSurface start = surfaceFromShape(circle, circle.start, {64, 64}, warnings);
+  const ParameterMap map(lattice, circle.symmetry);
+  const Evaluation fitted = evaluator.evaluateHeights(map.symmetrize(start.heights()), 0, 1);
+  const Evaluation within = evaluator.evaluateHeights(map.symmetrizeWithin(start.heights(), 0.0, circle.caseHeightMm), 0, 1);
+  CHECK(fitted.penalty > 0.0);  // the plain fit leaves the case
+  CHECK(within.penalty == 0.0);
+  CHECK(snapshot.history.front().errorUsed == doctest::Approx(within.rawErrorUsed).epsilon(1e-6));
+  CHECK(snapshot.initialError == doctest::Approx(within.rawErrorUsed).epsilon(1e-6));
+}
