@@ -34,4 +34,15 @@ inline void orthonormalBasis(const Vec3& n, Vec3& e1, Vec3& e2) {
   e2 = {b, sign + n.y * n.y * a, -n.y};
 }
 
+// acos(x) for |x| ≤ 1 without the library call, error below 3e-8 rad (Abramowitz and
+// Stegun 4.4.46: √(1 − x) times a degree-7 polynomial on [0, 1], acos(−x) = π − acos(x)).
+inline double approximateArccosine(double x) {
+  const double a = std::abs(x);
+  const double p =
+      1.5707963050 +
+      a * (-0.2145988016 + a * (0.0889789874 + a * (-0.0501743046 + a * (0.0308918810 + a * (-0.0170881256 + a * (0.0066700901 - a * 0.0012624911))))));
+  const double r = std::sqrt(1.0 - a) * p;
+  return x >= 0.0 ? r : kPi - r;
+}
+
 }  // namespace reflector

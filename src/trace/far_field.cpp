@@ -64,17 +64,6 @@ double arctangentUnit(double r) {
   return base + r * series;
 }
 
-// acos(x) for |x| ≤ 1 without the library call, error below 3e-8 rad (Abramowitz and
-// Stegun 4.4.46: √(1 − x) times a degree-7 polynomial on [0, 1], acos(−x) = π − acos(x)).
-double arccosine(double x) {
-  const double a = std::abs(x);
-  const double p =
-      1.5707963050 +
-      a * (-0.2145988016 + a * (0.0889789874 + a * (-0.0501743046 + a * (0.0308918810 + a * (-0.0170881256 + a * (0.0066700901 - a * 0.0012624911))))));
-  const double r = std::sqrt(1.0 - a) * p;
-  return x >= 0.0 ? r : kPi - r;
-}
-
 // cos h and sin h; the Taylor series for the small half-sides splats have (error < 1e-11).
 void cosineAndSine(double h, double& cosH, double& sinH) {
   if (h < 0.25) {
@@ -265,8 +254,8 @@ void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool
     if (g >= r0 + radius) return kPi * radiusSquared;
     if (g + r0 <= radius) return kPi * g * g;
     const double g2 = g * g, r02 = r0 * r0;
-    const double alpha = arccosine(std::clamp((r02 + g2 - radiusSquared) / (2.0 * r0 * g), -1.0, 1.0));
-    const double beta = arccosine(std::clamp((r02 + radiusSquared - g2) / (2.0 * r0 * radius), -1.0, 1.0));
+    const double alpha = approximateArccosine(std::clamp((r02 + g2 - radiusSquared) / (2.0 * r0 * g), -1.0, 1.0));
+    const double beta = approximateArccosine(std::clamp((r02 + radiusSquared - g2) / (2.0 * r0 * radius), -1.0, 1.0));
     const double kite = (-r0 + g + radius) * (r0 + g - radius) * (r0 - g + radius) * (r0 + g + radius);
     return g2 * alpha + radiusSquared * beta - 0.5 * std::sqrt(std::max(kite, 0.0));
   };

@@ -80,10 +80,14 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   }
   cosGammaLo_.resize(grid_.gammaCount());
   cosGammaHi_.resize(grid_.gammaCount());
+  sinGammaLo_.resize(grid_.gammaCount());
+  sinGammaHi_.resize(grid_.gammaCount());
   for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
     const CellBounds bounds = cellBounds(grid_, 0, j);
     cosGammaLo_[j] = std::cos(radians(bounds.gammaLoDeg));
     cosGammaHi_[j] = std::cos(radians(bounds.gammaHiDeg));
+    sinGammaLo_[j] = std::sin(radians(bounds.gammaLoDeg));
+    sinGammaHi_[j] = std::sin(radians(bounds.gammaHiDeg));
   }
   if (options_.exactVisibility) {
     // The horizon's azimuths: the C midpoints of the unoccluded flux's grid, n per C cell.
@@ -93,7 +97,7 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
       const CellBounds bounds = cellBounds(grid_, i, 0);
       for (int a = 0; a < n; ++a) azimuths.push_back(radians(bounds.cLoDeg + (bounds.cHiDeg - bounds.cLoDeg) * (a + 0.5) / n));
     }
-    horizon_ = std::make_unique<HeightFieldHorizon>(mesh_, lamp_.lamp().positionMm, std::move(azimuths));
+    horizon_ = std::make_unique<HeightFieldHorizon>(mesh_, lamp_.lamp().positionMm, std::move(azimuths), lamp_.lamp().radiusMm);
     if (!horizon_->valid()) {
       horizon_.reset();
     } else if (lamp_.lamp().distribution) {
@@ -201,11 +205,12 @@ void FastSimulator::computeDirectFromHorizon() {
     const CellBounds cBounds = cellBounds(grid_, i, 0);
     const double cStepRad = radians(cBounds.cHiDeg - cBounds.cLoDeg) / n;
     // Per azimuth a the cell's directions leave for cos γ > escapeCosine: all (for every a when
-    // the largest is ≤ cos γ_hi), none (the smallest ≥ cos γ_lo) or a part.
-    double lowestEscape = horizon_->escapeCosine(i * n), highestEscape = lowestEscape;
+    // the largest is ≤ cos γ_hi), none (the smallest ≥ cos γ_lo) or a part. A spherical lamp:
+    // all above its penumbra, none below it, the leaving share of its disc inside.
+    double lowestEscape = horizon_->penumbraEndCosine(i * n), highestEscape = horizon_->penumbraStartCosine(i * n);
     for (int a = 1; a < n; ++a) {
-      lowestEscape = std::min(lowestEscape, horizon_->escapeCosine(i * n + a));
-      highestEscape = std::max(highestEscape, horizon_->escapeCosine(i * n + a));
+      lowestEscape = std::min(lowestEscape, horizon_->penumbraEndCosine(i * n + a));
+      highestEscape = std::max(highestEscape, horizon_->penumbraStartCosine(i * n + a));
     }
     for (std::size_t j = 0; j < gammaCount; ++j) {
       const std::size_t k = i * gammaCount + j;
@@ -216,9 +221,35 @@ void FastSimulator::computeDirectFromHorizon() {
         continue;
       }
       if (none) continue;
+      // The lamp's flux in column a over cos γ ∈ [lower, upper] ⊂ [cos γ_hi, cos γ_lo].
+      auto columnFlux = [&](int a, double lower, double upper) {
+        if (isotropic) return isotropicIntensity * cStepRad * (upper - lower);
+        const double* prefix = &samplePrefixFlux_[(k * n + a) * (n + 1)];
+        auto below = [&](double cosGamma) {  // from cos γ_lo down to cosGamma
+          const double position = std::clamp((cosLo - cosGamma) / (cosLo - cosHi) * n, 0.0, static_cast<double>(n));
+          const int b = std::min(static_cast<int>(position), n - 1);
+          return prefix[b] + (position - b) * (prefix[b + 1] - prefix[b]);
+        };
+        return below(lower) - below(upper);
+      };
       double flux = 0.0;
       for (int a = 0; a < n; ++a) {
         const double escape = horizon_->escapeCosine(i * n + a);
+        if (horizon_->lampRadius() > 0.0) {
+          const double start = horizon_->penumbraStartCosine(i * n + a), end = horizon_->penumbraEndCosine(i * n + a);
+          if (end >= cosLo) continue;
+          // In full view above the penumbra; inside it, the lamp's flux times the mean leaving
+          // share over the cell's part of the penumbra (uniform in cos γ: exact for an isotropic
+          // lamp, for a measured one as long as its intensity hardly changes across the part).
+          if (start < cosLo) flux += columnFlux(a, std::max(start, cosHi), cosLo);
+          const double upper = std::min(start, cosLo), lower = std::max(end, cosHi);
+          if (!(upper > lower)) continue;
+          // (The grid's γ edges come with their sines.)
+          const double sinUpper = upper == cosLo ? sinGammaLo_[j] : std::sqrt(1.0 - upper * upper);
+          const double sinLower = lower == cosHi ? sinGammaHi_[j] : std::sqrt(1.0 - lower * lower);
+          flux += horizon_->meanLeavingShare(i * n + a, lower, sinLower, upper, sinUpper) * columnFlux(a, lower, upper);
+          continue;
+        }
         if (escape >= cosLo) continue;
         if (isotropic) {
           // Exact in γ: the lamp's flux over cos γ ∈ [max(cos γ_hi, cos γ*), cos γ_lo].

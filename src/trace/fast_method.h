@@ -13,7 +13,8 @@
 // paraboloid with the lamp at its focus sends a spike the tracer does not see (measured on
 // assets/problems/circle.json's target: Error_2 against the traced far field 9 192 as a
 // point, 159 with the lamp's extent, the tracer's own noise 25). The direct light (below)
-// still treats the lamp as a point: the opening's edge is sharp.
+// of a height-field reflector has the sphere's penumbra at the opening's edge
+// (HeightFieldHorizon); with occlusion rays (other meshes) it treats the lamp as a point.
 //
 // Each triangle reflects the flux the lamp sends into its solid angle. That flux arrives
 // from a region of directions (the triangle's spherical projection from the lamp) and
@@ -34,7 +35,9 @@
 //   each of the directSamples azimuths per C cell the escaping directions are γ < γ*(C), so a
 //   cell gets, per azimuth, the flux of the part of its cos γ range below γ* (exact in γ for an
 //   isotropic lamp, the midpoint rule with the straddling sample cut for a measured one; the
-//   midpoint rule in C);
+//   midpoint rule in C); a spherical lamp's flux inside its penumbra is weighted by the
+//   share of its disc whose rays leave (its mean over the cell's part of the penumbra, in
+//   closed form, times the lamp's flux over that part as above);
 // - any other mesh (or exactVisibility off): an occlusionSamples × occlusionSamples grid of
 //   rays from the lamp is tested against the mesh (Embree occlusion rays on a refit BVH); a
 //   cell whose rays all leave gets its flux, one whose rays are all stopped nothing — both only
@@ -163,7 +166,7 @@ class FastSimulator {
   std::unique_ptr<HeightFieldHorizon> horizon_;  // null when the mesh is no height field (or exactVisibility is off)
   std::unique_ptr<Scene> scene_;            // for the direct light's occlusion rays; built on first use
   bool sceneStale_ = false;                 // mesh_ moved since scene_ was last refit
-  std::vector<double> cosGammaLo_, cosGammaHi_;  // per γ cell, cos of its lower and upper edge
+  std::vector<double> cosGammaLo_, cosGammaHi_, sinGammaLo_, sinGammaHi_;  // per γ cell, cos and sin of its lower and upper edge
   std::vector<double> columnFlux_;  // measured lamps: per cell and C sample, the unoccluded flux of that column (lm)
   std::vector<double> samplePrefixFlux_;  // measured lamps: per cell and C sample, n + 1 running fluxes over its cos γ samples (lm)
   std::vector<double> unoccludedFlux_;      // lm per cell, the lamp's flux into the cell

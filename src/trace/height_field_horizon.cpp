@@ -24,9 +24,44 @@ constexpr double kBoundaryHeightToleranceMm = 1e-6;
 
 }  // namespace
 
-HeightFieldHorizon::HeightFieldHorizon(const TriangleMeshView& mesh, const Vec3& lampMm, std::vector<double> azimuthsRad)
+HeightFieldHorizon::HeightFieldHorizon(const TriangleMeshView& mesh, const Vec3& lampMm, std::vector<double> azimuthsRad,
+                                       double lampRadiusMm)
     : lamp_(lampMm), azimuths_(std::move(azimuthsRad)), indices_(mesh.indices) {
+  if (!(lampRadiusMm >= 0.0) || !std::isfinite(lampRadiusMm)) {
+    throw std::invalid_argument("HeightFieldHorizon: the lamp's radius must be finite and >= 0");
+  }
+  lampRadius_ = lampRadiusMm;
   build(mesh.positions);
+}
+
+double HeightFieldHorizon::discShareBelow(double t) {
+  if (t >= 1.0) return 1.0;
+  if (t <= -1.0) return 0.0;
+  return 1.0 - (approximateArccosine(t) - t * std::sqrt(1.0 - t * t)) / kPi;
+}
+
+double HeightFieldHorizon::discShareIntegral(double t) {
+  if (t >= 1.0) return t;
+  if (t <= -1.0) return 0.0;
+  const double arcsine = 0.5 * kPi - approximateArccosine(t);
+  return 0.5 * t + (t * arcsine + std::sqrt(1.0 - t * t) * (2.0 + t * t) / 3.0) / kPi;
+}
+
+const std::vector<double> HeightFieldHorizon::integralTable_ = [] {
+  std::vector<double> values(kIntegralIntervals + 1);
+  for (int k = 0; k <= kIntegralIntervals; ++k) values[k] = discShareIntegral(-1.0 + 2.0 * k / kIntegralIntervals);
+  return values;
+}();
+
+double HeightFieldHorizon::leavingShare(std::size_t s, double cosGamma) const {
+  if (cosGamma >= penumbraStart_[s]) return 1.0;
+  if (cosGamma <= penumbraEnd_[s]) return 0.0;
+  return discShareBelow(margin(s, cosGamma, std::sqrt(std::max(0.0, 1.0 - cosGamma * cosGamma))) / lampRadius_);
+}
+
+double HeightFieldHorizon::meanLeavingShare(std::size_t s, double lower, double upper) const {
+  return meanLeavingShare(s, lower, std::sqrt(std::max(0.0, 1.0 - lower * lower)), upper,
+                          std::sqrt(std::max(0.0, 1.0 - upper * upper)));
 }
 
 void HeightFieldHorizon::build(const std::vector<float>& positions) {
@@ -44,6 +79,10 @@ void HeightFieldHorizon::build(const std::vector<float>& positions) {
   boundaryDistance_.assign(azimuthCount, 0.0);
   escapeCotangent_.assign(azimuthCount, 0.0);
   escapeCosine_.assign(azimuthCount, 0.0);
+  penumbraStart_.assign(lampRadius_ > 0.0 ? azimuthCount : 0, 0.0);
+  penumbraEnd_.assign(lampRadius_ > 0.0 ? azimuthCount : 0, 0.0);
+  firstPenumbraEdge_.assign(azimuthCount + 1, 0);
+  penumbraEdges_.clear();
   if (triangleCount == 0 || !std::isfinite(lamp_.x) || !std::isfinite(lamp_.y) || !std::isfinite(lamp_.z)) return;
   const Vec2 lampXy(lamp_.x, lamp_.y);
   // Positions relative to the lamp's (x, y), and the scale for tolerances.
@@ -155,7 +194,7 @@ void HeightFieldHorizon::build(const std::vector<float>& positions) {
       if (denominator == 0.0) return;
       const double weight = cross2(p, u) / denominator, distance = spanSine / denominator;
       if (weight < -1e-9 || weight > 1.0 + 1e-9 || !(distance > 1e-9 * scale)) return;
-      hits.push_back({s, Crossing{edge.a, edge.b, std::clamp(weight, 0.0, 1.0), 1.0 / distance}, distance, edge.boundary});
+      hits.push_back({s, Crossing{edge.a, edge.b, std::clamp(weight, 0.0, 1.0), 1.0 / distance, distance}, distance, edge.boundary});
     });
   }
   // The first boundary crossing ends each half-line; the interior crossings before it count.
@@ -202,17 +241,77 @@ bool HeightFieldHorizon::update(const std::vector<float>& positions) {
   double lampSurface = 0.0;
   for (int i = 0; i < 3; ++i) lampSurface += lampWeights_[i] * positions[3 * lampTriangle_[i] + 2];
   if (!(lampSurface > lamp_.z)) return false;
-  const double lampHeight = lamp_.z;
+  const double lampHeight = lamp_.z, radius = lampRadius_;
+  if (radius > 0.0) penumbraEdges_.clear();
   for (std::size_t s = 0; s < azimuths_.size(); ++s) {
     double steepest = lampHeight / boundaryDistance_[s];
+    PenumbraEdge binding{boundaryDistance_[s], lampHeight};
+    if (radius > 0.0) {
+      ahead_.clear();
+      ahead_.push_back(binding);
+    }
     for (std::size_t k = firstCrossing_[s]; k < firstCrossing_[s + 1]; ++k) {
       const Crossing& crossing = crossings_[k];
       const double zFrom = positions[3 * crossing.from + 2], zTo = positions[3 * crossing.to + 2];
       const double height = zFrom + crossing.weight * (zTo - zFrom);
-      steepest = std::max(steepest, (lampHeight - height) * crossing.inverseDistance);
+      const double slope = (lampHeight - height) * crossing.inverseDistance;
+      if (radius > 0.0) {
+        const PenumbraEdge edge{crossing.distance, lampHeight - height};
+        if (edge.distance > radius) ahead_.push_back(edge);
+        if (slope > steepest) binding = edge;
+      }
+      steepest = std::max(steepest, slope);
     }
+    const double inverseNorm = 1.0 / std::sqrt(1.0 + steepest * steepest);
     escapeCotangent_[s] = steepest;
-    escapeCosine_[s] = steepest / std::sqrt(1.0 + steepest * steepest);
+    escapeCosine_[s] = steepest * inverseNorm;
+    if (radius > 0.0) {
+      // The penumbra ends where the binding point's margin reaches −ρ: m = −R sin(γ − γ*) there
+      // (R its distance from the lamp), so γ_end = γ* + asin(ρ / R), by the angle sum; no ray
+      // leaves upwards.
+      const double cosStar = escapeCosine_[s], sinStar = inverseNorm;
+      const double sinBlur = std::min(1.0, radius / std::sqrt(binding.distance * binding.distance + binding.drop * binding.drop));
+      const double cosBlur = std::sqrt(1.0 - sinBlur * sinBlur);
+      double cosEnd = cosStar * cosBlur - sinStar * sinBlur, sinEnd = sinStar * cosBlur + cosStar * sinBlur;
+      if (cosEnd < 0.0) cosEnd = 0.0, sinEnd = 1.0;
+      // The points whose margin m_k = R_k cos(γ + α_k) falls below ρ before γ_end (its minimum
+      // over [0, γ_end] is at an end, and m_k(0) = r_k > ρ), and the first γ where one does:
+      // γ_k = acos(ρ / R_k) − α_k, cos γ_k = (ρ r_k + √(R_k² − ρ²) (z_L − h_k)) / R_k².
+      // A point no nearer and no deeper below the lamp than another has a margin no smaller at
+      // any γ ≤ 90° (cos γ, sin γ ≥ 0): only the others are kept (on a flat rim beyond the
+      // binding point, all of its crossings go).
+      double cosStart = cosEnd;
+      const std::size_t first = penumbraEdges_.size();
+      for (const PenumbraEdge& edge : ahead_) {
+        if (!(edge.distance * cosEnd - edge.drop * sinEnd < radius)) continue;
+        if (edge.distance >= binding.distance && edge.drop <= binding.drop &&
+            (edge.distance != binding.distance || edge.drop != binding.drop)) {
+          continue;
+        }
+        penumbraEdges_.push_back(edge);
+      }
+      auto kept = penumbraEdges_.begin() + static_cast<std::ptrdiff_t>(first);
+      if (penumbraEdges_.end() - kept > 1) {
+        std::sort(kept, penumbraEdges_.end(), [](const PenumbraEdge& a, const PenumbraEdge& b) {
+          return a.distance < b.distance || (a.distance == b.distance && a.drop > b.drop);
+        });
+        double deepest = -std::numeric_limits<double>::infinity();
+        kept = std::remove_if(kept, penumbraEdges_.end(), [&deepest](const PenumbraEdge& edge) {
+          if (edge.drop <= deepest) return true;
+          deepest = edge.drop;
+          return false;
+        });
+        penumbraEdges_.erase(kept, penumbraEdges_.end());
+      }
+      for (std::size_t k = first; k < penumbraEdges_.size(); ++k) {
+        const PenumbraEdge& edge = penumbraEdges_[k];
+        const double squared = edge.distance * edge.distance + edge.drop * edge.drop;
+        cosStart = std::max(cosStart, (radius * edge.distance + std::sqrt(std::max(0.0, squared - radius * radius)) * edge.drop) / squared);
+      }
+      firstPenumbraEdge_[s + 1] = penumbraEdges_.size();
+      penumbraStart_[s] = std::min(1.0, cosStart);
+      penumbraEnd_[s] = cosEnd;
+    }
   }
   return true;
 }

@@ -514,6 +514,75 @@ TEST_CASE("FastMethod: a height-field reflector's direct light is the lamp's flu
   }
 }
 
+TEST_CASE("FastMethod: a spherical lamp's direct light has the tracer's penumbra at a height field's opening") {
+  // A round dish meeting z = 0 at r = 80 mm (flat beyond, out to the square's border) and a
+  // 5 mm lamp 15 mm up on its axis (assets/problems/circle.json's): its direct light is cut
+  // off around γ* = atan(80 / 15) = 79.4°, blurred by ±asin(5 / 81.4) = ±3.5°. Reflectance 0:
+  // the direct light alone, in both.
+  const TriangleMeshView dish = test::heightFieldLattice(33, -100.0, 100.0, -100.0, 100.0, [](double x, double y) {
+    return std::max(0.0, 40.0 - (x * x + y * y) / 160.0);
+  });
+  const CGammaMatrix grid = makeGridMatrix(24, 25, 0, 90);
+  Lamp lamp = isotropicLamp(1000.0, Vec3(0, 0, 15));
+  lamp.radiusMm = 5.0;
+  Lamp point = lamp;
+  point.radiusMm = 0.0;
+  TraceOptions options;
+  options.rays = 2000000;
+  options.batches = 32;
+  options.grid = grid;
+  options.seed = 3;
+  Material black;
+  black.reflectance = 0.0;
+  const TraceResult traced = traceFarField(dish, lamp, black, options);
+  const FastResult extended = fastFarField(dish, lamp, 0.0, grid), sharp = fastFarField(dish, point, 0.0, grid);
+  // The blur moves light between γ rows, hardly in total (the two sides of a chord add to one).
+  CHECK(extended.directFlux == doctest::Approx(sharp.directFlux).epsilon(2e-3));
+  CHECK(extended.directFlux == doctest::Approx(traced.balance.escaped()).epsilon(3e-3));
+  // Row by row (C averaged), in units of the traced row's bar.
+  double worstExtended = 0.0, worstSharp = 0.0;
+  for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+    double tracedRow = 0.0, variance = 0.0, extendedRow = 0.0, sharpRow = 0.0;
+    for (std::size_t i = 0; i < grid.cCount(); ++i) {
+      tracedRow += traced.farField.at(i, j) / grid.cCount();
+      variance += std::pow(traced.standardError.at(i, j) / grid.cCount(), 2);
+      extendedRow += extended.farField.at(i, j) / grid.cCount();
+      sharpRow += sharp.farField.at(i, j) / grid.cCount();
+    }
+    // (The γ = 0 row is one cell, its C values made equal: its bar is one value's. Plus the
+    // fast method's sampling.)
+    const double bar = (j == 0 ? traced.standardError.at(0, 0) : std::sqrt(variance)) + 1e-3 * tracedRow;
+    CAPTURE(j);
+    CAPTURE(tracedRow);
+    CAPTURE(extendedRow);
+    CAPTURE(sharpRow);
+    worstExtended = std::max(worstExtended, std::abs(extendedRow - tracedRow) / std::max(bar, 1e-9));
+    worstSharp = std::max(worstSharp, std::abs(sharpRow - tracedRow) / std::max(bar, 1e-9));
+    if (grid.gammaAngles[j] == 75.0 || grid.gammaAngles[j] == 78.75 || grid.gammaAngles[j] == 82.5) {
+      CHECK(tracedRow > 1.0);  // inside the penumbra
+      CHECK(extendedRow == doctest::Approx(tracedRow).epsilon(0.03));
+    }
+  }
+  // Measured: the worst row 2.0 bars off (the γ = 78.75° row 53.06 traced, 52.62 fast, 59.63
+  // sharp; 82.5°: 7.23, 7.26, 0); with the point lamp's sharp edge 71 bars.
+  CAPTURE(worstExtended);
+  CAPTURE(worstSharp);
+  CHECK(worstExtended < 3.5);
+  CHECK(worstSharp > 20.0);
+  // A measured lamp (here a flat matrix of the same candela) takes the same penumbra, its
+  // flux from the column's samples.
+  Lamp measured = lamp;
+  measured.fluxLm = 0.0;
+  CGammaMatrix flat = makeGridMatrix(12, 19);
+  for (double& value : flat.values) value = 1000.0 / (4.0 * kPi);
+  measured.distribution = flat;
+  const FastResult fromMatrix = fastFarField(dish, measured, 0.0, grid);
+  CHECK(fromMatrix.directFlux == doctest::Approx(extended.directFlux).epsilon(1e-9));
+  for (std::size_t k = 0; k < grid.values.size(); ++k) {
+    CHECK(fromMatrix.farField.values[k] == doctest::Approx(extended.farField.values[k]).epsilon(1e-9));
+  }
+}
+
 TEST_CASE("FastMethod: exact and ray visibility give the same far field, measured lamp and fallback included") {
   // A rippled reflector, 0 at the border, whose ripples shadow part of the opening; a lamp
   // with a C-dependent distribution off the origin.
