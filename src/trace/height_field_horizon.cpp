@@ -243,29 +243,27 @@ bool HeightFieldHorizon::update(const std::vector<float>& positions) {
   if (!(lampSurface > lamp_.z)) return false;
   const double lampHeight = lamp_.z, radius = lampRadius_;
   if (radius > 0.0) penumbraEdges_.clear();
+  auto heightAt = [&positions](const Crossing& crossing) {
+    const double zFrom = positions[3 * crossing.from + 2], zTo = positions[3 * crossing.to + 2];
+    return zFrom + crossing.weight * (zTo - zFrom);
+  };
   for (std::size_t s = 0; s < azimuths_.size(); ++s) {
     double steepest = lampHeight / boundaryDistance_[s];
-    PenumbraEdge binding{boundaryDistance_[s], lampHeight};
-    if (radius > 0.0) {
-      ahead_.clear();
-      ahead_.push_back(binding);
-    }
+    std::size_t bindingCrossing = firstCrossing_[s + 1];  // none: the border binds
     for (std::size_t k = firstCrossing_[s]; k < firstCrossing_[s + 1]; ++k) {
-      const Crossing& crossing = crossings_[k];
-      const double zFrom = positions[3 * crossing.from + 2], zTo = positions[3 * crossing.to + 2];
-      const double height = zFrom + crossing.weight * (zTo - zFrom);
-      const double slope = (lampHeight - height) * crossing.inverseDistance;
-      if (radius > 0.0) {
-        const PenumbraEdge edge{crossing.distance, lampHeight - height};
-        if (edge.distance > radius) ahead_.push_back(edge);
-        if (slope > steepest) binding = edge;
+      const double slope = (lampHeight - heightAt(crossings_[k])) * crossings_[k].inverseDistance;
+      if (slope > steepest) {
+        steepest = slope;
+        bindingCrossing = k;
       }
-      steepest = std::max(steepest, slope);
     }
     const double inverseNorm = 1.0 / std::sqrt(1.0 + steepest * steepest);
     escapeCotangent_[s] = steepest;
     escapeCosine_[s] = steepest * inverseNorm;
     if (radius > 0.0) {
+      const PenumbraEdge binding = bindingCrossing < firstCrossing_[s + 1]
+                                       ? PenumbraEdge{crossings_[bindingCrossing].distance, lampHeight - heightAt(crossings_[bindingCrossing])}
+                                       : PenumbraEdge{boundaryDistance_[s], lampHeight};
       // The penumbra ends where the binding point's margin reaches −ρ: m = −R sin(γ − γ*) there
       // (R its distance from the lamp), so γ_end = γ* + asin(ρ / R), by the angle sum; no ray
       // leaves upwards.
@@ -275,21 +273,26 @@ bool HeightFieldHorizon::update(const std::vector<float>& positions) {
       double cosEnd = cosStar * cosBlur - sinStar * sinBlur, sinEnd = sinStar * cosBlur + cosStar * sinBlur;
       if (cosEnd < 0.0) cosEnd = 0.0, sinEnd = 1.0;
       // The points whose margin m_k = R_k cos(γ + α_k) falls below ρ before γ_end (its minimum
-      // over [0, γ_end] is at an end, and m_k(0) = r_k > ρ), and the first γ where one does:
+      // over [0, γ_end] is at an end, and m_k(0) = r_k > ρ; points within ρ of the lamp's
+      // vertical are left out), and the first γ where one does:
       // γ_k = acos(ρ / R_k) − α_k, cos γ_k = (ρ r_k + √(R_k² − ρ²) (z_L − h_k)) / R_k².
       // A point no nearer and no deeper below the lamp than another has a margin no smaller at
       // any γ ≤ 90° (cos γ, sin γ ≥ 0): only the others are kept (on a flat rim beyond the
       // binding point, all of its crossings go).
-      double cosStart = cosEnd;
       const std::size_t first = penumbraEdges_.size();
-      for (const PenumbraEdge& edge : ahead_) {
-        if (!(edge.distance * cosEnd - edge.drop * sinEnd < radius)) continue;
+      auto consider = [&](const PenumbraEdge& edge) {
+        if (!(edge.distance > radius) || !(edge.distance * cosEnd - edge.drop * sinEnd < radius)) return;
         if (edge.distance >= binding.distance && edge.drop <= binding.drop &&
             (edge.distance != binding.distance || edge.drop != binding.drop)) {
-          continue;
+          return;
         }
         penumbraEdges_.push_back(edge);
+      };
+      consider(PenumbraEdge{boundaryDistance_[s], lampHeight});
+      for (std::size_t k = firstCrossing_[s]; k < firstCrossing_[s + 1]; ++k) {
+        consider(PenumbraEdge{crossings_[k].distance, lampHeight - heightAt(crossings_[k])});
       }
+      double cosStart = cosEnd;
       auto kept = penumbraEdges_.begin() + static_cast<std::ptrdiff_t>(first);
       if (penumbraEdges_.end() - kept > 1) {
         std::sort(kept, penumbraEdges_.end(), [](const PenumbraEdge& a, const PenumbraEdge& b) {

@@ -144,7 +144,6 @@ class HeightFieldHorizon {
     double distance, drop;
   };
   std::vector<PenumbraEdge> penumbraEdges_;
-  std::vector<PenumbraEdge> ahead_;  // update's scratch: one azimuth's edge points beyond the lamp's radius
   // M(γ) over the azimuth's penumbra edges.
   double margin(std::size_t s, double cosGamma, double sinGamma) const {
     double least = std::numeric_limits<double>::infinity();
