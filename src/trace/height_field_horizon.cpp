@@ -257,10 +257,10 @@ bool HeightFieldHorizon::update(const std::vector<float>& positions) {
         bindingCrossing = k;
       }
     }
-    const double inverseNorm = 1.0 / std::sqrt(1.0 + steepest * steepest);
     escapeCotangent_[s] = steepest;
-    escapeCosine_[s] = steepest * inverseNorm;
+    escapeCosine_[s] = steepest / std::sqrt(1.0 + steepest * steepest);
     if (radius > 0.0) {
+      const double inverseNorm = 1.0 / std::sqrt(1.0 + steepest * steepest);
       const PenumbraEdge binding = bindingCrossing < firstCrossing_[s + 1]
                                        ? PenumbraEdge{crossings_[bindingCrossing].distance, lampHeight - heightAt(crossings_[bindingCrossing])}
                                        : PenumbraEdge{boundaryDistance_[s], lampHeight};
