@@ -33,6 +33,7 @@ struct DesignOptions {
   double maxSeconds = -1;
   std::uint64_t maxEvaluations = 0;  // 0: the problem's
   bool resume = false, quiet = false, twoStage = false;
+  int traceCorrections = -1;  // -1: the problem's optimizer.trace_corrections
   int threads = 0;
 };
 
@@ -122,6 +123,15 @@ void runDesign(const DesignOptions& options) {
     }
     settings.optimizer.twoStage = true;
   }
+  if (options.traceCorrections >= 0) {
+    if (settings.method != SimulationMethod::Trace) {
+      throw errorAtKey("design", "--trace-corrections",
+                       "needs the tracer (--method trace or simulation.method \"trace\"): the rounds correct the fast "
+                       "method by traced measurements");
+    }
+    settings.optimizer.traceCorrections = options.traceCorrections;
+    if (options.traceCorrections > 0) settings.optimizer.twoStage = true;
+  }
   settings.threads = options.threads;
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
   const std::filesystem::path& dir = out.path();
@@ -143,8 +153,15 @@ void runDesign(const DesignOptions& options) {
       std::cout << "fast stage " << s.finishReason << " after " << s.pass << " passes, " << s.evaluations
                 << " evaluations, " << number(fastStage->wallSeconds, "%.1f") << " s: fast Error_used "
                 << number(s.history.empty() ? 0.0 : s.history.front().errorUsed) << " -> " << number(fastStage->bestErrorUsed)
-                << " on " << settings.startLattice->nx() << "x" << settings.startLattice->ny() << "; tracing from its design\n"
-                << std::flush;
+                << " on " << settings.startLattice->nx() << "x" << settings.startLattice->ny();
+      if (!fastStage->corrections.empty()) {
+        const CorrectionRound& first = fastStage->corrections.front();
+        double best = first.tracedBefore;
+        for (const CorrectionRound& round : fastStage->corrections) best = std::min(best, round.tracedAfter);
+        std::cout << "; " << fastStage->corrections.size() << " correction rounds: traced " << number(first.tracedBefore)
+                  << " -> " << number(best);
+      }
+      std::cout << "; tracing from its design\n" << std::flush;
     }
   }
   CGammaMatrix grid = targetGridFromProblem(problem);
@@ -224,8 +241,8 @@ void runDesign(const DesignOptions& options) {
   report["relative_to_target"] = relativeError2(final.farField, target);
   // A two-stage run's evaluations and seconds count both stages (as the experiment tables do);
   // its passes, levels and history are the traced stage's, the fast stage's are in fast_stage.
-  report["evaluations"] = snapshot.evaluations + (fastStage ? fastStage->snapshot.evaluations : 0);
-  report["rays_traced"] = snapshot.rays;
+  report["evaluations"] = snapshot.evaluations + (fastStage ? fastStage->evaluations() : 0);
+  report["rays_traced"] = snapshot.rays + (fastStage ? fastStage->correctionRays : 0);
   report["wall_seconds"] = snapshot.seconds + (fastStage ? fastStage->wallSeconds : 0.0);
   report["passes"] = snapshot.pass;
   // The budgets the run was given (null: unlimited).
@@ -249,6 +266,17 @@ void runDesign(const DesignOptions& options) {
                             {"initial_fast_error", s.history.empty() ? 0.0 : s.history.front().errorUsed},
                             {"final_fast_error", fastStage->bestErrorUsed},
                             {"kept", measurement.keptStart}};
+    if (!fastStage->corrections.empty()) {
+      nlohmann::json rounds = nlohmann::json::array();
+      for (const CorrectionRound& round : fastStage->corrections) {
+        rounds.push_back({{"traced_before", round.tracedBefore}, {"bar_before", round.barBefore},
+                          {"fast_after", round.fastAfter}, {"traced_after", round.tracedAfter},
+                          {"bar_after", round.barAfter}, {"kept", round.kept}, {"evaluations", round.evaluations},
+                          {"seconds", round.seconds}});
+      }
+      report["fast_stage"]["corrections"] = rounds;
+      report["fast_stage"]["correction_rays"] = fastStage->correctionRays;
+    }
   }
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
@@ -280,7 +308,10 @@ void addDesignCommand(CLI::App& app) {
       "One line per pass; Ctrl-C (SIGINT) or SIGTERM stops cleanly and writes the best so far. A checkpoint\n"
       "(DIR/checkpoint.json) is written after every pass; --resume continues from it to the same end.\n"
       "--two-stage (optimizer.two_stage): a traced run first designs with the fast method for a quarter\n"
-      "of --max-seconds, then traces from that design; --resume continues the traced stage.");
+      "of --max-seconds, then traces from that design; --resume continues the traced stage.\n"
+      "--trace-corrections K (optimizer.trace_corrections; implies --two-stage): the traced stage is K\n"
+      "rounds of the fast search against the target corrected by the tracer's measure of the fast\n"
+      "method's error at the current design, an eighth of --max-seconds each.");
   auto options = std::make_shared<DesignOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--out", options->out, "Output directory")->required();
@@ -294,6 +325,9 @@ void addDesignCommand(CLI::App& app) {
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");
   command->add_flag("--two-stage", options->twoStage,
                     "Traced runs: design with the fast method first (a quarter of the time), then trace from it");
+  command->add_option("--trace-corrections", options->traceCorrections,
+                      "Traced two-stage runs: rounds of the fast search against the traced-corrected target")
+      ->check(CLI::Range(0, 1000));
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->add_option("--log", options->log, "Append one JSON line per pass to this file");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));

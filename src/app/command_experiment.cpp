@@ -178,8 +178,9 @@ RunResult runOne(const Problem& problem, DesignSettings settings, const Experime
 DesignSnapshot countingFastStage(const DesignRun& run) {
   DesignSnapshot snapshot = run.snapshot;
   if (run.fastStage) {
-    snapshot.evaluations += run.fastStage->snapshot.evaluations;
+    snapshot.evaluations += run.fastStage->evaluations();
     snapshot.seconds += run.fastStage->wallSeconds;
+    snapshot.rays += run.fastStage->correctionRays;
   }
   return snapshot;
 }

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -28,6 +31,19 @@ StopSignalGuard::~StopSignalGuard() {
 
 bool stopSignalReceived() { return gStopSignal; }
 
+namespace {
+EvaluatorOptions evaluatorOptionsFor(const Problem& problem, SimulationMethod method, int threads) {
+  EvaluatorOptions options;
+  options.method = method;
+  options.maxBounces = problem.simulation.maxBounces;
+  options.batches = std::max(2, problem.simulation.batches);
+  options.threads = threads;
+  options.fast = fastOptionsFromProblem(problem);
+  return options;
+}
+
+}  // namespace
+
 void runDesignerToEnd(Designer& designer) {
   // Run on the worker; a signal only sets a flag, this watcher turns it into a stop request.
   designer.start();
@@ -44,13 +60,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   Lattice lattice = designer.lattice();
   std::vector<double> heights = designer.heights();
   for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
-  EvaluatorOptions evaluatorOptions;
-  evaluatorOptions.method = settings.method;
-  evaluatorOptions.maxBounces = problem.simulation.maxBounces;
-  evaluatorOptions.batches = std::max(2, problem.simulation.batches);
-  evaluatorOptions.threads = settings.threads;
-  evaluatorOptions.fast = fastOptionsFromProblem(problem);
-  Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, evaluatorOptions);
+  Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm,
+                    evaluatorOptionsFor(problem, settings.method, settings.threads));
   const std::uint64_t finalSeed = spec.seed + 1000003;
   bool keptStart = false;
   if (settings.startLattice && settings.startHeights.size() == settings.startLattice->pointCount()) {
@@ -91,27 +102,127 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 
+CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& traced, const CGammaMatrix& modelled) {
+  if (!traced.sameGrid(target) || !modelled.sameGrid(target)) {
+    throw std::invalid_argument("correctedTarget: far fields on another grid than the target's");
+  }
+  CGammaMatrix corrected = target;
+  for (std::size_t i = 0; i < corrected.values.size(); ++i) corrected.values[i] -= traced.values[i] - modelled.values[i];
+  return corrected;
+}
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point begin) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+}
+
+// The correction rounds of a two-stage run (FastStage in design_run.h), from the fast stage's
+// design in settings.startLattice/Heights, which they replace by the best traced design.
+void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const DesignSettings& fast,
+                         std::chrono::steady_clock::time_point begin, FastStage& stage,
+                         const std::function<void(const std::string&)>& activity) {
+  const OptimizerSpec& spec = settings.optimizer;
+  const int rounds = spec.traceCorrections;
+  const CGammaMatrix grid = targetGridFromProblem(problem);
+  const CGammaMatrix target = targetDistribution(problem, grid, settings.threads, SimulationMethod::Trace);
+  const Lamp lamp = lampFromProblem(problem);
+  const Material material = materialFromProblem(problem);
+  Evaluator traced(lamp, material, target, problem.caseHeightMm,
+                   evaluatorOptionsFor(problem, SimulationMethod::Trace, settings.threads));
+  Evaluator model(lamp, material, target, problem.caseHeightMm,
+                  evaluatorOptionsFor(problem, SimulationMethod::Fast, settings.threads));
+  Lattice bestLattice = *settings.startLattice;
+  std::vector<double> bestHeights = settings.startHeights;
+  const std::uint64_t seedBase = spec.seed + 2000003;
+  traced.setLattice(bestLattice);
+  Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, seedBase);
+  stage.correctionRays += best.rays;
+  for (int round = 1; round <= rounds && !stopSignalReceived(); ++round) {
+    const auto roundBegin = std::chrono::steady_clock::now();
+    double slice = 0;  // unlimited: each round's search ends by itself
+    if (spec.maxSeconds > 0) {
+      slice = (spec.maxSeconds - secondsSince(begin)) / (rounds - round + 1);
+      if (slice <= 0) break;
+    }
+    // The corrected target: T − (F_trace(x) − F_fast(x)).
+    model.setLattice(bestLattice);
+    const Evaluation modelled = model.evaluateHeights(bestHeights, 0, 0);
+    CGammaMatrix corrected = correctedTarget(target, best.farField, modelled.farField);
+    DesignSettings roundSettings = fast;
+    roundSettings.optimizer.maxSeconds = slice;
+    roundSettings.optimizer.seed = spec.seed + static_cast<std::uint64_t>(round);
+    roundSettings.startLattice = bestLattice;
+    roundSettings.startHeights = bestHeights;
+    roundSettings.startPlain = true;
+    Designer designer(problem, std::move(corrected), roundSettings);
+    runDesignerToEnd(designer);
+    std::vector<double> heights = designer.heights();
+    for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
+    const Lattice lattice = designer.lattice();
+    traced.setLattice(lattice);
+    Evaluation after = traced.evaluateHeights(heights, spec.raysMax, seedBase + static_cast<std::uint64_t>(round));
+    stage.correctionRays += after.rays;
+    CorrectionRound record;
+    record.tracedBefore = best.errorUsed;
+    record.barBefore = best.bar;
+    record.fastAfter = designer.bestErrorUsed();
+    record.tracedAfter = after.errorUsed;
+    record.barAfter = after.bar;
+    record.kept = after.errorUsed < best.errorUsed;
+    record.evaluations = designer.snapshot().evaluations;
+    record.seconds = secondsSince(roundBegin);
+    stage.corrections.push_back(record);
+    if (activity) {
+      std::ostringstream line;
+      line << std::setprecision(4) << "correction " << round << "/" << rounds << ": traced " << record.tracedBefore
+           << " +- " << std::setprecision(2) << record.barBefore << std::setprecision(4) << " -> fast "
+           << record.fastAfter << " -> traced " << record.tracedAfter << " +- " << std::setprecision(2)
+           << record.barAfter << (record.kept ? "" : " (not kept)") << ", " << record.evaluations
+           << " evaluations, " << std::fixed << std::setprecision(1) << record.seconds << " s";
+      activity(line.str());
+    }
+    if (record.kept) {
+      best = std::move(after);
+      bestLattice = lattice;
+      bestHeights = std::move(heights);
+    }
+  }
+  settings.startLattice = bestLattice;
+  settings.startHeights = bestHeights;
+}
+
+}  // namespace
+
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
                                       const std::function<void(const std::string&)>& activity) {
   if (!settings.optimizer.twoStage || settings.method != SimulationMethod::Trace) return std::nullopt;
-  constexpr double kFastShare = 0.25;
+  // Without corrections the fast stage gets a quarter of the clock; with them each round an
+  // eighth and the fast stage the rest, at least a quarter.
+  const int rounds = settings.optimizer.traceCorrections;
+  const bool corrections = rounds > 0;
+  const double fastShare = corrections ? std::max(0.25, 1.0 - 0.125 * rounds) : 0.25;
   const auto begin = std::chrono::steady_clock::now();
   DesignSettings fast = settings;
   fast.method = SimulationMethod::Fast;
   fast.checkpointPath.clear();
-  fast.optimizer.maxSeconds = settings.optimizer.maxSeconds * kFastShare;
+  fast.optimizer.maxSeconds = settings.optimizer.maxSeconds * fastShare;
   fast.optimizer.maxRays = 0;  // the fast method traces none
   CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
   Designer designer(problem, std::move(target), fast);
   if (activity) designer.setActivityListener(activity);
   runDesignerToEnd(designer);
-  FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed()};
-  stage.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed(), {}, 0};
   settings.startLattice = designer.lattice();
   settings.startHeights = designer.heights();
   for (double& h : settings.startHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);
   settings.startPlain = true;
-  if (settings.optimizer.maxSeconds > 0) {
+  if (corrections && !stopSignalReceived()) runCorrectionRounds(problem, settings, fast, begin, stage, activity);
+  stage.wallSeconds = secondsSince(begin);
+  if (corrections) {
+    // The rounds were the traced stage: it only measures its start.
+    settings.optimizer.maxSeconds = 1e-3;
+  } else if (settings.optimizer.maxSeconds > 0) {
     // What is left, and at least a moment for the traced stage to measure its start.
     settings.optimizer.maxSeconds = std::max(settings.optimizer.maxSeconds - stage.wallSeconds, 1e-3);
   }

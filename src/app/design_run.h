@@ -57,10 +57,40 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // checkpoint; the traced stage then starts from that design (settings.startLattice/Heights),
 // its first level on the plain Error_2, with what is left of max_seconds. The initial error is
 // still the problem's start shape's. A stop signal during the fast stage skips the traced one.
+//
+// With optimizer.trace_corrections K > 0 the traced stage is K rounds of model correction
+// (output space mapping), each with an eighth of max_seconds, the fast stage the rest (at least a
+// quarter): the tracer measures the current design x at rays.max rays (a seed per round), and
+// the fast method searches again from x, for an equal share of what is left (unlimited: until it
+// ends by itself), against the corrected target T − (F_trace(x) − F_fast(x)): at
+// x the fast error against it is the traced error, so the fast search's gains are gains in what
+// the tracer sees as far as the fast method's own error changes slowly with the shape. The
+// round's design is traced in turn (the next round's measure) and kept when it traces better;
+// the best traced design is the traced stage's start, which then only measures it.
+// The corrected target of a round: target − (traced − modelled), cell by cell (values may be
+// negative). Throws std::invalid_argument unless all three share one grid.
+CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& traced, const CGammaMatrix& modelled);
+struct CorrectionRound {
+  double tracedBefore = 0, barBefore = 0;  // the round's start, traced (cd·sr^½)
+  double fastAfter = 0;                    // its design against the corrected target (fast)
+  double tracedAfter = 0, barAfter = 0;    // its design, traced
+  bool kept = false;                       // traced better than the best before it
+  std::uint64_t evaluations = 0;           // the round's fast evaluations
+  double seconds = 0;                      // its traces and search
+};
 struct FastStage {
   DesignSnapshot snapshot;      // the fast run at its end
-  double wallSeconds = 0;       // its target simulation and run
+  double wallSeconds = 0;       // its target simulation and run (and the correction rounds)
   double bestErrorUsed = 0;     // of its design against the fast target (cd·sr^½)
+  std::vector<CorrectionRound> corrections;
+  std::uint64_t correctionRays = 0;  // traced by the rounds
+
+  // The fast evaluations of the stage and its rounds.
+  std::uint64_t evaluations() const {
+    std::uint64_t total = snapshot.evaluations;
+    for (const CorrectionRound& round : corrections) total += round.evaluations;
+    return total;
+  }
 };
 // Runs the fast stage when settings ask for two stages and trace, and points settings at its
 // design (start, and max_seconds reduced by the stage's wall time). Otherwise returns nothing.

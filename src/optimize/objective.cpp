@@ -14,9 +14,19 @@ Evaluator::Evaluator(const Lamp& lamp, const Material& material, CGammaMatrix ta
       material_(material),
       target_(options.method == SimulationMethod::Fast && options.fast.rotationalSymmetry ? averagedOverC(std::move(target))
                                                                                              : std::move(target)),
+      grid_(target_),
       solidAngles_(cellSolidAngles(target_)),
       caseHeightMm_(caseHeightMm),
-      options_(options) {}
+      options_(options) {
+  // The simulators tally on the target's cells; its values need not be intensities (a
+  // corrected target can dip below 0), so they get the grid without them.
+  std::fill(grid_.values.begin(), grid_.values.end(), 0.0);
+}
+
+void Evaluator::rebuildFast() {
+  fast_.reset();
+  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), grid_, options_.fast);
+}
 
 Evaluator::~Evaluator() = default;
 
@@ -36,8 +46,7 @@ void Evaluator::setFastSplit(int subdivision, double footprintCells) {
   options_.fast.subdivision = subdivision;
   options_.fast.footprintCells = footprintCells;
   if (options_.method != SimulationMethod::Fast || !surface_) return;
-  fast_.reset();
-  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+  rebuildFast();
 }
 
 void Evaluator::setFastBounces(int bounces) {
@@ -45,16 +54,14 @@ void Evaluator::setFastBounces(int bounces) {
   if (bounces == options_.fast.bounces) return;
   options_.fast.bounces = bounces;
   if (options_.method != SimulationMethod::Fast || !surface_) return;
-  fast_.reset();
-  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+  rebuildFast();
 }
 
 void Evaluator::setFastPoleDisc(bool poleDisc) {
   if (poleDisc == options_.fast.poleDisc) return;
   options_.fast.poleDisc = poleDisc;
   if (options_.method != SimulationMethod::Fast || !surface_) return;
-  fast_.reset();
-  fast_ = std::make_unique<FastSimulator>(meshView(surface_->mesh()), lamp_, fastReflectance(material_), target_, options_.fast);
+  rebuildFast();
 }
 
 void Evaluator::setSmoothing(double sigmaDeg) {
@@ -71,7 +78,7 @@ void Evaluator::setLattice(const Lattice& lattice) {
   surface_ = std::make_unique<ReflectorSurface>(lattice);
   TriangleMeshView mesh = meshView(surface_->mesh());
   if (options_.method == SimulationMethod::Fast) {
-    fast_ = std::make_unique<FastSimulator>(mesh, lamp_, fastReflectance(material_), target_, options_.fast);
+    fast_ = std::make_unique<FastSimulator>(mesh, lamp_, fastReflectance(material_), grid_, options_.fast);
   } else {
     scene_ = std::make_unique<Scene>(mesh, SceneOptions{true});
     if (!sampler_) sampler_ = std::make_unique<LampSampler>(lamp_);
@@ -116,7 +123,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
     trace.maxBounces = options_.maxBounces;
     trace.batches = static_cast<int>(std::clamp<std::uint64_t>(static_cast<std::uint64_t>(options_.batches), 2, trace.rays));
     trace.threads = options_.threads;
-    trace.grid = target_;
+    trace.grid = grid_;
     TraceResult result = tracer_->trace(trace);
     Error2WithBar estimate = error2Estimate(result, target_);
     evaluation.error2 = estimate.error2;

@@ -67,7 +67,8 @@ struct EvaluatorOptions {
 
 class Evaluator {
  public:
-  // The target is on the grid the far fields are tallied on. The lamp and material are copied.
+  // The target is on the grid the far fields are tallied on; its values may be negative (a
+  // target corrected by a model's error, app/design_run.h). The lamp and material are copied.
   // With the fast method's rotationalSymmetry the far fields are C averages, and so is the
   // target kept (averagedOverC): Error_2 then vanishes at the target's own surface, which
   // against the target as given it would not (its C ripple).
@@ -123,6 +124,7 @@ class Evaluator {
   Lamp lamp_;
   Material material_;
   CGammaMatrix target_;
+  CGammaMatrix grid_;  // the target's angles, values 0: what the simulators tally on
   AngularSmoother smoother_;
   CGammaMatrix smoothTarget_;
   std::vector<double> solidAngles_;  // sr, per target cell
@@ -134,6 +136,8 @@ class Evaluator {
   std::unique_ptr<LightTracer> tracer_;
   std::unique_ptr<FastSimulator> fast_;
   std::uint64_t evaluations_ = 0, raysTraced_ = 0;
+
+  void rebuildFast();  // the fast simulator on the current surface and options
 };
 
 }  // namespace reflector

@@ -243,6 +243,7 @@ class Parser {
       if (!value.is_boolean()) throw reader.error("two_stage", "must be true or false, got " + typeName(value));
       spec.twoStage = value.get<bool>();
     }
+    spec.traceCorrections = reader.smallInteger("trace_corrections", 0, 0, 1000);
     spec.seed = reader.integer("seed", problem_.simulation.seed, 0, ~0ull >> 1);
     spec.maxPassesPerLevel = reader.smallInteger("max_passes_per_level", 50, 1, 1000000);
     spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);

@@ -159,6 +159,38 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design --trace-corrections runs its rounds after the fast stage and reports each") {
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000, "rays": {"start": 2000, "max": 100000}})");
+  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --max-seconds 0 --threads 2 --out " +
+                                      quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("correction 1/2: traced ") != std::string::npos);
+  CHECK(result.output.find("correction 2/2: traced ") != std::string::npos);
+  CHECK(result.output.find("2 correction rounds: traced ") != std::string::npos);
+  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  const auto& stage = report["fast_stage"];
+  REQUIRE(stage["corrections"].size() == 2);
+  std::uint64_t roundEvaluations = 0;
+  for (const auto& round : stage["corrections"]) {
+    CHECK(round["traced_after"].get<double>() > 0.0);
+    CHECK(round["bar_after"].get<double>() > 0.0);
+    roundEvaluations += round["evaluations"].get<std::uint64_t>();
+  }
+  CHECK(roundEvaluations > 0);
+  CHECK(stage["correction_rays"].get<std::uint64_t>() == 3 * 100000);
+  // Both stages and the rounds are counted; the traced stage only measures its start.
+  CHECK(report["evaluations"].get<std::uint64_t>() ==
+        stage["evaluations"].get<std::uint64_t>() + roundEvaluations + report["history"].back()["evaluations"].get<std::uint64_t>());
+  CHECK(report["rays_traced"].get<std::uint64_t>() >= 3 * 100000);
+  CHECK(report["passes"].get<int>() == 0);
+  // The design: the best of the rounds, the traced stage's start, the fast design.
+  CHECK(report["final_error"]["error_used"].get<double>() <
+        stage["corrections"][0]["traced_before"].get<double>() + 3 * stage["corrections"][0]["bar_before"].get<double>() + 1.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --help has an example") {
   CommandResult result = runReflector("design --help");
   CHECK(result.exitCode == 0);
@@ -175,7 +207,10 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
                          Bad{R"({"algorithm": "newton"})", "", "optimizer.algorithm"},
                          Bad{R"({"step_mm": -1})", "", "optimizer.step_mm"},
                          Bad{"{}", "--optimizer newton", "--optimizer"}, Bad{"{}", "--method slow", "--method"},
-                         Bad{"{}", "--resume", "--resume"}, Bad{"{}", "--two-stage", "--two-stage"}}) {
+                         Bad{"{}", "--resume", "--resume"}, Bad{"{}", "--two-stage", "--two-stage"},
+                         Bad{"{}", "--trace-corrections 2", "--trace-corrections"},
+                         Bad{"{}", "--method trace --trace-corrections -1", "--trace-corrections"},
+                         Bad{R"({"trace_corrections": 1.5})", "", "optimizer.trace_corrections"}}) {
     CAPTURE(bad.optimizer);
     CAPTURE(bad.arguments);
     auto problem = writeProblem(dir, bad.optimizer);

@@ -3,8 +3,13 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
 
+#include "photometry/photometric_io.h"
 #include "simulation/optical_set.h"
+#include "test_support.h"
 
 using namespace reflector;
 
@@ -106,4 +111,96 @@ TEST_CASE("a two-stage run keeps the fast design when it beats the traced stage'
   CHECK_FALSE(notKept.keptStart);
   CHECK(notKept.heights == plain.heights);
   CHECK(notKept.final.errorUsed == plain.final.errorUsed);
+}
+
+namespace {
+// The small problem with a glossy Phong material, whose diffuse part the fast method (a mirror
+// of the specular reflectance) leaves out, and a target distribution read from a file: the
+// traced far field of the paraboloid, as a measured or desired distribution would be given.
+Problem glossyFileProblem(const std::string& optimizer, const std::filesystem::path& dir) {
+  const std::string material = R"({"type": "phong", "diffuse": 0.3, "specular": 0.6, "exponent": 100})";
+  const std::string head = R"({"name": "glossy", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
+    "case_height_mm": 60, "grid": {"nx": 2, "ny": 4, "max_nx": 4, "max_ny": 8}, "symmetry": "bilateral",
+    "lamp": {"position_mm": [0, 0, 10]}, "material": )" + material + R"(, "start": {"shape": "plane", "height_mm": 30},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
+    "simulation": {"method": "trace", "rays": 2000, "batches": 4}, )";
+  const Problem shaped = parseProblem(head + R"("target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10],
+    "focal_length_mm": 48}, "rays": 400000, "seed": 3}})", "glossy.json", dir);
+  PhotometricFile file;
+  file.matrix = targetDistribution(shaped, targetGridFromProblem(shaped), 2, SimulationMethod::Trace);
+  file.format = PhotometricFormat::CGamma;
+  writePhotometricFile(dir / "glossy.cgamma", file);
+  return parseProblem(head + R"("target": {"file": "glossy.cgamma"}, "optimizer": )" + optimizer + "}", "glossy.json", dir);
+}
+}  // namespace
+
+TEST_CASE("against the corrected target the fast error at the measured design is the traced error") {
+  const std::filesystem::path dir = test::freshTempDir("corrected_target");
+  const Problem problem = glossyFileProblem("{}", dir);
+  const CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 2, SimulationMethod::Trace);
+  const Lattice lattice = problem.lattice(4, 8);
+  std::vector<std::string> warnings;
+  const ReflectorSurface plane = surfaceFromShape(problem, problem.start, {4, 8}, warnings);
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Trace;
+  options.threads = 2;
+  Evaluator traced(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, options);
+  traced.setLattice(lattice);
+  const Evaluation measured = traced.evaluateHeights(plane.heights(), 100000, 7);
+  options.method = SimulationMethod::Fast;
+  Evaluator model(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, options);
+  model.setLattice(lattice);
+  const Evaluation modelled = model.evaluateHeights(plane.heights(), 0, 0);
+  const CGammaMatrix corrected = correctedTarget(target, measured.farField, modelled.farField);
+  CHECK(std::any_of(corrected.values.begin(), corrected.values.end(), [](double v) { return v < 0; }));
+  Evaluator correctedModel(lampFromProblem(problem), materialFromProblem(problem), corrected, problem.caseHeightMm, options);
+  correctedModel.setLattice(lattice);
+  const Evaluation atDesign = correctedModel.evaluateHeights(plane.heights(), 0, 0);
+  CHECK(atDesign.error2 == doctest::Approx(measured.error2).epsilon(1e-9));
+  CHECK(std::abs(modelled.error2 - measured.error2) > 0.1 * measured.error2);  // the model's own error is not small
+  CHECK_THROWS_AS(correctedTarget(target, measured.farField, makeGridMatrix(4, 4)), std::invalid_argument);
+}
+
+TEST_CASE("correction rounds bring a glossy design's traced error below the fast stage's") {
+  const std::filesystem::path dir = test::freshTempDir("correction_rounds");
+  const std::string budgets = R"("algorithm": "continuation", "two_stage": true, "max_evaluations": 20000, "rays": {"start": 2000, "max": 400000})";
+  const Problem plain = glossyFileProblem("{" + budgets + "}", dir);
+  const Problem corrected = glossyFileProblem("{" + budgets + R"(, "trace_corrections": 3})", dir);
+  DesignSettings fastOnly = designSettingsFromProblem(plain);
+  fastOnly.threads = 2;
+  std::optional<FastStage> fastStage = runFastStage(plain, fastOnly);
+  REQUIRE(fastStage.has_value());
+  CHECK(fastStage->corrections.empty());
+  DesignSettings settings = designSettingsFromProblem(corrected);
+  settings.threads = 2;
+  std::optional<FastStage> stage = runFastStage(corrected, settings);
+  REQUIRE(stage.has_value());
+  REQUIRE(stage->corrections.size() == 3);
+  // Each round starts from the best traced design so far.
+  double best = stage->corrections.front().tracedBefore;
+  for (const CorrectionRound& round : stage->corrections) {
+    CAPTURE(round.tracedBefore);
+    CAPTURE(round.fastAfter);
+    CAPTURE(round.tracedAfter);
+    CHECK(round.tracedBefore == best);
+    CHECK(round.kept == (round.tracedAfter < round.tracedBefore));
+    if (round.kept) best = round.tracedAfter;
+  }
+  CHECK(stage->correctionRays == 4 * 400000);
+  CHECK(settings.startPlain);
+  CHECK(settings.optimizer.maxSeconds == 1e-3);  // the rounds were the traced stage
+
+  // Both designs traced afresh (another seed, more rays).
+  const CGammaMatrix target = targetDistribution(plain, targetGridFromProblem(plain), 2, SimulationMethod::Trace);
+  EvaluatorOptions options;
+  options.method = SimulationMethod::Trace;
+  options.threads = 2;
+  Evaluator traced(lampFromProblem(plain), materialFromProblem(plain), target, plain.caseHeightMm, options);
+  traced.setLattice(*fastOnly.startLattice);
+  const Evaluation before = traced.evaluateHeights(fastOnly.startHeights, 1000000, 11);
+  traced.setLattice(*settings.startLattice);
+  const Evaluation after = traced.evaluateHeights(settings.startHeights, 1000000, 11);
+  CAPTURE(before.errorUsed);
+  CAPTURE(after.errorUsed);
+  CHECK(after.errorUsed + 3 * after.bar < 0.8 * (before.errorUsed - 3 * before.bar));
 }

@@ -239,6 +239,10 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK(refusal(problemText("\"optimizer\": {\"common_random_numbers\": 1}")).find("common_random_numbers") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"two_stage\": \"yes\"}")).find("key 'optimizer.two_stage'") != std::string::npos);
   CHECK_FALSE(defaults.optimizerSpec.twoStage);
+  CHECK(defaults.optimizerSpec.traceCorrections == 0);
+  CHECK(parse(problemText("\"optimizer\": {\"trace_corrections\": 3}")).optimizerSpec.traceCorrections == 3);
+  CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": -1}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
+  CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": 1001}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"conic_start\": 1}")).find("key 'optimizer.conic_start'") != std::string::npos);
   CHECK_FALSE(defaults.optimizerSpec.conicStart.has_value());
   CHECK(defaults.optimizerSpec.hopMm == 6.0);
