@@ -132,7 +132,13 @@ void runDesign(const DesignOptions& options) {
     settings.optimizer.traceCorrections = options.traceCorrections;
     if (options.traceCorrections > 0) settings.optimizer.twoStage = true;
   }
+  if (options.resume && settings.optimizer.traceCorrections > 0) {
+    throw errorAtKey("design", "--resume",
+                     "a run with correction rounds (optimizer.trace_corrections) leaves no checkpoint to resume: "
+                     "its fast stage and rounds are not checkpointed");
+  }
   settings.threads = options.threads;
+  const OptimizerSpec requested = settings.optimizer;  // the budgets as given (a fast stage spends some)
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
   const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
@@ -233,7 +239,9 @@ void runDesign(const DesignOptions& options) {
   report["problem"] = problem.name;
   report["algorithm"] = optimizerAlgorithmName(spec.algorithm);
   report["method"] = traced ? "trace" : "fast";
-  report["finish_reason"] = snapshot.finishReason;
+  // After correction rounds the traced stage only measured their design: they say how it ended.
+  report["finish_reason"] =
+      fastStage && !fastStage->correctionsFinish.empty() ? fastStage->correctionsFinish : snapshot.finishReason;
   report["final_rays"] = traced ? spec.raysMax : 0;
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
@@ -247,9 +255,9 @@ void runDesign(const DesignOptions& options) {
   report["passes"] = snapshot.pass;
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
-  report["budgets"] = {{"max_evaluations", limit(spec.maxEvaluations, spec.maxEvaluations >= kUnlimitedEvaluations)},
-                       {"max_rays", limit(spec.maxRays, spec.maxRays == 0)},
-                       {"max_seconds", limit(spec.maxSeconds, spec.maxSeconds <= 0.0)}};
+  report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},
+                       {"max_rays", limit(requested.maxRays, requested.maxRays == 0)},
+                       {"max_seconds", limit(requested.maxSeconds, requested.maxSeconds <= 0.0)}};
   report["lattice"] = {{"nx", lattice.nx()}, {"ny", lattice.ny()}};
   report["levels"] = nlohmann::json::array();
   for (const auto& level : snapshot.levels) {

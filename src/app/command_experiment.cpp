@@ -155,6 +155,19 @@ struct RunResult {
   double wallSeconds = 0;  // target simulation, design and final measurement
 };
 
+// The run's snapshot with a two-stage run's fast stage counted in its evaluations, rays and seconds.
+DesignSnapshot countingFastStage(const DesignRun& run) {
+  DesignSnapshot snapshot = run.snapshot;
+  if (run.fastStage) {
+    snapshot.evaluations += run.fastStage->evaluations();
+    snapshot.seconds += run.fastStage->wallSeconds;
+    snapshot.rays += run.fastStage->correctionRays;
+    // After correction rounds the traced stage only measured their design: they say how it ended.
+    if (!run.fastStage->correctionsFinish.empty()) snapshot.finishReason = run.fastStage->correctionsFinish;
+  }
+  return snapshot;
+}
+
 RunResult runOne(const Problem& problem, DesignSettings settings, const ExperimentOptions& options,
                  const std::string& label) {
   settings.threads = options.threads;
@@ -162,27 +175,24 @@ RunResult runOne(const Problem& problem, DesignSettings settings, const Experime
   RunResult result{runMeasuredDesign(problem, settings), 0};
   result.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   if (!options.quiet) {
-    const DesignSnapshot& s = result.run.snapshot;
+    const DesignSnapshot s = countingFastStage(result.run);
     const DesignMeasurement& m = result.run.measurement;
+    std::string rounds;
+    if (result.run.fastStage && !result.run.fastStage->corrections.empty()) {
+      const std::vector<CorrectionRound>& corrections = result.run.fastStage->corrections;
+      double best = corrections.front().tracedBefore;
+      for (const CorrectionRound& round : corrections) best = std::min(best, round.tracedAfter);
+      rounds = ", " + std::to_string(corrections.size()) + " correction rounds: traced " +
+               number(corrections.front().tracedBefore) + " -> " + number(best);
+    }
     std::cout << label << ": Error_used " << withBar(m.initial.errorUsed, m.initial.bar) << " -> "
               << withBar(m.final.errorUsed, m.final.bar) << " (rel "
               << number(m.initial.errorUsed > 0 ? m.final.errorUsed / m.initial.errorUsed : 0.0, "%.4f") << "), "
               << s.levels.size() << " levels, " << s.pass << " passes, " << s.evaluations << " evals, " << s.rays
-              << " rays, " << number(result.wallSeconds, "%.1f") << " s [" << s.finishReason << "]\n"
+              << " rays" << rounds << ", " << number(result.wallSeconds, "%.1f") << " s [" << s.finishReason << "]\n"
               << std::flush;
   }
   return result;
-}
-
-// The run's snapshot with a two-stage run's fast stage counted in its evaluations and seconds.
-DesignSnapshot countingFastStage(const DesignRun& run) {
-  DesignSnapshot snapshot = run.snapshot;
-  if (run.fastStage) {
-    snapshot.evaluations += run.fastStage->evaluations();
-    snapshot.seconds += run.fastStage->wallSeconds;
-    snapshot.rays += run.fastStage->correctionRays;
-  }
-  return snapshot;
 }
 
 double relative(const Evaluation& final, const Evaluation& initial) {

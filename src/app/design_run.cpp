@@ -130,20 +130,33 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   const Material material = materialFromProblem(problem);
   Evaluator traced(lamp, material, target, problem.caseHeightMm,
                    evaluatorOptionsFor(problem, SimulationMethod::Trace, settings.threads));
-  Evaluator model(lamp, material, target, problem.caseHeightMm,
-                  evaluatorOptionsFor(problem, SimulationMethod::Fast, settings.threads));
+  // F_fast(x) as the rounds' search computes it (with simulation.fast_rotational_average its C
+  // averages: the corrected target then holds the C-averaged traced error at x).
+  Evaluator model(lamp, material, target, problem.caseHeightMm, designEvaluatorOptions(problem, fast, lamp));
   Lattice bestLattice = *settings.startLattice;
   std::vector<double> bestHeights = settings.startHeights;
   const std::uint64_t seedBase = spec.seed + 2000003;
   traced.setLattice(bestLattice);
+  const auto traceBegin = std::chrono::steady_clock::now();
   Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, seedBase);
+  const double traceSeconds = secondsSince(traceBegin);  // what each round's closing trace takes
   stage.correctionRays += best.rays;
-  for (int round = 1; round <= rounds && !stopSignalReceived(); ++round) {
+  int done = 0;
+  std::string why;
+  for (int round = 1; round <= rounds; ++round) {
+    if (stopSignalReceived()) {
+      why = "stopped";
+      break;
+    }
     const auto roundBegin = std::chrono::steady_clock::now();
     double slice = 0;  // unlimited: each round's search ends by itself
     if (spec.maxSeconds > 0) {
-      slice = (spec.maxSeconds - secondsSince(begin)) / (rounds - round + 1);
-      if (slice <= 0) break;
+      // An equal share of what is left, less the round's closing trace.
+      slice = (spec.maxSeconds - secondsSince(begin)) / (rounds - round + 1) - traceSeconds;
+      if (slice <= 0) {
+        why = "time budget spent";
+        break;
+      }
     }
     // The corrected target: T − (F_trace(x) − F_fast(x)).
     model.setLattice(bestLattice);
@@ -187,7 +200,11 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
       bestLattice = lattice;
       bestHeights = std::move(heights);
     }
+    ++done;
   }
+  stage.correctionsFinish = why.empty() ? std::to_string(done) + " correction rounds done"
+                                        : why + " after " + std::to_string(done) + " of " + std::to_string(rounds) +
+                                              " correction rounds";
   settings.startLattice = bestLattice;
   settings.startHeights = bestHeights;
 }
@@ -212,7 +229,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
   Designer designer(problem, std::move(target), fast);
   if (activity) designer.setActivityListener(activity);
   runDesignerToEnd(designer);
-  FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed(), {}, 0};
+  FastStage stage{designer.snapshot(), 0.0, designer.bestErrorUsed(), {}, 0, {}};
   settings.startLattice = designer.lattice();
   settings.startHeights = designer.heights();
   for (double& h : settings.startHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);

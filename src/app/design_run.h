@@ -58,15 +58,18 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // its first level on the plain Error_2, with what is left of max_seconds. The initial error is
 // still the problem's start shape's. A stop signal during the fast stage skips the traced one.
 //
-// With optimizer.trace_corrections K > 0 the traced stage is K rounds of model correction
-// (output space mapping), each with an eighth of max_seconds, the fast stage the rest (at least a
-// quarter): the tracer measures the current design x at rays.max rays (a seed per round), and
-// the fast method searches again from x, for an equal share of what is left (unlimited: until it
-// ends by itself), against the corrected target T − (F_trace(x) − F_fast(x)): at
-// x the fast error against it is the traced error, so the fast search's gains are gains in what
-// the tracer sees as far as the fast method's own error changes slowly with the shape. The
+// With optimizer.trace_corrections K > 0 (which implies two_stage) the traced stage is K rounds
+// of model correction (output space mapping); the fast stage has 1 − K/8 of max_seconds, at
+// least a quarter: the tracer measures the current design x at rays.max rays (a seed per
+// round), and the fast method searches again from x, for an equal share of what is left less
+// one trace (unlimited: until it ends by itself), against the corrected target
+// T − (F_trace(x) − F_fast(x)): at x the fast error against it is the traced error (with
+// simulation.fast_rotational_average its C average), so the fast search's gains are gains in
+// what the tracer sees as far as the fast method's own error changes slowly with the shape. The
 // round's design is traced in turn (the next round's measure) and kept when it traces better;
-// the best traced design is the traced stage's start, which then only measures it.
+// the best traced design is the traced stage's start, which then only measures it (no
+// checkpoint: such a run cannot be resumed).
+//
 // The corrected target of a round: target − (traced − modelled), cell by cell (values may be
 // negative). Throws std::invalid_argument unless all three share one grid.
 CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& traced, const CGammaMatrix& modelled);
@@ -84,6 +87,7 @@ struct FastStage {
   double bestErrorUsed = 0;     // of its design against the fast target (cd·sr^½)
   std::vector<CorrectionRound> corrections;
   std::uint64_t correctionRays = 0;  // traced by the rounds
+  std::string correctionsFinish;     // how the rounds ended ("2 correction rounds done", …); empty without
 
   // The fast evaluations of the stage and its rounds.
   std::uint64_t evaluations() const {

@@ -59,7 +59,12 @@ constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (Co
 constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
 constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of each refining stage
 
-EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp) {
+std::uint64_t passSeed(std::uint64_t seed, int pass) {
+  return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
+}
+}  // namespace
+
+EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp) {
   EvaluatorOptions options;
   options.method = settings.method;
   options.maxBounces = problem.simulation.maxBounces;
@@ -79,11 +84,6 @@ EvaluatorOptions evaluatorOptions(const Problem& problem, const DesignSettings& 
   return options;
 }
 
-std::uint64_t passSeed(std::uint64_t seed, int pass) {
-  return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
-}
-}  // namespace
-
 DesignSettings designSettingsFromProblem(const Problem& problem) {
   DesignSettings settings;
   settings.optimizer = problem.optimizerSpec;
@@ -95,7 +95,7 @@ Designer::Designer(const Problem& problem, CGammaMatrix target, DesignSettings s
     : problem_(problem), settings_(std::move(settings)) {
   const Lamp lamp = lampFromProblem(problem);
   evaluator_ = std::make_unique<Evaluator>(lamp, materialFromProblem(problem), std::move(target), problem.caseHeightMm,
-                                           evaluatorOptions(problem, settings_, lamp));
+                                           designEvaluatorOptions(problem, settings_, lamp));
   stepMm_ = settings_.optimizer.stepMm;
   startTime_ = std::chrono::steady_clock::now();
 }
@@ -129,7 +129,7 @@ int Designer::threadCount() const {
 std::unique_ptr<Evaluator> Designer::makeEvaluator() const {
   const Lamp lamp = lampFromProblem(problem_);
   return std::make_unique<Evaluator>(lamp, materialFromProblem(problem_), evaluator_->target(), problem_.caseHeightMm,
-                                     evaluatorOptions(problem_, settings_, lamp));
+                                     designEvaluatorOptions(problem_, settings_, lamp));
 }
 
 BatchObjective Designer::batchObjective() {

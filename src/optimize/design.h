@@ -106,6 +106,11 @@ inline bool conicStartEnabled(const OptimizerSpec& spec, SimulationMethod method
 }
 // The problem's settings: its optimizer block and simulation method.
 DesignSettings designSettingsFromProblem(const Problem& problem);
+// The options of the evaluators a Designer runs with these settings: the problem's simulation,
+// and with simulation.fast_rotational_average the fast method's one triangle per orbit and C
+// averages (FastOptions::rotationalSymmetry; throws InputError for a lamp that is not the same
+// in every C plane).
+EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp);
 
 struct DesignHistoryEntry {
   int pass = 0;          // 1-based; 0 is the initial evaluation

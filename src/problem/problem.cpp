@@ -244,6 +244,13 @@ class Parser {
       spec.twoStage = value.get<bool>();
     }
     spec.traceCorrections = reader.smallInteger("trace_corrections", 0, 0, 1000);
+    if (spec.traceCorrections > 0) {
+      // The rounds are a two-stage run's traced stage.
+      if (reader.has("two_stage") && !spec.twoStage) {
+        throw reader.error("trace_corrections", "needs two_stage true (or two_stage left out): the rounds are a two-stage run's traced stage");
+      }
+      spec.twoStage = true;
+    }
     spec.seed = reader.integer("seed", problem_.simulation.seed, 0, ~0ull >> 1);
     spec.maxPassesPerLevel = reader.smallInteger("max_passes_per_level", 50, 1, 1000000);
     spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);

@@ -59,9 +59,10 @@
 //     max_passes_per_level   50 (>= 1): passes at one wrapper before vertices are added anyway
 //     two_stage              false: a traced run designs with the fast method first (a quarter of
 //                            max_seconds), then traces from that design (app/design_run.h)
-//     trace_corrections      0 (0..1000): two-stage runs: the traced stage is this many rounds
-//                            of the fast search against the target minus the tracer's measure
-//                            of the fast method's error at the current design (app/design_run.h)
+//     trace_corrections      0 (0..1000): traced runs, > 0 implies two_stage: the traced stage
+//                            is this many rounds of the fast search against the target minus
+//                            the tracer's measure of the fast method's error at the current
+//                            design (app/design_run.h)
 //     smoothing_deg          0 (0..90): σ of the angular smoothing of the optimized Error_2 at
 //                            the start lattice (photometry/smoothing.h); halved at every
 //                            resolution doubling and, at the finest lattice, each time the
@@ -198,7 +199,7 @@ struct OptimizerSpec {
   bool fastLeastSquares = true;
   std::optional<bool> conicStart;  // start with the biconic search (optimize/conic_start.h); unset: with continuation
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
-  // Two-stage runs: the traced stage is this many rounds of the fast search against the target
+  // Traced runs (> 0 implies twoStage): the traced stage is this many rounds of the fast search against the target
   // corrected by the tracer's measure of the fast method's error at the current design
   // (app/design_run.h). 0: the traced stage searches with the tracer.
   int traceCorrections = 0;

@@ -187,7 +187,9 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(report["passes"].get<int>() == 0);
   // The design: the best of the rounds, the traced stage's start, the fast design.
   CHECK(report["final_error"]["error_used"].get<double>() <
-        stage["corrections"][0]["traced_before"].get<double>() + 3 * stage["corrections"][0]["bar_before"].get<double>() + 1.0);
+        stage["corrections"][0]["traced_before"].get<double>() + 3 * stage["corrections"][0]["bar_before"].get<double>());
+  CHECK(report["finish_reason"] == "2 correction rounds done");
+  CHECK(report["budgets"]["max_seconds"].is_null());  // as given, not what the traced stage was left
   std::filesystem::remove_all(dir);
 }
 
@@ -210,7 +212,8 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
                          Bad{"{}", "--resume", "--resume"}, Bad{"{}", "--two-stage", "--two-stage"},
                          Bad{"{}", "--trace-corrections 2", "--trace-corrections"},
                          Bad{"{}", "--method trace --trace-corrections -1", "--trace-corrections"},
-                         Bad{R"({"trace_corrections": 1.5})", "", "optimizer.trace_corrections"}}) {
+                         Bad{R"({"trace_corrections": 1.5})", "", "optimizer.trace_corrections"},
+                         Bad{R"({"trace_corrections": 1})", "--method trace --resume", "leaves no checkpoint"}}) {
     CAPTURE(bad.optimizer);
     CAPTURE(bad.arguments);
     auto problem = writeProblem(dir, bad.optimizer);

@@ -189,6 +189,7 @@ TEST_CASE("correction rounds bring a glossy design's traced error below the fast
   CHECK(stage->correctionRays == 4 * 400000);
   CHECK(settings.startPlain);
   CHECK(settings.optimizer.maxSeconds == 1e-3);  // the rounds were the traced stage
+  CHECK(stage->correctionsFinish == "3 correction rounds done");
 
   // Both designs traced afresh (another seed, more rays).
   const CGammaMatrix target = targetDistribution(plain, targetGridFromProblem(plain), 2, SimulationMethod::Trace);
@@ -203,4 +204,66 @@ TEST_CASE("correction rounds bring a glossy design's traced error below the fast
   CAPTURE(before.errorUsed);
   CAPTURE(after.errorUsed);
   CHECK(after.errorUsed + 3 * after.bar < 0.8 * (before.errorUsed - 3 * before.bar));
+}
+
+TEST_CASE("correction rounds share the clock: the fast stage 1 - K/8 of it, each round an equal part of the rest") {
+  const std::filesystem::path dir = test::freshTempDir("correction_clock");
+  const Problem problem = glossyFileProblem(
+      R"({"algorithm": "continuation", "trace_corrections": 2, "rays": {"start": 2000, "max": 200000}})", dir);
+  REQUIRE(problem.optimizerSpec.twoStage);  // implied
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.threads = 2;
+  settings.optimizer.maxSeconds = 4.0;
+  std::optional<FastStage> stage = runFastStage(problem, settings);
+  REQUIRE(stage.has_value());
+  CAPTURE(stage->snapshot.seconds);
+  CAPTURE(stage->wallSeconds);
+  CHECK(stage->snapshot.seconds <= 0.75 * 4.0 + 0.5);  // the fast stage's own clock
+  REQUIRE(stage->corrections.size() == 2);
+  for (const CorrectionRound& round : stage->corrections) {
+    CAPTURE(round.seconds);
+    CHECK(round.seconds > 0.0);
+  }
+  CHECK(stage->wallSeconds <= 4.0 + 1.0);
+  CHECK(stage->correctionsFinish == "2 correction rounds done");
+}
+
+TEST_CASE("with the rotational average the corrected target holds the C-averaged traced error at the design") {
+  // The rounds take F_fast(x) from the search's own evaluator options: one triangle per orbit
+  // and C averages. Against the corrected target, averaged over C as that evaluator keeps it,
+  // the fast error at x is the traced error of the C averages.
+  const Problem problem = parseProblem(R"({"name": "round", "border": {"type": "circle", "radius_mm": 80, "segments": 48},
+    "case_height_mm": 60, "grid": {"nx": 8, "ny": 8, "max_nx": 8, "max_ny": 8}, "symmetry": "rotational",
+    "lamp": {"position_mm": [0, 0, 15]}, "material": {"type": "mirror", "reflectance": 0.9},
+    "start": {"shape": "sphere", "centre_mm": [0, 0, 0], "radius_mm": 60},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 15], "focal_length_mm": 25}, "rays": 200000, "seed": 3},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
+    "simulation": {"method": "trace", "rays": 2000, "batches": 4, "fast_rotational_average": true}})",
+                                       "round.json", ".");
+  const CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 2, SimulationMethod::Trace);
+  const Lamp lamp = lampFromProblem(problem);
+  const Material material = materialFromProblem(problem);
+  std::vector<std::string> warnings;
+  const ReflectorSurface sphere = surfaceFromShape(problem, problem.start, {8, 8}, warnings);
+  EvaluatorOptions tracedOptions;
+  tracedOptions.method = SimulationMethod::Trace;
+  tracedOptions.threads = 2;
+  Evaluator traced(lamp, material, target, problem.caseHeightMm, tracedOptions);
+  traced.setLattice(sphere.lattice());
+  const Evaluation measured = traced.evaluateHeights(sphere.heights(), 200000, 5);
+  DesignSettings fast = designSettingsFromProblem(problem);
+  fast.method = SimulationMethod::Fast;
+  const EvaluatorOptions options = designEvaluatorOptions(problem, fast, lamp);
+  REQUIRE(options.fast.rotationalSymmetry);
+  Evaluator model(lamp, material, target, problem.caseHeightMm, options);
+  model.setLattice(sphere.lattice());
+  const Evaluation modelled = model.evaluateHeights(sphere.heights(), 0, 0);
+  Evaluator search(lamp, material, correctedTarget(target, measured.farField, modelled.farField), problem.caseHeightMm, options);
+  search.setLattice(sphere.lattice());
+  const double atDesign = search.evaluateHeights(sphere.heights(), 0, 0).error2;
+  const double averagedTraced = error2(averagedOverC(measured.farField), averagedOverC(target));
+  // (Up to the small C ripple the one-orbit far field keeps, 3 cd of ~10⁴ here: its average,
+  // not itself, is what the search's target is.)
+  CHECK(atDesign == doctest::Approx(averagedTraced).epsilon(1e-4));
+  CHECK(averagedTraced < measured.error2);  // the C ripple of the trace is not in it
 }

@@ -241,6 +241,8 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK_FALSE(defaults.optimizerSpec.twoStage);
   CHECK(defaults.optimizerSpec.traceCorrections == 0);
   CHECK(parse(problemText("\"optimizer\": {\"trace_corrections\": 3}")).optimizerSpec.traceCorrections == 3);
+  CHECK(parse(problemText("\"optimizer\": {\"trace_corrections\": 3}")).optimizerSpec.twoStage);  // implied
+  CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": 2, \"two_stage\": false}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": -1}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": 1001}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"conic_start\": 1}")).find("key 'optimizer.conic_start'") != std::string::npos);
