@@ -37,7 +37,7 @@ find_package(NLopt REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 reflector_add_module(optimize
   SOURCES optimize/objective.cpp optimize/status.cpp optimize/brute_force.cpp optimize/alternatives.cpp
-          optimize/conic_start.cpp optimize/least_squares.cpp optimize/design.cpp
+          optimize/conic_start.cpp optimize/mapped_start.cpp optimize/least_squares.cpp optimize/design.cpp
   DEPENDS reflector_simulation nlohmann_json::nlohmann_json
   PRIVATE_DEPENDS NLopt::nlopt Eigen3::Eigen TBB::tbb)
 

@@ -18,6 +18,7 @@
 #include "optimize/brute_force.h"
 #include "optimize/conic_start.h"
 #include "optimize/least_squares.h"
+#include "optimize/mapped_start.h"
 #include "optimize/status.h"
 #include "simulation/optical_set.h"
 
@@ -55,6 +56,13 @@ constexpr std::size_t kScanBatch = 256;         // a scan's evaluations between 
 constexpr std::size_t kConicLatticeParameters = 64;  // the conic start's lattice: the finest doubling with at most this many parameters
 constexpr std::size_t kConicLatticeVertices = 128;   // … and at most this many free vertices (what an evaluation costs)
 constexpr double kConicWarmSmoothingDeg = 5.0;      // σ the lattice search starts at after a conic start
+// The mapped start (runMappedStart): rims from kMappedRimLow to 1 of the border's radius in
+// kMappedRimSteps steps, then kMappedCorrectionRounds corrections of the best kMappedCorrected.
+constexpr double kMappedRimLow = 0.4;
+constexpr int kMappedRimSteps = 60;
+constexpr std::size_t kMappedCorrected = 4;
+constexpr int kMappedCorrectionRounds = 10;
+constexpr double kMappedCorrectionGain = 0.5;
 constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (ConicStartOptions)
 constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
 constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of each refining stage
@@ -403,6 +411,7 @@ void Designer::runConicStart() {
     }
     return;
   }
+  const bool mapped = runMappedStart(resultLattice, options.rays, options.seed, found);
   if (found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
     // No better than the start: the lattice search starts from the start shape.
     evaluator_->setLattice(*level_->lattice);
@@ -432,13 +441,88 @@ void Designer::runConicStart() {
   levels_.push_back({resultLattice.nx(), resultLattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
   recordBest();
   history_.push_back({0, resultLattice.nx(), resultLattice.ny(), parameters_.size(), current_.rawErrorUsed, current_.rawBar, stepMm_, 0.0,
-                      found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds, "conic start"});
+                      found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds,
+                      mapped ? "mapped start" : "conic start"});
   checkTermination();
   // The lattice search goes on from the conic, under a mild smoothing (a fine-tuning schedule).
   evaluator_->setSmoothing(std::min(kConicWarmSmoothingDeg, initialSmoothingDeg()));
   current_ = objective()(parameters_, spec.raysStart, passSeed(spec.seed, 0) ^ 1);
   roundStartError_ = current_.rawErrorUsed;
   roundStartBar_ = current_.rawBar;
+}
+
+bool Designer::runMappedStart(const Lattice& lattice, std::uint64_t rays, std::uint64_t seed, ConicStartResult& found) {
+  // Fast evaluations only: the ~300 of them take a second or two on a 64 × 64 lattice, so the
+  // step runs whole (no stop or clock polled inside it: a resumed run redoes nothing here).
+  if (problem_.symmetry != SymmetryKind::Rotational || !settings_.optimizer.mappedStart.value_or(true)) return false;
+  if (evaluator_->method() != SimulationMethod::Fast || found.evaluation.farField.values.empty()) return false;
+  const Vec2 axis(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y);
+  const ParameterMap map(lattice, problem_.symmetry, axis);
+  double borderRadius = 0.0;
+  for (const Vec2& p : lattice.border().points()) borderRadius = std::max(borderRadius, std::hypot(p.x - axis.x, p.y - axis.y));
+  const LampSampler lamp(evaluator_->lamp());
+  const CGammaMatrix& target = evaluator_->target();
+  // Each profile under the problem's own model, plain, as the conic start's winner was.
+  evaluator_->setLattice(lattice);
+  evaluator_->setSmoothing(0.0);
+  const double conicError = found.evaluation.rawErrorUsed;
+  const auto startTime = std::chrono::steady_clock::now();
+  struct Tried {
+    MappingChoice choice;
+    Evaluation evaluation;
+  };
+  std::vector<Tried> tried;
+  bool taken = false;
+  std::size_t evaluated = 0;
+  auto evaluate = [&](const MappedProfile& profile) {
+    std::vector<double> heights = mappedHeights(lattice, map, profile, problem_.caseHeightMm);
+    Evaluation evaluation = evaluator_->evaluateHeights(heights, rays, seed);
+    ++evaluated;
+    if (evaluation.rawErrorUsed < found.evaluation.rawErrorUsed) {
+      found.evaluation = evaluation;
+      found.heights = std::move(heights);
+      taken = true;
+    }
+    return evaluation;
+  };
+  // 1. The scan: every mapping, rims from 40 % to 100 % of the border's radius.
+  for (int step = 0; step <= kMappedRimSteps; ++step) {
+    const double fraction = kMappedRimLow + (1.0 - kMappedRimLow) * step / kMappedRimSteps;
+    for (bool acrossAxis : {false, true}) {
+      for (bool reversed : {false, true}) {
+        const MappingChoice choice{fraction * borderRadius, acrossAxis, reversed};
+        if (std::optional<MappedProfile> profile = mappedProfile(target, lamp, borderRadius, choice)) {
+          tried.push_back({choice, evaluate(*profile)});
+        }
+      }
+    }
+  }
+  // 2. Corrections: what the mapping ignores (the lamp's size, light between the facets and
+  // off the flat rim) shows as the difference between the target and what the profile sends;
+  // the best few mappings are done again against the target plus that difference (clamped at
+  // 0), round after round, each round's profile kept when it is better.
+  std::sort(tried.begin(), tried.end(), [](const Tried& a, const Tried& b) { return a.evaluation.rawErrorUsed < b.evaluation.rawErrorUsed; });
+  for (std::size_t k = 0; k < std::min<std::size_t>(kMappedCorrected, tried.size()); ++k) {
+    CGammaMatrix corrected = target;
+    Evaluation last = tried[k].evaluation;
+    for (int round = 0; round < kMappedCorrectionRounds; ++round) {
+      if (!last.farField.sameGrid(target)) break;
+      for (std::size_t c = 0; c < corrected.values.size(); ++c) {
+        corrected.values[c] = std::max(0.0, corrected.values[c] + kMappedCorrectionGain * (target.values[c] - last.farField.values[c]));
+      }
+      std::optional<MappedProfile> profile = mappedProfile(corrected, lamp, borderRadius, tried[k].choice);
+      if (!profile) break;
+      last = evaluate(*profile);
+    }
+  }
+  if (activityListener_) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime).count();
+    char line[256];
+    std::snprintf(line, sizeof line, "mapped start: %zu profiles, best %.4g against the conic start's %.4g (%s), %.1f s",
+                  evaluated, found.evaluation.rawErrorUsed, conicError, taken ? "taken" : "not taken", seconds);
+    activityListener_(line);
+  }
+  return taken;
 }
 
 bool Designer::timeExhausted() const {

@@ -46,6 +46,12 @@
 //     refine: σ0 3, 1.5, 0.75, 1000 evaluations each); when it beats the start shape the passes
 //     continue from it on its last stage's lattice (every vertex exposed, σ from 5°), otherwise
 //     from the start shape; history events "conic start" / "conic start rejected";
+//   mapped start (optimizer.mapped_start, default true; rotational symmetry, the fast method,
+//     after a conic start that was not cut): the ray-mapping profiles of mapped_start.h on the conic start's last
+//     lattice — four mappings × rims at 40–100 % of the border's radius in 1 % steps, then ten
+//     corrections of the best four against the target plus half what each still misses — judged
+//     plain by the problem's model; the best replaces the conic's winner when it is better
+//     (history event "mapped start");
 //   stop on tolerance (Error_used ≤ tolerance_absolute, or ≤ tolerance_relative × the initial
 //     Error_used), on a budget (evaluations, rays, seconds), at the finest lattice with nothing
 //     left to add and no smoothing left, or on a stop request.
@@ -86,6 +92,8 @@
 
 namespace reflector {
 
+struct ConicStartResult;  // optimize/conic_start.h
+
 struct DesignSettings {
   OptimizerSpec optimizer;                            // the problem's, possibly overridden
   SimulationMethod method = SimulationMethod::Fast;
@@ -121,7 +129,7 @@ struct DesignHistoryEntry {
   double smoothingDeg = 0;        // σ the pass minimized under
   std::uint64_t familySize = 0, evaluations = 0, rays = 0;
   double seconds = 0;
-  std::string event;  // "initial", "conic start", "conic start rejected", "improved", "no improvement", "step halved",
+  std::string event;  // "initial", "conic start", "mapped start", "conic start rejected", "improved", "no improvement", "step halved",
                       // "step doubled", "vertices added", "resolution doubled", "smoothing halved", "schedule restarted"
 };
 
@@ -201,6 +209,9 @@ class Designer {
   // The conic start (conic_start.h) from the finest lattice with at most 64 parameters up to
   // the problem's finest; the lattice search continues from the conic when it beats the start shape.
   void runConicStart();
+  // After the conic start, under rotational symmetry: the ray-mapping profiles
+  // (mapped_start.h) on lattice; the best replaces found when it beats it. Returns whether it did.
+  bool runMappedStart(const Lattice& lattice, std::uint64_t rays, std::uint64_t seed, ConicStartResult& found);
   void buildLevel(const Lattice& lattice, std::vector<double> surfaceHeights, const std::vector<std::size_t>& exposed);
   void runPass();
   bool addVertices();

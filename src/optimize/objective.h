@@ -110,6 +110,7 @@ class Evaluator {
   std::vector<double> residuals(const Evaluation& evaluation) const;
 
   const CGammaMatrix& target() const { return target_; }
+  const Lamp& lamp() const { return lamp_; }
   double caseHeightMm() const { return caseHeightMm_; }
   SimulationMethod method() const { return options_.method; }
   std::uint64_t evaluations() const { return evaluations_; }

@@ -53,6 +53,13 @@ class ObjectReader {
     return object_.at(key);
   }
 
+  // The key's value when it is given (true or false); nullopt when it is absent.
+  std::optional<bool> optionalBoolean(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    const Json& value = object_.at(key);
+    if (!value.is_boolean()) throw error(key, "must be true or false, got " + typeName(value));
+    return value.get<bool>();
+  }
   double number(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
     if (!fallback && !has(key)) throw error(key, "missing" + (why.empty() ? std::string() : " (" + why + ")"));
     if (!has(key)) return *fallback;
@@ -228,21 +235,10 @@ class Parser {
     spec.maxRays = reader.integer("max_rays", 0, 0, ~0ull >> 1);
     spec.maxEvaluationsGiven = reader.has("max_evaluations");
     setTimeBudget(spec, reader.inRange("max_seconds", 0.0, 0.0, 1e9));
-    if (reader.has("common_random_numbers")) {
-      const Json& value = object.at("common_random_numbers");
-      if (!value.is_boolean()) throw reader.error("common_random_numbers", "must be true or false, got " + typeName(value));
-      spec.commonRandomNumbers = value.get<bool>();
-    }
-    if (reader.has("conic_start")) {
-      const Json& value = object.at("conic_start");
-      if (!value.is_boolean()) throw reader.error("conic_start", "must be true or false, got " + typeName(value));
-      spec.conicStart = value.get<bool>();
-    }
-    if (reader.has("two_stage")) {
-      const Json& value = object.at("two_stage");
-      if (!value.is_boolean()) throw reader.error("two_stage", "must be true or false, got " + typeName(value));
-      spec.twoStage = value.get<bool>();
-    }
+    if (const std::optional<bool> value = reader.optionalBoolean("common_random_numbers")) spec.commonRandomNumbers = *value;
+    spec.conicStart = reader.optionalBoolean("conic_start");
+    spec.mappedStart = reader.optionalBoolean("mapped_start");
+    if (const std::optional<bool> value = reader.optionalBoolean("two_stage")) spec.twoStage = *value;
     spec.traceCorrections = reader.smallInteger("trace_corrections", 0, 0, 1000);
     if (spec.traceCorrections > 0) {
       // The rounds are a two-stage run's traced stage.
@@ -473,15 +469,9 @@ class Parser {
     simulation.rays = reader.integer("rays", 200000, 1, 1000000000000ull);
     simulation.maxBounces = reader.smallInteger("max_bounces", 50, 1, 10000);
     simulation.fastBounces = reader.smallInteger("fast_bounces", 0, 0, 1000);
-    if (reader.has("fast_pole_disc")) {
-      const Json& value = object.at("fast_pole_disc");
-      if (!value.is_boolean()) throw reader.error("fast_pole_disc", "must be true or false, got " + typeName(value));
-      simulation.fastPoleDisc = value.get<bool>();
-    }
-    if (reader.has("fast_rotational_average")) {
-      const Json& value = object.at("fast_rotational_average");
-      if (!value.is_boolean()) throw reader.error("fast_rotational_average", "must be true or false, got " + typeName(value));
-      simulation.fastRotationalAverage = value.get<bool>();
+    if (const std::optional<bool> value = reader.optionalBoolean("fast_pole_disc")) simulation.fastPoleDisc = *value;
+    if (const std::optional<bool> value = reader.optionalBoolean("fast_rotational_average")) {
+      simulation.fastRotationalAverage = *value;
       if (simulation.fastRotationalAverage && !roundAboutLamp(problem_)) {
         throw reader.error("fast_rotational_average",
                            "needs a round luminaire: symmetry \"rotational\", a circle border and the lamp on its axis");

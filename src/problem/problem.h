@@ -197,6 +197,7 @@ struct OptimizerSpec {
   // Continuation, fast method: each pass's search — Levenberg–Marquardt on the far field's
   // residuals (optimize/least_squares.h; "lm", the default) or IPOP-CMA-ES ("cmaes").
   bool fastLeastSquares = true;
+  std::optional<bool> mappedStart;  // under rotational symmetry, the ray-mapping profiles after the conic start (optimize/mapped_start.h); unset: true
   std::optional<bool> conicStart;  // start with the biconic search (optimize/conic_start.h); unset: with continuation
   bool twoStage = false;  // traced runs: the fast method first, the tracer from its design (app/design_run.h)
   // Traced runs (> 0 implies twoStage): the traced stage is this many rounds of the fast search against the target

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "optimize/mapped_start.h"
 #include "photometry/cgamma_format.h"
 #include "test_problem.h"
 #include "test_support.h"
@@ -723,6 +724,60 @@ TEST_CASE("a rotational problem's conic start runs its grid and heats on a latti
   CHECK(round.lattice().nx() == 32);
 }
 
+TEST_CASE("under rotational symmetry the mapped start hands on a ray-mapping profile where it beats the conic start") {
+  // The target: the far field of a ray-mapping profile itself — a reflector meeting the plane
+  // at 80 % of the border's radius (flat beyond) that sends its light across the axis into two
+  // lobes, γ ≤ 15° and 35–50° (on 5° rows): no biconic, and near one of the profiles the mapped
+  // start tries (not one of them: the mapping reads the lattice surface's far field, whose
+  // facets scatter; measured: start 309.5, conic start 136.8, mapped start 88.0).
+  Problem circle = roundProblem(16, R"("algorithm": "continuation", "tolerance_relative": 1e-12)");
+  circle.grid.nx = circle.grid.ny = 16;  // start and end on 16 × 16: the conic start's result lattice
+  circle.targetGrid.gammaCount = 37;
+  circle.caseHeightMm = 70;
+  const Lattice lattice = circle.lattice(16, 16);
+  const ParameterMap map(lattice, circle.symmetry);
+  CGammaMatrix spread = targetGridFromProblem(circle);
+  const LampSampler lamp(lampFromProblem(circle));
+  for (std::size_t i = 0; i < spread.cCount(); ++i) {
+    for (std::size_t j = 0; j < spread.gammaCount(); ++j) {
+      const double gamma = spread.gammaAngles[j];
+      const double lobes = gamma <= 15.0 ? 400.0 : gamma >= 35.0 && gamma <= 50.0 ? 150.0 : 0.0;
+      spread.at(i, j) = lobes + (gamma < 82.0 ? lamp.intensity(directionFromCGamma(0.0, gamma)) : 0.0);
+    }
+  }
+  const std::optional<MappedProfile> profile = mappedProfile(spread, lamp, 80.0, {64.0, true, false});
+  REQUIRE(profile.has_value());
+  EvaluatorOptions fast;
+  fast.method = SimulationMethod::Fast;
+  Evaluator evaluator(lampFromProblem(circle), materialFromProblem(circle), targetGridFromProblem(circle), circle.caseHeightMm, fast);
+  evaluator.setLattice(lattice);
+  const CGammaMatrix target =
+      evaluator.evaluateHeights(mappedHeights(lattice, map, *profile, circle.caseHeightMm), 0, 1).farField;
+  auto startOf = [&](bool mapped, std::vector<std::string>& activity) {
+    Problem problem = circle;
+    problem.optimizerSpec.mappedStart = mapped;
+    Designer designer(problem, target, designSettingsFromProblem(problem));
+    designer.setActivityListener([&](const std::string& line) { activity.push_back(line); });
+    while (designer.step()) {
+      const std::string& event = designer.snapshot().history.back().event;
+      if (event == "conic start" || event == "mapped start" || event == "conic start rejected") break;
+    }
+    return designer.snapshot();
+  };
+  std::vector<std::string> withMapping, without;
+  const DesignSnapshot mapped = startOf(true, withMapping), conic = startOf(false, without);
+  REQUIRE(conic.history.back().event == "conic start");
+  REQUIRE(mapped.history.back().event == "mapped start");
+  const double conicError = conic.history.back().errorUsed, mappedError = mapped.history.back().errorUsed;
+  MESSAGE("initial ", mapped.initialError, ", conic start ", conicError, ", mapped start ", mappedError);
+  CHECK(mappedError < 0.8 * conicError);
+  CHECK(mappedError < 0.35 * mapped.initialError);
+  const auto line = std::find_if(withMapping.begin(), withMapping.end(), [](const std::string& l) { return l.rfind("mapped start: ", 0) == 0; });
+  REQUIRE(line != withMapping.end());
+  CHECK(line->find("(taken)") != std::string::npos);
+  CHECK(std::none_of(without.begin(), without.end(), [](const std::string& l) { return l.rfind("mapped start", 0) == 0; }));
+}
+
 TEST_CASE("with fast bounces or the pole disc the conic start searches with the paper's fast method, and its design is judged as the problem asks") {
   // Biconics cast little light between facets: the conic start runs without the bounces (4–5×
   // cheaper) and without the pole disc (about 2×), and what it hands the lattice search is
@@ -731,6 +786,7 @@ TEST_CASE("with fast bounces or the pole disc the conic start searches with the 
   for (const bool disc : {false, true}) {
     CAPTURE(disc);
     Problem circle = roundProblem(8, R"("algorithm": "continuation", "tolerance_relative": 0.99)");
+    circle.optimizerSpec.mappedStart = false;  // the conic start's own design (the hemisphere is a biconic)
     circle.simulation.fastBounces = disc ? 0 : 2;
     circle.simulation.fastPoleDisc = disc;
     if (disc) circle.lamp.radiusMm = 5;
@@ -744,7 +800,7 @@ TEST_CASE("with fast bounces or the pole disc the conic start searches with the 
     // (On the 4 × 4 lattice, to be quick.)
     auto conicOf = [&](Problem problem) {
       problem.optimizerSpec.toleranceRelative = 1e-12;
-      problem.grid.maxNx = problem.grid.maxNy = 4;
+        problem.grid.maxNx = problem.grid.maxNy = 4;
       Designer designer(problem, target, designSettingsFromProblem(problem));
       while (designer.step() && designer.snapshot().history.back().event != "conic start") {
       }

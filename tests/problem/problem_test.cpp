@@ -247,6 +247,9 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK(refusal(problemText("\"optimizer\": {\"trace_corrections\": 1001}")).find("key 'optimizer.trace_corrections'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"conic_start\": 1}")).find("key 'optimizer.conic_start'") != std::string::npos);
   CHECK_FALSE(defaults.optimizerSpec.conicStart.has_value());
+  CHECK_FALSE(defaults.optimizerSpec.mappedStart.has_value());
+  CHECK(parse(problemText("\"optimizer\": {\"mapped_start\": false}")).optimizerSpec.mappedStart == false);
+  CHECK(refusal(problemText("\"optimizer\": {\"mapped_start\": \"no\"}")).find("key 'optimizer.mapped_start'") != std::string::npos);
   CHECK(defaults.optimizerSpec.hopMm == 6.0);
   CHECK(defaults.optimizerSpec.fastLeastSquares);
   CHECK_FALSE(parse(problemText("\"optimizer\": {\"fast_search\": \"cmaes\"}")).optimizerSpec.fastLeastSquares);

@@ -130,7 +130,7 @@ TEST_CASE("a luminaire is rotationally symmetric when its symmetry, its border a
   Lamp measured = isotropic;
   measured.distribution = makeGridMatrix(8, 19, 0, 180);
   for (std::size_t i = 0; i < 8; ++i) {
-    for (std::size_t j = 0; j < 19; ++j) measured.distribution->at(i, j) = 100.0 + 10.0 * j;
+    for (std::size_t j = 0; j < 19; ++j) measured.distribution->at(i, j) = 100.0 + 10.0 * static_cast<double>(j);
   }
   CHECK(rotationallySymmetric(round, measured));
   measured.distribution->at(3, 7) *= 1.01;
