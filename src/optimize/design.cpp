@@ -486,12 +486,13 @@ bool Designer::runMappedStart(const Lattice& lattice, std::uint64_t rays, std::u
     return evaluation;
   };
   // 1. The scan: every mapping, rims from 40 % to 100 % of the border's radius.
+  RayMapper mapper(target, lamp, borderRadius);
   for (int step = 0; step <= kMappedRimSteps; ++step) {
     const double fraction = kMappedRimLow + (1.0 - kMappedRimLow) * step / kMappedRimSteps;
     for (bool acrossAxis : {false, true}) {
       for (bool reversed : {false, true}) {
         const MappingChoice choice{fraction * borderRadius, acrossAxis, reversed};
-        if (std::optional<MappedProfile> profile = mappedProfile(target, lamp, borderRadius, choice)) {
+        if (std::optional<MappedProfile> profile = mapper.profile(choice)) {
           tried.push_back({choice, evaluate(*profile)});
         }
       }

@@ -23,12 +23,9 @@ double averagedIntensity(const LampSampler& lamp, double theta) {
   return sum / kAveragingPlanes;
 }
 
-// The target's reflected flux per γ row and the rows' γ edges (rad).
-struct Rows {
-  std::vector<double> lo, hi;      // γ edges
-  std::vector<double> cumulative;  // cumulative reflected flux, cumulative[j + 1] after row j
-};
+using Rows = RayMapper::Rows;
 
+// The target's reflected flux per γ row (cumulative[j + 1] after row j) and the rows' γ edges.
 Rows reflectedRows(const CGammaMatrix& target, const LampSampler& lamp, double directEdge) {
   Rows rows;
   rows.cumulative.push_back(0.0);
@@ -36,8 +33,9 @@ Rows reflectedRows(const CGammaMatrix& target, const LampSampler& lamp, double d
     const CellBounds bounds = cellBounds(target, 0, j);
     const double lo = radians(bounds.gammaLoDeg), hi = radians(bounds.gammaHiDeg);
     double flux = 0.0;
-    for (std::size_t i = 0; i < target.cCount(); ++i)
+    for (std::size_t i = 0; i < target.cCount(); ++i) {
       flux += std::max(0.0, target.at(i, j)) * cellSolidAngle(target, i, j);
+    }
     // What the bare lamp sends straight into the row: its light below the rim.
     const double top = std::min(hi, directEdge);
     if (top > lo) {
@@ -106,48 +104,63 @@ bool integrate(const Rows& rows, const std::vector<double>& lampShare, double th
 
 }  // namespace
 
-std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp,
-                                           double borderRadiusMm, const MappingChoice& choice, int steps) {
-  const double lampHeight = lamp.lamp().positionMm.z;
+RayMapper::RayMapper(const CGammaMatrix& target, const LampSampler& lamp, double borderRadiusMm, int steps)
+    : lamp_(lamp),
+      borderRadiusMm_(borderRadiusMm),
+      lampHeightMm_(lamp.lamp().positionMm.z),
+      steps_(steps > 1 ? static_cast<std::size_t>(steps) : 0) {
+  // The lamp's light below the border's rim leaves directly.
+  if (lampHeightMm_ > 0.0 && borderRadiusMm_ > 0.0 && target.gammaCount() > 0) {
+    rows_ = reflectedRows(target, lamp_, std::atan2(borderRadiusMm_, lampHeightMm_));
+  }
+}
+
+std::optional<MappedProfile> RayMapper::profile(const MappingChoice& choice) {
   const double rimRadius = choice.rimRadiusMm;
-  if (!(lampHeight > 0.0) || !(borderRadiusMm > 0.0) || !(rimRadius > 0.0) || steps < 2 ||
-      target.gammaCount() == 0) {
+  if (rows_.cumulative.empty() || !(rows_.cumulative.back() > 0.0) || !(rimRadius > 0.0) || steps_ == 0) {
     return std::nullopt;
   }
-  // The lamp's light below the border's rim leaves directly.
-  const Rows rows = reflectedRows(target, lamp, std::atan2(borderRadiusMm, lampHeight));
-  if (!(rows.cumulative.back() > 0.0)) return std::nullopt;
   // The lamp's cumulative share of its flux between the rim's angle θ₀ and θ (trapezoids).
-  const double theta0 = std::atan2(rimRadius, lampHeight);
-  const std::size_t n = static_cast<std::size_t>(steps);
-  const double step = (kPi - theta0) / static_cast<double>(n);
-  std::vector<double> share(n + 1, 0.0);
-  double previous = averagedIntensity(lamp, theta0) * std::sin(theta0);
-  for (std::size_t k = 1; k <= n; ++k) {
-    const double theta = theta0 + static_cast<double>(k) * step;
-    const double current = averagedIntensity(lamp, theta) * std::sin(theta);
-    share[k] = share[k - 1] + 0.5 * (previous + current) * step;
-    previous = current;
+  const double theta0 = std::atan2(rimRadius, lampHeightMm_);
+  const double step = (kPi - theta0) / static_cast<double>(steps_);
+  if (rimRadius != shareRimMm_) {
+    share_.assign(steps_ + 1, 0.0);
+    double previous = averagedIntensity(lamp_, theta0) * std::sin(theta0);
+    for (std::size_t k = 1; k <= steps_; ++k) {
+      const double theta = theta0 + static_cast<double>(k) * step;
+      const double current = averagedIntensity(lamp_, theta) * std::sin(theta);
+      share_[k] = share_[k - 1] + 0.5 * (previous + current) * step;
+      previous = current;
+    }
+    const double total = share_[steps_];
+    if (total > 0.0) {
+      for (double& value : share_) value /= total;
+    }
+    shareRimMm_ = rimRadius;
   }
-  if (!(share[n] > 0.0)) return std::nullopt;
-  for (double& value : share) value /= share[n];
+  if (!(share_[steps_] > 0.0)) return std::nullopt;
   MappedProfile profile;
-  if (!integrate(rows, share, theta0, step, lampHeight, rimRadius, choice.acrossAxis, choice.reversed,
+  if (!integrate(rows_, share_, theta0, step, lampHeightMm_, rimRadius, choice.acrossAxis, choice.reversed,
                  profile)) {
     return std::nullopt;
   }
   return profile;
 }
 
+std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp,
+                                           double borderRadiusMm, const MappingChoice& choice, int steps) {
+  return RayMapper(target, lamp, borderRadiusMm, steps).profile(choice);
+}
+
 std::vector<MappedProfile> mappedProfiles(const CGammaMatrix& target, const LampSampler& lamp,
                                           const MappedStartOptions& options) {
   std::vector<MappedProfile> profiles;
+  RayMapper mapper(target, lamp, options.borderRadiusMm, options.steps);
   for (double fraction : options.rimFractions) {
     for (bool acrossAxis : {false, true}) {
       for (bool reversed : {false, true}) {
         const MappingChoice choice{fraction * options.borderRadiusMm, acrossAxis, reversed};
-        if (std::optional<MappedProfile> profile =
-                mappedProfile(target, lamp, options.borderRadiusMm, choice, options.steps)) {
+        if (std::optional<MappedProfile> profile = mapper.profile(choice)) {
           profiles.push_back(std::move(*profile));
         }
       }

@@ -65,12 +65,33 @@ struct MappedStartOptions {
 std::vector<MappedProfile> mappedProfiles(const CGammaMatrix& target, const LampSampler& lamp,
                                           const MappedStartOptions& options);
 
-// The profile of one mapping and rim; nullopt when it is no height field (as above), the lamp
-// is not above the plane or the target has no reflected flux. borderRadiusMm: where the lamp's
-// direct light ends (the border's rim).
-std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp,
-                                           double borderRadiusMm, const MappingChoice& choice,
-                                           int steps = 4000);
+// Maps one target for a lamp and a border, choice after choice: the target's reflected flux per
+// γ row is read once, the lamp's cumulative flux above a rim once per rim (the four mappings of
+// a rim share it). borderRadiusMm: where the lamp's direct light ends (the border's rim). The
+// lamp must outlive the mapper.
+class RayMapper {
+ public:
+  RayMapper(const CGammaMatrix& target, const LampSampler& lamp, double borderRadiusMm, int steps = 4000);
+  // The profile of one mapping and rim; nullopt when it is no height field (as above), the lamp
+  // is not above the plane or the target has no reflected flux.
+  std::optional<MappedProfile> profile(const MappingChoice& choice);
+
+  struct Rows {  // the target's γ rows: edges (rad) and cumulative reflected flux (lm), one more
+    std::vector<double> lo, hi, cumulative;
+  };
+
+ private:
+  const LampSampler& lamp_;
+  double borderRadiusMm_, lampHeightMm_;
+  std::size_t steps_;
+  Rows rows_;
+  double shareRimMm_ = -1.0;   // the rim share_ belongs to
+  std::vector<double> share_;  // the lamp's share of its flux above the rim, per integration point
+};
+
+// One profile (RayMapper for a single choice).
+std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp, double borderRadiusMm,
+                                           const MappingChoice& choice, int steps = 4000);
 
 // The profile's heights on the lattice's free points (fixed points 0): z(|p − axis|) linear
 // between the profile's points, 0 beyond the rim, clamped into [0, caseHeightMm], then reduced

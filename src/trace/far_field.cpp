@@ -310,11 +310,11 @@ void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool
       first = last;
       continue;
     }
-    for (std::size_t k = first; k < last; ++k) slices[k].weight *= perWeight / (2.0 * slices[k].halfC);  // per radian
+    for (std::size_t n = first; n < last; ++n) slices[n].weight *= perWeight / (2.0 * slices[n].halfC);  // per radian
     auto spread = [&](double x) {  // G(x), |x| ≤ 2π
       const double a = std::abs(x);
       double share = 0.0;
-      for (std::size_t k = first; k < last; ++k) share += slices[k].weight * std::min(a, slices[k].halfC);
+      for (std::size_t n = first; n < last; ++n) share += slices[n].weight * std::min(a, slices[n].halfC);
       return x < 0.0 ? -share : share;
     };
     // Up from the cell holding c0 until a cell starts beyond the reach, then down likewise
@@ -343,9 +343,9 @@ void CellSplatter::splatDiscAtPole(const Vec3& d, double r0, double radius, bool
       --i;
       const double a = cEdgesRad_[i] - cEdgesRad_[iCentre] + shift;
       if (a + (cEdgesRad_[i + 1] - cEdgesRad_[i]) <= -reach) break;
-      const double below = spread(a);
-      add(i * t + row, above - below);
-      above = below;
+      const double lower = spread(a);
+      add(i * t + row, above - lower);
+      above = lower;
     }
     first = last;
   }

@@ -543,11 +543,12 @@ TEST_CASE("FastMethod: a spherical lamp's direct light has the tracer's penumbra
   double worstExtended = 0.0, worstSharp = 0.0;
   for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
     double tracedRow = 0.0, variance = 0.0, extendedRow = 0.0, sharpRow = 0.0;
+    const double planes = static_cast<double>(grid.cCount());
     for (std::size_t i = 0; i < grid.cCount(); ++i) {
-      tracedRow += traced.farField.at(i, j) / grid.cCount();
-      variance += std::pow(traced.standardError.at(i, j) / grid.cCount(), 2);
-      extendedRow += extended.farField.at(i, j) / grid.cCount();
-      sharpRow += sharp.farField.at(i, j) / grid.cCount();
+      tracedRow += traced.farField.at(i, j) / planes;
+      variance += std::pow(traced.standardError.at(i, j) / planes, 2);
+      extendedRow += extended.farField.at(i, j) / planes;
+      sharpRow += sharp.farField.at(i, j) / planes;
     }
     // (The γ = 0 row is one cell, its C values made equal: its bar is one value's. Plus the
     // fast method's sampling.)
