@@ -90,8 +90,9 @@ class RayMapper {
 };
 
 // One profile (RayMapper for a single choice).
-std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp, double borderRadiusMm,
-                                           const MappingChoice& choice, int steps = 4000);
+std::optional<MappedProfile> mappedProfile(const CGammaMatrix& target, const LampSampler& lamp,
+                                           double borderRadiusMm, const MappingChoice& choice,
+                                           int steps = 4000);
 
 // The profile's heights on the lattice's free points (fixed points 0): z(|p − axis|) linear
 // between the profile's points, 0 beyond the rim, clamped into [0, caseHeightMm], then reduced
