@@ -759,7 +759,7 @@ TEST_CASE("under rotational symmetry the mapped start hands on a ray-mapping pro
     Designer designer(problem, target, designSettingsFromProblem(problem));
     designer.setActivityListener([&](const std::string& line) { activity.push_back(line); });
     while (designer.step()) {
-      const std::string& event = designer.snapshot().history.back().event;
+      const std::string event = designer.snapshot().history.back().event;  // a copy: the snapshot is a temporary
       if (event == "conic start" || event == "mapped start" || event == "conic start rejected") break;
     }
     return designer.snapshot();
