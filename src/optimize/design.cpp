@@ -486,17 +486,13 @@ bool Designer::runMappedStart(const Lattice& lattice, std::uint64_t rays, std::u
     return evaluation;
   };
   // 1. The scan: every mapping, rims from 40 % to 100 % of the border's radius.
-  RayMapper mapper(target, lamp, borderRadius);
+  MappedStartOptions options{borderRadius};
+  options.rimFractions.clear();
   for (int step = 0; step <= kMappedRimSteps; ++step) {
-    const double fraction = kMappedRimLow + (1.0 - kMappedRimLow) * step / kMappedRimSteps;
-    for (bool acrossAxis : {false, true}) {
-      for (bool reversed : {false, true}) {
-        const MappingChoice choice{fraction * borderRadius, acrossAxis, reversed};
-        if (std::optional<MappedProfile> profile = mapper.profile(choice)) {
-          tried.push_back({choice, evaluate(*profile)});
-        }
-      }
-    }
+    options.rimFractions.push_back(kMappedRimLow + (1.0 - kMappedRimLow) * step / kMappedRimSteps);
+  }
+  for (const MappedProfile& profile : mappedProfiles(target, lamp, options)) {
+    tried.push_back({{profile.rimRadiusMm, profile.acrossAxis, profile.reversed}, evaluate(profile)});
   }
   // 2. Corrections: what the mapping ignores (the lamp's size, light between the facets and
   // off the flat rim) shows as the difference between the target and what the profile sends;
