@@ -496,10 +496,15 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     if (footprintRad > 0.0) {
       m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / footprintRad)), 1, maxSubdivision);
     }
-    if (lampRadius > 0.0) {
+    if (lampRadius > 0.0 && !visibility) {
       // A spherical lamp blurs every footprint by its image, at least √3 ρ across with ρ seen
       // from the triangle's farthest corner: samples closer than half that add nothing a
       // coarser split does not (the footprint keeps the triangle's whole solid angle).
+      // Not with visibility: there each sample's shadow test and reflected path stand for its
+      // part of the triangle, and a tooth's shadow or a neighbour in the way changes across a
+      // triangle at its own scale, not the blur's (one sample per triangle on the 64 × 64
+      // circle's saw-tooth target: 47 lm, 5 %, more light intercepted than the tracer finds,
+      // Error_2 against a 2 M-ray trace 66.1; the full split: 0.1 %, 29.5).
       const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
       const double blur = std::sqrt(3.0) * std::asin(std::min(1.0, lampRadius / std::max({la, lb, lc})));
       // Near a pole the splatter deposits a footprint as the disc of its variance, whose

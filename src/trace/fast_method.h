@@ -9,7 +9,9 @@
 // and a flat mirror sends its light over the disc's mirror image, so each sub-triangle's
 // footprint below is widened to the square of the same spread (side² Ω + 3ρ²), and a triangle
 // is split only as finely as that blur needs (sub-triangles at most half of √3 ρ across, ρ
-// from its farthest corner: finer samples would be blurred together). Without it a
+// from its farthest corner: finer samples would be blurred together) — unless the reflector's
+// visibility is on (bounces ≥ 1): each sample's shadow test and reflected path stand for its
+// part of the triangle, so the split stays the geometric one. Without the blur a
 // paraboloid with the lamp at its focus sends a spike the tracer does not see (measured on
 // assets/problems/circle.json's target: Error_2 against the traced far field 9 192 as a
 // point, 159 with the lamp's extent, the tracer's own noise 25). The direct light (below)

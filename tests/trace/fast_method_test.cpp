@@ -251,6 +251,40 @@ TEST_CASE("FastMethod with bounces follows light between a grooved reflector's t
   CHECK(moved.evaluate().farField.values == followed.farField.values);
 }
 
+TEST_CASE("FastMethod with bounces and a spherical lamp samples the teeth's shadows as finely as a point lamp's") {
+  // The grooved dome above with a 5 mm lamp: its blur would allow one sample per triangle, but
+  // each sample's shadow test stands for its part of the triangle, so visibility keeps the
+  // geometric split. The light the triangles intercept plus the direct light is the lamp's.
+  const TriangleMeshView grooved = test::heightFieldLattice(49, -60.0, 60.0, -60.0, 60.0, [](double x, double y) {
+    const double r = std::hypot(x, y);
+    return 45.0 - r * r / 240.0 + 12.0 * std::abs(std::sin(kPi * r / 8.0));
+  });
+  const CGammaMatrix grid = makeGridMatrix(24, 37);
+  Lamp sphere = isotropicLamp(1000.0, Vec3(0, 0, 20));
+  sphere.radiusMm = 5.0;
+  const Lamp point = isotropicLamp(1000.0, Vec3(0, 0, 20));
+  const TraceResult traced = traceMirror(grooved, sphere, grid, 7);
+  const double noise = tracerNoise(traced, grid);
+  const FastOptions options{.subdivision = 4, .bounces = 8};
+  const FastResult fast = fastFarField(grooved, sphere, 0.9, grid, options);
+  const FastResult pointFast = fastFarField(grooved, point, 0.9, grid, options);
+  const double error = error2(traced.farField, fast.farField);
+  CAPTURE(noise);
+  CAPTURE(error);
+  CAPTURE(fast.directFlux);
+  CAPTURE(fast.interceptedFlux);
+  CAPTURE(pointFast.interceptedFlux);
+  CAPTURE(traced.balance.escaped());
+  CAPTURE(fast.directFlux + fast.reflectedFlux);
+  // Measured: intercepted 416.2, the point lamp's (one sample per triangle, as the blur allows:
+  // 438.9); direct + intercepted 1 001.6 of 1 000 lm (1 024.4); leaving 914.8 against the
+  // tracer's 913.5 (931.3); Error_2 15.9 against noise 12.0 (45.3).
+  CHECK(fast.interceptedFlux == doctest::Approx(pointFast.interceptedFlux).epsilon(3e-3));
+  CHECK(fast.directFlux + fast.interceptedFlux < 1004.0);
+  CHECK(fast.directFlux + fast.reflectedFlux == doctest::Approx(traced.balance.escaped()).epsilon(4e-3));
+  CHECK(error < 1.6 * noise);
+}
+
 namespace {
 // mesh without the triangles whose centroid lies farther than radius from the z axis.
 TriangleMeshView cutToDisc(TriangleMeshView mesh, double radius) {
