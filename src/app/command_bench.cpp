@@ -89,16 +89,19 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
 // everyVertex: every interior vertex moves at every evaluation (no triangle is replayed from
 // the fast method's per-triangle cache), as in a conic start; else one, as in a scan.
 double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bool everyVertex = false,
-                              double lampRadiusMm = 0.0) {
+                              double lampRadiusMm = 0.0, bool dish = false) {
   // The optimizer's kind of surface: the border at z = 0, the inside at 30 mm (a height field,
-  // so the direct light's visibility is exact unless fastOptions turns that off).
-  TriangleMeshView mesh = lattice(16, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
+  // so the direct light's visibility is exact unless fastOptions turns that off); or (dish) the
+  // 64 × 64 paraboloid about a lamp at its focus.
+  const std::size_t n = dish ? 64 : 16;
+  TriangleMeshView mesh = dish ? paraboloid() : lattice(16, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
     return std::abs(x) > 99.9 || std::abs(y) > 49.9 ? 0.0 : 30.0;
   });
   Lamp lamp;
-  lamp.positionMm = {0, 0, 10};
+  lamp.positionMm = {0, 0, dish ? 0.0 : 10.0};
   lamp.radiusMm = lampRadiusMm;
   FastSimulator simulator(mesh, lamp, 0.9, makeGridMatrix(36, 37), fastOptions);
+  const std::vector<float> original = mesh.positions;
   std::vector<float> positions = mesh.positions;
   std::size_t evaluations = 0;
   double checksum = 0.0;
@@ -107,14 +110,16 @@ double measureFastEvaluations(double seconds, const FastOptions& fastOptions, bo
   while (elapsed < seconds) {
     // Move one interior vertex, as the optimizer does, then evaluate.
     if (everyVertex) {
-      for (std::size_t row = 1; row < 15; ++row) {
-        for (std::size_t column = 1; column < 15; ++column) {
-          positions[3 * (row * 16 + column) + 2] = 30.0f + static_cast<float>((evaluations + row + column) % 5);
+      for (std::size_t row = 1; row + 1 < n; ++row) {
+        for (std::size_t column = 1; column + 1 < n; ++column) {
+          const std::size_t z = 3 * (row * n + column) + 2;
+          positions[z] = original[z] + static_cast<float>((evaluations + row + column) % 5);
         }
       }
     } else {
-      std::size_t vertex = (1 + (evaluations / 14) % 14) * 16 + 1 + evaluations % 14;  // interior only
-      positions[3 * vertex + 2] = 30.0f + static_cast<float>(evaluations % 5);
+      const std::size_t interior = n - 2;
+      const std::size_t vertex = (1 + (evaluations / interior) % interior) * n + 1 + evaluations % interior;
+      positions[3 * vertex + 2] = original[3 * vertex + 2] + static_cast<float>(evaluations % 5);
     }
     simulator.updatePositions(positions);
     checksum += simulator.evaluate().reflectedFlux;
@@ -240,6 +245,12 @@ void addBenchCommand(CLI::App& app) {
     // A 5 mm spherical lamp: wider footprints, and the split follows their blur.
     report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"] =
         measureFastEvaluations(1.0, FastOptions{.threads = 1}, true, 5.0);
+    // With bounces as well: the split stays the geometric one, corners' rays stand for the samples'.
+    report["fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread"] =
+        measureFastEvaluations(1.0, FastOptions{.bounces = 4, .threads = 1}, false, 5.0);
+    // The designer's finest lattice: the 64 × 64 dish, one vertex moved per evaluation.
+    report["fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"] =
+        measureFastEvaluations(2.0, FastOptions{.bounces = 4, .threads = 1}, false, 5.0, true);
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
@@ -282,6 +293,12 @@ void addBenchCommand(CLI::App& app) {
     std::printf("                             %.0f evaluations/s (1 thread, every interior vertex moved, a 5 mm "
                 "spherical lamp: footprints widened by its image, the split following that blur)\n",
                 report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"].get<double>());
+    std::printf("                             %.0f evaluations/s (1 thread, simulation.fast_bounces 4 and the 5 mm "
+                "lamp: the geometric split, the corners' rays for a lit triangle's samples)\n",
+                report["fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread"].get<double>());
+    std::printf("                             %.0f evaluations/s (1 thread, the same on the 64 x 64 paraboloid "
+                "dish, 7 938 triangles, the lamp at its focus)\n",
+                report["fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"].get<double>());
   });
 }
 

@@ -41,6 +41,9 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   if (!(options.footprintCells >= 0.0) || !std::isfinite(options.footprintCells)) {
     throw errorAtKey("fast method", "footprint_cells", "must be >= 0");
   }
+  if (!(options.visibilityLatticeDeg >= 0.0) || !std::isfinite(options.visibilityLatticeDeg)) {
+    throw errorAtKey("fast method", "visibility_lattice_deg", "must be >= 0");
+  }
   smallestGammaStepRad_ = kPi;
   for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
     CellBounds b = cellBounds(grid_, 0, j);
@@ -52,7 +55,10 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   omega_ = cellSolidAngles(grid_);
   triangleCache_.resize(mesh_.triangleCount());
   chooseEmitters();
-  if (options_.bounces > 0) occlusionScene();  // the reflected rays' scene
+  if (options_.bounces > 0) {
+    occlusionScene();  // the reflected rays' scene
+    computeVertexLight();
+  }
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
   const std::size_t cells = omega_.size();
@@ -161,7 +167,29 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
   mesh_.positions = positions;
   sceneStale_ = true;
   computeDirect();
-  if (options_.bounces > 0) occlusionScene();  // evaluate() casts the reflected rays into it
+  if (options_.bounces > 0) {
+    occlusionScene();  // evaluate() casts the reflected rays into it
+    computeVertexLight();
+  }
+}
+
+void FastSimulator::computeVertexLight() {
+  const Vec3 lampPosition = lamp_.lamp().positionMm;
+  const std::size_t vertices = mesh_.vertexCount();
+  vertexLit_.assign(vertices, 0);
+  constexpr std::size_t kVerticesPerBlock = 512;
+  parallelOver((vertices + kVerticesPerBlock - 1) / kVerticesPerBlock, [&](std::size_t block) {
+    for (std::size_t v = block * kVerticesPerBlock; v < std::min(vertices, (block + 1) * kVerticesPerBlock); ++v) {
+      const Vec3 toVertex = mesh_.vertex(static_cast<unsigned>(v)) - lampPosition;
+      const double distance = glm::length(toVertex);
+      vertexLit_[v] = distance > 0.0 && litFromLamp(lampPosition, toVertex / distance, distance);
+    }
+  });
+}
+
+bool FastSimulator::escapesDirectly(const Vec3& origin, const Vec3& direction) const {
+  const double tNear = 1e-5 * std::max(1.0, scene_->extentMm());
+  return !scene_->occluded(origin, direction, tNear, std::numeric_limits<double>::infinity());
 }
 
 bool FastSimulator::litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const {
@@ -447,7 +475,13 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     double distance;  // mm from the lamp
     double weight;
     double spread;  // sr added to the footprint: a spherical lamp's mirror image (0 for a point)
+    double u, v;    // barycentric: the sample is a + u (b − a) + v (c − a)
   };
+  // With visibility, a coarser lattice's points as the lamp sees them (see below): per point
+  // kLit, and once asked kEscapeKnown with kEscapes.
+  enum : unsigned char { kLit = 1, kEscapeKnown = 2, kEscapes = 4 };
+  thread_local std::vector<unsigned char> pointState;
+  const double shortcutAngleRad = options_.visibilityLatticeDeg * kPi / 180.0;
   const double lampRadius = lamp_.lamp().radiusMm;
   // At most maxSubdivision² samples per triangle; no allocation per evaluation.
   thread_local std::vector<SubSample> samples;
@@ -490,7 +524,6 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     normal /= doubleArea;
     const double solidAngle = triangleSolidAngle(a, b, c);
     if (!(solidAngle > 0.0)) continue;
-
     // The split: fixed, or just fine enough for the footprints to stay footprintCells wide.
     int m = maxSubdivision;
     if (footprintRad > 0.0) {
@@ -522,6 +555,53 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
       m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (finest * blur))), 1, m);
     }
     const double inverseM = 1.0 / m;
+    // With visibility, the lamp's and the reflected rays are cast at the points of a coarser
+    // split, level b × b, whose sub-triangles the lamp sees at most visibilityLatticeDeg across
+    // (b = 1: the triangle's corners, whose lamp rays computeVertexLight cast once per vertex):
+    // a sample in a sub-triangle none of whose corners the lamp sees is dark, one in a
+    // sub-triangle whose corners it all sees is lit without a ray of its own, and when besides
+    // the light each of those corners reflects leaves unblocked, the sample's light leaves
+    // too; other samples cast their own rays. (A shadow or an obstacle that reaches into a
+    // sub-triangle or its reflected beam without touching a corner or a corner's ray is missed:
+    // see FastOptions::bounces for what that costs.) Only when b < m: otherwise the samples'
+    // own rays are as few.
+    int level = 0;
+    if (visibility && shortcutAngleRad > 0.0) {
+      const Vec3 ua = glm::normalize(a), ub = glm::normalize(b), uc = glm::normalize(c);
+      const double across =
+          std::acos(std::clamp(std::min({glm::dot(ua, ub), glm::dot(ub, uc), glm::dot(uc, ua)}), -1.0, 1.0));
+      const int coarse = std::max(1, static_cast<int>(std::ceil(across / shortcutAngleRad)));
+      if (coarse < m) level = coarse;
+    }
+    const int side = level + 1;
+    if (level > 0) {
+      pointState.assign(static_cast<std::size_t>(side * side), 0);
+      const unsigned* corner = &mesh_.indices[3 * t];
+      for (int i = 0; i <= level; ++i) {
+        for (int j = 0; i + j <= level; ++j) {
+          bool lit;
+          if (level == 1) {
+            lit = vertexLit_[corner[i == 1 ? 1 : j == 1 ? 2 : 0]];
+          } else {
+            const Vec3 p = a + (static_cast<double>(i) / level) * (b - a) + (static_cast<double>(j) / level) * (c - a);
+            const double distance = glm::length(p);
+            lit = distance > 0.0 && litFromLamp(lampPosition, p / distance, distance);
+          }
+          if (lit) pointState[static_cast<std::size_t>(i * side + j)] = kLit;
+        }
+      }
+    }
+    // Whether the light point (i, j) reflects leaves unblocked (cast once, when first asked).
+    auto escapes = [&](int i, int j) {
+      unsigned char& state = pointState[static_cast<std::size_t>(i * side + j)];
+      if (!(state & kEscapeKnown)) {
+        const Vec3 p = a + (static_cast<double>(i) / level) * (b - a) + (static_cast<double>(j) / level) * (c - a);
+        const Vec3 d = glm::normalize(p);
+        state |= kEscapeKnown;
+        if (escapesDirectly(lampPosition + p, d - 2.0 * glm::dot(d, normal) * normal)) state |= kEscapes;
+      }
+      return (state & kEscapes) != 0;
+    };
     // Sub-triangle centroids of the regular m × m split, in barycentric steps of 1/m:
     // "upright" ones at (i + 1/3, j + 1/3), "inverted" ones at (i + 2/3, j + 2/3).
     const Vec3 stepU = (b - a) * inverseM, stepV = (c - a) * inverseM;
@@ -546,7 +626,8 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
             const double rho = std::asin(std::min(1.0, lampRadius * inverseDistance));
             spread = 3.0 * rho * rho;
           }
-          samples[count++] = {p * inverseDistance, distanceSquared * inverseDistance, weight, spread};
+          samples[count++] = {p * inverseDistance, distanceSquared * inverseDistance, weight, spread,
+                              (i + offset) * inverseM, (j + offset) * inverseM};
           weightSum += weight;
         }
       }
@@ -562,11 +643,27 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
       double intensity = isotropic ? isotropicIntensity : lamp_.intensity(d);
       const double flux = orbit * intensity * samples[k].weight * scale;
       // With visibility: lit only when the lamp sees the centroid (a tooth in front shadows it).
-      if (visibility && !litFromLamp(lampPosition, d, samples[k].distance)) continue;
+      bool litKnown = false, leaves = false;
+      if (level > 0) {
+        // The coarse sub-triangle the sample lies in, and its corners.
+        const double u = samples[k].u * level, v = samples[k].v * level;
+        const int i = std::min(static_cast<int>(u), level - 1), j = std::min(static_cast<int>(v), level - 1);
+        const bool inverted = (u - i) + (v - j) > 1.0 && i + j + 1 < level;
+        const std::array<std::array<int, 2>, 3> points =
+            inverted ? std::array<std::array<int, 2>, 3>{{{i + 1, j}, {i, j + 1}, {i + 1, j + 1}}}
+                     : std::array<std::array<int, 2>, 3>{{{i, j}, {i + 1, j}, {i, j + 1}}};
+        int lit = 0;
+        for (const auto& point : points) lit += pointState[static_cast<std::size_t>(point[0] * side + point[1])] & kLit;
+        if (lit == 0) continue;
+        litKnown = lit == 3;
+        leaves = litKnown && escapes(points[0][0], points[0][1]) && escapes(points[1][0], points[1][1]) &&
+                 escapes(points[2][0], points[2][1]);
+      }
+      if (visibility && !litKnown && !litFromLamp(lampPosition, d, samples[k].distance)) continue;
       total += flux;
       Vec3 mirrored = d - 2.0 * glm::dot(d, normal) * normal;
       double carried = factor * flux;
-      if (visibility && !followReflections(lampPosition + samples[k].distance * d, mirrored, carried)) continue;
+      if (visibility && !leaves && !followReflections(lampPosition + samples[k].distance * d, mirrored, carried)) continue;
       const double footprint = samples[k].weight * scale + samples[k].spread;
       left += carried;
       if (record) {

@@ -83,10 +83,23 @@ struct FastOptions {
   // n further mirror reflections (R each), depositing where it leaves with the same footprint
   // (a plane mirror keeps a bundle's solid angle); light still blocked after them is dropped.
   // A sample the lamp does not see (a tooth in front of it) gets no light: it is not counted
-  // as intercepted either.
-  // It costs a ray per sample and turns off the replay of unmoved triangles (a move anywhere
-  // can block or free any triangle's light).
+  // as intercepted either. With visibilityLatticeDeg > 0 the rays are cast at the points of a
+  // coarser split, see there.
+  // It turns off the replay of unmoved triangles (a move anywhere can block or free any
+  // triangle's light).
   int bounces = 0;
+  // bounces > 0: the lamp's and the reflected rays are cast at the points of a coarser split
+  // whose sub-triangles the lamp sees at most this many degrees across (a triangle that small:
+  // its corners, whose lamp rays are cast once per vertex), where that is coarser than the
+  // samples': a sample in a sub-triangle none of whose corners the lamp sees is dark, one
+  // whose corners it all sees is lit, and when besides the light each of those corners
+  // reflects leaves unblocked, so does the sample's; only the others cast rays of their own.
+  // (A shadow or an obstacle that reaches into a sub-triangle or its reflected beam without
+  // touching a corner or a corner's ray is missed: on the 64 × 64 circle's sphere, saw-tooth
+  // and conic-start designs 4° moves the far field by Error_2 ≤ 0.12 — fast and traced differ
+  // by about 30 there — 8° by 0.6, one ray per triangle corner by 9.9 on the sphere; the
+  // bench's 64 × 64 dish evaluates 1.5× faster.) 0: every sample casts its own rays.
+  double visibilityLatticeDeg = 4.0;
   // Rotational symmetry: the caller vouches that the surface's heights and the lamp's
   // distribution are symmetric under every rotation about the vertical through the lamp (the
   // mesh's plan, being a lattice's, need not be). The simulator then finds, from the positions
@@ -146,6 +159,10 @@ class FastSimulator {
   bool followReflections(Vec3 origin, Vec3& direction, double& carried) const;
   // bounces > 0: whether the lamp's ray along direction (unit) reaches distanceMm unblocked.
   bool litFromLamp(const Vec3& lamp, const Vec3& direction, double distanceMm) const;
+  // bounces > 0: the ray from origin along direction (unit) meets no triangle.
+  bool escapesDirectly(const Vec3& origin, const Vec3& direction) const;
+  // bounces > 0: vertexLit_ for mesh_'s positions.
+  void computeVertexLight();
   static constexpr std::size_t kTrianglesPerBlock = 128;
   // emitters_ and emitterWeight_ from the construction positions (rotationalSymmetry).
   void chooseEmitters();
@@ -188,6 +205,7 @@ class FastSimulator {
     std::vector<CellSplatter::Deposit> deposits;
   };
   mutable std::vector<TriangleCache> triangleCache_;
+  std::vector<unsigned char> vertexLit_;  // bounces > 0: per vertex, whether the lamp's centre sees it
   std::vector<std::uint32_t> emitters_;  // the triangles that reflect (all, or one per orbit: rotationalSymmetry)
   std::vector<double> emitterWeight_;    // per emitter, the triangles whose light it carries (its orbit's size)
 };

@@ -16,7 +16,9 @@ TEST_CASE("bench --json reports every throughput figure, each positive") {
                           "fast_evaluations_per_s_16x16_every_vertex_1_thread", "fast_evaluations_per_s_16x16_adaptive_1_cell",
                           "fast_evaluations_per_s_16x16_occlusion_rays_1_thread",
                           "fast_evaluations_per_s_16x16_bounces_4_1_thread",
-                          "fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"}) {
+                          "fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread",
+                          "fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread",
+                          "fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"}) {
     CAPTURE(key);
     REQUIRE(report.contains(key));
     CHECK(report[key].get<double>() > 0.0);

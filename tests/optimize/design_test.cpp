@@ -813,6 +813,7 @@ TEST_CASE("with fast bounces or the pole disc the conic start searches with the 
     REQUIRE(asked.history.back().event == "conic start");
     REQUIRE(paper.history.back().event == "conic start");
     CHECK(asked.heights == paper.heights);
+    MESSAGE("conic start's error as asked ", asked.history.back().errorUsed, ", in the paper's model ", paper.history.back().errorUsed);
     CHECK(asked.history.back().errorUsed != paper.history.back().errorUsed);
 
     Designer round(circle, target, designSettingsFromProblem(circle));

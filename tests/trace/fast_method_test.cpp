@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 
 #include "core/error.h"
 #include "core/rng.h"
@@ -283,6 +284,56 @@ TEST_CASE("FastMethod with bounces and a spherical lamp samples the teeth's shad
   CHECK(fast.directFlux + fast.interceptedFlux < 1004.0);
   CHECK(fast.directFlux + fast.reflectedFlux == doctest::Approx(traced.balance.escaped()).epsilon(4e-3));
   CHECK(error < 1.6 * noise);
+}
+
+TEST_CASE("FastMethod with bounces casts rays at a coarser split's points only where that split is fine enough") {
+  // Beside the grooved dome, a deep cone on a 9 × 9 lattice (10 mm cells), whose walls throw
+  // the light across to each other; its triangles are up to 20° wide as the lamp sees them, and
+  // rays from their corners alone would let light through that their insides send into the
+  // far wall.
+  const TriangleMeshView cone = test::heightFieldLattice(9, -40.0, 40.0, -40.0, 40.0, [](double x, double y) {
+    return std::max(0.0, 70.0 - 1.75 * std::hypot(x, y));
+  });
+  const TriangleMeshView grooved = test::heightFieldLattice(49, -60.0, 60.0, -60.0, 60.0, [](double x, double y) {
+    const double r = std::hypot(x, y);
+    return 45.0 - r * r / 240.0 + 12.0 * std::abs(std::sin(kPi * r / 8.0));
+  });
+  const CGammaMatrix grid = makeGridMatrix(24, 37);
+  struct Case {
+    const char* name;
+    const TriangleMeshView* mesh;
+    Lamp lamp;
+  };
+  Lamp sphere = isotropicLamp(1000.0, Vec3(0, 0, 20));
+  sphere.radiusMm = 5.0;
+  for (const Case& c : {Case{"cone", &cone, isotropicLamp(1000.0, Vec3(0, 0, 10))}, Case{"grooved", &grooved, sphere}}) {
+    CAPTURE(std::string(c.name));
+    auto run = [&](double degrees) {
+      return fastFarField(*c.mesh, c.lamp, 0.9, grid, FastOptions{.subdivision = 4, .bounces = 8, .visibilityLatticeDeg = degrees});
+    };
+    const FastResult own = run(0.0), lattice = run(4.0), corners = run(180.0);
+    const TraceResult traced = traceMirror(*c.mesh, c.lamp, grid, 11);
+    const double noise = tracerNoise(traced, grid);
+    const double latticeShift = error2(own.farField, lattice.farField), cornerShift = error2(own.farField, corners.farField);
+    CAPTURE(noise);
+    CAPTURE(error2(traced.farField, own.farField));
+    CAPTURE(latticeShift);
+    CAPTURE(cornerShift);
+    CAPTURE(own.directFlux + own.reflectedFlux);
+    CAPTURE(lattice.directFlux + lattice.reflectedFlux);
+    CAPTURE(corners.directFlux + corners.reflectedFlux);
+    CAPTURE(traced.balance.escaped());
+    // Measured: the cone's triangles are too wide for the 4° lattice to be coarser than the
+    // samples (shift 0), its corners alone shift it by 18.4 (noise 13.8) and let 1.1 lm more
+    // out; the grooved dome's teeth are sharper than its lattice: 0.84 and 2.45 (noise 12.2),
+    // 0.1 lm and 0.35 lm more leaving.
+    CHECK(own.directFlux + own.reflectedFlux == doctest::Approx(traced.balance.escaped()).epsilon(4e-3));
+    CHECK(latticeShift < 0.1 * noise);
+    CHECK(cornerShift > 2.0 * latticeShift);
+    if (std::string(c.name) == "cone") CHECK(cornerShift > noise);
+    CHECK(lattice.reflectedFlux == doctest::Approx(own.reflectedFlux).epsilon(5e-4));
+    CHECK(lattice.interceptedFlux == doctest::Approx(own.interceptedFlux).epsilon(5e-4));
+  }
 }
 
 namespace {
