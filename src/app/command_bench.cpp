@@ -245,7 +245,7 @@ void addBenchCommand(CLI::App& app) {
     // A 5 mm spherical lamp: wider footprints, and the split follows their blur.
     report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"] =
         measureFastEvaluations(1.0, FastOptions{.threads = 1}, true, 5.0);
-    // With bounces as well: the split stays the geometric one, corners' rays stand for the samples'.
+    // With bounces as well: the split stays the geometric one; rays at a coarser split's points stand for the samples'.
     report["fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread"] =
         measureFastEvaluations(1.0, FastOptions{.bounces = 4, .threads = 1}, false, 5.0);
     // The designer's finest lattice: the 64 × 64 dish, one vertex moved per evaluation.
@@ -294,7 +294,7 @@ void addBenchCommand(CLI::App& app) {
                 "spherical lamp: footprints widened by its image, the split following that blur)\n",
                 report["fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread"].get<double>());
     std::printf("                             %.0f evaluations/s (1 thread, simulation.fast_bounces 4 and the 5 mm "
-                "lamp: the geometric split, the corners' rays for a lit triangle's samples)\n",
+                "lamp: the geometric split, rays at the points of a coarser one where it is fine enough)\n",
                 report["fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread"].get<double>());
     std::printf("                             %.0f evaluations/s (1 thread, the same on the 64 x 64 paraboloid "
                 "dish, 7 938 triangles, the lamp at its focus)\n",

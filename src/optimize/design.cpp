@@ -522,11 +522,14 @@ bool Designer::runMappedStart(const Lattice& lattice, std::uint64_t rays, std::u
   return taken;
 }
 
+double Designer::elapsedSeconds() const {
+  return secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
+}
+
 bool Designer::timeExhausted() const {
   const OptimizerSpec& spec = settings_.optimizer;
   if (spec.maxSeconds <= 0) return false;
-  double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
-  return seconds >= spec.maxSeconds;
+  return elapsedSeconds() >= spec.maxSeconds;
 }
 
 bool Designer::budgetExhausted() const {
@@ -760,9 +763,19 @@ void Designer::runPass() {
           spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0);
       least.rays = options.rays;
       least.seed = options.seed;
+      // Continuation under a clock: a pass gets at most its share of the time left, shared
+      // between its smoothing stage, the later ones and what follows them (hops, scans), so that
+      // a slow first pass (a 64 × 64 lattice with bounces) does not spend the run at σ = 5°.
+      double deadline = std::numeric_limits<double>::infinity();
+      if (spec.algorithm == OptimizerAlgorithm::Continuation && spec.maxSeconds > 0) {
+        int stages = 1;  // σ = 0
+        for (double sigma = evaluator_->smoothingDeg(); sigma > 0.0; sigma = sigma / 2.0 >= kSmoothingOffDeg ? sigma / 2.0 : 0.0) ++stages;
+        const double now = elapsedSeconds();
+        deadline = now + (spec.maxSeconds - now) / (stages + 1);
+      }
       result = levenbergMarquardt(
           evaluate, [this](const Evaluation& measured) { return evaluator_->residuals(measured); }, parameters_,
-          least, stopCheck, evaluateMany);
+          least, [&] { return stopCheck() || elapsedSeconds() >= deadline; }, evaluateMany);
     } else {
       result = runAlternative(spec.algorithm, evaluate, parameters_, options, stopCheck);
     }

@@ -1103,3 +1103,39 @@ TEST_CASE("a rotational start clamped at 0 before the border starts without a ca
   CHECK(snapshot.history.front().errorUsed == doctest::Approx(within.rawErrorUsed).epsilon(1e-6));
   CHECK(snapshot.initialError == doctest::Approx(within.rawErrorUsed).epsilon(1e-6));
 }
+
+TEST_CASE("continuation under a clock gives each pass at most its share of the time left") {
+  // A circle up to 32 × 32 with bounces and a 5 mm lamp: every Levenberg–Marquardt pass gets
+  // the time left divided among its smoothing stage, the later ones and what follows them
+  // (σ = 20°: 20, 10, 5, 2.5, 1.25, 0 and the scans and hops, a seventh). Without the shares
+  // its 32 × 32 pass at σ = 20° ran 1.1 s, 2.7× its share.
+  constexpr double kSeconds = 4.0;
+  Problem circle = roundProblem(32, R"("algorithm": "continuation", "conic_start": false, "tolerance_relative": 1e-9, "max_seconds": 4)");
+  circle.simulation.fastBounces = 2;
+  circle.lamp.radiusMm = 5;
+  circle.target.shape.focalLengthMm = 30;
+  Designer designer(circle, targetDistribution(circle, targetGridFromProblem(circle), 0, SimulationMethod::Fast),
+                    designSettingsFromProblem(circle));
+  designer.run();
+  const DesignSnapshot snapshot = designer.snapshot();
+  INFO(snapshot.finishReason);
+  int passes = 0;
+  double longest = 0.0;
+  for (std::size_t k = 1; k < snapshot.history.size(); ++k) {
+    const DesignHistoryEntry& before = snapshot.history[k - 1], &entry = snapshot.history[k];
+    if (before.event == "scan next") continue;  // a scan, not a search
+    int stages = 1;
+    for (double sigma = before.smoothingDeg; sigma > 0.0; sigma = sigma / 2.0 >= 1.0 ? sigma / 2.0 : 0.0) ++stages;
+    const double share = (kSeconds - before.seconds) / (stages + 1);
+    CAPTURE(k);
+    CAPTURE(entry.event);
+    CAPTURE(before.seconds);
+    CAPTURE(before.smoothingDeg);
+    // (Checked between Gauss–Newton steps: one step, and the base measured after the pass, late.)
+    CHECK(entry.seconds - before.seconds <= 1.1 * share + 0.25);
+    ++passes;
+    longest = std::max(longest, (entry.seconds - before.seconds) / share);
+  }
+  MESSAGE(passes, " passes, the longest ", longest, " of its share");
+  CHECK(passes >= 10);
+}
