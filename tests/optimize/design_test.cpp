@@ -1131,8 +1131,12 @@ TEST_CASE("continuation under a clock gives each pass at most its share of the t
     CAPTURE(entry.event);
     CAPTURE(before.seconds);
     CAPTURE(before.smoothingDeg);
-    // (Checked between Gauss–Newton steps: one step, and the base measured after the pass, late.)
-    CHECK(entry.seconds - before.seconds <= 1.1 * share + 0.25);
+    // Checked between Gauss–Newton steps: a pass may end one step (n + 1 evaluations) and the
+    // base's measurement after it late; their time is the pass's own time per evaluation.
+    const double seconds = entry.seconds - before.seconds;
+    const double perEvaluation = seconds / static_cast<double>(std::max<std::uint64_t>(1, entry.evaluations - before.evaluations));
+    CAPTURE(perEvaluation);
+    CHECK(seconds <= 1.05 * share + static_cast<double>(entry.exposed + 3) * perEvaluation + 0.05);
     ++passes;
     longest = std::max(longest, (entry.seconds - before.seconds) / share);
   }
