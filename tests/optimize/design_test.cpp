@@ -907,11 +907,11 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
 }
 
 TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated") {
-  // 16 × 32 from the start (256 parameters under bilateral symmetry): one Levenberg–Marquardt
-  // pass needs far more than the 2 s the run has, so the clock cuts it (or the next one); what it
-  // evaluated already gained, and the design is the best of that, not the last kept pass's
-  // surface. (The pass is still dropped from the history and the checkpoint: a resumed run
-  // redoes it.)
+  // 16 × 32 from the start (256 parameters under bilateral symmetry): one CMA-ES pass
+  // (fast_search cmaes: a Levenberg–Marquardt pass would end at its share of the clock) needs
+  // far more than the 2 s the run has, so the clock cuts it; what it evaluated already gained,
+  // and the design is the best of that, not the last kept pass's surface. (The pass is still
+  // dropped from the history and the checkpoint: a resumed run redoes it.)
   std::string text = R"({"name": "cut", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
     "case_height_mm": 60, "grid": {"nx": 16, "ny": 32}, "symmetry": "bilateral",
     "lamp": {"position_mm": [0, 0, 10]}, "material": {"type": "mirror", "reflectance": 0.9},
@@ -919,7 +919,8 @@ TEST_CASE("a fast pass cut by the clock hands out the best surface it evaluated"
     "target": {"shape": {"shape": "plane", "height_mm": 40}, "rays": 1000},
     "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
     "simulation": {"method": "fast"},
-    "optimizer": {"algorithm": "continuation", "conic_start": false, "max_seconds": 2, "tolerance_relative": 0}})";
+    "optimizer": {"algorithm": "continuation", "fast_search": "cmaes", "conic_start": false, "max_seconds": 2,
+                  "tolerance_relative": 0}})";
   Problem problem = parseProblem(text, "cut.json", ".");
   const ShapeSpec paraboloid = paraboloidShape();
   Designer designer(problem, test::farFieldOfShape(problem, paraboloid, {16, 32}), designSettingsFromProblem(problem));
