@@ -682,6 +682,17 @@ void Designer::runPass() {
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   auto stopCheck = [this] { return stopRequested_.load() || budgetExhausted(); };
   passBestParameters_.clear();
+  // Continuation under a clock: a pass (its Status ranking and its search) gets at most its
+  // share of the time left, shared between its smoothing stage, the later ones and what follows
+  // them (hops, scans), so that a slow first pass (a 64 × 64 lattice with bounces) does not
+  // spend the run at σ = 5°. Its Levenberg–Marquardt search ends at the deadline.
+  double deadline = std::numeric_limits<double>::infinity();
+  if (spec.algorithm == OptimizerAlgorithm::Continuation && spec.maxSeconds > 0) {
+    int stages = 1;  // σ = 0
+    for (double sigma = evaluator_->smoothingDeg(); sigma > 0.0; sigma = sigma / 2.0 >= kSmoothingOffDeg ? sigma / 2.0 : 0.0) ++stages;
+    const double now = elapsedSeconds();
+    deadline = now + (spec.maxSeconds - now) / (stages + 1);
+  }
 
   // Status of the exposed vertices at the current base.
   // Traced, the base is measured again with the displaced surfaces' seed and rays, so Δ_i holds
@@ -763,16 +774,6 @@ void Designer::runPass() {
           spec.maxEvaluations > evaluator_->evaluations() ? spec.maxEvaluations - evaluator_->evaluations() : 0);
       least.rays = options.rays;
       least.seed = options.seed;
-      // Continuation under a clock: a pass gets at most its share of the time left, shared
-      // between its smoothing stage, the later ones and what follows them (hops, scans), so that
-      // a slow first pass (a 64 × 64 lattice with bounces) does not spend the run at σ = 5°.
-      double deadline = std::numeric_limits<double>::infinity();
-      if (spec.algorithm == OptimizerAlgorithm::Continuation && spec.maxSeconds > 0) {
-        int stages = 1;  // σ = 0
-        for (double sigma = evaluator_->smoothingDeg(); sigma > 0.0; sigma = sigma / 2.0 >= kSmoothingOffDeg ? sigma / 2.0 : 0.0) ++stages;
-        const double now = elapsedSeconds();
-        deadline = now + (spec.maxSeconds - now) / (stages + 1);
-      }
       result = levenbergMarquardt(
           evaluate, [this](const Evaluation& measured) { return evaluator_->residuals(measured); }, parameters_,
           least, [&] { return stopCheck() || elapsedSeconds() >= deadline; }, evaluateMany);

@@ -27,7 +27,7 @@
 //     method Levenberg–Marquardt on the far field's residuals (least_squares.h; optimizer.fast_search
 //     "lm", the default), else one IPOP-CMA-ES search (alternatives.h; 300 n + 1000 evaluations
 //     either way; under max_seconds a Levenberg–Marquardt pass also ends at its share of the
-//     time left, that divided by its stage and the later ones plus one) — σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
+//     time left from the pass's start, that divided by its stage and the later ones plus one) — σ0, σ0/2, … (σ0 = smoothing_deg, or 20° when that is
 //     0) down to the plain Error_2, σ0 (mm) = 0.5 mm/° × σ at the level's first stage, 0.3 mm/° × σ
 //     later, 0.15 × step_mm once plain; plain passes repeat while they improve, then the lattice
 //     doubles and the schedule starts again at σ0; at the finest lattice it starts again from its

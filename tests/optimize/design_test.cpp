@@ -1132,12 +1132,18 @@ TEST_CASE("continuation under a clock gives each pass at most its share of the t
     CAPTURE(entry.event);
     CAPTURE(before.seconds);
     CAPTURE(before.smoothingDeg);
-    // Checked between Gauss–Newton steps: a pass may end one step (n + 1 evaluations) and the
-    // base's measurement after it late; their time is the pass's own time per evaluation.
+    // The clock is read between Jacobian batches and trial steps: a pass whose share runs out
+    // may still finish its Status ranking (n evaluations), its opening evaluation, one batch of
+    // the Jacobian (≤ n), one trial step and the base's measurement after it; their time is the
+    // pass's own time per evaluation. (The last pass of a run gets a share of a few Gauss–Newton
+    // steps' time: its overshoot is these evaluations, and it failed on one Jacobian's worth
+    // more when its deadline did not count the Status ranking.)
     const double seconds = entry.seconds - before.seconds;
     const double perEvaluation = seconds / static_cast<double>(std::max<std::uint64_t>(1, entry.evaluations - before.evaluations));
     CAPTURE(perEvaluation);
-    CHECK(seconds <= 1.05 * share + static_cast<double>(entry.exposed + 3) * perEvaluation + 0.05);
+    const std::uint64_t n = std::max<std::uint64_t>(before.exposed, entry.exposed);
+    CAPTURE(n);
+    CHECK(seconds <= 1.05 * share + static_cast<double>(2 * n + 3) * perEvaluation + 0.05);
     ++passes;
     longest = std::max(longest, (entry.seconds - before.seconds) / share);
   }
