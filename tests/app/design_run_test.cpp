@@ -159,6 +159,7 @@ TEST_CASE("against the corrected target the fast error at the measured design is
   CHECK(atDesign.error2 == doctest::Approx(measured.error2).epsilon(1e-9));
   CHECK(std::abs(modelled.error2 - measured.error2) > 0.1 * measured.error2);  // the model's own error is not small
   CHECK_THROWS_AS(correctedTarget(target, measured.farField, makeGridMatrix(4, 4)), std::invalid_argument);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("correction rounds bring a glossy design's traced error below the fast stage's") {
@@ -204,6 +205,7 @@ TEST_CASE("correction rounds bring a glossy design's traced error below the fast
   CAPTURE(before.errorUsed);
   CAPTURE(after.errorUsed);
   CHECK(after.errorUsed + 3 * after.bar < 0.8 * (before.errorUsed - 3 * before.bar));
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("correction rounds share the clock: the fast stage 1 - K/8 of it, each round an equal part of the rest") {
@@ -226,6 +228,7 @@ TEST_CASE("correction rounds share the clock: the fast stage 1 - K/8 of it, each
   }
   CHECK(stage->wallSeconds <= 4.0 + 1.0);
   CHECK(stage->correctionsFinish == "2 correction rounds done");
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("with the rotational average the corrected target holds the C-averaged traced error at the design") {
