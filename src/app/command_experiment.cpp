@@ -629,11 +629,12 @@ void runUnseen(const ExperimentOptions& options) {
   Table table;
   table.csvHeader = {"target", "lower_mm", "bump_mm", "seed", "initial", "final", "relative", "reached", "seconds",
                      "evaluations", "finish_reason", "traced_start", "traced_start_bar", "traced_design",
-                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative", "problem",
-                     "design_obj"};
+                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative",
+                     "fast_path_design", "fast_path_peak", "fast_path", "problem", "design_obj"};
   table.markdownHeader = {"target", "lower, bump (mm)", "seed", "initial", "final", "relative", "seconds",
-                          "finished", "traced: start", "design", "target reflector", "design / start"};
-  std::size_t done = 0, reached = 0, withinNoise = 0;
+                          "finished", "traced: start", "design", "target reflector", "design / start",
+                          "fast path to the target: design, peak"};
+  std::size_t done = 0, reached = 0, withinNoise = 0, behindBarrier = 0;
   std::vector<double> reachedSeconds;
   const std::size_t total = static_cast<std::size_t>(options.targets) * static_cast<std::size_t>(options.seeds);
   for (int index = 1; index <= options.targets && !stopSignalReceived(); ++index) {
@@ -689,19 +690,27 @@ void runUnseen(const ExperimentOptions& options) {
         ++withinNoise;
       }
       const double tracedRelative = startCheck.error2 > 0 ? designCheck.error2 / startCheck.error2 : 0.0;
+      // Which basin the design lies in, seen by the search's own fast model.
+      const BasinPath path = basinPath(problem, target, m.lattice, m.heights);
+      if (path.rise() > kBasinBarrierRise) ++behindBarrier;
+      std::string pathText;
+      for (double e : path.errors) pathText += (pathText.empty() ? "" : ";") + csvNumber(e);
       table.csvRows.push_back(
           {name, csvNumber(target.lowerMm), csvNumber(target.bumpMm), std::to_string(seed),
            csvNumber(m.initial.errorUsed), csvNumber(m.final.errorUsed), csvNumber(relative(m.final, m.initial)),
            hit ? "1" : "0", csvNumber(s.seconds), std::to_string(s.evaluations), s.finishReason,
            csvNumber(startCheck.error2), csvNumber(startCheck.error2Bar), csvNumber(designCheck.error2),
            csvNumber(designCheck.error2Bar), csvNumber(targetCheck.error2), csvNumber(targetCheck.error2Bar),
-           csvNumber(tracedRelative), problemPath.string(), obj.string()});
+           csvNumber(tracedRelative), csvNumber(path.errors.front()), csvNumber(path.peak()), pathText,
+           problemPath.string(), obj.string()});
       table.markdownRows.push_back(
           {std::to_string(index), number(target.lowerMm, "%.1f") + ", ±" + number(target.bumpMm, "%.1f"),
            std::to_string(seed), number(m.initial.errorUsed), number(m.final.errorUsed),
            number(relative(m.final, m.initial), "%.2g"), number(s.seconds, "%.1f"), s.finishReason,
            withBar(startCheck.error2, startCheck.error2Bar), withBar(designCheck.error2, designCheck.error2Bar),
-           withBar(targetCheck.error2, targetCheck.error2Bar), number(tracedRelative, "%.3f")});
+           withBar(targetCheck.error2, targetCheck.error2Bar), number(tracedRelative, "%.3f"),
+           number(path.errors.front()) + ", " + number(path.peak()) +
+               (path.rise() > kBasinBarrierRise ? " (barrier)" : "")});
     }
   }
   std::sort(reachedSeconds.begin(), reachedSeconds.end());
@@ -712,7 +721,9 @@ void runUnseen(const ExperimentOptions& options) {
             << " s, median " << number(reachedSeconds[reachedSeconds.size() / 2], "%.1f") << " s)";
   }
   summary << "; re-traced, " << withinNoise << " of " << done
-          << " designs are within three bars of the target reflector's own error.**\n\n";
+          << " designs are within three bars of the target reflector's own error; " << behindBarrier << " of " << done
+          << " lie behind a barrier (the fast path to the target rises more than "
+          << number(100 * kBasinBarrierRise, "%g") << " % above their own fast error).**\n\n";
   const std::string algorithmName =
       optimizerAlgorithmName(algorithm ? *algorithm : designSettingsFromProblem(baseProblem).optimizer.algorithm);
   writeTable(options, "Unseen reachable targets: " + baseProblem.name + ", " + options.method + " method, " + algorithmName,
@@ -737,7 +748,12 @@ void runUnseen(const ExperimentOptions& options) {
                  "target reflector). The traced columns re-check every design afterwards: its OBJ written, read back "
                  "and traced with the target's ray count under seed " + std::to_string(kCheckSeed) +
                  ", which neither the target nor the runs used, against the traced target; the target reflector "
-                 "traced alike is the noise floor (the target's own Monte Carlo noise), the start the ceiling.",
+                 "traced alike is the noise floor (the target's own Monte Carlo noise), the start the ceiling. The fast "
+                 "path asks which basin the design lies in: the fast method (the problem's simulation block, as the "
+                 "search evaluates) against the fast far field of the target reflector, at the heights "
+                 "(1 − t) · design + t · target for t = 0, 0.1, …, 1 (the CSV lists them; it ends at 0). A peak above "
+                 "the design's own error (a barrier) means a local search from the design does not reach the target: "
+                 "it found another basin; a path falling all the way means it stopped short in the target's.",
              stoppedNote(done, total));
 }
 

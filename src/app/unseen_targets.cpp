@@ -8,6 +8,8 @@
 #include "geometry/heights_csv.h"
 #include "geometry/resolution.h"
 #include "geometry/symmetry_map.h"
+#include "optimize/design.h"
+#include "optimize/objective.h"
 
 namespace reflector {
 
@@ -109,6 +111,53 @@ std::filesystem::path writeUnseenProblem(const Json& base, const Problem& basePr
   writeFileAtomic(csv, heightsCsvText(target.lattice, target.heights));
   writeFileAtomic(problemPath, json.dump(2) + "\n");
   return problemPath;
+}
+
+double BasinPath::peak() const {
+  return errors.empty() ? 0.0 : *std::max_element(errors.begin(), errors.end());
+}
+
+double BasinPath::rise() const {
+  if (errors.empty() || !(errors.front() > 0.0)) return 0.0;
+  return std::max(0.0, peak() / errors.front() - 1.0);
+}
+
+BasinPath basinPath(const Problem& problem, const UnseenTarget& target, const Lattice& designLattice,
+                    const std::vector<double>& designHeights, int steps) {
+  if (steps < 1) throw std::invalid_argument("basinPath: steps must be at least 1");
+  if (designHeights.size() != designLattice.pointCount()) {
+    throw std::invalid_argument("basinPath: " + std::to_string(designHeights.size()) + " heights for a lattice of " +
+                                std::to_string(designLattice.pointCount()) + " points");
+  }
+  const Lattice& lattice = target.lattice;
+  std::vector<double> design = designLattice.nx() == lattice.nx() && designLattice.ny() == lattice.ny()
+                                   ? designHeights
+                                   : resampleHeights(designLattice, designHeights, lattice);
+  // (The interpolation may overshoot the case between a coarse design's points.)
+  for (std::size_t i = 0; i < design.size(); ++i) {
+    if (lattice.isFree(i)) design[i] = std::clamp(design[i], 0.0, problem.caseHeightMm);
+  }
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.method = SimulationMethod::Fast;
+  const Lamp lamp = lampFromProblem(problem);
+  const Material material = materialFromProblem(problem);
+  const EvaluatorOptions options = designEvaluatorOptions(problem, settings, lamp);
+  // The target's fast far field by the same model (tallied against a zero target on its grid).
+  CGammaMatrix grid = targetGridFromProblem(problem);
+  std::fill(grid.values.begin(), grid.values.end(), 0.0);
+  Evaluator tally(lamp, material, grid, problem.caseHeightMm, options);
+  tally.setLattice(lattice);
+  Evaluator evaluator(lamp, material, tally.evaluateHeights(target.heights, 0, 1).farField, problem.caseHeightMm,
+                      options);
+  evaluator.setLattice(lattice);
+  BasinPath path;
+  std::vector<double> heights(design.size());
+  for (int k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    for (std::size_t i = 0; i < heights.size(); ++i) heights[i] = (1.0 - t) * design[i] + t * target.heights[i];
+    path.errors.push_back(evaluator.evaluateHeights(heights, 0, 1).errorUsed);
+  }
+  return path;
 }
 
 }  // namespace reflector

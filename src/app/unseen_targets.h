@@ -62,4 +62,27 @@ std::filesystem::path writeUnseenProblem(const nlohmann::json& base, const Probl
                                          const UnseenTarget& target, const std::filesystem::path& dir,
                                          const std::string& name);
 
+// The straight path in heights from a design to the target reflector, judged by the fast
+// method as the problem's simulation block sets it up for a design's search
+// (designEvaluatorOptions) against the fast far field of the target reflector, so that it ends
+// at 0: Error_used at (1 − t) · design + t · target for t = 0, 1/steps, …, 1 (the design
+// resampled onto the target's lattice when it ended on another; the path stays in the case, as
+// both ends do: a resampled design is clamped into it). Where the path rises above the design's own error the design lies in another
+// basin of the search's own model, and a local search from it does not reach the target; where
+// it falls all the way, the search stopped short in the target's basin.
+struct BasinPath {
+  std::vector<double> errors;  // cd·sr^½, steps + 1 values; front() the design's, back() 0
+  double peak() const;         // the largest
+  // How far the path rises above the design's own error, as a fraction of it (0: never).
+  double rise() const;
+};
+
+// steps ≥ 1; designHeights: designLattice.pointCount() values, mm (a lattice of the target's
+// border). Throws std::invalid_argument on steps < 1 or a height count that does not fit.
+BasinPath basinPath(const Problem& problem, const UnseenTarget& target, const Lattice& designLattice,
+                    const std::vector<double>& designHeights, int steps = 10);
+
+// A path rising more than this fraction above the design's error counts as a barrier.
+inline constexpr double kBasinBarrierRise = 0.1;
+
 }  // namespace reflector

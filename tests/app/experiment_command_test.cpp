@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -251,9 +252,11 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
   const Csv csv = readCsv(dir / "unseen.csv");
   REQUIRE(csv.rows.size() == 2);
   checkFinite(csv, {"initial", "final", "relative", "seconds", "traced_start", "traced_start_bar", "traced_design",
-                    "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative"});
+                    "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative",
+                    "fast_path_design", "fast_path_peak"});
   const std::string markdown = slurp(dir / "unseen.md");
   CHECK(markdown.find("runs reached the tolerance") != std::string::npos);
+  CHECK(markdown.find("lie behind a barrier") != std::string::npos);
   for (std::size_t row = 0; row < csv.rows.size(); ++row) {
     CAPTURE(row);
     const std::string name = csv.rows[row][csv.column("target")];
@@ -263,6 +266,13 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
     CHECK(std::filesystem::is_regular_file(dir / "targets" / (name + "-seed-1.obj")));
     // The fast design never ends worse than it started.
     CHECK(csv.number(row, "final") <= csv.number(row, "initial"));
+    // The fast path to the target starts at the design's own final error (the fast method against
+    // the fast far field of the target reflector) and ends at 0, eleven points.
+    CHECK(csv.number(row, "fast_path_design") == doctest::Approx(csv.number(row, "final")).epsilon(1e-4));
+    CHECK(csv.number(row, "fast_path_peak") >= csv.number(row, "fast_path_design"));
+    const std::string path = csv.rows[row][csv.column("fast_path")];
+    CHECK(std::count(path.begin(), path.end(), ';') == 10);
+    CHECK(std::stod(path.substr(path.rfind(';') + 1)) < 1e-6 * csv.number(row, "fast_path_design"));
     // Re-traced with a fresh seed, the target reflector is far closer to its target than the
     // start (the noise floor against the ceiling), and no design beats the floor beyond the
     // noise. (A design this short is not always better than the start re-traced: the fast

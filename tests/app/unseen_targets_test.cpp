@@ -6,7 +6,11 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "geometry/resolution.h"
 #include "geometry/symmetry_map.h"
+#include "optimize/design.h"
+#include "optimize/objective.h"
+#include "simulation/optical_set.h"
 #include "test_support.h"
 
 using namespace reflector;
@@ -150,4 +154,73 @@ TEST_CASE("an unseen target's problem file loads from its own directory and samp
     CHECK(surface.heights()[i] == doctest::Approx(target.heights[i]).epsilon(1e-9));
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the fast path from a design to its target reflector ends at 0 and reads the search's own model") {
+  const std::filesystem::path circle = sourceDir() / "assets" / "problems" / "circle.json";
+  const nlohmann::json json = portableProblemJson(circle, LatticeSize{16, 16});
+  const UnseenTarget target = makeUnseenTarget(parsed(json, circle), 1);
+  // The target's own problem file, as `experiment unseen` writes it and `reflector design` reads it.
+  const std::filesystem::path dir = freshTempDir("basin_path");
+  const Problem problem = loadProblem(writeUnseenProblem(json, parsed(json, circle), target, dir, "target-1"));
+  // The design: another target on a coarser lattice, resampled onto the target's.
+  const Problem coarse = parsed(portableProblemJson(circle, LatticeSize{8, 8}), circle);
+  const UnseenTarget start = makeUnseenTarget(coarse, 2);
+  const BasinPath path = basinPath(problem, target, start.lattice, start.heights, 4);
+  REQUIRE(path.errors.size() == 5);
+  // Its start is the design's error as `reflector design --method fast` measures it: the fast
+  // evaluator against the fast far field of the target reflector.
+  const CGammaMatrix fastTarget = targetDistribution(problem, targetGridFromProblem(problem), 0, SimulationMethod::Fast);
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.method = SimulationMethod::Fast;
+  const Lamp lamp = lampFromProblem(problem);
+  Evaluator evaluator(lamp, materialFromProblem(problem), fastTarget, problem.caseHeightMm,
+                      designEvaluatorOptions(problem, settings, lamp));
+  evaluator.setLattice(target.lattice);
+  std::vector<double> design = resampleHeights(start.lattice, start.heights, target.lattice);
+  for (std::size_t i = 0; i < design.size(); ++i) {
+    if (target.lattice.isFree(i)) design[i] = std::clamp(design[i], 0.0, problem.caseHeightMm);
+  }
+  const Evaluation atDesign = evaluator.evaluateHeights(design, 0, 1);
+  CHECK(atDesign.penalty == 0.0);
+  CAPTURE(atDesign.error2);
+  CHECK(path.errors.front() == doctest::Approx(atDesign.errorUsed).epsilon(1e-9));
+  std::vector<double> half(design.size());
+  for (std::size_t i = 0; i < half.size(); ++i) half[i] = 0.5 * (design[i] + target.heights[i]);
+  CHECK(path.errors[2] == doctest::Approx(evaluator.evaluateHeights(half, 0, 1).errorUsed).epsilon(1e-9));
+  CHECK(path.errors.front() > 10.0);
+  CHECK(path.errors.back() < 1e-6 * path.errors.front());
+  CHECK(path.peak() >= path.errors.front());
+  CHECK(path.rise() == doctest::Approx(path.peak() / path.errors.front() - 1.0));
+  CHECK_THROWS_AS(basinPath(problem, target, start.lattice, start.heights, 0), std::invalid_argument);
+  CHECK_THROWS_AS(basinPath(problem, target, target.lattice, start.heights), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("on the fast path a design near its saw-tooth target falls all the way and another saw-tooth lies behind a barrier") {
+  // The 64 × 64 circle with bounces: saw-tooth targets (a bump per profile knot, 2.4 mm apart).
+  const std::filesystem::path circle = sourceDir() / "assets" / "problems" / "circle.json";
+  nlohmann::json json = portableProblemJson(circle, std::nullopt);
+  json["simulation"]["fast_bounces"] = 4;
+  const Problem problem = parsed(json, circle);
+  const UnseenTarget target = makeUnseenTarget(problem, 1), other = makeUnseenTarget(problem, 2);
+  std::vector<double> near = target.heights;
+  for (std::size_t i = 0; i < near.size(); ++i) {
+    if (target.lattice.isFree(i)) near[i] = std::min(near[i] + 0.3, problem.caseHeightMm);
+  }
+  const BasinPath close = basinPath(problem, target, target.lattice, near);
+  const BasinPath far = basinPath(problem, target, other.lattice, other.heights);
+  auto text = [](const BasinPath& path) {
+    std::string t;
+    for (double e : path.errors) t += std::to_string(e) + " ";
+    return t;
+  };
+  MESSAGE("near: ", text(close));
+  MESSAGE("other: ", text(far));
+  // 0.3 mm above the target: the path never rises above the design's error (it wiggles on the
+  // way down: measured 12.1, 10.8, 10.0, 8.6, 8.0, 7.6, 8.0, 7.6, 6.5, 2.4, 0).
+  CHECK(close.rise() == 0.0);
+  CHECK(close.errors[5] < close.errors.front());
+  // Another target's saw-tooth (measured 116.5, rising to 152.2 at t = 0.4).
+  CHECK(far.rise() > kBasinBarrierRise);
 }
