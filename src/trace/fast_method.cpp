@@ -57,7 +57,7 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   chooseEmitters();
   if (options_.bounces > 0) {
     occlusionScene();  // the reflected rays' scene
-    computeVertexLight();
+    if (options_.visibilityLatticeDeg > 0.0) computeVertexLight();  // (only the coarser split reads it)
   }
   // Per cell: the unoccluded flux (fine midpoint grid) and the occlusion rays (coarse grid).
   const int n = options_.directSamples, m = options_.occlusionSamples;
@@ -169,7 +169,7 @@ void FastSimulator::updatePositions(const std::vector<float>& positions) {
   computeDirect();
   if (options_.bounces > 0) {
     occlusionScene();  // evaluate() casts the reflected rays into it
-    computeVertexLight();
+    if (options_.visibilityLatticeDeg > 0.0) computeVertexLight();
   }
 }
 
