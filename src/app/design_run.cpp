@@ -136,6 +136,13 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   Lattice bestLattice = *settings.startLattice;
   std::vector<double> bestHeights = settings.startHeights;
   const std::uint64_t seedBase = spec.seed + 2000003;
+  // Under optimizer.max_rays every trace of the rounds (the start's and each round's closing
+  // one, spec.raysMax rays each) must fit in what is left of it.
+  auto raysLeft = [&] { return spec.maxRays == 0 || stage.correctionRays + spec.raysMax <= spec.maxRays; };
+  if (!raysLeft()) {
+    stage.correctionsFinish = "ray budget spent after 0 of " + std::to_string(rounds) + " correction rounds";
+    return;
+  }
   traced.setLattice(bestLattice);
   const auto traceBegin = std::chrono::steady_clock::now();
   Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, seedBase);
@@ -146,6 +153,10 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   for (int round = 1; round <= rounds; ++round) {
     if (stopSignalReceived()) {
       why = "stopped";
+      break;
+    }
+    if (!raysLeft()) {
+      why = "ray budget spent";
       break;
     }
     const auto roundBegin = std::chrono::steady_clock::now();

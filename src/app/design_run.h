@@ -62,7 +62,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // of model correction (output space mapping); the fast stage has 1 − K/8 of max_seconds, at
 // least a quarter: the tracer measures the current design x at rays.max rays (a seed per
 // round), and the fast method searches again from x, for an equal share of what is left less
-// one trace (unlimited: until it ends by itself), against the corrected target
+// one trace (unlimited: until it ends by itself; under max_rays the rounds stop where their next
+// trace would pass it), against the corrected target
 // T − (F_trace(x) − F_fast(x)): at x the fast error against it is the traced error (with
 // simulation.fast_rotational_average its C average), so the fast search's gains are gains in
 // what the tracer sees as far as the fast method's own error changes slowly with the shape. The

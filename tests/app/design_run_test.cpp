@@ -231,6 +231,33 @@ TEST_CASE("correction rounds share the clock: the fast stage 1 - K/8 of it, each
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("correction rounds stop where their next trace would pass max_rays") {
+  const std::filesystem::path dir = test::freshTempDir("correction_rays");
+  // Every trace of the rounds is rays.max = 200 000 rays: the start's, then one per round.
+  const Problem problem = glossyFileProblem(
+      R"({"algorithm": "continuation", "trace_corrections": 3, "rays": {"start": 2000, "max": 200000}, "max_rays": 500000})",
+      dir);
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.threads = 2;
+  settings.optimizer.maxSeconds = 3.0;
+  std::optional<FastStage> stage = runFastStage(problem, settings);
+  REQUIRE(stage.has_value());
+  CHECK(stage->corrections.size() == 1);  // 200 000 + 200 000; a third trace would make 600 000
+  CHECK(stage->correctionRays == 400000);
+  CHECK(stage->correctionsFinish == "ray budget spent after 1 of 3 correction rounds");
+  // A budget below one trace: no round, the fast stage's design as it was.
+  DesignSettings tight = designSettingsFromProblem(problem);
+  tight.threads = 2;
+  tight.optimizer.maxSeconds = 1.0;
+  tight.optimizer.maxRays = 100000;
+  std::optional<FastStage> none = runFastStage(problem, tight);
+  REQUIRE(none.has_value());
+  CHECK(none->corrections.empty());
+  CHECK(none->correctionRays == 0);
+  CHECK(none->correctionsFinish == "ray budget spent after 0 of 3 correction rounds");
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("with the rotational average the corrected target holds the C-averaged traced error at the design") {
   // The rounds take F_fast(x) from the search's own evaluator options: one triangle per orbit
   // and C averages. Against the corrected target, averaged over C as that evaluator keeps it,
