@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 
+#include "core/rng.h"
 #include "simulation/optical_set.h"
 
 namespace reflector {
@@ -102,6 +103,11 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 
+std::uint64_t correctionSeed(std::uint64_t runSeed, int round, CorrectionSeed kind) {
+  const std::uint64_t stream = kind == CorrectionSeed::Trace ? 0x7472616365ull : 0x736561726368ull;  // "trace", "search"
+  return splitMix64(splitMix64(runSeed ^ stream) + static_cast<std::uint64_t>(round));
+}
+
 CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& traced, const CGammaMatrix& modelled) {
   if (!traced.sameGrid(target) || !modelled.sameGrid(target)) {
     throw std::invalid_argument("correctedTarget: far fields on another grid than the target's");
@@ -135,7 +141,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   Evaluator model(lamp, material, target, problem.caseHeightMm, designEvaluatorOptions(problem, fast, lamp));
   Lattice bestLattice = *settings.startLattice;
   std::vector<double> bestHeights = settings.startHeights;
-  const std::uint64_t seedBase = spec.seed + 2000003;
+  auto roundSeed = [&](int round, CorrectionSeed kind) { return correctionSeed(spec.seed, round, kind); };
   // Under optimizer.max_rays every trace of the rounds (the start's and each round's closing
   // one, spec.raysMax rays each) must fit in what is left of it.
   auto raysLeft = [&] { return spec.maxRays == 0 || stage.correctionRays + spec.raysMax <= spec.maxRays; };
@@ -145,7 +151,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   }
   traced.setLattice(bestLattice);
   const auto traceBegin = std::chrono::steady_clock::now();
-  Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, seedBase);
+  Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, roundSeed(0, CorrectionSeed::Trace));
   const double traceSeconds = secondsSince(traceBegin);  // what each round's closing trace takes
   stage.correctionRays += best.rays;
   int done = 0;
@@ -175,7 +181,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     CGammaMatrix corrected = correctedTarget(target, best.farField, modelled.farField);
     DesignSettings roundSettings = fast;
     roundSettings.optimizer.maxSeconds = slice;
-    roundSettings.optimizer.seed = spec.seed + static_cast<std::uint64_t>(round);
+    roundSettings.optimizer.seed = roundSeed(round, CorrectionSeed::Search);
     roundSettings.startLattice = bestLattice;
     roundSettings.startHeights = bestHeights;
     roundSettings.startPlain = true;
@@ -185,7 +191,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
     const Lattice lattice = designer.lattice();
     traced.setLattice(lattice);
-    Evaluation after = traced.evaluateHeights(heights, spec.raysMax, seedBase + static_cast<std::uint64_t>(round));
+    Evaluation after = traced.evaluateHeights(heights, spec.raysMax, roundSeed(round, CorrectionSeed::Trace));
     stage.correctionRays += after.rays;
     CorrectionRound record;
     record.tracedBefore = best.errorUsed;

@@ -6,6 +6,7 @@
 // a StopSignalGuard lives.
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -61,7 +62,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // With optimizer.trace_corrections K > 0 (which implies two_stage) the traced stage is K rounds
 // of model correction (output space mapping); the fast stage has 1 − K/8 of max_seconds, at
 // least a quarter: the tracer measures the current design x at rays.max rays (a seed per
-// round), and the fast method searches again from x, for an equal share of what is left less
+// round, hashed from the run's seed), and the fast method searches again from x (a search seed
+// per round likewise), for an equal share of what is left less
 // one trace (unlimited: until it ends by itself; under max_rays the rounds stop where their next
 // trace would pass it), against the corrected target
 // T − (F_trace(x) − F_fast(x)): at x the fast error against it is the traced error (with
@@ -71,6 +73,12 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // the best traced design is the traced stage's start, which then only measures it (no
 // checkpoint: such a run cannot be resumed).
 //
+// A correction round's seeds: its trace's (round 0: the start's) and its fast search's, hashed
+// from the run's seed (optimizer.seed) and the round, so that runs with neighbouring seeds share
+// none.
+enum class CorrectionSeed { Trace, Search };
+std::uint64_t correctionSeed(std::uint64_t runSeed, int round, CorrectionSeed kind);
+
 // The corrected target of a round: target − (traced − modelled), cell by cell (values may be
 // negative). Throws std::invalid_argument unless all three share one grid.
 CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& traced, const CGammaMatrix& modelled);

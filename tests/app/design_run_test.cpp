@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 
 #include "photometry/photometric_io.h"
@@ -229,6 +230,17 @@ TEST_CASE("correction rounds share the clock: the fast stage 1 - K/8 of it, each
   CHECK(stage->wallSeconds <= 4.0 + 1.0);
   CHECK(stage->correctionsFinish == "2 correction rounds done");
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("correction rounds' seeds differ between runs with neighbouring seeds, between rounds and between uses") {
+  std::set<std::uint64_t> seen;
+  for (std::uint64_t run = 0; run <= 20; ++run) {
+    for (int round = 0; round <= 8; ++round) {
+      CHECK(seen.insert(correctionSeed(run, round, CorrectionSeed::Trace)).second);
+      CHECK(seen.insert(correctionSeed(run, round, CorrectionSeed::Search)).second);
+    }
+  }
+  CHECK(correctionSeed(7, 3, CorrectionSeed::Trace) == correctionSeed(7, 3, CorrectionSeed::Trace));
 }
 
 TEST_CASE("correction rounds stop where their next trace would pass max_rays") {
