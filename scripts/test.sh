@@ -12,7 +12,9 @@ bash scripts/install-deps.sh
 
 echo "== Release build and tests"
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure --parallel "$jobs"
+release_log=$(mktemp)
+trap 'rm -f "$release_log"' EXIT
+ctest --test-dir build --output-on-failure --parallel "$jobs" | tee "$release_log"
 
 echo "== AddressSanitizer + UBSan build (clang-14) and tests"
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -28,5 +30,5 @@ if [ "$fuzz_seconds" -gt 0 ]; then
 fi
 
 echo "== all tests done in $((SECONDS - start))s"
-# Repeat the Release summary last so the closing line counts every test.
-ctest --test-dir build --parallel "$jobs" | tail -3
+# The Release summary again last, so that the closing line counts every test.
+grep -A2 "tests passed" "$release_log"
