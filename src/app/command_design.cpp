@@ -15,6 +15,7 @@
 #include "app/cli.h"
 #include "app/embedded_problem.h"
 #include "app/design_run.h"
+#include "app/mesh_summary.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -286,6 +287,12 @@ void runDesign(const DesignOptions& options) {
       report["fast_stage"]["correction_rays"] = fastStage->correctionRays;
     }
   }
+  // What a maker asks of the shape: how much steeper and larger it is than its border's plane.
+  const nlohmann::ordered_json shape = meshSummaryJson("reflector.obj", surface.mesh(), problem.caseHeightMm);
+  report["surface"] = {{"area_mm2", shape["area_mm2"]},
+                       {"projected_area_mm2", shape["projected_area_mm2"]},
+                       {"slope_deg", shape["slope_deg"]},
+                       {"steep_area_share", shape["steep_area_share"]}};
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
   writeFileAtomic(dir / "report.json", report.dump(2) + "\n");
@@ -297,6 +304,10 @@ void runDesign(const DesignOptions& options) {
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
               << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
               << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
+    std::cout << "surface    slopes up to " << number(shape["slope_deg"]["max"].get<double>(), "%.3g") << " deg (area mean "
+              << number(shape["slope_deg"]["area_mean"].get<double>(), "%.3g") << "), "
+              << number(100.0 * shape["steep_area_share"]["over_80_deg"].get<double>(), "%.3g")
+              << " % of the area steeper than 80 deg\n";
     if (measurement.keptStart) {
       std::cout << "kept       the fast stage's design: at the final accuracy it beats the traced stage's\n";
     }

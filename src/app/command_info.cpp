@@ -17,7 +17,7 @@
 namespace reflector {
 
 void addInfoCommand(CLI::App& app) {
-  auto* command = app.add_subcommand("info", "Print the facts of a photometric file (.ies, .ldt, .cgamma)");
+  auto* command = app.add_subcommand("info", "Print the facts of a photometric file (.ies, .ldt, .cgamma) or a mesh (.obj, .ply, .stl)");
   command->footer(
       "Example:\n  reflector info lamp.ies\n  reflector info luminaire.ldt --json\n\n"
       "Reports format and version, angle counts and ranges, symmetry, lamp lumens and multiplier\n"
@@ -25,7 +25,7 @@ void addInfoCommand(CLI::App& app) {
       "downward / upward split. Conventions: gamma 0 = nadir (-z), C 0 = +x, C 90 = +y.");
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  command->add_option("FILE", *path, "Photometric file")->required();
+  command->add_option("FILE", *path, "Photometric file or mesh")->required();
   command->add_flag("--json", *json, "Print JSON instead of text");
   auto caseHeight = std::make_shared<double>(0.0);
   command->add_option("--case-height", *caseHeight, "Meshes: count vertices above this height (mm)")->check(CLI::PositiveNumber);

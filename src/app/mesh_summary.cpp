@@ -6,6 +6,8 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "core/math.h"
+
 namespace reflector {
 
 namespace {
@@ -50,6 +52,26 @@ nlohmann::ordered_json meshSummaryJson(const std::string& file, const TriangleMe
     else if (z > 0.0) ++up;
   }
   j["normals"] = {{"down", down}, {"up", up}};
+
+  // Slopes: each face's inclination from the horizontal, acos |n_z| (0° flat, 90° a vertical
+  // wall). Spinning and hydroforming a mirror need walls short of vertical; the area share of
+  // steep faces says how much of the surface a tool would have to reach at a grazing angle.
+  double steepest = 0.0, weighted = 0.0, total = 0.0, over60 = 0.0, over80 = 0.0;
+  for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+    const auto [a, b, c] = mesh.triangle(f);
+    const Vec3 cross = glm::cross(mesh.position(b) - mesh.position(a), mesh.position(c) - mesh.position(a));
+    const double twiceArea = glm::length(cross), area = 0.5 * twiceArea;
+    if (!(twiceArea > 0.0)) continue;  // a degenerate face has no normal
+    const double slope = degrees(std::acos(std::min(1.0, std::abs(cross.z) / twiceArea)));
+    steepest = std::max(steepest, slope);
+    weighted += slope * area;
+    total += area;
+    if (slope > 60.0) over60 += area;
+    if (slope > 80.0) over80 += area;
+  }
+  j["slope_deg"] = {{"max", steepest}, {"area_mean", total > 0.0 ? weighted / total : 0.0}};
+  j["steep_area_share"] = {{"over_60_deg", total > 0.0 ? over60 / total : 0.0},
+                           {"over_80_deg", total > 0.0 ? over80 / total : 0.0}};
 
   // Constraints 2 and 3 of the paper: the boundary at z = 0, heights in [0, case height].
   std::size_t belowZero = 0, aboveCase = 0, offPlane = 0;
@@ -99,6 +121,12 @@ std::string meshSummaryText(const nlohmann::ordered_json& j) {
       << j["degenerate_faces"].get<std::size_t>() << " degenerate faces\n";
   out << "normals:         " << j["normals"]["down"].get<std::size_t>() << " down (towards a lamp below), "
       << j["normals"]["up"].get<std::size_t>() << " up\n";
+  char slopes[200];
+  std::snprintf(slopes, sizeof slopes, "max %.3g°, area-weighted mean %.3g°; %.3g %% of the area steeper than 60°, %.3g %% than 80°",
+                j["slope_deg"]["max"].get<double>(), j["slope_deg"]["area_mean"].get<double>(),
+                100.0 * j["steep_area_share"]["over_60_deg"].get<double>(),
+                100.0 * j["steep_area_share"]["over_80_deg"].get<double>());
+  out << "slopes:          " << slopes << "\n";
   const auto& c = j["constraints"];
   out << "constraints:     " << c["below_zero"].get<std::size_t>() << " vertices below z = 0";
   if (c.contains("above_case")) {

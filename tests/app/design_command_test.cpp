@@ -58,6 +58,21 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   // The written reflector is a valid mesh for `simulate`.
   CHECK(runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "out" / "heights.csv") +
                      " --method fast --out " + quoted(dir / "check.cgamma")).exitCode == 0);
+  // report.json's surface block is what `info` reads from the written OBJ (to its float rounding).
+  CommandResult info = runReflector("info --json " + quoted(dir / "out" / "reflector.obj"));
+  REQUIRE(info.exitCode == 0);
+  auto mesh = nlohmann::json::parse(info.output);
+  const auto& surface = report["surface"];
+  CHECK(surface["area_mm2"].get<double>() == doctest::Approx(mesh["area_mm2"].get<double>()).epsilon(1e-5));
+  CHECK(surface["area_mm2"].get<double>() >= surface["projected_area_mm2"].get<double>());
+  CHECK(surface["projected_area_mm2"].get<double>() == doctest::Approx(200.0 * 100.0).epsilon(1e-6));
+  for (const char* key : {"max", "area_mean"}) {
+    CAPTURE(key);
+    CHECK(surface["slope_deg"][key].get<double>() == doctest::Approx(mesh["slope_deg"][key].get<double>()).epsilon(1e-4));
+  }
+  CHECK(surface["slope_deg"]["max"].get<double>() > 0.0);
+  CHECK(surface["slope_deg"]["max"].get<double>() < 90.0);
+  CHECK(result.output.find("surface    slopes up to ") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,0 +1,65 @@
+#include "app/mesh_summary.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "core/math.h"
+
+using namespace reflector;
+
+namespace {
+
+// A cone of n fan triangles about the apex (0, 0, height) over the circle of radius r at z = 0.
+TriangleMesh cone(int n, double r, double height) {
+  std::vector<Vec3> positions{Vec3(0.0, 0.0, height)};
+  std::vector<std::array<unsigned, 3>> triangles;
+  for (int k = 0; k < n; ++k) {
+    const double angle = 2.0 * kPi * k / n;
+    positions.emplace_back(r * std::cos(angle), r * std::sin(angle), 0.0);
+    triangles.push_back({0u, static_cast<unsigned>(1 + k), static_cast<unsigned>(1 + (k + 1) % n)});
+  }
+  return TriangleMesh::fromArrays(positions, triangles);
+}
+
+}  // namespace
+
+TEST_CASE("the mesh summary's slopes are a cone's facets' and a flat plate's 0") {
+  // Each fan face is a plane through the apex and a chord at distance r cos(π / n) from the axis.
+  const int n = 12;
+  const double r = 80.0, height = 40.0;
+  const double facet = degrees(std::atan(height / (r * std::cos(kPi / n))));
+  const auto summary = meshSummaryJson("cone", cone(n, r, height));
+  CHECK(summary["slope_deg"]["max"].get<double>() == doctest::Approx(facet).epsilon(1e-12));
+  CHECK(summary["slope_deg"]["area_mean"].get<double>() == doctest::Approx(facet).epsilon(1e-12));
+  CHECK(summary["steep_area_share"]["over_60_deg"].get<double>() == 0.0);
+
+  const auto flat = meshSummaryJson("plate", cone(n, r, 0.0));
+  CHECK(flat["slope_deg"]["max"].get<double>() == 0.0);
+  CHECK(flat["slope_deg"]["area_mean"].get<double>() == 0.0);
+
+  // Steeper than 80° (atan(12) = 85.2° at the chord): every face counts in both shares.
+  const auto steep = meshSummaryJson("spike", cone(n, 10.0, 120.0));
+  CHECK(steep["slope_deg"]["max"].get<double>() > 80.0);
+  CHECK(steep["steep_area_share"]["over_60_deg"].get<double>() == doctest::Approx(1.0));
+  CHECK(steep["steep_area_share"]["over_80_deg"].get<double>() == doctest::Approx(1.0));
+  CHECK(meshSummaryText(steep).find("100 % of the area steeper than 60°") != std::string::npos);
+}
+
+TEST_CASE("the area-weighted slope and the steep shares weigh each face by its area") {
+  // Two faces of 50 mm² each: one flat, one a wall tilted 75° from the horizontal.
+  const double tilt = radians(75.0), depth = 10.0, width = 10.0;
+  std::vector<Vec3> positions{Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(0, 10, 0),
+                              Vec3(20, 0, 0), Vec3(20, width, 0),
+                              Vec3(20 + depth * std::cos(tilt), 0, depth * std::sin(tilt))};
+  std::vector<std::array<unsigned, 3>> triangles{{0, 1, 2}, {3, 4, 5}};
+  const TriangleMesh mesh = TriangleMesh::fromArrays(positions, triangles);
+  const auto summary = meshSummaryJson("two faces", mesh);
+  const double flatArea = 50.0, wallArea = 0.5 * width * depth;
+  CHECK(summary["slope_deg"]["max"].get<double>() == doctest::Approx(75.0).epsilon(1e-12));
+  CHECK(summary["slope_deg"]["area_mean"].get<double>() ==
+        doctest::Approx(75.0 * wallArea / (flatArea + wallArea)).epsilon(1e-12));
+  CHECK(summary["steep_area_share"]["over_60_deg"].get<double>() ==
+        doctest::Approx(wallArea / (flatArea + wallArea)).epsilon(1e-12));
+  CHECK(summary["steep_area_share"]["over_80_deg"].get<double>() == 0.0);
+}
