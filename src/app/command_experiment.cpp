@@ -44,6 +44,7 @@ struct ExperimentOptions {
   std::string problem;             // unseen: the base problem (default: problems/coarse/paper-A.json)
   std::string lattice;             // unseen: NXxNY, the base problem's finest lattice replaced
   std::string bumpLattice;         // unseen: NXxNY, the lattice the bumps are drawn on (UnseenRecipe)
+  double manufacturingMm = 0.5;    // unseen: σ of the target reflector as manufactured (manufacturedHeights)
   std::string method = "fast";     // unseen: the design runs' method
   std::string optimizer;           // unseen: the design runs' algorithm (default: the problem's)
   int targets = 10, seeds = 3;     // unseen
@@ -535,6 +536,7 @@ void runOptimizers(const ExperimentOptions& options) {
 // ---- Unseen targets: reachable distributions the optimizer has never seen ----
 
 constexpr std::uint64_t kCheckSeed = 99;  // the re-check's tracer seed (another when the target's)
+constexpr int kManufacturedCopies = 4;  // copies of each target as manufactured (--manufacturing-mm), traced alike
 
 LatticeSize parseLatticeOption(const std::string& text, const std::string& option = "--lattice") {
   const std::size_t x = text.find_first_of("xX");
@@ -629,12 +631,14 @@ void runUnseen(const ExperimentOptions& options) {
   Table table;
   table.csvHeader = {"target", "lower_mm", "bump_mm", "seed", "initial", "final", "relative", "reached", "seconds",
                      "evaluations", "finish_reason", "traced_start", "traced_start_bar", "traced_design",
-                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative",
-                     "fast_path_design", "fast_path_peak", "fast_path", "problem", "design_obj"};
+                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative", "manufacturing_mm",
+                     "traced_manufactured", "traced_manufactured_bar", "fast_path_design", "fast_path_peak", "fast_path",
+                     "problem", "design_obj"};
   table.markdownHeader = {"target", "lower, bump (mm)", "seed", "initial", "final", "relative", "seconds",
-                          "finished", "traced: start", "design", "target reflector", "design / start",
+                          "finished", "traced: start", "design", "target reflector",
+                          "target as made, σ " + number(options.manufacturingMm, "%g") + " mm", "design / start",
                           "fast path to the target: design, peak"};
-  std::size_t done = 0, reached = 0, withinNoise = 0, behindBarrier = 0;
+  std::size_t done = 0, reached = 0, withinNoise = 0, withinManufactured = 0, behindBarrier = 0;
   std::vector<double> reachedSeconds;
   const std::size_t total = static_cast<std::size_t>(options.targets) * static_cast<std::size_t>(options.seeds);
   for (int index = 1; index <= options.targets && !stopSignalReceived(); ++index) {
@@ -663,6 +667,30 @@ void runUnseen(const ExperimentOptions& options) {
         traced(surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings).mesh());
     const Error2WithBar startCheck =
         traced(surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings).mesh());
+    // The target reflector as manufactured (σ --manufacturing-mm), kManufacturedCopies copies traced
+    // alike: their mean Error_2, its bar the copies' standard error and their mean Monte Carlo bar
+    // in quadrature.
+    Error2WithBar manufacturedCheck;
+    {
+      // A form error: drawn on the start lattice doubled once (at most the target's).
+      const LatticeSize start = startLatticeSize(problem), finestSize = targetLatticeSize(problem);
+      const LatticeSize deviations{std::min(2 * start.nx, finestSize.nx), std::min(2 * start.ny, finestSize.ny)};
+      std::vector<double> errors;
+      double monteCarloBar = 0;
+      for (int draw = 1; draw <= kManufacturedCopies; ++draw) {
+        ReflectorSurface copy(target.lattice);
+        copy.setHeights(
+            manufacturedHeights(problem, target, options.manufacturingMm, static_cast<std::uint64_t>(draw), deviations));
+        const Error2WithBar e = traced(copy.mesh());
+        errors.push_back(e.error2);
+        monteCarloBar += e.error2Bar / kManufacturedCopies;
+      }
+      double mean = 0, spread = 0;
+      for (double e : errors) mean += e / kManufacturedCopies;
+      for (double e : errors) spread += (e - mean) * (e - mean) / (kManufacturedCopies - 1);
+      manufacturedCheck.error2 = mean;
+      manufacturedCheck.error2Bar = std::hypot(std::sqrt(spread / kManufacturedCopies), monteCarloBar);
+    }
 
     for (int seed = 1; seed <= options.seeds && !stopSignalReceived(); ++seed) {
       DesignSettings settings = designSettingsFromProblem(problem);
@@ -689,6 +717,10 @@ void runUnseen(const ExperimentOptions& options) {
       if (designCheck.error2 <= targetCheck.error2 + 3 * std::hypot(designCheck.error2Bar, targetCheck.error2Bar)) {
         ++withinNoise;
       }
+      // As close as the target reflector as manufactured, within three combined bars.
+      if (designCheck.error2 <= manufacturedCheck.error2 + 3 * std::hypot(designCheck.error2Bar, manufacturedCheck.error2Bar)) {
+        ++withinManufactured;
+      }
       const double tracedRelative = startCheck.error2 > 0 ? designCheck.error2 / startCheck.error2 : 0.0;
       // Which basin the design lies in, seen by the search's own fast model.
       const BasinPath path = basinPath(problem, target, m.lattice, m.heights);
@@ -701,14 +733,16 @@ void runUnseen(const ExperimentOptions& options) {
            hit ? "1" : "0", csvNumber(s.seconds), std::to_string(s.evaluations), s.finishReason,
            csvNumber(startCheck.error2), csvNumber(startCheck.error2Bar), csvNumber(designCheck.error2),
            csvNumber(designCheck.error2Bar), csvNumber(targetCheck.error2), csvNumber(targetCheck.error2Bar),
-           csvNumber(tracedRelative), csvNumber(path.errors.front()), csvNumber(path.peak()), pathText,
+           csvNumber(tracedRelative), csvNumber(options.manufacturingMm), csvNumber(manufacturedCheck.error2),
+           csvNumber(manufacturedCheck.error2Bar), csvNumber(path.errors.front()), csvNumber(path.peak()), pathText,
            problemPath.string(), obj.string()});
       table.markdownRows.push_back(
           {std::to_string(index), number(target.lowerMm, "%.1f") + ", ±" + number(target.bumpMm, "%.1f"),
            std::to_string(seed), number(m.initial.errorUsed), number(m.final.errorUsed),
            number(relative(m.final, m.initial), "%.2g"), number(s.seconds, "%.1f"), s.finishReason,
            withBar(startCheck.error2, startCheck.error2Bar), withBar(designCheck.error2, designCheck.error2Bar),
-           withBar(targetCheck.error2, targetCheck.error2Bar), number(tracedRelative, "%.3f"),
+           withBar(targetCheck.error2, targetCheck.error2Bar), withBar(manufacturedCheck.error2, manufacturedCheck.error2Bar),
+           number(tracedRelative, "%.3f"),
            number(path.errors.front()) + ", " + number(path.peak()) +
                (path.rise() > kBasinBarrierRise ? " (barrier)" : "")});
     }
@@ -721,7 +755,9 @@ void runUnseen(const ExperimentOptions& options) {
             << " s, median " << number(reachedSeconds[reachedSeconds.size() / 2], "%.1f") << " s)";
   }
   summary << "; re-traced, " << withinNoise << " of " << done
-          << " designs are within three bars of the target reflector's own error; " << behindBarrier << " of " << done
+          << " designs are within three bars of the target reflector's own error and " << withinManufactured << " of "
+          << done << " within three bars of the target reflector as made (a form error of σ "
+          << number(options.manufacturingMm, "%g") << " mm); " << behindBarrier << " of " << done
           << " lie behind a barrier (the fast path to the target rises more than "
           << number(100 * kBasinBarrierRise, "%g") << " % above their own fast error).**\n\n";
   const std::string algorithmName =
@@ -748,7 +784,13 @@ void runUnseen(const ExperimentOptions& options) {
                  "target reflector). The traced columns re-check every design afterwards: its OBJ written, read back "
                  "and traced with the target's ray count under seed " + std::to_string(kCheckSeed) +
                  ", which neither the target nor the runs used, against the traced target; the target reflector "
-                 "traced alike is the noise floor (the target's own Monte Carlo noise), the start the ceiling. The fast "
+                 "traced alike is the noise floor (the target's own Monte Carlo noise), the start the ceiling. The "
+                 "target reflector as made (σ " + number(options.manufacturingMm, "%g") + " mm) is " +
+                 std::to_string(kManufacturedCopies) + " copies of it with a smooth form error: every parameter of the start "
+                 "lattice doubled moved by " + number(options.manufacturingMm, "%g") +
+                 " mm × a seeded normal deviate and interpolated onto the target's lattice as the optimizer resamples, "
+                 "traced alike: their mean and its bar (the draws' standard error and their Monte Carlo bar), the "
+                 "level a manufactured copy of the target reaches. The fast "
                  "path asks which basin the design lies in: the fast method (the problem's simulation block, as the "
                  "search evaluates) against the fast far field of the target reflector, at the heights "
                  "(1 − t) · design + t · target for t = 0, 0.1, …, 1 (the CSV lists them; it ends at 0). A peak above "
@@ -818,6 +860,9 @@ void addExperimentCommand(CLI::App& app) {
   command->add_option("--lattice", options->lattice, "unseen: NXxNY, the finest lattice instead of the problem's");
   command->add_option("--bump-lattice", options->bumpLattice,
                       "unseen: NXxNY, draw the bumps on this coarser lattice and interpolate them (smooth targets)");
+  command->add_option("--manufacturing-mm", options->manufacturingMm,
+                      "unseen: sigma (mm) of the target reflector as manufactured, its copies traced beside it (default 0.5)")
+      ->check(CLI::Range(0.0, 100.0));
   command->add_option("--method", options->method, "unseen: fast (default) or trace");
   command->add_option("--optimizer", options->optimizer, "unseen: the algorithm (default: the problem's optimizer block)");
   command->add_flag("--quiet", options->quiet, "No progress output");
@@ -825,7 +870,8 @@ void addExperimentCommand(CLI::App& app) {
     ExperimentOptions run = *options;
     run.commandLine = "reflector experiment " + run.table + " --out " + run.out;
     for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale", "--problem",
-                             "--targets", "--seeds", "--lattice", "--method", "--optimizer"}) {
+                             "--targets", "--seeds", "--lattice", "--bump-lattice", "--manufacturing-mm", "--method",
+                             "--optimizer"}) {
       auto* option = command->get_option(name);
       if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + option->as<std::string>();
     }

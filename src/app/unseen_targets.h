@@ -62,6 +62,20 @@ std::filesystem::path writeUnseenProblem(const nlohmann::json& base, const Probl
                                          const UnseenTarget& target, const std::filesystem::path& dir,
                                          const std::string& name);
 
+// The target reflector as manufactured to a tolerance: a form error drawn per parameter of the
+// deviation lattice (of the target's border; the target's own lattice or a coarser one), each
+// sigmaMm × a normal deviate, interpolated onto the target's lattice as the optimizer resamples
+// (resampleHeights, then symmetrized), added to the target's heights and clamped into the case
+// like the target. Per parameter of the target's own lattice the error is a tooth at every knot
+// (on a fine lattice a rough finish, its slope errors up to σ√2 per knot spacing); drawn
+// coarser it is a smooth form error, what spinning or hydroforming leaves. Seeded by draw (its
+// own stream); sigmaMm 0 gives the target's heights exactly. How far such copies' far fields lie
+// from the target says how much of it a manufactured reflector could reproduce at all.
+// Throws std::invalid_argument on a negative or non-finite sigmaMm or a deviation lattice finer
+// than the target's.
+std::vector<double> manufacturedHeights(const Problem& problem, const UnseenTarget& target, double sigmaMm,
+                                        std::uint64_t draw, LatticeSize deviationLattice);
+
 // The straight path in heights from a design to the target reflector, judged by the fast
 // method as the problem's simulation block sets it up for a design's search
 // (designEvaluatorOptions) against the fast far field of the target reflector, so that it ends

@@ -224,7 +224,7 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   CHECK(runReflector("experiment table1 --out " + quoted(dir) + " --ray-scale 0").exitCode == 2);
   CHECK(runReflector("experiment table1").exitCode == 2);  // --out is required
   for (const char* option : {"--lattice 4y8", "--lattice 0x8", "--lattice 3x8", "--bump-lattice 2y4", "--bump-lattice 8x16",
-                             "--method slow", "--optimizer best", "--targets 0", "--seeds 0"}) {
+                             "--method slow", "--optimizer best", "--targets 0", "--seeds 0", "--manufacturing-mm -1"}) {
     CAPTURE(option);
     CommandResult unseen = runReflector("experiment unseen --out " + quoted(dir) + " " + option);
     CHECK(unseen.exitCode == 2);
@@ -253,9 +253,11 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
   REQUIRE(csv.rows.size() == 2);
   checkFinite(csv, {"initial", "final", "relative", "seconds", "traced_start", "traced_start_bar", "traced_design",
                     "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative",
-                    "fast_path_design", "fast_path_peak"});
+                    "traced_manufactured", "traced_manufactured_bar", "fast_path_design", "fast_path_peak"});
   const std::string markdown = slurp(dir / "unseen.md");
   CHECK(markdown.find("runs reached the tolerance") != std::string::npos);
+  CHECK(markdown.find("within three bars of the target reflector as made (a form error of σ 0.5 mm)") != std::string::npos);
+  CHECK(markdown.find("| target as made, σ 0.5 mm |") != std::string::npos);
   CHECK(markdown.find("lie behind a barrier") != std::string::npos);
   for (std::size_t row = 0; row < csv.rows.size(); ++row) {
     CAPTURE(row);
@@ -282,6 +284,11 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
           csv.number(row, "traced_target") - 3 * (csv.number(row, "traced_target_bar") + csv.number(row, "traced_design_bar")));
     CHECK(csv.number(row, "traced_relative") ==
           doctest::Approx(csv.number(row, "traced_design") / csv.number(row, "traced_start")).epsilon(1e-4));
+    // Copies of the target as made (σ 0.5 mm) lie between the target reflector and the start.
+    CHECK(csv.number(row, "manufacturing_mm") == 0.5);
+    CHECK(csv.number(row, "traced_manufactured") > csv.number(row, "traced_target"));
+    CHECK(csv.number(row, "traced_manufactured") < csv.number(row, "traced_start"));
+    CHECK(csv.number(row, "traced_manufactured_bar") > 0);
   }
   CHECK(csv.rows[0][csv.column("target")] != csv.rows[1][csv.column("target")]);
   CHECK(slurp(dir / "targets" / "paper-A-coarse-unseen-1.csv") != slurp(dir / "targets" / "paper-A-coarse-unseen-2.csv"));
@@ -292,12 +299,17 @@ TEST_CASE("experiment unseen takes another problem, its measured lamp and a latt
   auto dir = freshTempDir("experiment");
   const auto problem = sourceDir() / "assets" / "problems" / "measured-lamp.json";
   CommandResult result = runReflector("experiment unseen --out " + quoted(dir) + " --problem " + quoted(problem) +
-                                      " --lattice 4x8 --targets 1 --seeds 1 --max-seconds 0.3 --ray-scale 0.05");
+                                      " --lattice 4x8 --targets 1 --seeds 1 --max-seconds 0.3 --ray-scale 0.05"
+                                      " --manufacturing-mm 0");
   INFO(result.output);
   REQUIRE(result.exitCode == 0);
   const Csv csv = readCsv(dir / "unseen.csv");
   REQUIRE(csv.rows.size() == 1);
   CHECK(csv.number(0, "traced_target") < 0.25 * csv.number(0, "traced_start"));
+  // Made to 0 mm, the copies are the target reflector, traced under the same seed.
+  CHECK(csv.number(0, "manufacturing_mm") == 0);
+  CHECK(csv.number(0, "traced_manufactured") == doctest::Approx(csv.number(0, "traced_target")).epsilon(1e-5));
+  CHECK(slurp(dir / "unseen.md").find("--manufacturing-mm 0") != std::string::npos);
   // The written problem file is the base's with its lattice and an absolute lamp file.
   const std::string json = slurp(dir / "targets" / (csv.rows[0][csv.column("target")] + ".json"));
   CHECK(json.find("\"max_nx\": 4") != std::string::npos);

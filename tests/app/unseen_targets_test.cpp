@@ -87,6 +87,92 @@ TEST_CASE("an unseen target is the base reflector lowered and roughened per para
   CHECK_THROWS(makeUnseenTarget(problem, 0));
 }
 
+TEST_CASE("a target as manufactured moves each parameter by sigma times a seeded normal deviate, inside the case") {
+  const Problem problem = parsed(portableProblemJson(coarseA(), std::nullopt), coarseA());
+  const UnseenTarget target = makeUnseenTarget(problem, 1);
+  const ParameterMap map(target.lattice, problem.symmetry);
+  const LatticeSize own{4, 8};
+  CHECK(manufacturedHeights(problem, target, 0.0, 1, own) == target.heights);
+  CHECK(manufacturedHeights(problem, target, 0.5, 7, own) == manufacturedHeights(problem, target, 0.5, 7, own));
+  CHECK(manufacturedHeights(problem, target, 0.5, 7, own) != manufacturedHeights(problem, target, 0.5, 8, own));
+  // Over 200 draws of the 16 parameters the moves (where the clamp cannot act) have mean 0 and
+  // RMS sigma (the standard error of the RMS about 1.5 % of it over the 2 000-odd moves).
+  const double sigma = 0.5;
+  double sum = 0, squares = 0;
+  std::size_t count = 0;
+  for (std::uint64_t draw = 1; draw <= 200; ++draw) {
+    const std::vector<double> heights = manufacturedHeights(problem, target, sigma, draw, own);
+    const std::vector<double> symmetric = map.symmetrize(heights);
+    for (std::size_t c = 0; c < map.members().size(); ++c) {
+      const std::size_t i = map.members()[c].front();
+      for (std::size_t j : map.members()[c]) CHECK(heights[j] == doctest::Approx(symmetric[j]).epsilon(1e-12));
+      CHECK(heights[i] >= 0);
+      CHECK(heights[i] <= problem.caseHeightMm);
+      if (target.heights[i] < 3.0 || target.heights[i] > problem.caseHeightMm - 3.0) continue;
+      const double move = heights[i] - target.heights[i];
+      sum += move;
+      squares += move * move;
+      ++count;
+    }
+  }
+  REQUIRE(count >= 1000);
+  const double mean = sum / static_cast<double>(count), rms = std::sqrt(squares / static_cast<double>(count));
+  CHECK(std::abs(mean) < 4 * sigma / std::sqrt(static_cast<double>(count)));
+  CHECK(std::abs(rms - sigma) < 0.05 * sigma);
+  // The clamp keeps a large tolerance inside the case.
+  for (double h : manufacturedHeights(problem, target, 40.0, 3, own)) {
+    CHECK(h >= 0);
+    CHECK(h <= problem.caseHeightMm);
+  }
+  CHECK_THROWS_AS(manufacturedHeights(problem, target, -0.1, 1, own), std::invalid_argument);
+  CHECK_THROWS_AS(manufacturedHeights(problem, target, std::nan(""), 1, own), std::invalid_argument);
+  CHECK_THROWS_AS(manufacturedHeights(problem, target, 0.5, 1, LatticeSize{8, 8}), std::invalid_argument);
+}
+
+TEST_CASE("a form error drawn on a coarser lattice is smooth where one drawn per parameter is a tooth at every point") {
+  const Problem problem = parsed(portableProblemJson(coarseA(), LatticeSize{16, 32}), coarseA());
+  const UnseenTarget target = makeUnseenTarget(problem, 1);
+  REQUIRE(target.lattice.nx() == 16);
+  const Lattice& lattice = target.lattice;
+  // The mean square of the moves and of their steps between x-neighbours, over 20 draws, where
+  // neither the target nor its copy touches the clamp.
+  auto roughness = [&](LatticeSize deviations) {
+    double squares = 0, steps = 0;
+    std::size_t count = 0, stepCount = 0;
+    for (std::uint64_t draw = 1; draw <= 20; ++draw) {
+      const std::vector<double> heights = manufacturedHeights(problem, target, 0.5, draw, deviations);
+      auto inside = [&](std::size_t i) {
+        return lattice.isFree(i) && target.heights[i] > 3.0 && target.heights[i] < problem.caseHeightMm - 3.0 &&
+               heights[i] > 0.0 && heights[i] < problem.caseHeightMm;
+      };
+      for (int l = 0; l < lattice.ny(); ++l) {
+        for (int k = 0; k < lattice.nx(); ++k) {
+          const std::size_t i = lattice.index(k, l);
+          if (!inside(i)) continue;
+          const double move = heights[i] - target.heights[i];
+          squares += move * move;
+          ++count;
+          if (k + 1 < lattice.nx() && inside(lattice.index(k + 1, l))) {
+            const double next = heights[lattice.index(k + 1, l)] - target.heights[lattice.index(k + 1, l)];
+            steps += (next - move) * (next - move);
+            ++stepCount;
+          }
+        }
+      }
+    }
+    REQUIRE(count > 1000);
+    REQUIRE(stepCount > 1000);
+    return std::pair{std::sqrt(squares / static_cast<double>(count)), std::sqrt(steps / static_cast<double>(stepCount))};
+  };
+  const auto [toothRms, toothStep] = roughness({16, 32});
+  const auto [formRms, formStep] = roughness({2, 4});
+  CHECK(std::abs(toothRms - 0.5) < 0.05);
+  CHECK(toothStep == doctest::Approx(0.5 * std::sqrt(2.0)).epsilon(0.1));  // independent neighbours (bilateral pairs aside)
+  CHECK(formRms > 0.2);
+  CHECK(formRms < 0.75);
+  CHECK(formStep < 0.25 * toothStep);  // the same size of error, smooth
+}
+
 TEST_CASE("bumps drawn on a coarser lattice give a smooth reachable target where per-parameter bumps give a saw-tooth") {
   // The 64 × 64 circle: 33 profile knots 2.4 mm apart; bumps drawn on 8 × 8 (its 5 knots) and
   // interpolated.
