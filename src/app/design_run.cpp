@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/rng.h"
+#include "geometry/slope_limit.h"
 #include "simulation/optical_set.h"
 
 namespace reflector {
@@ -40,6 +41,7 @@ EvaluatorOptions evaluatorOptionsFor(const Problem& problem, SimulationMethod me
   options.batches = std::max(2, problem.simulation.batches);
   options.threads = threads;
   options.fast = fastOptionsFromProblem(problem);
+  options.maxSlopeDeg = problem.maxSlopeDeg;
   return options;
 }
 
@@ -100,6 +102,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   measure.setLattice(start.lattice());
   Evaluation initial =
       measure.evaluateHeights(startMap.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm), spec.raysMax, finalSeed);
+  // Under max_slope_deg the design is the surface measured: its heights with the limit applied.
+  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg);
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};
 }
 

@@ -40,7 +40,7 @@ void runDesignerToEnd(Designer& designer);
 
 struct DesignMeasurement {
   Lattice lattice;              // of the best design
-  std::vector<double> heights;  // of the best design, clamped into the case (mm)
+  std::vector<double> heights;  // of the best design, clamped into the case (mm), within max_slope_deg
   Evaluation initial;           // the start shape at the start lattice
   Evaluation final;             // the best design
   bool keptStart = false;       // settings' start design (a two-stage run's fast design) was better

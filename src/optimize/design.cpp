@@ -79,6 +79,7 @@ EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSett
   options.batches = std::max(2, problem.simulation.batches);
   options.threads = settings.threads;
   options.fast = fastOptionsFromProblem(problem);
+  options.maxSlopeDeg = problem.maxSlopeDeg;
   // simulation.fast_rotational_average: the search's fast evaluations follow one triangle per
   // orbit and compare C averages (FastOptions::rotationalSymmetry); the design is measured
   // afterwards in full. The problem file checked the luminaire's shape, this its lamp.

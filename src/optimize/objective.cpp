@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "geometry/slope_limit.h"
 #include "simulation/optical_set.h"
 
 namespace reflector {
@@ -100,6 +101,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
   // Simulate the surface clamped into the case; the penalty keeps the search there.
   std::vector<double> clamped = heights;
   for (double& h : clamped) h = std::clamp(h, 0.0, caseHeightMm_);
+  if (options_.maxSlopeDeg > 0.0) clamped = limitSlopes(*surface_, std::move(clamped), options_.maxSlopeDeg);
   surface_->setHeights(clamped);
   std::vector<float> positions = surface_->vertexPositions();
 

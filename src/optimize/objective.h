@@ -63,6 +63,9 @@ struct EvaluatorOptions {
   int threads = 0;   // trace: 0 = all cores
   PenaltyOptions penalty;
   FastOptions fast;
+  // > 0: the surface simulated has no face steeper than this (degrees; problem.max_slope_deg):
+  // the heights clamped into the case are lowered by limitSlopes (geometry/slope_limit.h).
+  double maxSlopeDeg = 0;
 };
 
 class Evaluator {

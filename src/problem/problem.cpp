@@ -181,8 +181,10 @@ class Parser {
     }
     if (!root.is_object()) throw errorInFile(sourceName_, "must hold a JSON object { ... }, got " + typeName(root));
     // Unknown top-level keys first: a typo there explains most other errors.
-    static const std::vector<std::string> topLevel = {"name", "border", "case_height_mm", "grid", "symmetry", "lamp", "material",
-                                                      "start", "target", "target_grid", "simulation", "optimizer"};
+    static const std::vector<std::string> topLevel = {"name",   "border",      "case_height_mm", "max_slope_deg",
+                                                      "grid",   "symmetry",    "lamp",           "material",
+                                                      "start",  "target",      "target_grid",    "simulation",
+                                                      "optimizer"};
     for (const auto& item : root.items()) {
       if (std::find(topLevel.begin(), topLevel.end(), item.key()) == topLevel.end()) {
         throw errorAtKey(sourceName_, item.key(), "unknown key (known here: " + joinKeys(topLevel) + ")");
@@ -191,6 +193,7 @@ class Parser {
     ObjectReader reader(root, "", sourceName_);
     problem_.name = reader.string("name", problem_.source.stem().string());
     problem_.caseHeightMm = reader.positive("case_height_mm", std::nullopt, "the case height in mm");
+    if (reader.has("max_slope_deg")) problem_.maxSlopeDeg = reader.inRange("max_slope_deg", 0.0, 1.0, 89.0);
     parseBorder(requireObject(reader.required("border", "the border polygon"), "border", sourceName_));
     if (reader.has("grid")) parseGrid(reader.object("grid"));
     else parseGrid(Json::object());

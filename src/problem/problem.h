@@ -13,6 +13,9 @@
 //     polygon          points_mm R: [[x, y], ...], >= 3 distinct points, simple, non-zero area
 //                      (either orientation)
 //   case_height_mm R number > 0: heights stay in [0, case_height_mm] (paper constraint 3)
+//   max_slope_deg    number in [1, 89], absent: no limit. A manufacturing constraint: the
+//                    surface simulated and written has no face steeper than this from the
+//                    horizontal (geometry/slope_limit.h lowers heights until it holds)
 //   grid             object: nx 2, ny 4 (>= 1: the start lattice), max_nx 16·nx, max_ny 16·ny
 //                    (nx <= max_nx <= 1024: the resolution doubling stops there)
 //   symmetry         "none" | "bilateral" (mirror y -> -y) | "biaxial" (x and y) |
@@ -217,6 +220,7 @@ struct Problem {
   BorderSpec borderSpec;
   std::optional<Border> border;     // always set after parsing
   double caseHeightMm = 0.0;
+  double maxSlopeDeg = 0.0;  // 0: no limit
   GridSpec grid;
   SymmetryKind symmetry = SymmetryKind::None;
   LampSpec lamp;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -73,6 +74,40 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   CHECK(surface["slope_deg"]["max"].get<double>() > 0.0);
   CHECK(surface["slope_deg"]["max"].get<double>() < 90.0);
   CHECK(result.output.find("surface    slopes up to ") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("design under max_slope_deg writes and measures a reflector with no face steeper than the limit") {
+  auto dir = freshTempDir("design-slope");
+  const auto free = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
+  std::string text = slurp(free);
+  text.replace(text.find("\"case_height_mm\": 60,"), 21, "\"case_height_mm\": 60, \"max_slope_deg\": 15,");
+  const auto bounded = dir / "bounded.json";
+  std::ofstream(bounded) << text;
+  std::map<std::string, double> steepest;
+  for (const auto& [name, problem] : {std::pair{"free", free}, {"bounded", bounded}}) {
+    CAPTURE(name);
+    CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / name) + " --quiet");
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    auto report = nlohmann::json::parse(slurp(dir / name / "report.json"));
+    steepest[name] = report["surface"]["slope_deg"]["max"].get<double>();
+    // The written mesh (floats) reads back the same.
+    auto mesh = nlohmann::json::parse(runReflector("info --json " + quoted(dir / name / "reflector.obj")).output);
+    CHECK(mesh["slope_deg"]["max"].get<double>() == doctest::Approx(steepest[name]).epsilon(1e-4));
+    // What simulate measures of the written heights is what the design measured (fast method):
+    // the heights written are the limited ones.
+    CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name / "heights.csv") +
+                                       " --method fast --out " + quoted(dir / (std::string(name) + ".cgamma")));
+    REQUIRE(check.exitCode == 0);
+    const std::size_t at = check.output.find("Error_2");
+    REQUIRE(at != std::string::npos);
+    const double simulated = std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+    CHECK(simulated == doctest::Approx(report["final_error"]["error_used"].get<double>()).epsilon(1e-5));
+  }
+  CHECK(steepest["free"] > 20.0);  // the limit binds
+  CHECK(steepest["bounded"] <= 15.0 + 1e-9);
+  CHECK(steepest["bounded"] > 14.0);
   std::filesystem::remove_all(dir);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 
+#include "geometry/slope_limit.h"
 #include "test_problem.h"
 #include "trace/fast_method.h"
 
@@ -29,6 +30,28 @@ TEST_CASE("Error_used is zero at the target's own parameters and grows with the 
   CHECK(above.penalty == doctest::Approx(2e6));
   CHECK(above.errorUsed == doctest::Approx(above.error2 + 2e6));
   CHECK(evaluator.evaluations() == 3);
+}
+
+TEST_CASE("under a slope limit the evaluator simulates the surface limitSlopes makes of the heights") {
+  Problem problem = test::smallProblem();
+  const CGammaMatrix target = test::farFieldOfParameters(problem, {36, 28, 33, 25});
+  const Lattice lattice = problem.lattice();
+  ParameterMap map(lattice, problem.symmetry);
+  const std::vector<double> heights = map.heightsFromParameters({55, 5, 50, 2});  // walls between the classes
+  const ReflectorSurface surface(lattice);
+  REQUIRE(steepestFaceDeg(surface, heights) > 40.0);
+  const std::vector<double> limited = limitSlopes(surface, heights, 30.0);
+  REQUIRE(limited != heights);
+  Evaluator free(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm);
+  free.setLattice(lattice);
+  EvaluatorOptions options;
+  options.maxSlopeDeg = 30.0;
+  Evaluator bounded(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, options);
+  bounded.setLattice(lattice);
+  const Evaluation ofLimited = free.evaluateHeights(limited, 0, 1), underLimit = bounded.evaluateHeights(heights, 0, 1);
+  CHECK(underLimit.errorUsed == doctest::Approx(ofLimited.errorUsed).epsilon(1e-12));
+  CHECK(underLimit.farField.values == ofLimited.farField.values);
+  CHECK(free.evaluateHeights(heights, 0, 1).errorUsed != doctest::Approx(underLimit.errorUsed).epsilon(1e-6));
 }
 
 TEST_CASE("the traced objective has a batch-means bar, and a seed repeats exactly (common random numbers)") {

@@ -96,6 +96,8 @@ TEST_CASE("defaults") {
   CHECK(problem.simulation.seed == 1);
   CHECK(problem.optimizer.is_object());
   CHECK(problem.lattice().freeCount() == 8);
+  CHECK(problem.maxSlopeDeg == 0.0);  // no slope limit
+  CHECK(parse(problemText("\"max_slope_deg\": 60")).maxSlopeDeg == 60.0);
 }
 
 TEST_CASE("every bad key is refused with an InputError naming it") {
@@ -112,6 +114,8 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"colour\": 3"), "key 'colour'", "unknown key"},
       {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
+      {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
+      {problemText("\"max_slope_deg\": \"steep\""), "key 'max_slope_deg'", "must be a number"},
       {problemText("\"symmetry\": \"radial\""), "key 'symmetry'", "one of none, bilateral"},
       {problemText("\"grid\": {\"nx\": 0}"), "key 'grid.nx'", "must be in [1, 1024]"},
       {problemText("\"grid\": {\"nx\": 2.5}"), "key 'grid.nx'", "whole number"},
