@@ -66,8 +66,10 @@ nlohmann::ordered_json meshSummaryJson(const std::string& file, const TriangleMe
     steepest = std::max(steepest, slope);
     weighted += slope * area;
     total += area;
-    if (slope > 60.0) over60 += area;
-    if (slope > 80.0) over80 += area;
+    // (By more than 0.01°: a face designed at a 60° max_slope_deg, written as floats, reads a
+    // hair above it.)
+    if (slope > 60.01) over60 += area;
+    if (slope > 80.01) over80 += area;
   }
   j["slope_deg"] = {{"max", steepest}, {"area_mean", total > 0.0 ? weighted / total : 0.0}};
   j["steep_area_share"] = {{"over_60_deg", total > 0.0 ? over60 / total : 0.0},

@@ -44,6 +44,11 @@ TEST_CASE("the mesh summary's slopes are a cone's facets' and a flat plate's 0")
   CHECK(steep["steep_area_share"]["over_60_deg"].get<double>() == doctest::Approx(1.0));
   CHECK(steep["steep_area_share"]["over_80_deg"].get<double>() == doctest::Approx(1.0));
   CHECK(meshSummaryText(steep).find("100 % of the area steeper than 60°") != std::string::npos);
+
+  // A face at a 60° limit written as floats reads a hair above it and is not counted; 0.1° above is.
+  auto coneAt = [&](double deg) { return cone(n, r, r * std::cos(kPi / n) * std::tan(radians(deg))); };
+  CHECK(meshSummaryJson("at", coneAt(60.005))["steep_area_share"]["over_60_deg"].get<double>() == 0.0);
+  CHECK(meshSummaryJson("above", coneAt(60.1))["steep_area_share"]["over_60_deg"].get<double>() == doctest::Approx(1.0));
 }
 
 TEST_CASE("the area-weighted slope and the steep shares weigh each face by its area") {
