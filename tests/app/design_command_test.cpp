@@ -85,7 +85,10 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
   const auto bounded = dir / "bounded.json";
   std::ofstream(bounded) << text;
   std::map<std::string, double> steepest;
-  for (const auto& [name, problem] : {std::pair{"free", free}, {"bounded", bounded}}) {
+  for (const auto& run : {std::pair{std::string("free"), free}, {std::string("bounded"), bounded}}) {
+    // (Plain names, not a structured binding: clang 14 cannot capture one in CAPTURE's lambda.)
+    const std::string& name = run.first;
+    const std::filesystem::path& problem = run.second;
     CAPTURE(name);
     CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / name) + " --quiet");
     INFO(result.output);
@@ -98,7 +101,7 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
     // What simulate measures of the written heights is what the design measured (fast method):
     // the heights written are the limited ones.
     CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name / "heights.csv") +
-                                       " --method fast --out " + quoted(dir / (std::string(name) + ".cgamma")));
+                                       " --method fast --out " + quoted(dir / (name + ".cgamma")));
     REQUIRE(check.exitCode == 0);
     const std::size_t at = check.output.find("Error_2");
     REQUIRE(at != std::string::npos);
