@@ -132,11 +132,7 @@ std::vector<double> manufacturedHeights(const Problem& problem, const UnseenTarg
   const ParameterMap coarseMap(own ? lattice : coarse, problem.symmetry, axis);
   Rng rng(draw, kManufacturedStream);
   std::vector<double> moves(coarseMap.parameterCount());
-  for (double& move : moves) {
-    // Box–Muller on two uniforms (1 − u keeps the logarithm finite).
-    const double u = rng.uniform(), angle = 2.0 * kPi * rng.uniform();
-    move = sigmaMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
-  }
+  for (double& move : moves) move = sigmaMm * rng.normal();
   // The moves' own heights (0 at fixed points), resampled when drawn coarser, add to the target's.
   std::vector<double> offsets = coarseMap.heightsFromParameters(moves);
   if (!own) {

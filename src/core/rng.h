@@ -6,7 +6,9 @@
 // are scrambled with SplitMix64; the stream index picks both the PCG32 increment (which
 // selects one of 2^63 distinct sequences) and the starting state.
 
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 
 namespace reflector {
 
@@ -40,6 +42,15 @@ class Rng {
 
   // Uniform in [0, 1), 32 bits of resolution; never returns 1.
   double uniform() { return static_cast<double>(nextUint32()) * 0x1p-32; }
+
+  // Standard normal deviate (Box–Muller, the cosine branch): consumes exactly two uniforms, the
+  // radius's first, so a caller that draws one per item keeps its stream independent of which
+  // items use theirs. 1 − u keeps the logarithm finite.
+  double normal() {
+    const double u = uniform();
+    const double angle = 2.0 * std::numbers::pi * uniform();
+    return std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+  }
 
   // Uniform integer in [0, bound), bound > 0 (Lemire's multiply-shift, bias < bound / 2^32).
   std::uint32_t uniformBelow(std::uint32_t bound) {

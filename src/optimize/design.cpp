@@ -1248,8 +1248,7 @@ bool Designer::hop(int pass) {
     // the 64 × 64 circle's smooth targets): a 3 × 3 neighbourhood there is a saw-tooth of
     // 2.5 mm-wide facets, and every such hop ended worse than the design it left, which
     // differed from the target smoothly (12–25 mm too high across the whole profile).
-    const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
-    const double amplitude = spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+    const double amplitude = spec.hopMm * random.normal();
     const int scale = 1 + std::min(2, static_cast<int>(random.uniform() * 3.0));
     const double extent = std::max(level_->lattice->nx(), level_->lattice->ny());
     const double width = extent / static_cast<double>(1 << scale);
@@ -1260,9 +1259,9 @@ bool Designer::hop(int pass) {
   } else {
     for (std::size_t i = 0; i < base.size(); ++i) {
       const bool near = neighbours(i, centre);
-      // Box–Muller; both uniforms drawn for every parameter, so the stream does not depend on the centre.
-      const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
-      if (near) base[i] += spec.hopMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
+      // A deviate drawn for every parameter, so the stream does not depend on the centre.
+      const double deviate = random.normal();
+      if (near) base[i] += spec.hopMm * deviate;
     }
   }
   for (double& value : base) value = std::clamp(value, 0.0, problem_.caseHeightMm);
@@ -1282,11 +1281,7 @@ void Designer::fromStartShape(double sigmaMm, int pass, const std::string& event
   const std::vector<std::size_t> exposed = level_->wrapper->exposedVertices();
   Rng random(passSeed(settings_.optimizer.seed, pass), 0x72657374);  // "rest"
   for (std::size_t i = 0; i < parameters_.size(); ++i) {
-    double offset = 0.0;
-    if (sigmaMm > 0.0) {
-      const double u = random.uniform(), angle = 2.0 * kPi * random.uniform();
-      offset = sigmaMm * std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(angle);
-    }
+    const double offset = sigmaMm > 0.0 ? sigmaMm * random.normal() : 0.0;
     parameters_[i] = std::clamp(startParameters[exposed[i]] + offset, 0.0, problem_.caseHeightMm);
   }
   level_->wrapper->setParameters(parameters_);

@@ -145,7 +145,9 @@ struct DesignSnapshot {
   enum class State { Idle, Running, Paused, Finished } state = State::Idle;
   std::string finishReason;
   int nx = 0, ny = 0;
-  std::vector<double> heights;               // the current level's wrapped lattice heights (mm)
+  // The current level's wrapped lattice heights (mm), as the search holds them: the evaluator
+  // simulates them clamped into the case and, under max_slope_deg, lowered by limitSlopes.
+  std::vector<double> heights;
   std::vector<std::size_t> exposedVertices;  // wrapper vertices
   std::vector<std::size_t> freeVertices;     // not exposed
   std::vector<double> status;                // per exposed vertex, the latest pass's (cd²·sr); empty

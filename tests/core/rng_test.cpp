@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 using namespace reflector;
@@ -64,4 +65,33 @@ TEST_CASE("Rng: uniformBelow stays in range and covers it") {
     ++seen[x];
   }
   for (int count : seen) CHECK(count > 800);  // expected 1000, σ ≈ 30
+}
+
+TEST_CASE("Rng: normal() has the moments and tails of N(0, 1) and uses two uniforms") {
+  // Mean 0, variance 1 and kurtosis 3 within 5 standard errors (var of x² is 2, of x⁴ is 96);
+  // the share beyond 2σ is 2 (1 − Φ(2)) = 0.0455 (σ of the share ≈ 4.7e-4 at n = 200 000).
+  constexpr int n = 200000;
+  Rng rng(11, 4);
+  double sum = 0, sumSquares = 0, sumFourth = 0;
+  int beyondTwo = 0;
+  for (int k = 0; k < n; ++k) {
+    const double x = rng.normal();
+    REQUIRE(std::isfinite(x));
+    sum += x;
+    sumSquares += x * x;
+    sumFourth += x * x * x * x;
+    beyondTwo += std::abs(x) > 2.0;
+  }
+  CHECK(std::abs(sum / n) < 5.0 / std::sqrt(n));
+  CHECK(std::abs(sumSquares / n - 1.0) < 5.0 * std::sqrt(2.0 / n));
+  CHECK(std::abs(sumFourth / n - 3.0) < 5.0 * std::sqrt(96.0 / n));
+  CHECK(std::abs(static_cast<double>(beyondTwo) / n - 0.0455) < 5.0 * 4.7e-4);
+
+  // Exactly two uniforms a deviate, the radius's first: the stream after it is the one two
+  // uniforms later, and the value is Box–Muller's of those two.
+  Rng a(8, 1), b(8, 1);
+  const double x = a.normal();
+  const double u = b.uniform(), v = b.uniform();
+  CHECK(x == doctest::Approx(std::sqrt(-2.0 * std::log(1.0 - u)) * std::cos(2.0 * std::numbers::pi * v)).epsilon(1e-15));
+  CHECK(a.nextUint32() == b.nextUint32());
 }
