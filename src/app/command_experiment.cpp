@@ -665,8 +665,8 @@ void runUnseen(const ExperimentOptions& options) {
     std::vector<std::string> warnings;
     const Error2WithBar targetCheck =
         traced(surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings).mesh());
-    const Error2WithBar startCheck =
-        traced(surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings).mesh());
+    // The start as the runs start from it (as their reports measure it: under max_slope_deg limited).
+    const Error2WithBar startCheck = traced(measuredStartSurface(problem).mesh());
     // The target reflector as manufactured (σ --manufacturing-mm), kManufacturedCopies copies traced
     // alike: their mean Error_2, its bar the copies' standard error and their mean Monte Carlo bar
     // in quadrature.

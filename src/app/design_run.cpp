@@ -57,6 +57,16 @@ void runDesignerToEnd(Designer& designer) {
   designer.wait();
 }
 
+ReflectorSurface measuredStartSurface(const Problem& problem) {
+  std::vector<std::string> warnings;
+  ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
+  const ParameterMap map(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+  std::vector<double> heights = map.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm);
+  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg);
+  start.setHeights(heights);
+  return start;
+}
+
 DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& target, const Designer& designer,
                                 const DesignSettings& settings) {
   const OptimizerSpec& spec = settings.optimizer;
@@ -83,25 +93,19 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       heights = settings.startHeights;
       keptStart = true;
     }
-    std::vector<std::string> warnings;
-    ReflectorSurface shape = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
-    ParameterMap shapeMap(shape.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+    const ReflectorSurface shape = measuredStartSurface(problem);
     measure.setLattice(shape.lattice());
-    const std::vector<double> shapeHeights = shapeMap.symmetrizeWithin(shape.heights(), 0.0, problem.caseHeightMm);
-    if (measure.evaluateHeights(shapeHeights, spec.raysMax, selectionSeed).errorUsed < std::min(startError, designError)) {
+    if (measure.evaluateHeights(shape.heights(), spec.raysMax, selectionSeed).errorUsed < std::min(startError, designError)) {
       lattice = shape.lattice();
-      heights = shapeHeights;
+      heights = shape.heights();
       keptStart = false;
     }
   }
   measure.setLattice(lattice);
   Evaluation final = measure.evaluateHeights(heights, spec.raysMax, finalSeed);
-  std::vector<std::string> warnings;
-  ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
-  ParameterMap startMap(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+  const ReflectorSurface start = measuredStartSurface(problem);
   measure.setLattice(start.lattice());
-  Evaluation initial =
-      measure.evaluateHeights(startMap.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm), spec.raysMax, finalSeed);
+  Evaluation initial = measure.evaluateHeights(start.heights(), spec.raysMax, finalSeed);
   // Under max_slope_deg the design is the surface measured: its heights with the limit applied.
   if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg);
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart};

@@ -45,6 +45,10 @@ struct DesignMeasurement {
   Evaluation final;             // the best design
   bool keptStart = false;       // settings' start design (a two-stage run's fast design) was better
 };
+// The problem's start shape as a design measures its initial error: sampled at the start
+// lattice, symmetrized within the case and, under max_slope_deg, slope-limited.
+ReflectorSurface measuredStartSurface(const Problem& problem);
+
 // The final accuracy: the start and the designer's best design measured with the problem's
 // lamp and material against target at settings.optimizer.raysMax rays and one seed. With a
 // start design in settings (startLattice: a two-stage run's traced stage), the better of it and

@@ -8,6 +8,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "geometry/slope_limit.h"
+#include "geometry/symmetry_map.h"
 #include "photometry/photometric_io.h"
 #include "simulation/optical_set.h"
 #include "test_support.h"
@@ -308,4 +310,36 @@ TEST_CASE("with the rotational average the corrected target holds the C-averaged
   // not itself, is what the search's target is.)
   CHECK(atDesign == doctest::Approx(averagedTraced).epsilon(1e-4));
   CHECK(averagedTraced < measured.error2);  // the C ripple of the trace is not in it
+}
+
+TEST_CASE("the start as measured is the start shape symmetrized within the case and, under max_slope_deg, limited") {
+  // The 30 mm plane meets the border at 0 over half a cell: its edge faces stand at 31-50 deg.
+  Problem problem = smallTracedProblem("{}");
+  std::vector<std::string> warnings;
+  const ReflectorSurface shape = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
+  const ParameterMap map(shape.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+  const std::vector<double> symmetric = map.symmetrizeWithin(shape.heights(), 0.0, problem.caseHeightMm);
+  const ReflectorSurface unlimited = measuredStartSurface(problem);
+  CHECK(unlimited.heights() == symmetric);
+  REQUIRE(steepestFaceDeg(unlimited, unlimited.heights()) > 20.0);
+
+  problem.maxSlopeDeg = 20.0;
+  const ReflectorSurface limited = measuredStartSurface(problem);
+  CHECK(limited.heights() == limitSlopes(shape, symmetric, 20.0));
+  CHECK(steepestFaceDeg(limited, limited.heights()) <= 20.0 + 1e-9);
+  // What the design's report calls its initial error is that surface's.
+  const CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 2, SimulationMethod::Fast);
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.method = SimulationMethod::Fast;
+  settings.optimizer.maxEvaluations = 1;
+  Designer designer(problem, target, settings);
+  runDesignerToEnd(designer);
+  const DesignMeasurement measured = measureDesign(problem, target, designer, settings);
+  EvaluatorOptions options;  // as measureDesign's, without the limit: the heights are limited already
+  options.method = SimulationMethod::Fast;
+  options.fast = fastOptionsFromProblem(problem);
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, options);
+  evaluator.setLattice(limited.lattice());
+  CHECK(measured.initial.errorUsed == doctest::Approx(evaluator.evaluateHeights(limited.heights(), 0, 1).errorUsed).epsilon(1e-12));
+  CHECK(measured.initial.errorUsed != doctest::Approx(evaluator.evaluateHeights(unlimited.heights(), 0, 1).errorUsed).epsilon(1e-3));
 }

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "app/design_run.h"
+#include "geometry/heights_csv.h"
+#include "geometry/slope_limit.h"
+#include "problem/problem.h"
 #include "test_support.h"
 
 using namespace reflector::test;
@@ -314,5 +318,43 @@ TEST_CASE("experiment unseen takes another problem, its measured lamp and a latt
   const std::string json = slurp(dir / "targets" / (csv.rows[0][csv.column("target")] + ".json"));
   CHECK(json.find("\"max_nx\": 4") != std::string::npos);
   CHECK(json.find((sourceDir() / "assets" / "lamps").string()) != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment unseen traces the start as the runs start from it, under max_slope_deg limited") {
+  // Coarse paper-A with a 10 deg limit (its 30 mm plane start meets the border at 31-50 deg) and
+  // a lighter target; the traced start equals simulate's trace of the limited start's heights
+  // (same rays and seed, the same traced target), and differs from the start left free.
+  auto dir = freshTempDir("experiment-slope");
+  std::string text = slurp(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json");
+  text.replace(text.find("\"case_height_mm\": 60,"), 21, "\"case_height_mm\": 60, \"max_slope_deg\": 10,");
+  text.replace(text.find("\"rays\": 4000000"), 15, "\"rays\": 200000");
+  const auto problem = dir / "limited.json";
+  std::ofstream(problem) << text;
+  CommandResult result = runReflector("experiment unseen --out " + quoted(dir / "out") + " --problem " + quoted(problem) +
+                                      " --targets 1 --seeds 1 --max-seconds 0.3 --manufacturing-mm 0");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const Csv csv = readCsv(dir / "out" / "unseen.csv");
+  REQUIRE(csv.rows.size() == 1);
+  const auto targetProblem = dir / "out" / "targets" / (csv.rows[0][csv.column("target")] + ".json");
+
+  const reflector::Problem loaded = reflector::loadProblem(targetProblem);
+  const reflector::ReflectorSurface start = reflector::measuredStartSurface(loaded);
+  REQUIRE(reflector::steepestFaceDeg(start, start.heights()) <= 10.0 + 1e-9);
+  reflector::writeHeightsCsv(dir / "start.csv", start.lattice(), start.heights());
+  auto tracedError = [&](const std::string& reflectorOption) {
+    CommandResult check = runReflector("simulate " + quoted(targetProblem) + reflectorOption +
+                                       " --method trace --rays 200000 --seed 99 --out " + quoted(dir / "check.cgamma"));
+    INFO(check.output);
+    REQUIRE(check.exitCode == 0);
+    const std::size_t at = check.output.find("Error_2");
+    REQUIRE(at != std::string::npos);
+    return std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+  };
+  const double limited = tracedError(" --reflector " + quoted(dir / "start.csv"));
+  const double unlimited = tracedError(" --shape start");
+  CHECK(csv.number(0, "traced_start") == doctest::Approx(limited).epsilon(2e-5));
+  CHECK(std::abs(limited - unlimited) > 20 * csv.number(0, "traced_start_bar"));
   std::filesystem::remove_all(dir);
 }
