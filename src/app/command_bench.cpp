@@ -5,17 +5,26 @@
 // (0, 0, 10)) — it measures bare Embree rtcIntersect1 on the tracer's own rays, the full light
 // tracer (paths/s, ray casts/s) on 1 thread and on all threads, the tracer's share of raw
 // Embree and its thread scaling, and fast-method evaluations per second on a 16 × 16
-// lattice closing at z = 0 on its border (also with the direct light by occlusion rays). --calibrate prints the paper's table instead: the standard deviation of Error_2
-// over independent seeds against the ray count, next to the batch-means bar.
+// lattice closing at z = 0 on its border (also with the direct light by occlusion rays), and the
+// slope limit's cost on the 64 × 64 circle. --calibrate prints the paper's table instead: the
+// standard deviation of Error_2 over independent seeds against the ray count, next to the
+// batch-means bar.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <vector>
 
 #include "app/cli.h"
+#include "core/rng.h"
+#include "geometry/reflector_surface.h"
+#include "geometry/slope_limit.h"
+#include "problem/problem.h"
 #include "trace/fast_method.h"
 #include "trace/light_tracer.h"
 #include "trace/raw_throughput.h"
@@ -83,6 +92,53 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
   figures.pathsPerSecond = static_cast<double>(rays) / bestTrace;
   figures.castsPerSecond = static_cast<double>(figures.raysCast) / bestTrace;
   figures.rawPerSecond = static_cast<double>(figures.raysCast) / bestRaw;
+  return figures;
+}
+
+// limitSlopes (the problem's max_slope_deg) at 60° on the 64 × 64 circle's lattice (radius 80 mm,
+// 96 border segments, as assets/problems/circle.json): milliseconds per call, the best of
+// `repeats` means over `seconds`, on a cone of 16.7° (nothing to lower: the check alone) and on
+// heights drawn uniformly in [0, 70] mm (a hedgehog, almost every face steep).
+struct SlopeLimitFigures {
+  double withinMs = 0, hedgehogMs = 0;
+};
+SlopeLimitFigures measureSlopeLimit(double seconds, int repeats) {
+  const Problem problem = parseProblem(
+      R"({"name": "bench-circle", "border": {"type": "circle", "radius_mm": 80, "segments": 96}, "case_height_mm": 70,
+          "grid": {"nx": 64, "ny": 64}, "lamp": {"position_mm": [0, 0, 15]}, "start": {"shape": "plane", "height_mm": 0},
+          "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 15], "focal_length_mm": 25}}})",
+      "bench", ".");
+  const ReflectorSurface surface(problem.lattice(64, 64));
+  const Lattice& lattice = surface.lattice();
+  std::vector<double> cone(lattice.pointCount(), 0.0), hedgehog(lattice.pointCount(), 0.0);
+  Rng random(1, 0);
+  for (std::size_t i = 0; i < lattice.pointCount(); ++i) {
+    if (!lattice.isFree(i)) continue;
+    const Vec2 p = lattice.point(i);
+    cone[i] = 0.3 * std::max(0.0, 80.0 - std::hypot(p.x, p.y));
+    hedgehog[i] = 70.0 * random.uniform();
+  }
+  double checksum = 0;
+  auto time = [&](const std::vector<double>& heights) {
+    double best = 0;
+    for (int repeat = 0; repeat < std::max(1, repeats); ++repeat) {
+      std::size_t calls = 0;
+      const auto start = std::chrono::steady_clock::now();
+      double elapsed = 0;
+      while (elapsed < seconds / (2.0 * std::max(1, repeats))) {
+        checksum += limitSlopes(surface, heights, 60.0)[lattice.pointCount() / 2];
+        ++calls;
+        elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      }
+      const double ms = 1e3 * elapsed / static_cast<double>(calls);
+      if (repeat == 0 || ms < best) best = ms;
+    }
+    return best;
+  };
+  SlopeLimitFigures figures;
+  figures.withinMs = time(cone);
+  figures.hedgehogMs = time(hedgehog);
+  if (!std::isfinite(checksum)) throw std::runtime_error("bench: the slope limit returned a non-finite height");
   return figures;
 }
 
@@ -251,6 +307,9 @@ void addBenchCommand(CLI::App& app) {
     // The designer's finest lattice: the 64 × 64 dish, one vertex moved per evaluation.
     report["fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"] =
         measureFastEvaluations(2.0, FastOptions{.bounces = 4, .threads = 1}, false, 5.0, true);
+    const SlopeLimitFigures slopes = measureSlopeLimit(1.0, options->repeats);
+    report["slope_limit_ms_64x64_circle_60_deg_within"] = slopes.withinMs;
+    report["slope_limit_ms_64x64_circle_60_deg_hedgehog"] = slopes.hedgehogMs;
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
@@ -299,6 +358,10 @@ void addBenchCommand(CLI::App& app) {
     std::printf("                             %.0f evaluations/s (1 thread, the same on the 64 x 64 paraboloid "
                 "dish, 7 938 triangles, the lamp at its focus)\n",
                 report["fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"].get<double>());
+    std::printf("\nslope limit (max_slope_deg 60), 64 x 64 circle lattice: %.3f ms a call where nothing is steeper, "
+                "%.3f ms on random heights in the case\n",
+                report["slope_limit_ms_64x64_circle_60_deg_within"].get<double>(),
+                report["slope_limit_ms_64x64_circle_60_deg_hedgehog"].get<double>());
   });
 }
 

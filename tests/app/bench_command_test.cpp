@@ -18,11 +18,15 @@ TEST_CASE("bench --json reports every throughput figure, each positive") {
                           "fast_evaluations_per_s_16x16_bounces_4_1_thread",
                           "fast_evaluations_per_s_16x16_every_vertex_5mm_lamp_1_thread",
                           "fast_evaluations_per_s_16x16_bounces_4_5mm_lamp_1_thread",
-                          "fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread"}) {
+                          "fast_evaluations_per_s_64x64_dish_bounces_4_5mm_lamp_1_thread",
+                          "slope_limit_ms_64x64_circle_60_deg_within", "slope_limit_ms_64x64_circle_60_deg_hedgehog"}) {
     CAPTURE(key);
     REQUIRE(report.contains(key));
     CHECK(report[key].get<double>() > 0.0);
   }
+  // Lowering a hedgehog's faces costs more than finding nothing to lower (measured 9×).
+  CHECK(report["slope_limit_ms_64x64_circle_60_deg_hedgehog"].get<double>() >
+        2.0 * report["slope_limit_ms_64x64_circle_60_deg_within"].get<double>());
   for (const char* mesh : {"paraboloid_64x64", "start_reflector"}) {
     CAPTURE(mesh);
     REQUIRE(report.contains(mesh));
