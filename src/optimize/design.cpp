@@ -370,7 +370,8 @@ void Designer::runConicStart() {
   const bool serial = options.parallel == 1;
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   conicPending_ = false;
-  cutBestHeights_.clear();
+  // (A cut best restored from a checkpoint stays until a better surface replaces it: a finished
+  // run resumed with its clock spent hands out the same design.)
   cutConicEvaluations_ = cutConicRays_ = 0;
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
@@ -393,7 +394,8 @@ void Designer::runConicStart() {
     // (heights(), bestErrorUsed()) when it beats the best so far: a run whose clock ends in
     // the conic start is not left with the start shape.
     const bool kept = !found.evaluation.farField.values.empty() &&
-                      (bestHeights_.empty() || found.evaluation.rawErrorUsed < bestErrorUsed_);
+                      (bestHeights_.empty() || found.evaluation.rawErrorUsed < bestErrorUsed_) &&
+                      (cutBestHeights_.empty() || found.evaluation.rawErrorUsed < cutBestError_);
     cutConicEvaluations_ = evaluator_->evaluations() - evaluationsBefore;
     cutConicRays_ = evaluator_->raysTraced() - raysBefore;
     if (kept) {
@@ -1370,6 +1372,14 @@ nlohmann::json Designer::checkpoint() const {
                {"heights", bestHeights_},
                {"error_used", bestErrorUsed_},
                {"parameters", bestParameters_}};
+  // The best surface of a pass or conic start the clock cut (a finished run's design when it
+  // beats the best kept: resumed, the run hands out the same design).
+  j["cut_best"] = {{"nx", cutBestNx_},
+                   {"ny", cutBestNy_},
+                   {"heights", cutBestHeights_},
+                   {"error_used", cutBestError_},
+                   {"conic_evaluations", cutConicEvaluations_},
+                   {"conic_rays", cutConicRays_}};
   j["hopping"] = hopping_;
   j["scan_pending"] = scanPending_;
   j["scanned_error"] = {scannedError_[0], scannedError_[1]};
@@ -1430,7 +1440,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       finishReason_.clear();
     }
     if (initialized_) {
-      Lattice lattice = problem_.lattice(j.at("nx").get<int>(), j.at("ny").get<int>());
+      const int nx = j.at("nx").get<int>(), ny = j.at("ny").get<int>();
+      if (nx < 1 || ny < 1) throw errorAtKey(source, nx < 1 ? "nx" : "ny", "must be at least 1");
+      Lattice lattice = problem_.lattice(nx, ny);
       auto surface = j.at("surface_heights").get<std::vector<double>>();
       if (surface.size() != lattice.pointCount()) throw errorAtKey(source, "surface_heights", "has the wrong size");
       buildLevel(lattice, surface, j.at("exposed").get<std::vector<std::size_t>>());
@@ -1446,6 +1458,30 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestHeights_ = best.at("heights").get<std::vector<double>>();
     bestErrorUsed_ = best.at("error_used").get<double>();
     bestParameters_ = best.value("parameters", std::vector<double>{});
+    // Heights of a lattice the checkpoint names: empty, or one per point of the problem's border's nx × ny lattice.
+    auto checkHeights = [&](const std::string& key, int nx, int ny, const std::vector<double>& heights) {
+      if (heights.empty()) return;
+      if (nx < 1 || ny < 1) throw errorAtKey(source, key + ".nx", "must be at least 1 with heights");
+      if (heights.size() != problem_.lattice(nx, ny).pointCount()) {
+        throw errorAtKey(source, key + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " +
+                                                       std::to_string(nx) + " x " + std::to_string(ny) + " lattice");
+      }
+    };
+    checkHeights("best", bestNx_, bestNy_, bestHeights_);
+    cutBestHeights_.clear();
+    cutBestNx_ = cutBestNy_ = 0;
+    cutBestError_ = 0.0;
+    cutConicEvaluations_ = cutConicRays_ = 0;
+    if (j.contains("cut_best")) {
+      const nlohmann::json& cut = j.at("cut_best");
+      cutBestNx_ = cut.at("nx").get<int>();
+      cutBestNy_ = cut.at("ny").get<int>();
+      cutBestHeights_ = cut.at("heights").get<std::vector<double>>();
+      cutBestError_ = cut.at("error_used").get<double>();
+      cutConicEvaluations_ = cut.at("conic_evaluations").get<std::uint64_t>();
+      cutConicRays_ = cut.at("conic_rays").get<std::uint64_t>();
+      checkHeights("cut_best", cutBestNx_, cutBestNy_, cutBestHeights_);
+    }
     hopping_ = j.value("hopping", false);
     scanPending_ = j.value("scan_pending", false);
     const auto scanned = j.value("scanned_error", std::vector<double>{0.0, 0.0});

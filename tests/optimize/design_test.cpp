@@ -896,6 +896,14 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   }
   nlohmann::json checkpoint = nlohmann::json::parse(cut.checkpoint().dump());
   CHECK(checkpoint.at("conic_pending") == true);
+  // Resumed with the same clock (already spent) the run ends at once with the same design: the
+  // checkpoint holds the cut best (without it the resumed run handed out the start shape).
+  Designer again(problem, target, hurried);
+  again.restore(checkpoint, "checkpoint.json");
+  again.run();
+  CHECK(again.bestErrorUsed() == cut.bestErrorUsed());
+  CHECK(again.heights() == cut.heights());
+  CHECK(again.lattice().nx() == cut.lattice().nx());
 
   Designer resumed(problem, target, designSettingsFromProblem(problem));
   resumed.restore(checkpoint, "checkpoint.json");
