@@ -178,6 +178,16 @@ class Parser {
       std::string what = e.what();
       auto colon = what.find("syntax error");
       throw errorAtLine(sourceName_, line, "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon)));
+    } catch (const Json::out_of_range& e) {
+      // A number beyond a double ("number overflow parsing '1e999'"): nlohmann names the token,
+      // not its place; the line is the token's first.
+      const std::string what = e.what();
+      const std::size_t open = what.find('\''), close = what.rfind('\'');
+      const std::string token = open != std::string::npos && close > open ? what.substr(open + 1, close - open - 1) : "";
+      const std::size_t at = token.empty() ? std::string::npos : text.find(token);
+      if (at == std::string::npos) throw errorInFile(sourceName_, "invalid JSON: a number out of range");
+      const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+      throw errorAtLine(sourceName_, line, "invalid JSON: the number " + token + " is out of range");
     }
     if (!root.is_object()) throw errorInFile(sourceName_, "must hold a JSON object { ... }, got " + typeName(root));
     // Unknown top-level keys first: a typo there explains most other errors.

@@ -106,6 +106,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
   };
   std::vector<Case> cases = {
       {"{", "p.json:1", "invalid JSON"},
+      {"{\n\"case_height_mm\": 1e999}", "p.json:2", "the number 1e999 is out of range"},
       {"[1, 2]", "p.json", "JSON object"},
       {problemText("", false), "key 'border'", "missing"},
       {problemText("", true, false), "key 'lamp'", "missing"},
