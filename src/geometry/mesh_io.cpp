@@ -1,13 +1,228 @@
 #include "geometry/mesh_io.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/open_mesh_type.h"
 
 namespace reflector {
+
+namespace {
+
+// OpenMesh's readers are lenient where a user's file is wrong: a PLY header without end_header
+// or a binary STL whose count outruns the file loop for ever, a PLY count of -24 allocates
+// without bound, an OBJ vertex line of "v nan" or a face index past the vertices is dropped
+// without a word and every later index shifts. The checks below read the structure first and
+// name the defect and its line; OpenMesh then reads a file that holds what it says.
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    if (end == text.size()) break;
+    start = end + 1;
+  }
+  return lines;
+}
+
+std::vector<std::string> tokens(const std::string& line) {
+  std::vector<std::string> result;
+  std::istringstream in(line);
+  std::string token;
+  while (in >> token) result.push_back(token);
+  return result;
+}
+
+bool finiteNumber(const std::string& token) {
+  double value = 0;
+  const char* end = token.data() + token.size();
+  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
+  return ec == std::errc() && ptr == end && std::isfinite(value);
+}
+
+// A whole number token in [0, limit].
+bool count(const std::string& token, std::uint64_t limit, std::uint64_t& value) {
+  const char* end = token.data() + token.size();
+  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
+  return ec == std::errc() && ptr == end && value <= limit;
+}
+
+void checkObj(const std::string& path, const std::string& content) {
+  const std::vector<std::string> lines = splitLines(content);
+  std::int64_t vertices = 0;
+  struct Face {
+    int line;
+    std::vector<std::int64_t> indices;
+  };
+  std::vector<Face> faces;
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const int line = static_cast<int>(l) + 1;
+    const std::vector<std::string> t = tokens(lines[l]);
+    if (t.empty()) continue;
+    if (t[0] == "v") {
+      if (t.size() < 4) throw errorAtLine(path, line, "a vertex needs three coordinates");
+      for (std::size_t k = 1; k < 4; ++k) {
+        if (!finiteNumber(t[k])) throw errorAtLine(path, line, "vertex coordinate '" + t[k] + "' is no finite number");
+      }
+      ++vertices;
+    } else if (t[0] == "f") {
+      if (t.size() < 4) throw errorAtLine(path, line, "a face needs at least three corners");
+      Face face{line, {}};
+      for (std::size_t k = 1; k < t.size(); ++k) {
+        const std::string index = t[k].substr(0, t[k].find('/'));
+        std::int64_t value = 0;
+        const char* end = index.data() + index.size();
+        const auto [ptr, ec] = std::from_chars(index.data(), end, value);
+        if (ec != std::errc() || ptr != end || value == 0) {
+          throw errorAtLine(path, line, "face corner '" + t[k] + "' is no vertex index (1, 2, ... or -1, -2, ...)");
+        }
+        // Negative indices count back from the vertices read so far.
+        face.indices.push_back(value < 0 ? vertices + value + 1 : value);
+        if (value < 0 && face.indices.back() < 1) {
+          throw errorAtLine(path, line, "face corner " + index + " reaches before the first vertex");
+        }
+      }
+      faces.push_back(std::move(face));
+    }
+  }
+  for (const Face& face : faces) {
+    for (std::int64_t index : face.indices) {
+      if (index > vertices) {
+        throw errorAtLine(path, face.line, "face corner " + std::to_string(index) + " is past the file's " +
+                                               std::to_string(vertices) + " vertices");
+      }
+    }
+  }
+}
+
+void checkPly(const std::string& path, const std::string& content) {
+  const std::size_t headerEnd = content.find("end_header");
+  if (content.rfind("ply", 0) != 0) throw errorAtLine(path, 1, "a PLY file starts with 'ply'");
+  if (headerEnd == std::string::npos) throw errorInFile(path, "the PLY header has no 'end_header'");
+  const std::vector<std::string> header = splitLines(content.substr(0, headerEnd));
+  bool ascii = false;
+  // Elements with their counts, the bytes of their scalar properties and their list properties'
+  // (count size, index size), for the least size a binary body can have.
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0;
+    std::uint64_t minimumBytes = 0;
+  };
+  std::vector<Element> elements;
+  auto typeBytes = [](const std::string& type) -> std::uint64_t {
+    if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+    if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+    if (type == "int" || type == "uint" || type == "float" || type == "int32" || type == "uint32" || type == "float32") return 4;
+    if (type == "double" || type == "float64") return 8;
+    return 0;
+  };
+  constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 31;
+  for (std::size_t l = 0; l < header.size(); ++l) {
+    const int line = static_cast<int>(l) + 1;
+    const std::vector<std::string> t = tokens(header[l]);
+    if (t.empty()) continue;
+    if (t[0] == "format") {
+      if (t.size() < 2) throw errorAtLine(path, line, "'format' needs ascii, binary_little_endian or binary_big_endian");
+      ascii = t[1] == "ascii";
+      if (!ascii && t[1] != "binary_little_endian" && t[1] != "binary_big_endian") {
+        throw errorAtLine(path, line, "unknown PLY format '" + t[1] + "'");
+      }
+    } else if (t[0] == "element") {
+      std::uint64_t n = 0;
+      if (t.size() != 3 || !count(t[2], kMaxCount, n)) {
+        throw errorAtLine(path, line, "'element' needs a name and a count in [0, 2^31]");
+      }
+      elements.push_back({t[1], n, 0});
+    } else if (t[0] == "property") {
+      if (elements.empty()) throw errorAtLine(path, line, "a property before any element");
+      std::uint64_t bytes = 0;
+      if (t.size() >= 5 && t[1] == "list") {
+        // A face's list: its count and at least three indices.
+        bytes = typeBytes(t[2]) + 3 * typeBytes(t[3]);
+        if (typeBytes(t[2]) == 0 || typeBytes(t[3]) == 0) throw errorAtLine(path, line, "unknown PLY property type");
+      } else if (t.size() == 3) {
+        bytes = typeBytes(t[1]);
+        if (bytes == 0) throw errorAtLine(path, line, "unknown PLY property type '" + t[1] + "'");
+      } else {
+        throw errorAtLine(path, line, "a property needs a type and a name");
+      }
+      elements.back().minimumBytes += bytes;
+    }
+  }
+  std::size_t bodyStart = content.find('\n', headerEnd);
+  bodyStart = bodyStart == std::string::npos ? content.size() : bodyStart + 1;
+  const std::uint64_t bodyBytes = content.size() - bodyStart;
+  if (ascii) {
+    // One element a line: the body must hold at least as many non-empty lines as the counts say.
+    std::uint64_t needed = 0, present = 0;
+    for (const Element& element : elements) needed += element.count;
+    for (const std::string& line : splitLines(content.substr(bodyStart))) present += !tokens(line).empty();
+    if (present < needed) {
+      throw errorInFile(path, "the PLY header announces " + std::to_string(needed) + " element lines, the file holds " +
+                                  std::to_string(present) + " (truncated?)");
+    }
+  } else {
+    std::uint64_t needed = 0;
+    for (const Element& element : elements) needed += element.count * element.minimumBytes;
+    if (needed > bodyBytes) {
+      throw errorInFile(path, "the PLY header announces at least " + std::to_string(needed) + " bytes of elements, the file holds " +
+                                  std::to_string(bodyBytes) + " (truncated?)");
+    }
+  }
+}
+
+void checkStl(const std::string& path, const std::string& content, bool ascii) {
+  if (ascii) {
+    const std::vector<std::string> lines = splitLines(content);
+    std::uint64_t facets = 0, vertices = 0;
+    bool ended = false;
+    for (std::size_t l = 0; l < lines.size(); ++l) {
+      const int line = static_cast<int>(l) + 1;
+      const std::vector<std::string> t = tokens(lines[l]);
+      if (t.empty()) continue;
+      if (t[0] == "facet") {
+        ++facets;
+      } else if (t[0] == "vertex") {
+        if (t.size() != 4 || !finiteNumber(t[1]) || !finiteNumber(t[2]) || !finiteNumber(t[3])) {
+          throw errorAtLine(path, line, "a vertex needs three finite coordinates");
+        }
+        ++vertices;
+      } else if (t[0] == "endsolid") {
+        ended = true;
+      }
+    }
+    if (!ended) throw errorInFile(path, "the ASCII STL has no 'endsolid' (truncated?)");
+    if (vertices != 3 * facets) {
+      throw errorInFile(path, "the ASCII STL has " + std::to_string(facets) + " facets but " + std::to_string(vertices) +
+                                  " vertices (three a facet)");
+    }
+    return;
+  }
+  // Binary: an 80-byte header, a 32-bit count, 50 bytes a triangle.
+  if (content.size() < 84) throw errorInFile(path, "is neither an ASCII STL ('solid' ... 'facet') nor a binary one (84 bytes at least)");
+  std::uint32_t triangles = 0;
+  std::memcpy(&triangles, content.data() + 80, 4);  // little-endian, as the machines this runs on
+  const std::uint64_t needed = 84 + 50 * std::uint64_t{triangles};
+  if (needed > content.size()) {
+    throw errorInFile(path, "the binary STL announces " + std::to_string(triangles) + " triangles (" + std::to_string(needed) +
+                                " bytes), the file holds " + std::to_string(content.size()) + " bytes");
+  }
+}
+
+}  // namespace
 
 bool isMeshExtension(const std::filesystem::path& path) {
   std::string extension = lowerExtension(path);
@@ -38,10 +253,12 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   std::istringstream in(content);
   OpenMesh::IO::Options options = OpenMesh::IO::Options::Default;
   // STL: ASCII when it starts with "solid" and has "facet", otherwise binary.
-  if (extension == ".stl" && !(content.rfind("solid", 0) == 0 && content.find("facet") != std::string::npos)) {
-    options += OpenMesh::IO::Options::Binary;
-  }
+  const bool asciiStl = content.rfind("solid", 0) == 0 && content.find("facet") != std::string::npos;
+  if (extension == ".stl" && !asciiStl) options += OpenMesh::IO::Options::Binary;
   if (extension == ".ply" && content.find("format binary") != std::string::npos) options += OpenMesh::IO::Options::Binary;
+  if (extension == ".obj") checkObj(path.string(), content);
+  if (extension == ".ply") checkPly(path.string(), content);
+  if (extension == ".stl") checkStl(path.string(), content, asciiStl);
   OpenMeshType& mesh = result.impl().mesh;
   if (!OpenMesh::IO::read_mesh(mesh, in, extension, options)) throw errorInFile(path.string(), "not a readable mesh");
   if (mesh.n_faces() == 0) throw errorInFile(path.string(), "has no faces");

@@ -19,7 +19,11 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 
 // Reads a mesh; polygons are triangulated by OpenMesh and STL's repeated corners are merged.
 // Throws InputError naming the file when it is missing, unreadable, not a mesh, has no faces,
-// or has non-finite coordinates.
+// or has non-finite coordinates; and, checked before OpenMesh reads it (whose readers drop such
+// lines silently or loop on them), naming the line where there is one: an OBJ vertex that is no
+// three finite numbers or a face corner that is no vertex, a PLY header without end_header or a
+// count that is no whole number in [0, 2^31] or more than the body holds, an ASCII STL without
+// endsolid or with other than three vertices a facet, a binary STL shorter than its count says.
 TriangleMesh readMesh(const std::filesystem::path& path);
 
 }  // namespace reflector

@@ -53,3 +53,53 @@ TEST_CASE("bad mesh files are InputErrors naming the file") {
   CHECK_THROWS_AS(writeMesh(dir / "a.off", square), InputError);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("malformed OBJ, PLY and STL files are refused naming the defect, not dropped or looped on") {
+  // Each of these OpenMesh alone read silently wrong (a vertex or face dropped), looped on for
+  // ever (no end_header, a binary count past the file) or allocated without bound (count -24).
+  auto dir = test::freshTempDir("mesh-io-malformed");
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+  const std::string plyHeader = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string plyBody = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+  const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nendloop\nendfacet\n";
+  struct Case {
+    std::string name, text, message;
+  };
+  std::string countNegative = plyHeader;
+  countNegative.replace(countNegative.find("vertex 4"), 8, "vertex -24");
+  std::string binaryStl(84, '\0');
+  binaryStl[80] = '\x10';  // 16 triangles announced, none there
+  std::string binaryPly = plyHeader;
+  binaryPly.replace(binaryPly.find("ascii"), 5, "binary_little_endian");
+  const std::vector<Case> cases = {
+      {"nan.obj", "v 0 0 0\nv nan 0 0\nv 1 1 0\nf 1 2 3\n", "nan.obj:2: vertex coordinate 'nan' is no finite number"},
+      {"short.obj", "v 0 0\n", "short.obj:1: a vertex needs three coordinates"},
+      {"past.obj", vertices + "f 1 2 9\n", "past.obj:5: face corner 9 is past the file's 4 vertices"},
+      {"zero.obj", vertices + "f 0 1 2\n", "zero.obj:5: face corner '0' is no vertex index"},
+      {"before.obj", vertices + "f -1 -2 -5\n", "before.obj:5: face corner -5 reaches before the first vertex"},
+      {"noend.ply", plyHeader.substr(0, plyHeader.find("end_header")), "noend.ply: the PLY header has no 'end_header'"},
+      {"negative.ply", countNegative + plyBody, "negative.ply:3: 'element' needs a name and a count"},
+      {"cut.ply", plyHeader + plyBody.substr(0, 20), "cut.ply: the PLY header announces 6 element lines, the file holds 4"},
+      {"binary.ply", binaryPly + "xx", "binary.ply: the PLY header announces at least 74 bytes of elements, the file holds 2"},
+      {"notply.ply", "solid\n", "notply.ply:1: a PLY file starts with 'ply'"},
+      {"noend.stl", "solid s\n" + facet, "noend.stl: the ASCII STL has no 'endsolid'"},
+      {"twovertices.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid s\n",
+       "twovertices.stl: the ASCII STL has 1 facets but 2 vertices"},
+      {"count.stl", binaryStl, "count.stl: the binary STL announces 16 triangles (884 bytes), the file holds 84 bytes"},
+      {"tiny.stl", "abc", "tiny.stl: is neither an ASCII STL"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    writeFileAtomic(dir / c.name, c.text);
+    CHECK_THROWS_WITH_AS(readMesh(dir / c.name), doctest::Contains(c.message.c_str()), InputError);
+  }
+  // The well-formed versions read.
+  writeFileAtomic(dir / "good.obj", vertices + "f 1 2 3\nf -4 -2 -1\n");
+  CHECK(readMesh(dir / "good.obj").faceCount() == 2);
+  writeFileAtomic(dir / "good.ply", plyHeader + plyBody);
+  CHECK(readMesh(dir / "good.ply").faceCount() == 2);
+  writeFileAtomic(dir / "good.stl", "solid s\n" + facet + "endsolid s\n");
+  CHECK(readMesh(dir / "good.stl").faceCount() == 1);
+  std::filesystem::remove_all(dir);
+}
