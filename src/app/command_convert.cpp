@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/cli.h"
+#include "app/cli_validators.h"
 #include "core/error.h"
 #include "photometry/photometric_io.h"
 
@@ -36,9 +37,9 @@ void addConvertCommand(CLI::App& app) {
   auto options = std::make_shared<Options>();
   command->add_option("IN", options->input, "Input file (.cgamma, .ies, .ldt)")->required();
   command->add_option("OUT", options->output, "Output file (.cgamma, .ies, .ldt)")->required();
-  command->add_option("--c-step", options->cStep, "Resample C every DEG degrees")->check(CLI::Range(0.01, 360.0));
+  command->add_option("--c-step", options->cStep, "Resample C every DEG degrees")->check(finiteRange(0.01, 360.0));
   command->add_option("--gamma-step", options->gammaStep, "Resample gamma every DEG degrees")
-      ->check(CLI::Range(0.01, 180.0));
+      ->check(finiteRange(0.01, 180.0));
   command->callback([options] {
     formatForExtension(options->output);  // refuse an unknown output format before reading
     PhotometricFile file = readPhotometricFile(options->input);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/cli.h"
+#include "app/cli_validators.h"
 #include "app/embedded_problem.h"
 #include "app/design_run.h"
 #include "app/mesh_summary.h"
@@ -337,7 +338,7 @@ void addDesignCommand(CLI::App& app) {
   command->add_option("--method", options->method, "trace or fast (default: the problem's simulation.method)");
   command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation");
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finiteRange(0.0, 1e9));
   command->add_option("--max-evaluations", options->maxEvaluations,
                       "Evaluation budget (default: optimizer.max_evaluations; else 100000, unlimited with a time budget)")
       ->check(CLI::Range(1.0, 1e18));
@@ -370,7 +371,7 @@ void addDemoCommand(CLI::App& app) {
   command->add_option("--method", options->method, "trace or fast (default: the problem's, trace)")
       ->check(CLI::IsMember({"trace", "fast"}));
   command->add_option("--max-seconds", options->maxSeconds, "Optimizer wall-time budget (default 90)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finiteRange(0.0, 1e9));
   command->add_flag("--quiet", options->quiet, "No progress output");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   command->callback([options] {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "app/cli.h"
+#include "app/cli_validators.h"
 #include "app/design_run.h"
 #include "app/unseen_targets.h"
 #include "core/csv.h"
@@ -846,13 +847,13 @@ void addExperimentCommand(CLI::App& app) {
   command->add_option("TABLE", options->table, "table1, table2, table3, optimizers or unseen")->required();
   command->add_option("--out", options->out, "Output directory")->required();
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget of every run (0: unlimited)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finiteRange(0.0, 1e9));
   command->add_option("--max-rays", options->maxRays, "optimizers: the ray budget of every run (default 2e8)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 62));
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   command->add_option("--problems", options->problems, "Directory with paper-A/B/C.json (default: the source tree's)");
   command->add_option("--ray-scale", options->rayScale, "Multiply every ray count by this (quick checks)")
-      ->check(CLI::Range(1e-6, 1.0));
+      ->check(finiteRange(1e-6, 1.0));
   command->add_option("--problem", options->problem, "unseen: the base problem (default: PROBLEMS/coarse/paper-A.json)");
   command->add_option("--targets", options->targets, "unseen: how many targets (default 10)")->check(CLI::Range(1, 10000));
   command->add_option("--seeds", options->seeds, "unseen: optimizer seeds 1..N per target (default 3)")
@@ -862,7 +863,7 @@ void addExperimentCommand(CLI::App& app) {
                       "unseen: NXxNY, draw the bumps on this coarser lattice and interpolate them (smooth targets)");
   command->add_option("--manufacturing-mm", options->manufacturingMm,
                       "unseen: sigma (mm) of the target reflector as manufactured, its copies traced beside it (default 0.5)")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(finiteRange(0.0, 100.0));
   command->add_option("--method", options->method, "unseen: fast (default) or trace");
   command->add_option("--optimizer", options->optimizer, "unseen: the algorithm (default: the problem's optimizer block)");
   command->add_flag("--quiet", options->quiet, "No progress output");

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
+#include "app/cli_validators.h"
 #include "app/mesh_summary.h"
 #include "app/photometric_summary.h"
 #include "geometry/mesh_io.h"
@@ -28,7 +29,7 @@ void addInfoCommand(CLI::App& app) {
   command->add_option("FILE", *path, "Photometric file or mesh")->required();
   command->add_flag("--json", *json, "Print JSON instead of text");
   auto caseHeight = std::make_shared<double>(0.0);
-  command->add_option("--case-height", *caseHeight, "Meshes: count vertices above this height (mm)")->check(CLI::PositiveNumber);
+  command->add_option("--case-height", *caseHeight, "Meshes: count vertices above this height (mm)")->check(finiteRange(0.001, 1e6));
   command->footer(command->get_footer() +
                   "\n\nMeshes (.obj, .ply, .stl): vertex and face counts, bounds, area, boundary loops and length,\n"
                   "free (non-boundary) vertices, manifold / orientation checks, normals down or up, and the\n"
