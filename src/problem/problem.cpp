@@ -35,6 +35,9 @@ std::string joinKeys(const std::vector<std::string>& keys) {
   return text;
 }
 
+// The lengths a problem may give (mm): from a micrometre to a kilometre.
+constexpr double kMinLengthMm = 1e-3, kMaxLengthMm = 1e6;
+
 // Reads one JSON object: every read marks its key as known; finish() refuses the rest.
 class ObjectReader {
  public:
@@ -72,6 +75,16 @@ class ObjectReader {
   double positive(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
     double value = number(key, fallback, why);
     if (!(value > 0.0)) throw error(key, "must be > 0, got " + formatNumber(value));
+    return value;
+  }
+  // A length of the luminaire (mm): from a micrometre to a kilometre, so that the lattice, its
+  // mesh and the simulation stay finite (a case height of 1e300 made non-finite vertices).
+  double length(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
+    const double value = positive(key, fallback, why);
+    if (value < kMinLengthMm || value > kMaxLengthMm) {
+      throw error(key, "must be in [" + formatNumber(kMinLengthMm) + ", " + formatNumber(kMaxLengthMm) + "] mm, got " +
+                           formatNumber(value));
+    }
     return value;
   }
   double inRange(const std::string& key, double fallback, double low, double high) {
@@ -126,6 +139,9 @@ class ObjectReader {
         throw error(key, "must be an array of 3 finite numbers [x, y, z]");
       }
       result[c] = component.get<double>();
+      if (std::abs(result[c]) > kMaxLengthMm) {
+        throw error(key, "must lie within " + formatNumber(kMaxLengthMm) + " mm of the origin in each coordinate");
+      }
     }
     return result;
   }
@@ -202,7 +218,7 @@ class Parser {
     }
     ObjectReader reader(root, "", sourceName_);
     problem_.name = reader.string("name", problem_.source.stem().string());
-    problem_.caseHeightMm = reader.positive("case_height_mm", std::nullopt, "the case height in mm");
+    problem_.caseHeightMm = reader.length("case_height_mm", std::nullopt, "the case height in mm");
     if (reader.has("max_slope_deg")) problem_.maxSlopeDeg = reader.inRange("max_slope_deg", 0.0, 1.0, 89.0);
     parseBorder(requireObject(reader.required("border", "the border polygon"), "border", sourceName_));
     if (reader.has("grid")) parseGrid(reader.object("grid"));
@@ -303,17 +319,17 @@ class Parser {
     try {
       if (type == "rectangle") {
         spec.kind = BorderKind::Rectangle;
-        spec.widthMm = reader.positive("width_mm", std::nullopt, "width along x");
-        spec.depthMm = reader.positive("depth_mm", std::nullopt, "depth along y");
+        spec.widthMm = reader.length("width_mm", std::nullopt, "width along x");
+        spec.depthMm = reader.length("depth_mm", std::nullopt, "depth along y");
         problem_.border = Border::rectangle(spec.widthMm, spec.depthMm);
       } else if (type == "circle" || type == "ellipse") {
         if (type == "circle") {
           spec.kind = BorderKind::Circle;
-          spec.radiusMm = reader.positive("radius_mm", std::nullopt);
+          spec.radiusMm = reader.length("radius_mm", std::nullopt);
         } else {
           spec.kind = BorderKind::Ellipse;
-          spec.rxMm = reader.positive("rx_mm", std::nullopt, "semi-axis along x");
-          spec.ryMm = reader.positive("ry_mm", std::nullopt, "semi-axis along y");
+          spec.rxMm = reader.length("rx_mm", std::nullopt, "semi-axis along x");
+          spec.ryMm = reader.length("ry_mm", std::nullopt, "semi-axis along y");
         }
         spec.segments = reader.smallInteger("segments", 64, 3, 4096);
         problem_.border = type == "circle" ? Border::circle(spec.radiusMm, spec.segments)
@@ -327,6 +343,10 @@ class Parser {
           const Json& point = points[n];
           if (!point.is_array() || point.size() != 2 || !point[0].is_number() || !point[1].is_number()) {
             throw reader.error("points_mm", "point " + std::to_string(n) + " must be [x, y] with two numbers");
+          }
+          if (!(std::abs(point[0].get<double>()) <= kMaxLengthMm && std::abs(point[1].get<double>()) <= kMaxLengthMm)) {
+            throw reader.error("points_mm", "point " + std::to_string(n) + " must lie within " + formatNumber(kMaxLengthMm) +
+                                                " mm of the origin in each coordinate");
           }
           spec.pointsMm.push_back({point[0].get<double>(), point[1].get<double>()});
         }
@@ -415,11 +435,11 @@ class Parser {
     } else if (kind == "paraboloid") {
       shape.kind = ShapeKind::Paraboloid;
       shape.focusMm = reader.vec3("focus_mm", "[x, y, z] in mm");
-      shape.focalLengthMm = reader.positive("focal_length_mm", std::nullopt);
+      shape.focalLengthMm = reader.length("focal_length_mm", std::nullopt);
     } else if (kind == "sphere") {
       shape.kind = ShapeKind::Sphere;
       shape.centreMm = reader.vec3("centre_mm", "[x, y, z] in mm");
-      shape.radiusMm = reader.positive("radius_mm", std::nullopt);
+      shape.radiusMm = reader.length("radius_mm", std::nullopt);
     } else if (kind == "ellipsoid") {
       shape.kind = ShapeKind::Ellipsoid;
       shape.centreMm = reader.vec3("centre_mm", "[x, y, z] in mm");
@@ -430,7 +450,7 @@ class Parser {
     } else if (kind == "trough") {
       shape.kind = ShapeKind::Trough;
       shape.axis = reader.choice("axis", std::nullopt, {"x", "y"})[0];
-      shape.radiusMm = reader.positive("radius_mm", std::nullopt);
+      shape.radiusMm = reader.length("radius_mm", std::nullopt);
       shape.axisHeightMm = reader.number("axis_height_mm", std::nullopt, "z of the cylinder's axis in mm");
       shape.offsetMm = reader.number("offset_mm", 0.0);
     } else if (kind == "heights") {

@@ -116,6 +116,15 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
       {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
+      {"{" + kBorder + ", " + kLamp + ", " + kTarget + ", \"case_height_mm\": 1e300}", "key 'case_height_mm'",
+       "must be in [0.001, 1e+06] mm, got 1e+300"},
+      {"{\"case_height_mm\": 60, \"border\": {\"type\": \"rectangle\", \"width_mm\": 1e-300, \"depth_mm\": 100}, " + kLamp +
+           ", " + kTarget + "}",
+       "key 'border.width_mm'", "must be in [0.001, 1e+06] mm"},
+      {"{\"case_height_mm\": 60, \"border\": {\"type\": \"polygon\", \"points_mm\": [[0, 0], [1e300, 0], [0, 10]]}, " + kLamp +
+           ", " + kTarget + "}",
+       "key 'border.points_mm'", "point 1 must lie within 1e+06 mm"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 1e9]}", true, false), "key 'lamp.position_mm'", "within 1e+06 mm"},
       {problemText("\"max_slope_deg\": \"steep\""), "key 'max_slope_deg'", "must be a number"},
       {problemText("\"symmetry\": \"radial\""), "key 'symmetry'", "one of none, bilateral"},
       {problemText("\"grid\": {\"nx\": 0}"), "key 'grid.nx'", "must be in [1, 1024]"},
