@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "core/error.h"
 
@@ -23,6 +24,20 @@ int runCommandLine(int argc, char** argv) {
   addExperimentCommand(app);
   addBenchCommand(app);
 
+  // An unknown first word is named (CLI11 says only "A subcommand is required").
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* command : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || command->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + command->get_name();
+    }
+    if (!known) {
+      std::cerr << "reflector: unknown command '" << argv[1] << "' (one of " << names << ")\n"
+                << "Run with --help for more information.\n";
+      return static_cast<int>(ExitCode::BadInput);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -10,7 +10,9 @@ using namespace reflector::test;
 
 TEST_CASE("usage errors exit 2 and help exits 0") {
   CHECK(runReflector("").exitCode == 2);
-  CHECK(runReflector("no-such-command").exitCode == 2);
+  const CommandResult unknown = runReflector("no-such-command");
+  CHECK(unknown.exitCode == 2);
+  CHECK(unknown.output.find("unknown command 'no-such-command' (one of info, mesh,") != std::string::npos);
   auto help = runReflector("--help");
   CHECK(help.exitCode == 0);
   CHECK(help.output.find("info") != std::string::npos);
