@@ -53,6 +53,10 @@ void addInfoCommand(CLI::App& app) {
                                "(.obj, .ply, .stl); try 'reflector mesh' or 'reflector simulate'");
     }
     std::string text = readPhotometricText(filePath);
+    if (text.rfind("# reflector heights", 0) == 0) {
+      throw errorInFile(*path, "a heights CSV: info reads photometric files (.ies, .ldt, .cgamma) and meshes "
+                               "(.obj, .ply, .stl); try 'reflector simulate PROBLEM --reflector " + *path + "'");
+    }
     if (detectPhotometricFormat(filePath, text) == PhotometricFormat::Ies) {
       IesFile ies = parseIes(text, *path, filePath.parent_path());
       if (ies.photometricType != 1) {

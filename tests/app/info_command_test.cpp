@@ -166,5 +166,10 @@ TEST_CASE("info on bad input exits 2 with the file named, never a signal") {
     // One message, one line.
     CHECK(std::count(result.output.begin(), result.output.end(), '\n') == 1);
   }
+  // A heights CSV is named as one, not misread as EULUMDAT.
+  std::ofstream(dir / "heights.csv") << "# reflector heights nx=2 ny=2 xmin=-1 xmax=1 ymin=-1 ymax=1\n-,-\n-,-\n";
+  CommandResult csv = runReflector("info '" + (dir / "heights.csv").string() + "'");
+  CHECK(csv.exitCode == 2);
+  CHECK(csv.output.find("heights.csv: a heights CSV: info reads photometric files") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
