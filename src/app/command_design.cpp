@@ -144,6 +144,16 @@ void runDesign(const DesignOptions& options) {
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
   const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
+  // Before the run: an output's place taken by something that is no file (a directory) would
+  // fail its write after the whole optimization, with the outputs before it written.
+  for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "result.cgamma",
+                           "result.ies", "result.ldt", "report.json", "progress.csv"}) {
+    const std::filesystem::path output = dir / name;
+    std::error_code error;
+    if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
+      throw errorAtKey("design", "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
+    }
+  }
   settings.checkpointPath = checkpointPath;
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
 

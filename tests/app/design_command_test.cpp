@@ -330,3 +330,21 @@ TEST_CASE("a traced design's reflector.obj, re-simulated with a fresh seed, meas
   CHECK(error < report["initial_error"]["error_used"].get<double>());
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("design refuses an output place taken by a directory before it runs, writing nothing") {
+  // (It used to run the whole optimization, then fail at reflector.ply with reflector.obj and the
+  // checkpoint written.)
+  auto dir = freshTempDir("design-in-the-way");
+  const auto problem = writeProblem(dir, R"({"max_evaluations": 300})");
+  std::filesystem::create_directories(dir / "out" / "reflector.ply");
+  CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / "out") + " --quiet");
+  CHECK(result.exitCode == 2);
+  CHECK(result.output.find("reflector.ply' is in the way") != std::string::npos);
+  std::size_t entries = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "out")) {
+    CHECK(entry.path().filename() == "reflector.ply");
+    ++entries;
+  }
+  CHECK(entries == 1);
+  std::filesystem::remove_all(dir);
+}
