@@ -123,6 +123,10 @@ void validateMatrix(const CGammaMatrix& m, const std::string& source) {
       throw errorInFile(source, "intensity at C index " + std::to_string(k / m.gammaCount()) + ", gamma index " +
                                     std::to_string(k % m.gammaCount()) + " is negative or not finite");
     }
+    if (m.values[k] > kMaxIntensity) {
+      throw errorInFile(source, "intensity at C index " + std::to_string(k / m.gammaCount()) + ", gamma index " +
+                                    std::to_string(k % m.gammaCount()) + " is above 1e12 (no luminaire comes near)");
+    }
   }
 }
 

@@ -44,8 +44,12 @@ struct CGammaMatrix {
 CGammaMatrix makeGridMatrix(std::size_t cCount, std::size_t gammaCount, double gammaMinDeg = 0.0,
                             double gammaMaxDeg = 180.0, double value = 0.0);
 
+// The largest intensity a matrix may hold (cd or cd/klm): a thousand times the brightest
+// searchlights', so that fluxes and errors stay finite (1e308 cd made the flux inf).
+inline constexpr double kMaxIntensity = 1e12;
+
 // Throws InputError (message prefixed by source) unless the angles are sorted, unique, in
-// range, and values are finite, non-negative and sized s × t.
+// range, and values are finite, non-negative, at most kMaxIntensity and sized s × t.
 void validateMatrix(const CGammaMatrix& matrix, const std::string& source);
 
 // Unit direction of (C, γ) in degrees.

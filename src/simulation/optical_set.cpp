@@ -104,7 +104,12 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
                                 SimulationMethod method) {
   if (problem.target.fromFile) {
     PhotometricFile file = readPhotometricFile(problem.target.file);
-    return resample(file.matrix, grid.cAngles, grid.gammaAngles);
+    CGammaMatrix target = resample(file.matrix, grid.cAngles, grid.gammaAngles);
+    if (std::all_of(target.values.begin(), target.values.end(), [](double value) { return value == 0.0; })) {
+      throw errorInFile(problem.target.file.string(), "the target distribution is zero everywhere on the target grid: "
+                                                      "nothing to design towards");
+    }
+    return target;
   }
   std::vector<std::string> warnings;
   ReflectorSurface surface = surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings);

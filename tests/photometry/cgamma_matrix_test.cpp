@@ -200,3 +200,11 @@ TEST_CASE("validateMatrix refuses unsorted, out-of-range and negative data") {
   bad.values[3] = -1;
   CHECK_THROWS_WITH(validateMatrix(bad, "m"), doctest::Contains("negative"));
 }
+
+TEST_CASE("validateMatrix refuses an intensity above kMaxIntensity, accepts it at the bound") {
+  CGammaMatrix m = makeGridMatrix(4, 3);
+  m.values[5] = kMaxIntensity;
+  CHECK_NOTHROW(validateMatrix(m, "m"));
+  m.values[5] = 1e308;  // its flux would be inf
+  CHECK_THROWS_WITH(validateMatrix(m, "m"), doctest::Contains("m: intensity at C index 1, gamma index 2 is above 1e12"));
+}

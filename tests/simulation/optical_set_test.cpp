@@ -203,3 +203,28 @@ TEST_CASE("simulation.fast_pole_disc reaches the fast method: the nadir of a poi
   CHECK(a.values != b.values);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a target file that is zero everywhere on the target grid is refused naming it") {
+  // (Its Error_2 relative to the start's came out inf with exit 0.) Light only above γ = 90°,
+  // beyond the target grid's 90°, counts as zero there too.
+  auto dir = test::freshTempDir("optical-set-zero");
+  CGammaMatrix zero = makeGridMatrix(4, 19, 0, 180);
+  std::ofstream(dir / "zero.cgamma") << formatCGamma(zero);
+  CGammaMatrix up = makeGridMatrix(4, 19, 0, 180);
+  for (std::size_t c = 0; c < up.cCount(); ++c) up.at(c, up.gammaCount() - 1) = 100.0;
+  std::ofstream(dir / "up.cgamma") << formatCGamma(up);
+  for (const char* name : {"zero.cgamma", "up.cgamma"}) {
+    CAPTURE(name);
+    Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10]}, "target": {"file": ")" + std::string(name) + "\"}", dir);
+    const std::string message = std::string(name) + ": the target distribution is zero everywhere";
+    CHECK_THROWS_WITH_AS(targetDistribution(problem, targetGridFromProblem(problem), 1), doctest::Contains(message.c_str()),
+                         InputError);
+  }
+  // Light inside the grid is a target.
+  CGammaMatrix down = makeGridMatrix(4, 19, 0, 180);
+  down.at(0, 0) = 100.0;
+  std::ofstream(dir / "down.cgamma") << formatCGamma(down);
+  Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10]}, "target": {"file": "down.cgamma"})", dir);
+  CHECK_NOTHROW(targetDistribution(problem, targetGridFromProblem(problem), 1));
+  std::filesystem::remove_all(dir);
+}
