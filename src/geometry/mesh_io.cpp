@@ -48,8 +48,10 @@ std::vector<std::string> tokens(const std::string& line) {
 
 bool finiteNumber(const std::string& token) {
   double value = 0;
+  // (from_chars takes no leading '+', which some exporters write.)
+  const char* begin = token.data() + (token.size() > 1 && token[0] == '+' ? 1 : 0);
   const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, value);
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
   return ec == std::errc() && ptr == end && std::isfinite(value);
 }
 

@@ -95,7 +95,7 @@ TEST_CASE("malformed OBJ, PLY and STL files are refused naming the defect, not d
     CHECK_THROWS_WITH_AS(readMesh(dir / c.name), doctest::Contains(c.message.c_str()), InputError);
   }
   // The well-formed versions read.
-  writeFileAtomic(dir / "good.obj", vertices + "f 1 2 3\nf -4 -2 -1\n");
+  writeFileAtomic(dir / "good.obj", vertices + "v +1e1 -0.5 +2.\nf 1 2 3\nf -5 -3 -2\n");
   CHECK(readMesh(dir / "good.obj").faceCount() == 2);
   writeFileAtomic(dir / "good.ply", plyHeader + plyBody);
   CHECK(readMesh(dir / "good.ply").faceCount() == 2);
