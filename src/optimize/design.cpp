@@ -891,6 +891,17 @@ bool Designer::step() {
   if (finished_) return false;
   if (!initialized_) {
     initialize();
+  } else if (timeExhausted()) {
+    // Resumed with its clock already spent: it ends at once with what the checkpoint holds.
+    // (Running a cut stage again until its first poll of the clock would hand out whatever its
+    // parallel starts reached first: a design that changed from one resume to the next.)
+    finished_ = true;
+    if (!cutBestBetter()) {
+      finishReason_ = "time budget spent";
+    } else {
+      finishReason_ = conicPending_ ? "time budget spent (in the conic start: its best so far is the design)"
+                                    : "time budget spent (in a pass: its best so far is the design)";
+    }
   } else if (conicPending_) {
     runConicStart();  // cut by the clock or a stop in an earlier run
     if (stopRequested_ && !finished_) {

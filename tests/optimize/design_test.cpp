@@ -901,6 +901,10 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   Designer again(problem, target, hurried);
   again.restore(checkpoint, "checkpoint.json");
   again.run();
+  // Nothing evaluated: the conic start is not begun again (it would count what it spent anew).
+  CHECK(again.snapshot().evaluations == cutSnapshot.evaluations);
+  CHECK(again.checkpoint().at("evaluations") == 1u);
+  CHECK(again.snapshot().finishReason == cutSnapshot.finishReason);
   CHECK(again.bestErrorUsed() == cut.bestErrorUsed());
   CHECK(again.heights() == cut.heights());
   CHECK(again.lattice().nx() == cut.lattice().nx());
