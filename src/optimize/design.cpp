@@ -1344,21 +1344,109 @@ nlohmann::json historyJson(const DesignHistoryEntry& entry) {
           {"family_size", entry.familySize}, {"evaluations", entry.evaluations},
           {"rays", entry.rays},          {"seconds", entry.seconds}, {"event", entry.event}};
 }
-DesignHistoryEntry historyFromJson(const nlohmann::json& j) {
+// Reads a checkpoint's values, naming the key of one that is missing, of the wrong type or out
+// of range ("FILE: key 'best.heights': ..."): a checkpoint is a file a user can edit or damage,
+// and a negative count or step read as it stands would wrap or stall the run it resumes.
+class CheckpointReader {
+ public:
+  explicit CheckpointReader(std::string source) : source_(std::move(source)) {}
+
+  InputError error(const std::string& key, const std::string& what) const { return errorAtKey(source_, key, what); }
+  // The value at key (a dotted path; its last part is the member of object).
+  const nlohmann::json& at(const nlohmann::json& object, const std::string& key) const {
+    const std::string member = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+    if (!object.is_object()) throw error(parentOf(key), "must be an object");
+    auto found = object.find(member);
+    if (found == object.end()) throw error(key, "is missing");
+    return *found;
+  }
+  bool has(const nlohmann::json& object, const std::string& member) const { return object.is_object() && object.contains(member); }
+  bool flag(const nlohmann::json& object, const std::string& key) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_boolean()) throw error(key, "must be true or false");
+    return v.get<bool>();
+  }
+  std::string text(const nlohmann::json& object, const std::string& key) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_string()) throw error(key, "must be a string");
+    return v.get<std::string>();
+  }
+  // A finite number at least min.
+  double number(const nlohmann::json& object, const std::string& key, double min = -std::numeric_limits<double>::max()) const {
+    return checkedNumber(at(object, key), key, min);
+  }
+  // A whole number in [min, max].
+  long long integer(const nlohmann::json& object, const std::string& key, long long min, long long max) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_number_integer()) throw error(key, "must be a whole number");
+    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(max) : (v.get<long long>() < min || v.get<long long>() > max)) {
+      throw error(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    }
+    return v.get<long long>();
+  }
+  std::uint64_t count(const nlohmann::json& object, const std::string& key) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0)) throw error(key, "must be a whole number >= 0");
+    return v.get<std::uint64_t>();
+  }
+  std::vector<double> numbers(const nlohmann::json& object, const std::string& key,
+                              double min = -std::numeric_limits<double>::max()) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_array()) throw error(key, "must be an array of numbers");
+    std::vector<double> values;
+    values.reserve(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) values.push_back(checkedNumber(v[i], key + "[" + std::to_string(i) + "]", min));
+    return values;
+  }
+  std::vector<std::size_t> indices(const nlohmann::json& object, const std::string& key) const {
+    const nlohmann::json& v = at(object, key);
+    if (!v.is_array()) throw error(key, "must be an array of whole numbers");
+    std::vector<std::size_t> values;
+    values.reserve(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number_integer() || v[i].get<long long>() < 0) {
+        throw error(key + "[" + std::to_string(i) + "]", "must be a whole number >= 0");
+      }
+      values.push_back(v[i].get<std::size_t>());
+    }
+    return values;
+  }
+
+ private:
+  static std::string parentOf(const std::string& key) {
+    const std::size_t dot = key.rfind('.');
+    return dot == std::string::npos ? std::string("(top level)") : key.substr(0, dot);
+  }
+  double checkedNumber(const nlohmann::json& v, const std::string& key, double min) const {
+    if (!v.is_number()) throw error(key, "must be a number");
+    const double value = v.get<double>();
+    if (!std::isfinite(value)) throw error(key, "must be finite");
+    if (value < min) throw error(key, "must be at least " + formatNumber(min));
+    return value;
+  }
+  static std::string formatNumber(double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", value);
+    return text;
+  }
+  std::string source_;
+};
+
+DesignHistoryEntry historyFromJson(const CheckpointReader& read, const nlohmann::json& j, const std::string& key) {
   DesignHistoryEntry entry;
-  entry.pass = j.at("pass").get<int>();
-  entry.nx = j.at("nx").get<int>();
-  entry.ny = j.at("ny").get<int>();
-  entry.exposed = j.at("exposed").get<std::size_t>();
-  entry.errorUsed = j.at("error_used").get<double>();
-  entry.bar = j.at("bar").get<double>();
-  entry.stepMm = j.at("step_mm").get<double>();
-  entry.smoothingDeg = j.at("smoothing_deg").get<double>();
-  entry.familySize = j.at("family_size").get<std::uint64_t>();
-  entry.evaluations = j.at("evaluations").get<std::uint64_t>();
-  entry.rays = j.at("rays").get<std::uint64_t>();
-  entry.seconds = j.at("seconds").get<double>();
-  entry.event = j.at("event").get<std::string>();
+  entry.pass = static_cast<int>(read.integer(j, key + ".pass", 0, std::numeric_limits<int>::max()));
+  entry.nx = static_cast<int>(read.integer(j, key + ".nx", 1, 1024));
+  entry.ny = static_cast<int>(read.integer(j, key + ".ny", 1, 1024));
+  entry.exposed = read.count(j, key + ".exposed");
+  entry.errorUsed = read.number(j, key + ".error_used", 0.0);
+  entry.bar = read.number(j, key + ".bar", 0.0);
+  entry.stepMm = read.number(j, key + ".step_mm", 0.0);
+  entry.smoothingDeg = read.number(j, key + ".smoothing_deg", 0.0);
+  entry.familySize = read.count(j, key + ".family_size");
+  entry.evaluations = read.count(j, key + ".evaluations");
+  entry.rays = read.count(j, key + ".rays");
+  entry.seconds = read.number(j, key + ".seconds", 0.0);
+  entry.event = read.text(j, key + ".event");
   return entry;
 }
 }  // namespace
@@ -1428,121 +1516,153 @@ nlohmann::json Designer::checkpoint() const {
 }
 
 void Designer::restore(const nlohmann::json& j, const std::string& source) {
+  const CheckpointReader read(source);
   try {
-    const std::string format = j.at("format").get<std::string>();
+    if (!j.is_object()) throw errorInFile(source, "is not a reflector design checkpoint (not a JSON object)");
+    const std::string format = read.text(j, "format");
     if (format.rfind("reflector design checkpoint ", 0) == 0 && format != "reflector design checkpoint 2") {
-      throw errorAtKey(source, "format", "'" + format + "' was written by another version of reflector (this one reads version 2)");
+      throw read.error("format", quoteForMessage(format) + " was written by another version of reflector (this one reads version 2)");
     }
-    if (format != "reflector design checkpoint 2") {
-      throw errorAtKey(source, "format", "is not a reflector design checkpoint");
+    if (format != "reflector design checkpoint 2") throw read.error("format", "is not a reflector design checkpoint");
+    const std::string problemName = read.text(j, "problem");
+    if (problemName != problem_.name) {
+      throw read.error("problem", "belongs to problem " + quoteForMessage(problemName) + ", not '" + problem_.name + "'");
     }
-    if (j.at("problem").get<std::string>() != problem_.name) {
-      throw errorAtKey(source, "problem", "belongs to problem '" + j.at("problem").get<std::string>() + "', not '" + problem_.name + "'");
+    const std::string algorithm = read.text(j, "algorithm");
+    if (algorithm != optimizerAlgorithmName(settings_.optimizer.algorithm)) {
+      throw read.error("algorithm", "was written by optimizer " + quoteForMessage(algorithm));
     }
-    if (j.at("algorithm").get<std::string>() != optimizerAlgorithmName(settings_.optimizer.algorithm)) {
-      throw errorAtKey(source, "algorithm", "was written by optimizer '" + j.at("algorithm").get<std::string>() + "'");
-    }
-    initialized_ = j.at("initialized").get<bool>();
-    finished_ = j.at("finished").get<bool>();
-    finishReason_ = j.at("finish_reason").get<std::string>();
+    // The lattices a checkpoint names are the problem's border's, at most 1024 a side (the
+    // problem's own limit on max_nx, max_ny).
+    auto side = [&](const nlohmann::json& object, const std::string& key) {
+      return static_cast<int>(read.integer(object, key, 1, 1024));
+    };
+    initialized_ = read.flag(j, "initialized");
+    finished_ = read.flag(j, "finished");
+    finishReason_ = read.text(j, "finish_reason");
     if (finishReason_.rfind("time budget spent", 0) == 0 || finishReason_ == "stopped") {
       // Continue: the budgets are checked again with this run's settings.
       finished_ = false;
       finishReason_.clear();
     }
     if (initialized_) {
-      const int nx = j.at("nx").get<int>(), ny = j.at("ny").get<int>();
-      if (nx < 1 || ny < 1) throw errorAtKey(source, nx < 1 ? "nx" : "ny", "must be at least 1");
+      const int nx = side(j, "nx"), ny = side(j, "ny");
       Lattice lattice = problem_.lattice(nx, ny);
-      auto surface = j.at("surface_heights").get<std::vector<double>>();
-      if (surface.size() != lattice.pointCount()) throw errorAtKey(source, "surface_heights", "has the wrong size");
-      buildLevel(lattice, surface, j.at("exposed").get<std::vector<std::size_t>>());
-      parameters_ = j.at("parameters").get<std::vector<double>>();
+      std::vector<double> surface = read.numbers(j, "surface_heights");
+      if (surface.size() != lattice.pointCount()) {
+        throw read.error("surface_heights", "holds " + std::to_string(surface.size()) + " heights for a " + std::to_string(nx) +
+                                                " x " + std::to_string(ny) + " lattice of " +
+                                                std::to_string(lattice.pointCount()) + " points");
+      }
+      const std::vector<std::size_t> exposed = read.indices(j, "exposed");
+      const std::size_t parameterCount =
+          ParameterMap(lattice, problem_.symmetry, Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y)).parameterCount();
+      for (std::size_t index : exposed) {
+        if (index >= parameterCount) {
+          throw read.error("exposed", "names vertex " + std::to_string(index) + " of a lattice with " +
+                                          std::to_string(parameterCount) + " under the problem's symmetry");
+        }
+      }
+      buildLevel(lattice, surface, exposed);
+      parameters_ = read.numbers(j, "parameters");
       if (parameters_.size() != level_->wrapper->exposedVertices().size()) {
-        throw errorAtKey(source, "parameters", "does not match the exposed vertices");
+        throw read.error("parameters", "holds " + std::to_string(parameters_.size()) + " values for " +
+                                           std::to_string(level_->wrapper->exposedVertices().size()) + " exposed vertices");
       }
       level_->wrapper->setParameters(parameters_);
     }
-    const nlohmann::json& best = j.at("best");
-    bestNx_ = best.at("nx").get<int>();
-    bestNy_ = best.at("ny").get<int>();
-    bestHeights_ = best.at("heights").get<std::vector<double>>();
-    bestErrorUsed_ = best.at("error_used").get<double>();
-    bestParameters_ = best.value("parameters", std::vector<double>{});
     // Heights of a lattice the checkpoint names: empty, or one per point of the problem's border's nx × ny lattice.
     auto checkHeights = [&](const std::string& key, int nx, int ny, const std::vector<double>& heights) {
       if (heights.empty()) return;
-      if (nx < 1 || ny < 1) throw errorAtKey(source, key + ".nx", "must be at least 1 with heights");
       if (heights.size() != problem_.lattice(nx, ny).pointCount()) {
-        throw errorAtKey(source, key + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " +
-                                                       std::to_string(nx) + " x " + std::to_string(ny) + " lattice");
+        throw read.error(key + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " + std::to_string(nx) +
+                                               " x " + std::to_string(ny) + " lattice");
       }
     };
+    const nlohmann::json& best = read.at(j, "best");
+    bestHeights_ = read.numbers(best, "best.heights");
+    bestNx_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.nx", 0, 1024)) : side(best, "best.nx");
+    bestNy_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.ny", 0, 1024)) : side(best, "best.ny");
+    bestErrorUsed_ = read.number(best, "best.error_used");
+    bestParameters_ = read.has(best, "parameters") ? read.numbers(best, "best.parameters") : std::vector<double>{};
     checkHeights("best", bestNx_, bestNy_, bestHeights_);
     cutBestHeights_.clear();
     cutBestNx_ = cutBestNy_ = 0;
     cutBestError_ = 0.0;
     cutConicEvaluations_ = cutConicRays_ = 0;
-    if (j.contains("cut_best")) {
-      const nlohmann::json& cut = j.at("cut_best");
-      cutBestNx_ = cut.at("nx").get<int>();
-      cutBestNy_ = cut.at("ny").get<int>();
-      cutBestHeights_ = cut.at("heights").get<std::vector<double>>();
-      cutBestError_ = cut.at("error_used").get<double>();
-      cutConicEvaluations_ = cut.at("conic_evaluations").get<std::uint64_t>();
-      cutConicRays_ = cut.at("conic_rays").get<std::uint64_t>();
+    if (read.has(j, "cut_best")) {
+      const nlohmann::json& cut = read.at(j, "cut_best");
+      cutBestHeights_ = read.numbers(cut, "cut_best.heights");
+      cutBestNx_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.nx", 0, 1024)) : side(cut, "cut_best.nx");
+      cutBestNy_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.ny", 0, 1024)) : side(cut, "cut_best.ny");
+      cutBestError_ = read.number(cut, "cut_best.error_used");
+      cutConicEvaluations_ = read.count(cut, "cut_best.conic_evaluations");
+      cutConicRays_ = read.count(cut, "cut_best.conic_rays");
       checkHeights("cut_best", cutBestNx_, cutBestNy_, cutBestHeights_);
     }
-    hopping_ = j.value("hopping", false);
-    scanPending_ = j.value("scan_pending", false);
-    const auto scanned = j.value("scanned_error", std::vector<double>{0.0, 0.0});
-    if (scanned.size() != 2) throw errorAtKey(source, "scanned_error", "must hold two values");
+    hopping_ = read.has(j, "hopping") && read.flag(j, "hopping");
+    scanPending_ = read.has(j, "scan_pending") && read.flag(j, "scan_pending");
+    const std::vector<double> scanned = read.has(j, "scanned_error") ? read.numbers(j, "scanned_error") : std::vector<double>{0.0, 0.0};
+    if (scanned.size() != 2) throw read.error("scanned_error", "must hold two values");
     scannedError_ = {scanned[0], scanned[1]};
-    conicUsed_ = j.value("conic_used", false);
-    if (j.contains("chains")) {
-      const nlohmann::json& chains = j.at("chains");
-      chainsStarted_ = chains.at("started").get<bool>();
-      chain_ = chains.at("current").get<int>();
-      const auto errors = chains.at("best_error").get<std::vector<double>>();
-      const auto parameters = chains.at("best_parameters").get<std::vector<std::vector<double>>>();
-      if (chain_ < 0 || chain_ > 1 || errors.size() != 2 || parameters.size() != 2) {
-        throw errorAtKey(source, "chains", "is malformed");
-      }
+    conicUsed_ = read.has(j, "conic_used") && read.flag(j, "conic_used");
+    if (read.has(j, "chains")) {
+      const nlohmann::json& chains = read.at(j, "chains");
+      chainsStarted_ = read.flag(chains, "chains.started");
+      chain_ = static_cast<int>(read.integer(chains, "chains.current", 0, 1));
+      const std::vector<double> errors = read.numbers(chains, "chains.best_error");
+      if (errors.size() != 2) throw read.error("chains.best_error", "must hold two values");
+      const nlohmann::json& parameters = read.at(chains, "chains.best_parameters");
+      if (!parameters.is_array() || parameters.size() != 2) throw read.error("chains.best_parameters", "must hold two arrays");
       chainBestError_ = {errors[0], errors[1]};
-      chainBestParameters_ = {parameters[0], parameters[1]};
-      const auto hops = chains.value("hops_since_best", std::vector<int>{0, 0});
-      if (hops.size() != 2) throw errorAtKey(source, "chains", "is malformed");
-      hopsSinceBest_ = {hops[0], hops[1]};
+      for (std::size_t c = 0; c < 2; ++c) {
+        const nlohmann::json holder = {{"values", parameters[c]}};
+        chainBestParameters_[c] = read.numbers(holder, "chains.best_parameters[" + std::to_string(c) + "].values");
+      }
+      hopsSinceBest_ = {0, 0};
+      if (read.has(chains, "hops_since_best")) {
+        const std::vector<double> hops = read.numbers(chains, "chains.hops_since_best", 0.0);
+        if (hops.size() != 2) throw read.error("chains.hops_since_best", "must hold two values");
+        hopsSinceBest_ = {static_cast<int>(std::min(hops[0], 1e9)), static_cast<int>(std::min(hops[1], 1e9))};
+      }
     }
     current_ = Evaluation{};
-    current_.errorUsed = j.at("error_used").get<double>();
-    current_.bar = j.at("bar").get<double>();
-    current_.rawErrorUsed = j.at("raw_error_used").get<double>();
-    current_.rawBar = j.at("raw_bar").get<double>();
-    evaluator_->setSmoothing(j.at("smoothing_deg").get<double>());
+    current_.errorUsed = read.number(j, "error_used", 0.0);
+    current_.bar = read.number(j, "bar", 0.0);
+    current_.rawErrorUsed = read.number(j, "raw_error_used", 0.0);
+    current_.rawBar = read.number(j, "raw_bar", 0.0);
+    evaluator_->setSmoothing(read.number(j, "smoothing_deg", 0.0));
     current_.farField = evaluator_->target();
-    current_.farField.values = j.at("far_field").get<std::vector<double>>();
+    current_.farField.values = read.numbers(j, "far_field");
     if (current_.farField.values.size() != evaluator_->target().values.size()) {
-      throw errorAtKey(source, "far_field", "does not match the target grid");
+      throw read.error("far_field", "holds " + std::to_string(current_.farField.values.size()) + " values for a target grid of " +
+                                        std::to_string(evaluator_->target().values.size()));
     }
-    initialError_ = j.at("initial_error").get<double>();
-    roundStartError_ = j.value("round_start_error", initialError_);
-    roundStartBar_ = j.value("round_start_bar", 0.0);
-    conicPending_ = j.value("conic_pending", false);
-    initialBar_ = j.at("initial_bar").get<double>();
-    stepMm_ = j.at("step_mm").get<double>();
-    pass_ = j.at("pass").get<int>();
-    passesAtLevel_ = j.at("passes_at_level").get<int>();
-    evaluator_->setCounters(j.at("evaluations").get<std::uint64_t>(), j.at("rays").get<std::uint64_t>());
-    secondsBefore_ = j.at("seconds").get<double>();
+    initialError_ = read.number(j, "initial_error", 0.0);
+    roundStartError_ = read.has(j, "round_start_error") ? read.number(j, "round_start_error", 0.0) : initialError_;
+    roundStartBar_ = read.has(j, "round_start_bar") ? read.number(j, "round_start_bar", 0.0) : 0.0;
+    conicPending_ = read.has(j, "conic_pending") && read.flag(j, "conic_pending");
+    initialBar_ = read.number(j, "initial_bar", 0.0);
+    stepMm_ = read.number(j, "step_mm");
+    if (stepMm_ <= 0.0) throw read.error("step_mm", "must be > 0");
+    pass_ = static_cast<int>(read.integer(j, "pass", 0, std::numeric_limits<int>::max()));
+    passesAtLevel_ = static_cast<int>(read.integer(j, "passes_at_level", 0, std::numeric_limits<int>::max()));
+    evaluator_->setCounters(read.count(j, "evaluations"), read.count(j, "rays"));
+    secondsBefore_ = read.number(j, "seconds", 0.0);
     startTime_ = std::chrono::steady_clock::now();
+    const nlohmann::json& history = read.at(j, "history");
+    if (!history.is_array()) throw read.error("history", "must be an array");
     history_.clear();
-    for (const auto& entry : j.at("history")) history_.push_back(historyFromJson(entry));
+    for (std::size_t i = 0; i < history.size(); ++i) history_.push_back(historyFromJson(read, history[i], "history[" + std::to_string(i) + "]"));
+    const nlohmann::json& levels = read.at(j, "levels");
+    if (!levels.is_array()) throw read.error("levels", "must be an array");
     levels_.clear();
-    for (const auto& level : j.at("levels")) {
-      levels_.push_back({level.at("nx").get<int>(), level.at("ny").get<int>(),
-                         level.at("exposed").get<std::vector<std::size_t>>(), level.at("passes").get<int>(),
-                         level.at("error_used").get<double>(), level.at("bar").get<double>()});
+    for (std::size_t i = 0; i < levels.size(); ++i) {
+      const std::string key = "levels[" + std::to_string(i) + "]";
+      const nlohmann::json& level = levels[i];
+      levels_.push_back({side(level, key + ".nx"), side(level, key + ".ny"), read.indices(level, key + ".exposed"),
+                         static_cast<int>(read.integer(level, key + ".passes", 0, std::numeric_limits<int>::max())),
+                         read.number(level, key + ".error_used", 0.0), read.number(level, key + ".bar", 0.0)});
     }
   } catch (const nlohmann::json::exception& e) {
     throw errorInFile(source, std::string("malformed checkpoint: ") + e.what());

@@ -148,6 +148,68 @@ TEST_CASE("a run resumed from its checkpoint ends where the uninterrupted run en
   checkSameEnd(whole, resumed);
 }
 
+TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with it") {
+  Problem problem = test::smallProblem(R"({"max_evaluations": 400, "family_budget": 30})", 4, 8);
+  const CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
+  Designer first(problem, target, designSettingsFromProblem(problem));
+  REQUIRE(first.step());  // the initial evaluation
+  REQUIRE(first.step());  // pass 1
+  const nlohmann::json good = nlohmann::json::parse(first.checkpoint().dump());
+  {
+    Designer fine(problem, target, designSettingsFromProblem(problem));
+    fine.restore(good, "checkpoint.json");
+    CHECK(fine.heights() == first.heights());
+  }
+  struct Damage {
+    const char* pointer;  // a JSON pointer into the checkpoint
+    nlohmann::json value;
+    const char* message;  // what the message says after "checkpoint.json: "
+  };
+  const nlohmann::json removed = "(removed)";
+  for (const Damage& damage : {
+           Damage{"/step_mm", -2.0, "key 'step_mm': must be > 0"},
+           Damage{"/step_mm", 0.0, "key 'step_mm': must be > 0"},
+           Damage{"/evaluations", -1, "key 'evaluations': must be a whole number >= 0"},
+           Damage{"/rays", "many", "key 'rays': must be a whole number >= 0"},
+           Damage{"/seconds", nullptr, "key 'seconds': must be a number"},
+           Damage{"/pass", 1.5, "key 'pass': must be a whole number"},
+           Damage{"/nx", 5000, "key 'nx': must be in [1, 1024]"},
+           Damage{"/initialized", 1, "key 'initialized': must be true or false"},
+           Damage{"/surface_heights/3", "x", "key 'surface_heights[3]': must be a number"},
+           Damage{"/surface_heights", nlohmann::json::array({1.0}), "key 'surface_heights': holds 1 heights for a "},
+           Damage{"/exposed/0", 100000, "key 'exposed': names vertex 100000"},
+           Damage{"/parameters", nlohmann::json::array(), "key 'parameters': holds 0 values for"},
+           Damage{"/best/heights", nlohmann::json::array({1.0, 2.0}), "key 'best.heights': holds 2 heights"},
+           Damage{"/best/error_used", "low", "key 'best.error_used': must be a number"},
+           Damage{"/far_field/0", std::numeric_limits<double>::infinity(), "key 'far_field[0]': must be finite"},
+           Damage{"/history/0/evaluations", -5, "key 'history[0].evaluations': must be a whole number >= 0"},
+           Damage{"/history/1/event", 7, "key 'history[1].event': must be a string"},
+           Damage{"/levels/0/nx", 0, "key 'levels[0].nx': must be in [1, 1024]"},
+           Damage{"/levels", 3, "key 'levels': must be an array"},
+           Damage{"/format", "reflector design checkpoint 1", "key 'format': 'reflector design checkpoint 1' was written by another version"},
+           Damage{"/problem", "other", "key 'problem': belongs to problem 'other'"},
+           Damage{"/history", removed, "key 'history': is missing"},
+       }) {
+    const std::string pointer = damage.pointer;
+    CAPTURE(pointer);
+    nlohmann::json bad = good;
+    if (damage.value == removed) {
+      bad.erase(std::string(damage.pointer).substr(1));
+    } else {
+      bad[nlohmann::json::json_pointer(damage.pointer)] = damage.value;
+    }
+    Designer resumed(problem, target, designSettingsFromProblem(problem));
+    try {
+      resumed.restore(bad, "checkpoint.json");
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      CAPTURE(message);
+      CHECK(message.rfind(std::string("checkpoint.json: ") + damage.message, 0) == 0);
+    }
+  }
+}
+
 TEST_CASE("a run on a worker thread pauses, publishes snapshots and stops on request") {
   Problem problem = test::smallProblem(R"({"tolerance_relative": 0, "max_evaluations": 1000000})", 8, 16);
   Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
