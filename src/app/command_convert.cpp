@@ -7,6 +7,7 @@
 #include "app/cli.h"
 #include "app/cli_validators.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "photometry/photometric_io.h"
 
 namespace reflector {
@@ -41,7 +42,8 @@ void addConvertCommand(CLI::App& app) {
   command->add_option("--gamma-step", options->gammaStep, "Resample gamma every DEG degrees")
       ->check(finiteRange(0.01, 180.0));
   command->callback([options] {
-    formatForExtension(options->output);  // refuse an unknown output format before reading
+    formatForExtension(options->output);  // refuse an unknown output format, or a place it cannot go, before reading
+    checkWritable(options->output);
     PhotometricFile file = readPhotometricFile(options->input);
     if (options->cStep > 0 || options->gammaStep > 0) {
       std::vector<double> cAngles = file.matrix.cAngles;

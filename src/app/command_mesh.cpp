@@ -44,6 +44,7 @@ void addMeshCommand(CLI::App& app) {
     if (!isMeshExtension(out) && extension != ".csv") {
       throw errorAtKey("mesh", "--out", "must end in .obj, .ply, .stl or .csv, got " + quoteForMessage(out.filename().string()));
     }
+    checkWritable(out);
     Problem problem = loadProblem(options->problem);
     for (const auto& warning : problem.warnings) std::cerr << "reflector: warning: " << warning << "\n";
     const ShapeSpec* shape = &problem.start;

@@ -86,7 +86,8 @@ void runSimulate(const SimulateOptions& options) {
   if (!options.method.empty() && options.method != "trace" && options.method != "fast") {
     throw errorAtKey("simulate", "--method", "expected trace or fast, got '" + options.method + "'");
   }
-  formatForExtension(options.out);  // refuse an unknown output format before any work
+  formatForExtension(options.out);  // refuse an unknown output format, or a place it cannot go, before any work
+  checkWritable(options.out);
   const bool fast = options.method.empty() ? problem.simulation.method == SimulationMethod::Fast
                                            : options.method == "fast";
 

@@ -32,14 +32,26 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes) {
   return content;
 }
 
-void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
+void checkWritable(const std::filesystem::path& path) {
   std::filesystem::path directory = path.parent_path();
   if (directory.empty()) directory = ".";
   std::error_code ec;
-  if (!std::filesystem::is_directory(directory, ec)) {
+  const std::filesystem::file_status directoryStatus = std::filesystem::status(directory, ec);
+  if (!std::filesystem::exists(directoryStatus)) {
     throw errorInFile(path.string(), "cannot write: directory " + directory.string() + " does not exist");
   }
-  if (std::filesystem::is_directory(path, ec)) throw errorInFile(path.string(), "cannot write: is a directory");
+  if (!std::filesystem::is_directory(directoryStatus)) {
+    throw errorInFile(path.string(), "cannot write: " + directory.string() + " is not a directory");
+  }
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status)) throw errorInFile(path.string(), "cannot write: is a directory");
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw errorInFile(path.string(), "cannot write: is no regular file");
+  }
+}
+
+void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
+  checkWritable(path);
 
   // Write everything to a temporary file in the same directory, flush it to disk, then rename.
   std::random_device entropy;

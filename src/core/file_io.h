@@ -18,6 +18,11 @@ inline constexpr std::size_t kMaxInputFileBytes = 64u << 20;
 // a directory, or larger than maxBytes.
 std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = kMaxInputFileBytes);
 
+// Throws InputError naming the path when a file could not be written there: its directory is
+// missing or no directory, or the path itself is a directory or some other non-file. Commands
+// call it on their outputs before the work (a trace of minutes), writeFileAtomic again.
+void checkWritable(const std::filesystem::path& path);
+
 // Writes content to path atomically. Throws InputError naming the path when the directory
 // does not exist or cannot be written; the target is then untouched.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content);

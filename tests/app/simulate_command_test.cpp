@@ -64,5 +64,16 @@ TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
   CommandResult png = runReflector("simulate " + example() + " --out '" + (dir / "x.png").string() + "'");
   CHECK(png.exitCode == 2);
   CHECK_FALSE(std::filesystem::exists(out));
+  // An output that cannot be written is refused before the simulation, not after it (a
+  // 20 M-ray trace used to run to its end first).
+  std::filesystem::create_directories(dir / "taken.ies");
+  for (const auto& [place, message] : {std::pair<std::filesystem::path, std::string>{dir / "missing" / "x.ies", "does not exist"},
+                                       {dir / "taken.ies", "cannot write: is a directory"}}) {
+    CommandResult refused = runReflector("simulate " + example() + " --rays 20000000 --out '" + place.string() + "'");
+    INFO(refused.output);
+    CHECK(refused.exitCode == 2);
+    CHECK(refused.output.find(message) != std::string::npos);
+    CHECK(refused.output.find("method") == std::string::npos);  // nothing simulated
+  }
   std::filesystem::remove_all(dir);
 }

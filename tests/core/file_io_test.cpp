@@ -41,6 +41,21 @@ TEST_CASE("writeFileAtomic replaces the file whole and leaves nothing behind on 
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("checkWritable names what stands in an output's way, and lets a file or a new name be") {
+  auto dir = test::freshTempDir("file-io");
+  writeFileAtomic(dir / "afile", "x");
+  CHECK_NOTHROW(checkWritable(dir / "new.ies"));
+  CHECK_NOTHROW(checkWritable(dir / "afile"));  // an existing file is replaced
+  CHECK_THROWS_WITH(checkWritable(dir / "missing" / "x.ies"),
+                    doctest::Contains(("x.ies: cannot write: directory " + (dir / "missing").string() + " does not exist").c_str()));
+  CHECK_THROWS_WITH(checkWritable(dir / "afile" / "x.ies"),
+                    doctest::Contains(("x.ies: cannot write: " + (dir / "afile").string() + " is not a directory").c_str()));
+  CHECK_THROWS_WITH(checkWritable(dir), doctest::Contains("cannot write: is a directory"));
+  CHECK_THROWS_WITH(checkWritable("/dev/null"), doctest::Contains("/dev/null: cannot write: is no regular file"));
+  CHECK_THROWS_AS(checkWritable(dir / "afile" / "x.ies"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("lowerExtension") {
   CHECK(lowerExtension("a/b/Lamp.IES") == ".ies");
   CHECK(lowerExtension("noext") == "");
