@@ -307,7 +307,9 @@ class Parser {
       throw reader.error(key, "must be a " + joinKeys(extensions) + " file, got " + quoteForMessage(text));
     }
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw reader.error(key, "no such file: " + path.string());
+    const std::filesystem::file_status status = std::filesystem::status(path, ec);
+    if (std::filesystem::is_directory(status)) throw reader.error(key, "is a directory, not a file: " + path.string());
+    if (!std::filesystem::is_regular_file(status)) throw reader.error(key, "no such file: " + path.string());
     return path;
   }
 

@@ -227,6 +227,12 @@ TEST_CASE("relative paths start at the problem file's directory; files must exis
   CHECK(problem.name == "problem");
   // The same text read from elsewhere does not find the files.
   CHECK(refusal(text, dir / "targets").find("no such file") != std::string::npos);
+  // A directory where the file should be is named as one.
+  std::filesystem::create_directories(dir / "dir.cgamma");
+  std::string directoryTarget = problemText("\"target\": {\"file\": \"dir.cgamma\"}", true, true, false);
+  const std::string message = refusal(directoryTarget, dir);
+  CAPTURE(message);
+  CHECK(message.find("key 'target.file': is a directory, not a file: ") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
