@@ -230,11 +230,12 @@ void runDesign(const DesignOptions& options) {
   const Evaluation& initial = measurement.initial;
   const Evaluation& final = measurement.final;
 
-  // Outputs.
+  // Outputs, together or not at all: a write that fails (a full disk) leaves DIR as it was.
+  StagedOutputs staged(dir);
   ReflectorSurface surface(lattice);
   surface.setHeights(heights);
-  for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(dir / name, surface.mesh());
-  writeHeightsCsv(dir / "heights.csv", lattice, heights);
+  for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
+  writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
   PhotometricFile output;
   output.source = options.problem;
   output.version = "reflector design";
@@ -245,7 +246,7 @@ void runDesign(const DesignOptions& options) {
   output.matrix = final.farField;
   for (const char* name : {"result.cgamma", "result.ies", "result.ldt"}) {
     output.format = formatForExtension(dir / name);
-    writePhotometricFile(dir / name, output);
+    writePhotometricFile(staged.stagedPath(name), output);
   }
   nlohmann::json report;
   report["problem"] = problem.name;
@@ -306,8 +307,9 @@ void runDesign(const DesignOptions& options) {
                        {"steep_area_share", shape["steep_area_share"]}};
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
-  writeFileAtomic(dir / "report.json", report.dump(2) + "\n");
-  writeFileAtomic(dir / "progress.csv", progressCsv(snapshot.history));
+  writeFileAtomic(staged.stagedPath("report.json"), report.dump(2) + "\n");
+  writeFileAtomic(staged.stagedPath("progress.csv"), progressCsv(snapshot.history));
+  staged.commit();
 
   if (!options.quiet) {
     std::cout << "finished   " << snapshot.finishReason << " after " << snapshot.pass << " passes, "

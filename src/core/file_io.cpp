@@ -111,6 +111,40 @@ OutputDirectory::~OutputDirectory() {
   }
 }
 
+StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
+  std::random_device entropy;
+  staging_ = directory / (".reflector-staging-" + std::to_string(::getpid()) + "-" + std::to_string(entropy()));
+  std::error_code error;
+  if (!std::filesystem::create_directory(staging_, error) || error) {
+    throw errorInFile(directory.string(), "cannot write: cannot make a staging directory there (" + error.message() + ")");
+  }
+}
+
+StagedOutputs::~StagedOutputs() {
+  std::error_code error;
+  std::filesystem::remove_all(staging_, error);
+}
+
+std::filesystem::path StagedOutputs::stagedPath(const std::string& name) {
+  if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
+  return staging_ / name;
+}
+
+void StagedOutputs::commit() {
+  if (committed_) return;
+  committed_ = true;
+  std::error_code error;
+  for (const std::string& name : names_) {
+    const std::filesystem::path from = staging_ / name;
+    if (!std::filesystem::is_regular_file(from, error)) continue;
+    const std::filesystem::path to = directory_ / name;
+    if (std::rename(from.c_str(), to.c_str()) != 0) {
+      throw errorInFile(to.string(), std::string("cannot write: ") + std::strerror(errno));
+    }
+  }
+  std::filesystem::remove_all(staging_, error);
+}
+
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),

@@ -44,6 +44,32 @@ class OutputDirectory {
   std::vector<std::filesystem::path> created_;  // outermost first
 };
 
+// Outputs that appear together or not at all. Each is written (writeFileAtomic or any writer
+// built on it) at stagedPath(name), in a staging directory made inside directory; commit()
+// then moves them in, one rename each, in the order they were named. Destroyed uncommitted (a
+// write failed: a full disk), it removes the staging directory with whatever it holds, and
+// directory's files are as they were. A process killed between can leave the staging
+// directory (".reflector-staging-…") behind, never a half-written output.
+class StagedOutputs {
+ public:
+  // Throws InputError naming directory when the staging directory cannot be made there.
+  explicit StagedOutputs(const std::filesystem::path& directory);
+  ~StagedOutputs();
+  StagedOutputs(const StagedOutputs&) = delete;
+  StagedOutputs& operator=(const StagedOutputs&) = delete;
+  // Where to write the output called name (a plain file name) before commit().
+  std::filesystem::path stagedPath(const std::string& name);
+  // Moves every named output that was written into directory; throws InputError naming the
+  // one that could not be moved (those before it are in place). Named outputs not written
+  // are skipped.
+  void commit();
+
+ private:
+  std::filesystem::path directory_, staging_;
+  std::vector<std::string> names_;
+  bool committed_ = false;
+};
+
 // Lower-cased extension including the dot (".ies"), or "" when there is none.
 std::string lowerExtension(const std::filesystem::path& path);
 

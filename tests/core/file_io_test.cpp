@@ -2,7 +2,10 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "test_support.h"
@@ -53,6 +56,38 @@ TEST_CASE("checkWritable names what stands in an output's way, and lets a file o
   CHECK_THROWS_WITH(checkWritable(dir), doctest::Contains("cannot write: is a directory"));
   CHECK_THROWS_WITH(checkWritable("/dev/null"), doctest::Contains("/dev/null: cannot write: is no regular file"));
   CHECK_THROWS_AS(checkWritable(dir / "afile" / "x.ies"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("StagedOutputs: outputs appear together on commit, and not at all when a write fails") {
+  auto dir = test::freshTempDir("file-io");
+  writeFileAtomic(dir / "b.txt", "old b");
+  auto entries = [&dir] {
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  {
+    StagedOutputs staged(dir);
+    writeFileAtomic(staged.stagedPath("a.txt"), "new a");
+    writeFileAtomic(staged.stagedPath("b.txt"), "new b");
+    CHECK_FALSE(std::filesystem::exists(dir / "a.txt"));  // nothing in place before commit
+    CHECK(readFile(dir / "b.txt") == "old b");
+    staged.commit();
+  }
+  CHECK(readFile(dir / "a.txt") == "new a");
+  CHECK(readFile(dir / "b.txt") == "new b");
+  CHECK(entries() == std::vector<std::string>{"a.txt", "b.txt"});  // the staging directory is gone
+  {
+    // A failed write (here a name that cannot be a file) before commit: nothing changes.
+    StagedOutputs staged(dir);
+    writeFileAtomic(staged.stagedPath("a.txt"), "newer a");
+    CHECK_THROWS_AS(writeFileAtomic(staged.stagedPath("sub") / "c.txt", "c"), InputError);
+  }
+  CHECK(readFile(dir / "a.txt") == "new a");
+  CHECK(entries() == std::vector<std::string>{"a.txt", "b.txt"});
+  CHECK_THROWS_AS(StagedOutputs(dir / "missing"), InputError);
   std::filesystem::remove_all(dir);
 }
 
