@@ -232,10 +232,20 @@ void runDesign(const DesignOptions& options) {
 
   // Outputs, together or not at all: a write that fails (a full disk) leaves DIR as it was.
   StagedOutputs staged(dir);
+  // A failed write's message names the output, not the staging path.
+  auto staging = [&staged](auto&& write) {
+    try {
+      write();
+    } catch (const InputError& e) {
+      throw InputError(staged.unstaged(e.what()));
+    }
+  };
   ReflectorSurface surface(lattice);
   surface.setHeights(heights);
-  for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
-  writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
+  staging([&] {
+    for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
+    writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
+  });
   PhotometricFile output;
   output.source = options.problem;
   output.version = "reflector design";
@@ -246,7 +256,7 @@ void runDesign(const DesignOptions& options) {
   output.matrix = final.farField;
   for (const char* name : {"result.cgamma", "result.ies", "result.ldt"}) {
     output.format = formatForExtension(dir / name);
-    writePhotometricFile(staged.stagedPath(name), output);
+    staging([&] { writePhotometricFile(staged.stagedPath(name), output); });
   }
   nlohmann::json report;
   report["problem"] = problem.name;
@@ -307,9 +317,11 @@ void runDesign(const DesignOptions& options) {
                        {"steep_area_share", shape["steep_area_share"]}};
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
-  writeFileAtomic(staged.stagedPath("report.json"), report.dump(2) + "\n");
-  writeFileAtomic(staged.stagedPath("progress.csv"), progressCsv(snapshot.history));
-  staged.commit();
+  staging([&] {
+    writeFileAtomic(staged.stagedPath("report.json"), report.dump(2) + "\n");
+    writeFileAtomic(staged.stagedPath("progress.csv"), progressCsv(snapshot.history));
+    staged.commit();
+  });
 
   if (!options.quiet) {
     std::cout << "finished   " << snapshot.finishReason << " after " << snapshot.pass << " passes, "

@@ -46,7 +46,7 @@ void checkWritable(const std::filesystem::path& path) {
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (std::filesystem::is_directory(status)) throw errorInFile(path.string(), "cannot write: is a directory");
   if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw errorInFile(path.string(), "cannot write: is no regular file");
+    throw errorInFile(path.string(), "cannot write: is not a regular file");
   }
 }
 
@@ -128,6 +128,15 @@ StagedOutputs::~StagedOutputs() {
 std::filesystem::path StagedOutputs::stagedPath(const std::string& name) {
   if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
   return staging_ / name;
+}
+
+std::string StagedOutputs::unstaged(const std::string& message) const {
+  std::string text = message;
+  const std::string from = staging_.string(), to = directory_.string();
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
+    text.replace(at, from.size(), to);
+  }
+  return text;
 }
 
 void StagedOutputs::commit() {

@@ -63,6 +63,9 @@ class StagedOutputs {
   // one that could not be moved (those before it are in place). Named outputs not written
   // are skipped.
   void commit();
+  // message with the staging directory's path replaced by directory's (a failed write's
+  // message then names the output, not a path that is gone).
+  std::string unstaged(const std::string& message) const;
 
  private:
   std::filesystem::path directory_, staging_;

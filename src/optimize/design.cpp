@@ -1344,6 +1344,8 @@ nlohmann::json historyJson(const DesignHistoryEntry& entry) {
           {"family_size", entry.familySize}, {"evaluations", entry.evaluations},
           {"rays", entry.rays},          {"seconds", entry.seconds}, {"event", entry.event}};
 }
+constexpr long long kMaxCheckpointPasses = 1000000000;
+
 // Reads a checkpoint's values, naming the key of one that is missing, of the wrong type or out
 // of range ("FILE: key 'best.heights': ..."): a checkpoint is a file a user can edit or damage,
 // and a negative count or step read as it stands would wrap or stall the run it resumes.
@@ -1379,7 +1381,12 @@ class CheckpointReader {
   long long integer(const nlohmann::json& object, const std::string& key, long long min, long long max) const {
     const nlohmann::json& v = at(object, key);
     if (!v.is_number_integer()) throw error(key, "must be a whole number");
-    if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(max) : (v.get<long long>() < min || v.get<long long>() > max)) {
+    // (A parsed file holds every whole number >= 0 as unsigned: both bounds apply to it too.)
+    const bool outside = v.is_number_unsigned()
+                             ? (v.get<std::uint64_t>() > static_cast<std::uint64_t>(max) ||
+                                (min > 0 && v.get<std::uint64_t>() < static_cast<std::uint64_t>(min)))
+                             : (v.get<long long>() < min || v.get<long long>() > max);
+    if (outside) {
       throw error(key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     }
     return v.get<long long>();
@@ -1404,7 +1411,7 @@ class CheckpointReader {
     std::vector<std::size_t> values;
     values.reserve(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) {
-      if (!v[i].is_number_integer() || v[i].get<long long>() < 0) {
+      if (!v[i].is_number_integer() || (!v[i].is_number_unsigned() && v[i].get<long long>() < 0)) {
         throw error(key + "[" + std::to_string(i) + "]", "must be a whole number >= 0");
       }
       values.push_back(v[i].get<std::size_t>());
@@ -1434,7 +1441,7 @@ class CheckpointReader {
 
 DesignHistoryEntry historyFromJson(const CheckpointReader& read, const nlohmann::json& j, const std::string& key) {
   DesignHistoryEntry entry;
-  entry.pass = static_cast<int>(read.integer(j, key + ".pass", 0, std::numeric_limits<int>::max()));
+  entry.pass = static_cast<int>(read.integer(j, key + ".pass", 0, kMaxCheckpointPasses));
   entry.nx = static_cast<int>(read.integer(j, key + ".nx", 1, 1024));
   entry.ny = static_cast<int>(read.integer(j, key + ".ny", 1, 1024));
   entry.exposed = read.count(j, key + ".exposed");
@@ -1552,7 +1559,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       if (surface.size() != lattice.pointCount()) {
         throw read.error("surface_heights", "holds " + std::to_string(surface.size()) + " heights for a " + std::to_string(nx) +
                                                 " x " + std::to_string(ny) + " lattice of " +
-                                                std::to_string(lattice.pointCount()) + " points");
+                                                std::to_string(lattice.pointCount()) + " point(s)");
       }
       const std::vector<std::size_t> exposed = read.indices(j, "exposed");
       const std::size_t parameterCount =
@@ -1560,7 +1567,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       for (std::size_t index : exposed) {
         if (index >= parameterCount) {
           throw read.error("exposed", "names vertex " + std::to_string(index) + " of a lattice with " +
-                                          std::to_string(parameterCount) + " under the problem's symmetry");
+                                          std::to_string(parameterCount) + " vertices under the problem's symmetry");
         }
       }
       buildLevel(lattice, surface, exposed);
@@ -1616,8 +1623,13 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       if (!parameters.is_array() || parameters.size() != 2) throw read.error("chains.best_parameters", "must hold two arrays");
       chainBestError_ = {errors[0], errors[1]};
       for (std::size_t c = 0; c < 2; ++c) {
-        const nlohmann::json holder = {{"values", parameters[c]}};
-        chainBestParameters_[c] = read.numbers(holder, "chains.best_parameters[" + std::to_string(c) + "].values");
+        const std::string key = "chains.best_parameters[" + std::to_string(c) + "]";
+        if (!parameters[c].is_array()) throw read.error(key, "must be an array of numbers");
+        chainBestParameters_[c].clear();
+        for (std::size_t i = 0; i < parameters[c].size(); ++i) {
+          const nlohmann::json holder = {{"value", parameters[c][i]}};
+          chainBestParameters_[c].push_back(read.number(holder, key + "[" + std::to_string(i) + "]"));
+        }
       }
       hopsSinceBest_ = {0, 0};
       if (read.has(chains, "hops_since_best")) {
@@ -1645,8 +1657,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialBar_ = read.number(j, "initial_bar", 0.0);
     stepMm_ = read.number(j, "step_mm");
     if (stepMm_ <= 0.0) throw read.error("step_mm", "must be > 0");
-    pass_ = static_cast<int>(read.integer(j, "pass", 0, std::numeric_limits<int>::max()));
-    passesAtLevel_ = static_cast<int>(read.integer(j, "passes_at_level", 0, std::numeric_limits<int>::max()));
+    // (At most 10^9 passes: a count a run could reach, with room to count on.)
+    pass_ = static_cast<int>(read.integer(j, "pass", 0, kMaxCheckpointPasses));
+    passesAtLevel_ = static_cast<int>(read.integer(j, "passes_at_level", 0, kMaxCheckpointPasses));
     evaluator_->setCounters(read.count(j, "evaluations"), read.count(j, "rays"));
     secondsBefore_ = read.number(j, "seconds", 0.0);
     startTime_ = std::chrono::steady_clock::now();
@@ -1656,12 +1669,13 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     for (std::size_t i = 0; i < history.size(); ++i) history_.push_back(historyFromJson(read, history[i], "history[" + std::to_string(i) + "]"));
     const nlohmann::json& levels = read.at(j, "levels");
     if (!levels.is_array()) throw read.error("levels", "must be an array");
+    if (initialized_ && levels.empty()) throw read.error("levels", "is empty, but the run was initialized (it holds its first level)");
     levels_.clear();
     for (std::size_t i = 0; i < levels.size(); ++i) {
       const std::string key = "levels[" + std::to_string(i) + "]";
       const nlohmann::json& level = levels[i];
       levels_.push_back({side(level, key + ".nx"), side(level, key + ".ny"), read.indices(level, key + ".exposed"),
-                         static_cast<int>(read.integer(level, key + ".passes", 0, std::numeric_limits<int>::max())),
+                         static_cast<int>(read.integer(level, key + ".passes", 0, kMaxCheckpointPasses)),
                          read.number(level, key + ".error_used", 0.0), read.number(level, key + ".bar", 0.0)});
     }
   } catch (const nlohmann::json::exception& e) {

@@ -54,7 +54,7 @@ TEST_CASE("checkWritable names what stands in an output's way, and lets a file o
   CHECK_THROWS_WITH(checkWritable(dir / "afile" / "x.ies"),
                     doctest::Contains(("x.ies: cannot write: " + (dir / "afile").string() + " is not a directory").c_str()));
   CHECK_THROWS_WITH(checkWritable(dir), doctest::Contains("cannot write: is a directory"));
-  CHECK_THROWS_WITH(checkWritable("/dev/null"), doctest::Contains("/dev/null: cannot write: is no regular file"));
+  CHECK_THROWS_WITH(checkWritable("/dev/null"), doctest::Contains("/dev/null: cannot write: is not a regular file"));
   CHECK_THROWS_AS(checkWritable(dir / "afile" / "x.ies"), InputError);
   std::filesystem::remove_all(dir);
 }
@@ -88,6 +88,12 @@ TEST_CASE("StagedOutputs: outputs appear together on commit, and not at all when
   CHECK(readFile(dir / "a.txt") == "new a");
   CHECK(entries() == std::vector<std::string>{"a.txt", "b.txt"});
   CHECK_THROWS_AS(StagedOutputs(dir / "missing"), InputError);
+  {
+    // A failed write's message can name the output instead of the staging path.
+    StagedOutputs staged(dir);
+    const std::string staging = staged.stagedPath("r.obj").string();
+    CHECK(staged.unstaged(staging + ": cannot write: File too large") == (dir / "r.obj").string() + ": cannot write: File too large");
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -181,7 +181,7 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/parameters", nlohmann::json::array(), "key 'parameters': holds 0 values for"},
            Damage{"/best/heights", nlohmann::json::array({1.0, 2.0}), "key 'best.heights': holds 2 heights"},
            Damage{"/best/error_used", "low", "key 'best.error_used': must be a number"},
-           Damage{"/far_field/0", std::numeric_limits<double>::infinity(), "key 'far_field[0]': must be finite"},
+           Damage{"/far_field/0", std::numeric_limits<double>::infinity(), "key 'far_field[0]': must be a number"},  // (written as null)
            Damage{"/history/0/evaluations", -5, "key 'history[0].evaluations': must be a whole number >= 0"},
            Damage{"/history/1/event", 7, "key 'history[1].event': must be a string"},
            Damage{"/levels/0/nx", 0, "key 'levels[0].nx': must be in [1, 1024]"},
@@ -189,6 +189,11 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/format", "reflector design checkpoint 1", "key 'format': 'reflector design checkpoint 1' was written by another version"},
            Damage{"/problem", "other", "key 'problem': belongs to problem 'other'"},
            Damage{"/history", removed, "key 'history': is missing"},
+           Damage{"/best/nx", 0, "key 'best.nx': must be in [1, 1024]"},
+           Damage{"/history/0/ny", 0, "key 'history[0].ny': must be in [1, 1024]"},
+           Damage{"/levels", nlohmann::json::array(), "key 'levels': is empty"},
+           Damage{"/pass", 4000000000u, "key 'pass': must be in [0, 1000000000]"},
+           Damage{"/exposed/0", 18446744073709551615u, "key 'exposed': names vertex 18446744073709551615"},
        }) {
     const std::string pointer = damage.pointer;
     CAPTURE(pointer);
@@ -200,7 +205,8 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
     }
     Designer resumed(problem, target, designSettingsFromProblem(problem));
     try {
-      resumed.restore(bad, "checkpoint.json");
+      // Through text, as a file is read (a parsed file holds whole numbers >= 0 as unsigned).
+      resumed.restore(nlohmann::json::parse(bad.dump()), "checkpoint.json");
       FAIL("accepted");
     } catch (const InputError& e) {
       const std::string message = e.what();
