@@ -41,7 +41,9 @@ void addInfoCommand(CLI::App& app) {
       else std::cout << text;
     };
     if (isMeshExtension(*path)) {
-      TriangleMesh mesh = readMesh(*path);
+      std::vector<std::string> warnings;
+      TriangleMesh mesh = readMesh(*path, &warnings);
+      for (const std::string& warning : warnings) std::cerr << "reflector: warning: " << warning << "\n";
       auto summary = meshSummaryJson(*path, mesh, *caseHeight > 0.0 ? std::optional<double>(*caseHeight) : std::nullopt);
       print(summary, meshSummaryText(summary));
       return;

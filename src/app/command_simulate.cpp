@@ -52,7 +52,7 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
   if (!options.reflector.empty()) {
     std::filesystem::path path(options.reflector);
     if (isMeshExtension(path)) {
-      TriangleMesh mesh = readMesh(path);
+      TriangleMesh mesh = readMesh(path, &warnings);
       description = path.string() + " (" + std::to_string(mesh.faceCount()) + " triangles)";
       return meshView(mesh);
     }

@@ -62,7 +62,12 @@ bool count(const std::string& token, std::uint64_t limit, std::uint64_t& value) 
   return ec == std::errc() && ptr == end && value <= limit;
 }
 
-void checkObj(const std::string& path, const std::string& content) {
+// What a file announces, to compare with what OpenMesh read (0: unknown).
+struct FileCounts {
+  std::uint64_t vertices = 0, triangles = 0;
+};
+
+FileCounts checkObj(const std::string& path, const std::string& content) {
   const std::vector<std::string> lines = splitLines(content);
   std::int64_t vertices = 0;
   struct Face {
@@ -100,6 +105,8 @@ void checkObj(const std::string& path, const std::string& content) {
       faces.push_back(std::move(face));
     }
   }
+  FileCounts counts;
+  counts.vertices = static_cast<std::uint64_t>(vertices);
   for (const Face& face : faces) {
     for (std::int64_t index : face.indices) {
       if (index > vertices) {
@@ -107,10 +114,12 @@ void checkObj(const std::string& path, const std::string& content) {
                                                std::to_string(vertices) + " vertices");
       }
     }
+    counts.triangles += face.indices.size() - 2;  // a polygon of n corners is triangulated into n − 2
   }
+  return counts;
 }
 
-void checkPly(const std::string& path, const std::string& content) {
+FileCounts checkPly(const std::string& path, const std::string& content) {
   const std::size_t headerEnd = content.find("end_header");
   if (content.rfind("ply", 0) != 0) throw errorAtLine(path, 1, "a PLY file starts with 'ply'");
   if (headerEnd == std::string::npos) throw errorInFile(path, "the PLY header has no 'end_header'");
@@ -184,6 +193,11 @@ void checkPly(const std::string& path, const std::string& content) {
                                   std::to_string(bodyBytes) + " (truncated?)");
     }
   }
+  FileCounts counts;
+  for (const Element& element : elements) {
+    if (element.name == "vertex") counts.vertices = element.count;
+  }
+  return counts;
 }
 
 void checkStl(const std::string& path, const std::string& content, bool ascii) {
@@ -244,7 +258,7 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
   writeFileAtomic(path, out.str());
 }
 
-TriangleMesh readMesh(const std::filesystem::path& path) {
+TriangleMesh readMesh(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   if (!isMeshExtension(path)) {
     throw errorInFile(path.string(), "unknown mesh format " + quoteForMessage(lowerExtension(path)) + " (use .obj, .ply or .stl)");
   }
@@ -258,8 +272,9 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
   const bool asciiStl = content.rfind("solid", 0) == 0 && content.find("facet") != std::string::npos;
   if (extension == ".stl" && !asciiStl) options += OpenMesh::IO::Options::Binary;
   if (extension == ".ply" && content.find("format binary") != std::string::npos) options += OpenMesh::IO::Options::Binary;
-  if (extension == ".obj") checkObj(path.string(), content);
-  if (extension == ".ply") checkPly(path.string(), content);
+  FileCounts announced;
+  if (extension == ".obj") announced = checkObj(path.string(), content);
+  if (extension == ".ply") announced = checkPly(path.string(), content);
   if (extension == ".stl") checkStl(path.string(), content, asciiStl);
   OpenMeshType& mesh = result.impl().mesh;
   if (!OpenMesh::IO::read_mesh(mesh, in, extension, options)) throw errorInFile(path.string(), "not a readable mesh");
@@ -268,6 +283,18 @@ TriangleMesh readMesh(const std::filesystem::path& path) {
     const auto& p = mesh.point(v);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
       throw errorInFile(path.string(), "has a non-finite vertex coordinate (vertex " + std::to_string(v.idx()) + ")");
+    }
+  }
+  if (warnings) {
+    if (announced.vertices > 0 && mesh.n_vertices() > announced.vertices) {
+      warnings->push_back(path.string() + ": some faces meet along an edge of three or more faces, or run an edge the way its "
+                          "neighbour does; OpenMesh kept them by splitting " +
+                          std::to_string(mesh.n_vertices() - announced.vertices) +
+                          " vertices, so the topology read is the split mesh's");
+    }
+    if (announced.triangles > 0 && mesh.n_faces() < announced.triangles) {
+      warnings->push_back(path.string() + ": " + std::to_string(announced.triangles - mesh.n_faces()) + " of its " +
+                          std::to_string(announced.triangles) + " triangles were dropped (a corner repeated: no area)");
     }
   }
   // Read meshes carry no lattice.

@@ -4,6 +4,8 @@
 // never leaves a half-written file.
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "geometry/triangle_mesh.h"
 
@@ -24,6 +26,11 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 // three finite numbers or a face corner that is no vertex, a PLY header without end_header or a
 // count that is no whole number in [0, 2^31] or more than the body holds, an ASCII STL without
 // endsolid or with other than three vertices a facet, a binary STL shorter than its count says.
-TriangleMesh readMesh(const std::filesystem::path& path);
+// warnings (when given) gets what the read changed without refusing the file, each naming it:
+// OBJ and PLY faces OpenMesh's half-edge mesh cannot hold as they are (an edge of three or
+// more faces, two faces running an edge the same way), which it keeps by splitting their
+// vertices (so the topology read is the split mesh's), and faces it dropped (a repeated
+// corner: no area).
+TriangleMesh readMesh(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace reflector

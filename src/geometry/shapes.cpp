@@ -131,7 +131,7 @@ ShapeSample sampleShape(const ShapeSpec& shape, const Lattice& lattice, double c
     std::vector<double> heights = heightsOnLattice(readHeightsCsv(shape.file), lattice);
     for (std::size_t i : lattice.freeIndices()) sample.heights[i] = heights[i];
   } else if (shape.kind == ShapeKind::Mesh) {
-    TriangleMesh mesh = readMesh(shape.file);
+    TriangleMesh mesh = readMesh(shape.file, &sample.warnings);
     std::vector<Vec2> points;
     for (std::size_t i : lattice.freeIndices()) points.push_back(lattice.point(i));
     std::vector<double> heights = meshHeightsAt(mesh, points);

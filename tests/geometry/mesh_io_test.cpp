@@ -103,3 +103,28 @@ TEST_CASE("malformed OBJ, PLY and STL files are refused naming the defect, not d
   CHECK(readMesh(dir / "good.stl").faceCount() == 1);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("faces a half-edge mesh cannot hold as they are are kept split, and said so; degenerate faces dropped, and said so") {
+  auto dir = test::freshTempDir("mesh-io-topology");
+  const std::string corners = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n";
+  // Three faces on the edge 1–2: OpenMesh adds the third with its own copies of the vertices.
+  writeFileAtomic(dir / "fin.obj", corners + "f 1 2 3\nf 2 1 4\nf 1 2 5\n");
+  std::vector<std::string> warnings;
+  TriangleMesh fin = readMesh(dir / "fin.obj", &warnings);
+  CHECK(fin.faceCount() == 3);
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].find("fin.obj: some faces meet along an edge of three or more faces") != std::string::npos);
+  CHECK(warnings[0].find("splitting " + std::to_string(fin.vertexCount() - 5) + " vertices") != std::string::npos);
+  // A manifold, consistently oriented file reads without a word; a repeated corner is dropped.
+  warnings.clear();
+  writeFileAtomic(dir / "pair.obj", corners + "f 1 2 3\nf 2 1 4\nf 1 1 5\n");
+  TriangleMesh pair = readMesh(dir / "pair.obj", &warnings);
+  CHECK(pair.faceCount() == 2);
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0] == (dir / "pair.obj").string() + ": 1 of its 3 triangles were dropped (a corner repeated: no area)");
+  warnings.clear();
+  writeFileAtomic(dir / "ok.obj", corners + "f 1 2 3\nf 2 1 4\n");
+  CHECK(readMesh(dir / "ok.obj", &warnings).faceCount() == 2);
+  CHECK(warnings.empty());
+  std::filesystem::remove_all(dir);
+}
