@@ -1627,8 +1627,9 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
         if (!parameters[c].is_array()) throw read.error(key, "must be an array of numbers");
         chainBestParameters_[c].clear();
         for (std::size_t i = 0; i < parameters[c].size(); ++i) {
-          const nlohmann::json holder = {{"value", parameters[c][i]}};
-          chainBestParameters_[c].push_back(read.number(holder, key + "[" + std::to_string(i) + "]"));
+          const std::string element = key + "[" + std::to_string(i) + "]";
+          const nlohmann::json holder = {{element.substr(element.rfind('.') + 1), parameters[c][i]}};
+          chainBestParameters_[c].push_back(read.number(holder, element));
         }
       }
       hopsSinceBest_ = {0, 0};

@@ -189,6 +189,7 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/format", "reflector design checkpoint 1", "key 'format': 'reflector design checkpoint 1' was written by another version"},
            Damage{"/problem", "other", "key 'problem': belongs to problem 'other'"},
            Damage{"/history", removed, "key 'history': is missing"},
+           Damage{"/chains/best_parameters/0", nlohmann::json::array({1.0, "x"}), "key 'chains.best_parameters[0][1]': must be a number"},
            Damage{"/best/nx", 0, "key 'best.nx': must be in [1, 1024]"},
            Damage{"/history/0/ny", 0, "key 'history[0].ny': must be in [1, 1024]"},
            Damage{"/levels", nlohmann::json::array(), "key 'levels': is empty"},
