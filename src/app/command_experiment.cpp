@@ -120,8 +120,15 @@ void writeTable(const ExperimentOptions& options, const std::string& title, cons
      << "The paper's absolute errors are in its own normalization, which it does not state; ours are Error_used in "
         "cd·sr^½ (Error_2 + case penalty). Compare the relative columns.\n";
   if (!notes.empty()) md << "\n" << notes << "\n";
-  writeFileAtomic(dir / (options.table + ".md"), md.str());
-  writeFileAtomic(dir / (options.table + ".csv"), csvText(table));
+  // The two together or neither.
+  StagedOutputs staged(dir);
+  try {
+    writeFileAtomic(staged.stagedPath(options.table + ".md"), md.str());
+    writeFileAtomic(staged.stagedPath(options.table + ".csv"), csvText(table));
+    staged.commit();
+  } catch (const InputError& e) {
+    throw InputError(staged.unstaged(e.what()));
+  }
   if (!options.quiet) {
     std::cout << "wrote      " << (dir / (options.table + ".md")).string() << ", "
               << (dir / (options.table + ".csv")).string() << "\n";
@@ -817,6 +824,8 @@ void runExperiment(const ExperimentOptions& options) {
   }
   // Made here, gone again if the run fails before it writes anything (a bad --lattice, say).
   const OutputDirectory dir(options.out, "experiment", "--out");
+  // Its tables are written at the end of a run of minutes: a place they cannot go is refused now.
+  for (const char* extension : {".md", ".csv"}) checkWritable(dir.path() / (options.table + extension));
   // A signal stops the current run (its best so far is measured) and skips the rest; what is
   // done is written.
   StopSignalGuard signals;

@@ -244,6 +244,15 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
     CHECK(runReflector("experiment unseen --out " + quoted(dir / "new" / "out") + " " + option).exitCode == 2);
     CHECK_FALSE(std::filesystem::exists(dir / "new"));
   }
+  // A table whose place is taken by a directory is refused before the runs (it was refused at
+  // their end, after minutes).
+  std::filesystem::create_directories(dir / "taken" / "table1.csv");
+  CommandResult taken = runReflector("experiment table1 --out " + quoted(dir / "taken"));
+  INFO(taken.output);
+  CHECK(taken.exitCode == 2);
+  CHECK(taken.output.find("table1.csv: cannot write: is a directory") != std::string::npos);
+  CHECK(taken.output.find("paper-A") == std::string::npos);  // no run started
+  CHECK_FALSE(std::filesystem::exists(dir / "taken" / "table1.md"));
   std::filesystem::remove_all(dir);
 }
 
