@@ -1,6 +1,7 @@
 #include "core/file_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -112,9 +113,23 @@ OutputDirectory::~OutputDirectory() {
 }
 
 StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
+  // Staging directories a killed run left behind (its process is gone) are removed first.
+  std::error_code error;
+  const std::string prefix = ".reflector-staging-";
+  for (std::filesystem::directory_iterator it(directory, error), end; !error && it != end; it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string digits = name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size());
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      std::filesystem::remove_all(it->path(), ignored);
+    }
+  }
   std::random_device entropy;
   staging_ = directory / (".reflector-staging-" + std::to_string(::getpid()) + "-" + std::to_string(entropy()));
-  std::error_code error;
+  error.clear();
   if (!std::filesystem::create_directory(staging_, error) || error) {
     throw errorInFile(directory.string(), "cannot write: cannot make a staging directory there (" + error.message() + ")");
   }

@@ -49,7 +49,8 @@ class OutputDirectory {
 // then moves them in, one rename each, in the order they were named. Destroyed uncommitted (a
 // write failed: a full disk), it removes the staging directory with whatever it holds, and
 // directory's files are as they were. A process killed between can leave the staging
-// directory (".reflector-staging-…") behind, never a half-written output.
+// directory (".reflector-staging-PID-…") behind, never a half-written output; the next
+// StagedOutputs made in that directory removes it once no process PID runs (on this machine).
 class StagedOutputs {
  public:
   // Throws InputError naming directory when the staging directory cannot be made there.

@@ -1,6 +1,7 @@
 #include "core/file_io.h"
 
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
@@ -88,6 +89,16 @@ TEST_CASE("StagedOutputs: outputs appear together on commit, and not at all when
   CHECK(readFile(dir / "a.txt") == "new a");
   CHECK(entries() == std::vector<std::string>{"a.txt", "b.txt"});
   CHECK_THROWS_AS(StagedOutputs(dir / "missing"), InputError);
+  {
+    // One left by a killed run (no such process) goes; one of a running process (this one) stays.
+    std::filesystem::create_directories(dir / ".reflector-staging-999999999-1" / "x");
+    const std::string mine = ".reflector-staging-" + std::to_string(::getpid()) + "-1";
+    std::filesystem::create_directories(dir / mine);
+    StagedOutputs staged(dir);
+    CHECK_FALSE(std::filesystem::exists(dir / ".reflector-staging-999999999-1"));
+    CHECK(std::filesystem::exists(dir / mine));
+    std::filesystem::remove(dir / mine);
+  }
   {
     // A failed write's message can name the output instead of the staging path.
     StagedOutputs staged(dir);
