@@ -410,7 +410,8 @@ void Designer::runConicStart() {
     conicPending_ = true;
     if (!stopRequested_) {
       finished_ = true;
-      finishReason_ = kept ? "time budget spent (in the conic start: its best so far is the design)" : "time budget spent";
+      // (Its best so far may be an earlier run's, restored, that this one did not beat.)
+      finishReason_ = cutBestBetter() ? "time budget spent (in the conic start: its best so far is the design)" : "time budget spent";
     }
     return;
   }

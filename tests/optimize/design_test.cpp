@@ -977,6 +977,17 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   CHECK(again.bestErrorUsed() == cut.bestErrorUsed());
   CHECK(again.heights() == cut.heights());
   CHECK(again.lattice().nx() == cut.lattice().nx());
+  // Given a little more time and cut in the conic start again, its best so far is still the
+  // design (this run's or the restored one), and the reason says so.
+  DesignSettings little = hurried;
+  little.optimizer.maxSeconds = checkpoint.at("seconds").get<double>() + 0.02;
+  Designer longer(problem, target, little);
+  longer.restore(checkpoint, "checkpoint.json");
+  longer.run();
+  if (longer.snapshot().history.size() == 1 && cut.bestErrorUsed() < cutSnapshot.initialError) {
+    CHECK(longer.snapshot().finishReason == "time budget spent (in the conic start: its best so far is the design)");
+    CHECK(longer.bestErrorUsed() <= cut.bestErrorUsed());
+  }
 
   Designer resumed(problem, target, designSettingsFromProblem(problem));
   resumed.restore(checkpoint, "checkpoint.json");
