@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""What a global search can reach on a rotational saw-tooth target, in an ideal model.
+"""What a global search reaches on a rotational saw-tooth target in a first-bounce 2D model, and why that model misleads.
 
 Research aid for the open "any reachable distribution" criterion of the inverse design (README:
 Inverse design, the saw-tooth targets of `reflector experiment unseen`). Not part of the tool or
@@ -24,12 +24,16 @@ Measured (2026-12-23, targets 1 and 3 of `experiment unseen --problem circle.jso
   - annealing with one height moved at a time (incremental: two segments re-binned per move):
     from the scans at 1 % of the start's error, 100 k moves (this script's `--scan --anneal
     100000 --t0 0.01`, 7 s): 0.075 / 0.093; cold from the start at 5 %, 3 M moves: 0.041 /
-    0.068. Every such design lies 13-23 mm RMS from the target's profile: many profiles match
-    the far field this well, so what is missing is search, not identifiability.
-So a designer that anneals one profile knot at a time, with an evaluation that recomputes only
-the triangles of the knot's ring (the fast method's replay), is the lead to follow: in the tool a
-one-knot move on the 64 x 64 circle costs 1.2 ms without fast_bounces (20 ms with 4), so 100 k
-moves are 2 minutes on one thread.
+    0.068, every such design 13-23 mm RMS from the target's profile.
+  - But the first-bounce model is exploited: traced in 2D with shadows and up to 8 bounces
+    (200 000 rays, against the target profile traced alike), the scans' designs measure 0.566 /
+    0.453 of the start and the annealed ones 0.356 / 0.442. The same in the tool: one-knot
+    annealing of the conic start's winner in the paper's model (bounces 0; 60 000 moves in 20 s,
+    0.33 ms a move on the 64 x 64 circle thanks to the replay of unmoved triangles) took target
+    1 from 131.7 to 48.6 there, but the design measured 189.9 with the problem's 4 bounces and
+    the pole disc (tried and not kept). A one-knot move with 4 bounces costs 20 ms (no replay).
+So a global search for these targets needs a model with the reflector's shadows that is cheap
+under one-knot moves (a visibility that is updated locally); the first-bounce model is not one.
 
 Usage:
   python3 scripts/research/sawtooth_meridional.py HEIGHTS.csv [--scan] [--anneal MOVES]
