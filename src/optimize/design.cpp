@@ -1676,7 +1676,18 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     for (std::size_t i = 0; i < levels.size(); ++i) {
       const std::string key = "levels[" + std::to_string(i) + "]";
       const nlohmann::json& level = levels[i];
-      levels_.push_back({side(level, key + ".nx"), side(level, key + ".ny"), read.indices(level, key + ".exposed"),
+      const int levelNx = side(level, key + ".nx"), levelNy = side(level, key + ".ny");
+      const std::vector<std::size_t> levelExposed = read.indices(level, key + ".exposed");
+      const std::size_t levelParameters = ParameterMap(problem_.lattice(levelNx, levelNy), problem_.symmetry,
+                                                       Vec2(problem_.lamp.positionMm.x, problem_.lamp.positionMm.y))
+                                              .parameterCount();
+      for (std::size_t index : levelExposed) {
+        if (index >= levelParameters) {
+          throw read.error(key + ".exposed", "names vertex " + std::to_string(index) + " of a lattice with " +
+                                                 std::to_string(levelParameters) + " vertices under the problem's symmetry");
+        }
+      }
+      levels_.push_back({levelNx, levelNy, levelExposed,
                          static_cast<int>(read.integer(level, key + ".passes", 0, kMaxCheckpointPasses)),
                          read.number(level, key + ".error_used", 0.0), read.number(level, key + ".bar", 0.0)});
     }

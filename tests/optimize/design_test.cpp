@@ -185,6 +185,7 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/history/0/evaluations", -5, "key 'history[0].evaluations': must be a whole number >= 0"},
            Damage{"/history/1/event", 7, "key 'history[1].event': must be a string"},
            Damage{"/levels/0/nx", 0, "key 'levels[0].nx': must be in [1, 1024]"},
+           Damage{"/levels/0/exposed/0", 5000, "key 'levels[0].exposed': names vertex 5000"},
            Damage{"/levels", 3, "key 'levels': must be an array"},
            Damage{"/format", "reflector design checkpoint 1", "key 'format': 'reflector design checkpoint 1' was written by another version"},
            Damage{"/problem", "other", "key 'problem': belongs to problem 'other'"},
