@@ -370,8 +370,8 @@ void Designer::runConicStart() {
   const bool serial = options.parallel == 1;
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
   conicPending_ = false;
-  // (A cut best restored from a checkpoint stays until a better surface replaces it: a finished
-  // run resumed with its clock spent hands out the same design.)
+  // (A cut best restored from a checkpoint stays while this conic start is cut again, unless it
+  // finds better; done whole, it supersedes it.)
   cutConicEvaluations_ = cutConicRays_ = 0;
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
@@ -415,6 +415,7 @@ void Designer::runConicStart() {
     }
     return;
   }
+  cutBestHeights_.clear();  // the conic start done whole supersedes a cut one's best (see recordPass)
   const bool mapped = runMappedStart(resultLattice, options.rays, options.seed, found);
   if (found.evaluation.rawErrorUsed >= current_.rawErrorUsed) {
     // No better than the start: the lattice search starts from the start shape.
@@ -875,6 +876,10 @@ void Designer::runPass() {
 }
 
 void Designer::recordPass(std::uint64_t family, const std::string& event) {
+  // A pass done whole supersedes a cut one's best (restored from the checkpoint of a run the
+  // clock cut there): the resumed run then ends where the uninterrupted one does, whose design
+  // never held that surface (a pass hands on its survivors' mean, not its best candidate).
+  cutBestHeights_.clear();
   checkTermination();  // the clock, after the changes the uninterrupted run makes too
   DesignLevel& level = levels_.back();
   level.exposedVertices = level_->wrapper->exposedVertices();
@@ -1591,7 +1596,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     bestHeights_ = read.numbers(best, "best.heights");
     bestNx_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.nx", 0, 1024)) : side(best, "best.nx");
     bestNy_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.ny", 0, 1024)) : side(best, "best.ny");
-    bestErrorUsed_ = read.number(best, "best.error_used");
+    bestErrorUsed_ = read.number(best, "best.error_used", 0.0);
     bestParameters_ = read.has(best, "parameters") ? read.numbers(best, "best.parameters") : std::vector<double>{};
     checkHeights("best", bestNx_, bestNy_, bestHeights_);
     cutBestHeights_.clear();
@@ -1603,7 +1608,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       cutBestHeights_ = read.numbers(cut, "cut_best.heights");
       cutBestNx_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.nx", 0, 1024)) : side(cut, "cut_best.nx");
       cutBestNy_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.ny", 0, 1024)) : side(cut, "cut_best.ny");
-      cutBestError_ = read.number(cut, "cut_best.error_used");
+      cutBestError_ = read.number(cut, "cut_best.error_used", 0.0);
       cutConicEvaluations_ = read.count(cut, "cut_best.conic_evaluations");
       cutConicRays_ = read.count(cut, "cut_best.conic_rays");
       checkHeights("cut_best", cutBestNx_, cutBestNy_, cutBestHeights_);

@@ -148,6 +148,35 @@ TEST_CASE("a run resumed from its checkpoint ends where the uninterrupted run en
   checkSameEnd(whole, resumed);
 }
 
+TEST_CASE("a resumed run that does the cut stage whole drops the cut stage's best and ends where the uninterrupted run ends") {
+  // The checkpoint of a run the clock cut in a pass holds that pass's best candidate (the cut
+  // run's design). Resumed with time to spare, the pass is redone whole, and what the
+  // uninterrupted run hands out never held that surface (a pass goes on from its survivors'
+  // mean): the resumed run must not hand it out either. (CI: 234.6 against 247.0, heights
+  // differing, in design_command_test's resume test.) Here the cut best is written into the
+  // checkpoint of pass 1, with an error no surface of the run reaches.
+  Problem problem = test::smallProblem(R"({"max_evaluations": 600, "family_budget": 30})", 4, 8);
+  const CGammaMatrix target = test::farFieldOfShape(problem, test::paperBTrough(), {4, 8});
+  Designer whole(problem, target, designSettingsFromProblem(problem));
+  whole.run();
+  REQUIRE(whole.bestErrorUsed() > 1e-6);  // (a target the run does not reach exactly)
+  Designer first(problem, target, designSettingsFromProblem(problem));
+  REQUIRE(first.step());  // the initial evaluation
+  REQUIRE(first.step());  // pass 1
+  nlohmann::json checkpoint = nlohmann::json::parse(first.checkpoint().dump());
+  checkpoint["cut_best"]["nx"] = first.lattice().nx();
+  checkpoint["cut_best"]["ny"] = first.lattice().ny();
+  checkpoint["cut_best"]["heights"] = first.heights();
+  checkpoint["cut_best"]["error_used"] = 1e-9;
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  resumed.restore(nlohmann::json::parse(checkpoint.dump()), "checkpoint.json");
+  REQUIRE(resumed.bestErrorUsed() == 1e-9);  // restored: the cut run's design
+  resumed.run();
+  checkSameEnd(whole, resumed);
+  CHECK(resumed.heights() == whole.heights());
+  CHECK(resumed.bestErrorUsed() == whole.bestErrorUsed());
+}
+
 TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with it") {
   Problem problem = test::smallProblem(R"({"max_evaluations": 400, "family_budget": 30})", 4, 8);
   const CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
@@ -181,6 +210,7 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/parameters", nlohmann::json::array(), "key 'parameters': holds 0 values for"},
            Damage{"/best/heights", nlohmann::json::array({1.0, 2.0}), "key 'best.heights': holds 2 heights"},
            Damage{"/best/error_used", "low", "key 'best.error_used': must be a number"},
+           Damage{"/cut_best/error_used", -1.0, "key 'cut_best.error_used': must be at least 0"},
            Damage{"/far_field/0", std::numeric_limits<double>::infinity(), "key 'far_field[0]': must be a number"},  // (written as null)
            Damage{"/history/0/evaluations", -5, "key 'history[0].evaluations': must be a whole number >= 0"},
            Damage{"/history/1/event", 7, "key 'history[1].event': must be a string"},
