@@ -670,7 +670,8 @@ bool Designer::dropCutPass(bool cut, std::uint64_t evaluationsBefore, std::uint6
   level_->wrapper->setParameters(parameters_);
   if (!stopRequested_) {
     finished_ = true;
-    finishReason_ = kept ? "time budget spent (in a pass: its best so far is the design)" : "time budget spent";
+    // (Its best so far may be an earlier run's, restored, that this pass did not beat.)
+    finishReason_ = cutBestBetter() ? "time budget spent (in a pass: its best so far is the design)" : "time budget spent";
   }
   return true;
 }
