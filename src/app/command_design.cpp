@@ -232,17 +232,9 @@ void runDesign(const DesignOptions& options) {
 
   // Outputs, together or not at all: a write that fails (a full disk) leaves DIR as it was.
   StagedOutputs staged(dir);
-  // A failed write's message names the output, not the staging path.
-  auto staging = [&staged](auto&& write) {
-    try {
-      write();
-    } catch (const InputError& e) {
-      throw InputError(staged.unstaged(e.what()));
-    }
-  };
   ReflectorSurface surface(lattice);
   surface.setHeights(heights);
-  staging([&] {
+  staged.write([&] {
     for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
     writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
   });
@@ -256,7 +248,7 @@ void runDesign(const DesignOptions& options) {
   output.matrix = final.farField;
   for (const char* name : {"result.cgamma", "result.ies", "result.ldt"}) {
     output.format = formatForExtension(dir / name);
-    staging([&] { writePhotometricFile(staged.stagedPath(name), output); });
+    staged.write([&] { writePhotometricFile(staged.stagedPath(name), output); });
   }
   nlohmann::json report;
   report["problem"] = problem.name;
@@ -317,7 +309,7 @@ void runDesign(const DesignOptions& options) {
                        {"steep_area_share", shape["steep_area_share"]}};
   report["history"] = nlohmann::json::array();
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
-  staging([&] {
+  staged.write([&] {
     writeFileAtomic(staged.stagedPath("report.json"), report.dump(2) + "\n");
     writeFileAtomic(staged.stagedPath("progress.csv"), progressCsv(snapshot.history));
     staged.commit();

@@ -122,13 +122,11 @@ void writeTable(const ExperimentOptions& options, const std::string& title, cons
   if (!notes.empty()) md << "\n" << notes << "\n";
   // The two together or neither.
   StagedOutputs staged(dir);
-  try {
+  staged.write([&] {
     writeFileAtomic(staged.stagedPath(options.table + ".md"), md.str());
     writeFileAtomic(staged.stagedPath(options.table + ".csv"), csvText(table));
     staged.commit();
-  } catch (const InputError& e) {
-    throw InputError(staged.unstaged(e.what()));
-  }
+  });
   if (!options.quiet) {
     std::cout << "wrote      " << (dir / (options.table + ".md")).string() << ", "
               << (dir / (options.table + ".csv")).string() << "\n";

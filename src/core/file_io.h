@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/error.h"
+
 namespace reflector {
 
 // Largest input file accepted (bytes). Photometric files are a few hundred kB at most.
@@ -67,6 +69,16 @@ class StagedOutputs {
   // message with the staging directory's path replaced by directory's (a failed write's
   // message then names the output, not a path that is gone).
   std::string unstaged(const std::string& message) const;
+  // Runs writeOutputs (writes at stagedPath names, perhaps commit()); an InputError it throws
+  // is thrown again with its message unstaged.
+  template <class Write>
+  void write(Write&& writeOutputs) const {
+    try {
+      writeOutputs();
+    } catch (const InputError& e) {
+      throw InputError(unstaged(e.what()));
+    }
+  }
 
  private:
   std::filesystem::path directory_, staging_;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,18 @@ TEST_CASE("StagedOutputs: outputs appear together on commit, and not at all when
     StagedOutputs staged(dir);
     const std::string staging = staged.stagedPath("r.obj").string();
     CHECK(staged.unstaged(staging + ": cannot write: File too large") == (dir / "r.obj").string() + ": cannot write: File too large");
+    // write() does that for what a writer throws; other exceptions pass as they are.
+    std::string message;
+    try {
+      staged.write([&] { throw InputError(staging + ": cannot write: File too large"); });
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    CHECK(message == (dir / "r.obj").string() + ": cannot write: File too large");
+    CHECK_THROWS_WITH_AS(staged.write([&] { throw std::runtime_error(staging); }), staging.c_str(), std::runtime_error);
+    int calls = 0;
+    staged.write([&] { ++calls; });
+    CHECK(calls == 1);
   }
   std::filesystem::remove_all(dir);
 }
