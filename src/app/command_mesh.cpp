@@ -16,6 +16,7 @@
 #include "geometry/shapes.h"
 #include "geometry/symmetry_map.h"
 #include "problem/problem.h"
+#include "simulation/optical_set.h"
 
 namespace reflector {
 
@@ -23,11 +24,13 @@ void addMeshCommand(CLI::App& app) {
   auto* command = app.add_subcommand("mesh", "Build a problem's start or target reflector on its lattice and write it");
   command->footer(
       "Example:\n  reflector mesh assets/problems/example.json --out start.obj\n"
-      "  reflector mesh assets/problems/example.json --shape target --nx 32 --ny 64 --out target.ply\n\n"
+      "  reflector mesh assets/problems/example.json --shape target --out target.ply\n\n"
       "The shape is sampled at the free lattice points (clamped into [0, case_height_mm]), the border\n"
       "region is tessellated as the paper's Fig. 10 (border at z = 0, normals towards the lamp below),\n"
       "and the result is written by extension: .obj, .ply, .stl (mesh, mm) or .csv (lattice heights).\n"
-      "--nx/--ny replace the problem's grid.nx/grid.ny.");
+      "The lattice: grid.nx x grid.ny for the start (where the optimizer starts), grid.max_nx x\n"
+      "grid.max_ny for the target (the surface simulate and design trace the target from); --nx/--ny\n"
+      "replace either.");
   struct Options {
     std::string problem, shape = "start", out;
     int nx = 0, ny = 0;
@@ -35,8 +38,8 @@ void addMeshCommand(CLI::App& app) {
   auto options = std::make_shared<Options>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--shape", options->shape, "Which shape: start (default) or target")->check(CLI::IsMember({"start", "target"}));
-  command->add_option("--nx", options->nx, "Lattice points along x (default: grid.nx)")->check(CLI::Range(1, 1024));
-  command->add_option("--ny", options->ny, "Lattice points along y (default: grid.ny)")->check(CLI::Range(1, 1024));
+  command->add_option("--nx", options->nx, "Lattice points along x (default: grid.nx for the start, grid.max_nx for the target)")->check(CLI::Range(1, 1024));
+  command->add_option("--ny", options->ny, "Lattice points along y (default: grid.ny for the start, grid.max_ny for the target)")->check(CLI::Range(1, 1024));
   command->add_option("--out", options->out, "Output .obj, .ply, .stl or .csv")->required();
   command->callback([options] {
     const std::filesystem::path out = options->out;
@@ -54,8 +57,10 @@ void addMeshCommand(CLI::App& app) {
       }
       shape = &problem.target.shape;
     }
-    const int nx = options->nx > 0 ? options->nx : problem.grid.nx;
-    const int ny = options->ny > 0 ? options->ny : problem.grid.ny;
+    // The lattice simulate and design build the shape on.
+    const LatticeSize size = options->shape == "target" ? targetLatticeSize(problem) : startLatticeSize(problem);
+    const int nx = options->nx > 0 ? options->nx : size.nx;
+    const int ny = options->ny > 0 ? options->ny : size.ny;
 
     auto started = std::chrono::steady_clock::now();
     Lattice lattice = problem.lattice(nx, ny);

@@ -56,6 +56,16 @@ TEST_CASE("reflector mesh writes PLY, STL and heights CSV; info reads meshes") {
   CHECK(info.output.find("vertices:        24 (8 free") != std::string::npos);
   CHECK(info.output.find("1 loop(s), 16 edges, 600 mm") != std::string::npos);
   CHECK(info.output.find("0 above the case height 60 mm") != std::string::npos);
+  // The target on the lattice simulate traces it from (max_nx × max_ny), unless --nx/--ny say otherwise.
+  auto target = runReflector("mesh " + quoted(problemPath) + " --shape target --out " + quoted(dir / "target.csv"));
+  INFO(target.output);
+  CHECK(target.exitCode == 0);
+  const HeightsGrid targetGrid = readHeightsCsv(dir / "target.csv");
+  CHECK(targetGrid.nx == 32);
+  CHECK(targetGrid.ny == 64);
+  CHECK(runReflector("mesh " + quoted(problemPath) + " --shape target --nx 4 --ny 8 --out " + quoted(dir / "t48.csv")).exitCode == 0);
+  CHECK(readHeightsCsv(dir / "t48.csv").nx == 4);
+  CHECK(readHeightsCsv(dir / "t48.csv").ny == 8);
   auto json = runReflector("info " + quoted(dir / "start.stl") + " --json");
   CHECK(json.exitCode == 0);
   CHECK(json.output.find("\"faces\": 30") != std::string::npos);
