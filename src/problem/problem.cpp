@@ -87,6 +87,20 @@ class ObjectReader {
     }
     return value;
   }
+  // A coordinate or signed offset of the luminaire (mm): within a kilometre of the origin.
+  double coordinate(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
+    const double value = number(key, fallback, why);
+    if (std::abs(value) > kMaxLengthMm) {
+      throw error(key, "must lie within " + formatNumber(kMaxLengthMm) + " mm of 0, got " + formatNumber(value));
+    }
+    return value;
+  }
+  // A step or tolerance of the search (mm): > 0 and at most a kilometre.
+  double positiveLength(const std::string& key, double fallback) {
+    const double value = positive(key, fallback);
+    if (value > kMaxLengthMm) throw error(key, "must be at most " + formatNumber(kMaxLengthMm) + " mm, got " + formatNumber(value));
+    return value;
+  }
   double inRange(const std::string& key, double fallback, double low, double high) {
     double value = number(key, fallback);
     if (value < low || value > high) {
@@ -252,8 +266,8 @@ class Parser {
     std::string algorithm =
         reader.choice("algorithm", "paper", {"paper", "praxis", "sbplx", "bobyqa", "annealing", "cmaes", "lbfgs", "lm", "continuation"});
     parseOptimizerAlgorithm(algorithm, spec.algorithm);
-    spec.epsilonMm = reader.positive("epsilon_mm", 5.0);
-    spec.stepMm = reader.positive("step_mm", 2.0);
+    spec.epsilonMm = reader.positiveLength("epsilon_mm", 5.0);
+    spec.stepMm = reader.positiveLength("step_mm", 2.0);
     spec.maxSteps = reader.smallInteger("max_steps", 2, 1, 10);
     spec.familyBudget = reader.integer("family_budget", 243, 1, 100000000);
     spec.verticesAdded = reader.smallInteger("vertices_added", 2, 1, 100000);
@@ -381,6 +395,9 @@ class Parser {
     lamp.fluxLm = reader.positive("flux_lm", 1000.0);
     lamp.radiusMm = reader.number("radius_mm", 0.0);
     if (lamp.radiusMm < 0.0) throw reader.error("radius_mm", "must be >= 0, got " + formatNumber(lamp.radiusMm));
+    if (lamp.radiusMm > kMaxLengthMm) {
+      throw reader.error("radius_mm", "must be at most " + formatNumber(kMaxLengthMm) + " mm, got " + formatNumber(lamp.radiusMm));
+    }
     if (reader.has("distribution")) {
       const Json& value = object.at("distribution");
       if (value.is_string() && value.get<std::string>() == "isotropic") {
@@ -433,7 +450,7 @@ class Parser {
     std::string kind = reader.choice("shape", std::nullopt, {"plane", "paraboloid", "ellipsoid", "sphere", "trough", "heights", "mesh"});
     if (kind == "plane") {
       shape.kind = ShapeKind::Plane;
-      shape.heightMm = reader.number("height_mm", std::nullopt, "the plane's height in mm");
+      shape.heightMm = reader.coordinate("height_mm", std::nullopt, "the plane's height in mm");
     } else if (kind == "paraboloid") {
       shape.kind = ShapeKind::Paraboloid;
       shape.focusMm = reader.vec3("focus_mm", "[x, y, z] in mm");
@@ -453,8 +470,8 @@ class Parser {
       shape.kind = ShapeKind::Trough;
       shape.axis = reader.choice("axis", std::nullopt, {"x", "y"})[0];
       shape.radiusMm = reader.length("radius_mm", std::nullopt);
-      shape.axisHeightMm = reader.number("axis_height_mm", std::nullopt, "z of the cylinder's axis in mm");
-      shape.offsetMm = reader.number("offset_mm", 0.0);
+      shape.axisHeightMm = reader.coordinate("axis_height_mm", std::nullopt, "z of the cylinder's axis in mm");
+      shape.offsetMm = reader.coordinate("offset_mm", 0.0);
     } else if (kind == "heights") {
       shape.kind = ShapeKind::Heights;
       shape.file = existingFile(reader, "file", {".csv"}, "a heights CSV");

@@ -175,6 +175,16 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
        "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},
       {problemText("\"optimizer\": 5"), "key 'optimizer'", "must be an object"},
+      {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 1e+06 mm, got 1e+09"},
+      {problemText("\"optimizer\": {\"epsilon_mm\": 0}"), "key 'optimizer.epsilon_mm'", "> 0"},
+      // Every length within a kilometre (a plane at 1e300 mm was accepted and clamped).
+      {problemText("\"start\": {\"shape\": \"plane\", \"height_mm\": 1e300}"), "key 'start.height_mm'",
+       "must lie within 1e+06 mm of 0, got 1e+300"},
+      {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"x\", \"radius_mm\": 5, \"axis_height_mm\": -2e6}"),
+       "key 'start.axis_height_mm'", "within 1e+06 mm"},
+      {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"x\", \"radius_mm\": 5, \"axis_height_mm\": 0, \"offset_mm\": 1e300}"),
+       "key 'start.offset_mm'", "within 1e+06 mm"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": 2e6}", true, false), "key 'lamp.radius_mm'", "at most 1e+06 mm"},
   };
   auto withBorder = [](const std::string& border) {
     return "{\"case_height_mm\": 60, \"border\": " + border + ", " + kLamp + ", " + kTarget + "}";
