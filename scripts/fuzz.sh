@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzzes every photometric reader with libFuzzer for SECONDS each (default 60), seeded with the
-# third-party files in ../shared/data/photometry and the bundled samples.
+# third-party files in ../shared/data/photometry and the project's own (assets/lamps, assets/samples).
 #   bash scripts/fuzz.sh [SECONDS] [READER...]      READER: ies eulumdat cgamma (default all)
 # Crashes are written to fuzz-corpus/crashes/; the script exits 1 if any reader crashed.
 set -euo pipefail
@@ -21,9 +21,9 @@ for reader in "${readers[@]}"; do
   corpus=fuzz-corpus/$reader
   mkdir -p "$corpus"
   case $reader in
-    ies) cp -n "$shared"/ies/* "$corpus"/ 2>/dev/null || true; cp -n assets/samples/*.ies "$corpus"/ 2>/dev/null || true ;;
-    eulumdat) cp -n "$shared"/ldt/* "$corpus"/ 2>/dev/null || true; cp -n assets/samples/*.ldt "$corpus"/ 2>/dev/null || true ;;
-    cgamma) cp -n assets/samples/*.cgamma "$corpus"/ 2>/dev/null || true ;;
+    ies) cp -n "$shared"/ies/* "$corpus"/ 2>/dev/null || true; cp -n assets/lamps/*.ies "$corpus"/ ;;
+    eulumdat) cp -n "$shared"/ldt/* "$corpus"/ 2>/dev/null || true; cp -n assets/lamps/*.ldt "$corpus"/ ;;
+    cgamma) cp -n assets/samples/*.cgamma "$corpus"/ ;;
   esac
   echo "fuzz: $reader for ${seconds}s ($(ls "$corpus" | wc -l) seeds)"
   if ! "$build/fuzz/fuzz_$reader" "$corpus" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 \
