@@ -1,85 +1,12 @@
 #pragma once
-// The problem file: the JSON input that `mesh`, `simulate`, `design`, `snapshot` and the viewer
-// read. Lengths in mm, angles in degrees, flux in lm. Paths are relative to the problem file's
-// directory. Unknown keys are errors naming them; missing required keys name what is missing;
-// every message reads "FILE: key 'dotted.path': what".
+// The problem file: the JSON input that `mesh`, `simulate`, `design` and `experiment unseen
+// --problem` read (`demo` writes one). Lengths in mm, angles in degrees, flux in lm. Paths are
+// relative to the problem file's directory. Unknown keys are errors naming them; missing
+// required keys name what is missing; every message reads "FILE: key 'dotted.path': what".
 //
-// Keys (R = required; otherwise the default is shown):
-//   name             string                      file name without extension
-//   border        R  object, by "type":
-//     rectangle        width_mm R (> 0, along x), depth_mm R (> 0, along y); centred on (0, 0)
-//     circle           radius_mm R (> 0), segments 64 (3..4096 polygon vertices)
-//     ellipse          rx_mm R, ry_mm R (> 0), segments 64
-//     polygon          points_mm R: [[x, y], ...], >= 3 distinct points, simple, non-zero area
-//                      (either orientation)
-//   case_height_mm R number > 0: heights stay in [0, case_height_mm] (paper constraint 3)
-//   max_slope_deg    number in [1, 89], absent: no limit. A manufacturing constraint: the
-//                    surface simulated and written has no face steeper than this from the
-//                    horizontal (geometry/slope_limit.h lowers heights until it holds)
-//   grid             object: nx 2, ny 4 (>= 1: the start lattice), max_nx 16·nx, max_ny 16·ny
-//                    (nx <= max_nx <= 1024: the resolution doubling stops there)
-//   symmetry         "none" | "bilateral" (mirror y -> -y) | "biaxial" (x and y) |
-//                    "rotational" (height depends on the distance from the lamp's vertical axis)
-//   lamp          R  object: position_mm R [x, y, z] inside the case box (border bounding box
-//                    × [0, case_height_mm], the sphere of radius_mm included), flux_lm 1000 (> 0),
-//                    distribution "isotropic" | a .cgamma / .ies / .ldt path, radius_mm 0 (>= 0;
-//                    > 0: a spherical extended source)
-//   material         object, by "type" (default {"type": "mirror", "reflectance": 0.95}):
-//     mirror           reflectance 0.95 in [0, 1]
-//     phong            diffuse 0, specular 0.95 (each in [0, 1], diffuse + specular <= 1; the
-//                      rest is absorbed), exponent 500 (> 0)
-//   start            a shape (below); default {"shape": "plane", "height_mm": case_height_mm / 2}
-//   target        R  either {"file": "t.cgamma" | "t.ies" | "t.ldt"} (a measured or desired
-//                    distribution) or {"shape": SHAPE, "rays": 1000000, "seed": 1} (a reflector
-//                    to simulate: the target is its far field)
-//   target_grid      object: c_count 34 (1..3600), gamma_count 25 (2..1801), gamma_max_deg 90
-//                    (0 < max <= 180): the paper's 34 C × 25 γ over the lower hemisphere
-//   simulation       object: method "trace" | "fast", rays 200000 (>= 1), max_bounces 50
-//                    (1..10000), fast_bounces 0 (0..1000: FastOptions::bounces; 0 is the
-//                    paper's fast method, no visibility), seed 1 (>= 0), batches 10 (1..rays:
-//                    independent batches for error bars)
-//   optimizer        object (the inverse design, optimize/design.h; also kept as raw JSON):
-//     algorithm              "paper" | "praxis" | "sbplx" | "bobyqa" | "annealing" | "cmaes" | "lbfgs" |
-//                            "lm" | "continuation" (default "paper": Status-ordered brute force,
-//                            paper 8.3; "lm": Levenberg–Marquardt on the far field's residuals,
-//                            optimize/least_squares.h; "continuation": a smoothing schedule on
-//                            every vertex of a level, optimize/design.h)
-//     epsilon_mm             5 (> 0): the Status displacement ε of equation (2)
-//     step_mm                2 (> 0): the brute-force step (also the alternatives' initial step)
-//     max_steps              2 (1..10): k_max of the worst vertex (others get fewer, >= 1)
-//     family_budget          243 (>= 1): candidates evaluated per pass at most (more: a seeded
-//                            subsample plus the base and every axis move)
-//     vertices_added         2 (>= 1): N, the worst exposed vertices whose neighbours are added
-//     neighbours             2 (>= 1): m, neighbours added for each, largest coverage first
-//     tolerance_relative     0.02 (>= 0): stop when Error_used <= this × the initial error
-//     tolerance_absolute     0 (>= 0): stop when Error_used <= this (cd·sr^½)
-//     max_evaluations        100000 (>= 1), max_rays 0 (0: unlimited), max_seconds 0 (0:
-//                            unlimited): budgets
-//     common_random_numbers  true: all candidates of a pass share one seed
-//     seed                   simulation.seed: every random choice of the optimizer
-//     rays                   object: start simulation.rays (rays of a first evaluation),
-//                            growth 4 (2..64: × per filtering round), max 16 × start
-//     max_passes_per_level   50 (>= 1): passes at one wrapper before vertices are added anyway
-//     two_stage              false: a traced run designs with the fast method first (a quarter of
-//                            max_seconds), then traces from that design (app/design_run.h)
-//     trace_corrections      0 (0..1000): traced runs, > 0 implies two_stage: the traced stage
-//                            is this many rounds of the fast search against the target minus
-//                            the tracer's measure of the fast method's error at the current
-//                            design (app/design_run.h)
-//     smoothing_deg          0 (0..90): σ of the angular smoothing of the optimized Error_2 at
-//                            the start lattice (photometry/smoothing.h); halved at every
-//                            resolution doubling and, at the finest lattice, each time the
-//                            wrapper has no vertex left to add; off below 1°; 0 (default): the
-//                            paper's plain Error_2 throughout (continuation: 0 means 20°, and
-//                            the schedule is its own, see optimize/design.h)
-// Shapes, by "shape" (see geometry/shapes.h for the formulas):
-//   plane       height_mm R
-//   paraboloid  focus_mm R [x, y, z], focal_length_mm R (> 0)
-//   sphere      centre_mm R [x, y, z], radius_mm R (> 0)
-//   ellipsoid   centre_mm R [x, y, z], semi_axes_mm R [a, b, c] (each > 0)
-//   trough      axis R "x" | "y", radius_mm R (> 0), axis_height_mm R, offset_mm 0
-//   heights     file R: a heights CSV (geometry/heights_csv.h)
-//   mesh        file R: an .obj, .ply or .stl reflector
+// Every key with its type, default and range is listed once, in the README's "The problem
+// file" table (with the shapes below it); problem_test.cpp checks the refusals. The structs
+// below hold the values parsed, defaults filled (the camelCase of each key).
 
 #include <cstdint>
 #include <filesystem>
