@@ -238,7 +238,9 @@ void addBenchCommand(CLI::App& app) {
       "Figures: raw Embree rtcIntersect1 rays/s on exactly the rays the tracer casts, tracer paths/s and ray\n"
       "casts/s on 1 and all threads (best of --repeats alternating runs; --rays at most 10^7, as the cast rays\n"
       "are stored), the tracer's casts/s as a share of raw Embree, thread scaling, fast evaluations/s on a\n"
-      "16x16 lattice. --calibrate prints the standard deviation of Error_2 against the ray count.");
+      "16x16 lattice and on the 64x64 dish (fast_bounces 4), and the slope limit's cost per call at 60\n"
+      "degrees on the 64x64 circle's lattice. --calibrate prints the standard deviation of Error_2 against\n"
+      "the ray count.");
   struct Options {
     bool json = false, calibrate = false;
     std::uint64_t rays = 1000000;
