@@ -124,7 +124,16 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
   }
   double extent = std::max(bounds.width(), bounds.depth());
   double area = signedArea(points);
-  if (std::abs(area) <= 1e-12 * extent * extent) throw InputError("has zero area (its points are collinear)");
+  const bool zeroArea = std::abs(area) <= 1e-12 * extent * extent;
+  if (zeroArea) {
+    // Collinear points; otherwise an outline whose parts cancel (a bow tie), which the
+    // simplicity check below names by the edges that cross.
+    bool collinear = true;
+    for (Vec2 p : points) {
+      collinear = collinear && orientation(points.front(), points[1], p, 1e-9 * extent * extent) == 0;
+    }
+    if (collinear) throw InputError("has zero area (its points are collinear)");
+  }
 
   // Simple: no two non-adjacent edges share a point, adjacent edges share only their vertex.
   const std::size_t n = points.size();
@@ -154,6 +163,7 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
     }
   }
 
+  if (zeroArea) throw InputError("has zero area (its parts cancel)");
   if (area < 0.0) {
     std::reverse(points.begin(), points.end());
     area = -area;

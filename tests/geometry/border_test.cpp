@@ -53,8 +53,9 @@ TEST_CASE("bad borders are refused with a message saying why") {
   CHECK(refusal({{0, 0}, {1, 1}}).find("at least 3 distinct points, got 2") != std::string::npos);
   CHECK(refusal({{0, 0}, {1, 1}, {1, 1}, {0, 0}}).find("at least 3 distinct points") != std::string::npos);
   CHECK(refusal({{0, 0}, {1, 1}, {2, 2}}).find("zero area") != std::string::npos);
-  // A bow tie crosses itself.
+  // A bow tie crosses itself; a symmetric one (its halves' areas cancel) too, not "collinear".
   CHECK(refusal({{0, 0}, {10, 10}, {10, 0}, {0, 5}}).find("self-intersecting") != std::string::npos);
+  CHECK(refusal({{-100, -50}, {100, 50}, {100, -50}, {-100, 50}}).find("self-intersecting: edge 0") != std::string::npos);
   // A vertex touching another edge.
   CHECK(refusal({{0, 0}, {10, 0}, {10, 10}, {5, 0}, {0, 10}}).find("self-intersecting") != std::string::npos);
   // An edge folding back over its predecessor.
