@@ -37,6 +37,9 @@ std::string joinKeys(const std::vector<std::string>& keys) {
 
 // The lengths a problem may give (mm): from a micrometre to a kilometre.
 constexpr double kMinLengthMm = 1e-3, kMaxLengthMm = 1e6;
+constexpr double kMaxFluxLm = 1e9;
+constexpr double kMaxPhongExponent = 1e6;
+constexpr int kMaxTargetCells = 360 * 181;
 
 // Reads one JSON object: every read marks its key as known; finish() refuses the rest.
 class ObjectReader {
@@ -381,10 +384,41 @@ class Parser {
     GridSpec& grid = problem_.grid;
     grid.nx = reader.smallInteger("nx", 2, 1, 1024);
     grid.ny = reader.smallInteger("ny", 4, 1, 1024);
-    grid.maxNx = reader.smallInteger("max_nx", std::min(16 * grid.nx, 1024), 1, 1024);
-    grid.maxNy = reader.smallInteger("max_ny", std::min(16 * grid.ny, 1024), 1, 1024);
-    if (grid.maxNx < grid.nx) throw reader.error("max_nx", "must be >= nx = " + std::to_string(grid.nx));
-    if (grid.maxNy < grid.ny) throw reader.error("max_ny", "must be >= ny = " + std::to_string(grid.ny));
+    // The finest lattice is the start doubled k times on both axes at once (resolution
+    // doubling), so both maxima are the start's sizes times one power of two: by default 16
+    // (k = 4, less where that passes 1024); one maximum given sets k for the other.
+    auto doublingsTo = [&](const char* key, int from, const char* fromKey) {
+      const int to = reader.smallInteger(key, from, 1, 1024);
+      if (to < from) throw reader.error(key, std::string("must be >= ") + fromKey + " = " + std::to_string(from));
+      int k = 0;
+      while ((from << k) < to) ++k;
+      if ((from << k) != to) {
+        throw reader.error(key, std::string("must be ") + fromKey + " = " + std::to_string(from) +
+                                    " doubled a whole number of times (the lattice doubles on both axes), got " +
+                                    std::to_string(to));
+      }
+      return k;
+    };
+    int k = 4;
+    while (k > 0 && (grid.nx << k > 1024 || grid.ny << k > 1024)) --k;
+    const bool givenX = reader.has("max_nx"), givenY = reader.has("max_ny");
+    if (givenX || givenY) {
+      const int kx = givenX ? doublingsTo("max_nx", grid.nx, "nx") : -1;
+      const int ky = givenY ? doublingsTo("max_ny", grid.ny, "ny") : -1;
+      if (givenX && givenY && kx != ky) {
+        throw reader.error("max_ny", "max_nx / nx = " + std::to_string(1 << kx) + " and max_ny / ny = " + std::to_string(1 << ky) +
+                                         " must be equal: the lattice doubles on both axes together");
+      }
+      k = givenX ? kx : ky;
+      const char* given = givenX ? "max_nx" : "max_ny";
+      if (grid.nx << k > 1024 || grid.ny << k > 1024) {
+        throw reader.error(given, "doubles the lattice " + std::to_string(k) + " times, which takes " +
+                                      (givenX ? "ny = " + std::to_string(grid.ny) : "nx = " + std::to_string(grid.nx)) +
+                                      " past 1024");
+      }
+    }
+    grid.maxNx = grid.nx << k;
+    grid.maxNy = grid.ny << k;
     reader.finish();
   }
 
@@ -393,6 +427,10 @@ class Parser {
     LampSpec& lamp = problem_.lamp;
     lamp.positionMm = reader.vec3("position_mm", "[x, y, z] in mm");
     lamp.fluxLm = reader.positive("flux_lm", 1000.0);
+    // (A stadium floodlight emits a few 1e5 lm; 1e300 overflowed the intensities.)
+    if (lamp.fluxLm > kMaxFluxLm) {
+      throw reader.error("flux_lm", "must be at most " + formatNumber(kMaxFluxLm) + " lm, got " + formatNumber(lamp.fluxLm));
+    }
     lamp.radiusMm = reader.number("radius_mm", 0.0);
     if (lamp.radiusMm < 0.0) throw reader.error("radius_mm", "must be >= 0, got " + formatNumber(lamp.radiusMm));
     if (lamp.radiusMm > kMaxLengthMm) {
@@ -436,6 +474,11 @@ class Parser {
       material.diffuse = reader.inRange("diffuse", 0.0, 0.0, 1.0);
       material.specular = reader.inRange("specular", 0.95, 0.0, 1.0);
       material.exponent = reader.positive("exponent", 500.0);
+      // Past about 1e17 the lobe's sampling rounds to the mirror direction and its weight to 0 / 0.
+      if (material.exponent > kMaxPhongExponent) {
+        throw reader.error("exponent", "must be at most " + formatNumber(kMaxPhongExponent) +
+                                           " (a lobe that narrow is a mirror: use type mirror), got " + formatNumber(material.exponent));
+      }
       if (material.diffuse + material.specular > 1.0 + 1e-12) {
         throw reader.error("specular", "diffuse + specular must be <= 1 (the rest is absorbed), got " +
                                            formatNumber(material.diffuse + material.specular));
@@ -507,6 +550,13 @@ class Parser {
     TargetGridSpec& grid = problem_.targetGrid;
     grid.cCount = reader.smallInteger("c_count", 34, 1, 3600);
     grid.gammaCount = reader.smallInteger("gamma_count", 25, 2, 1801);
+    // Every evaluator and simulator of a design holds several arrays per cell (about 4.6 KB a
+    // cell in all): a 3600 × 1801 grid grew past 24 GB.
+    if (grid.cCount * grid.gammaCount > kMaxTargetCells) {
+      throw reader.error(reader.has("gamma_count") ? "gamma_count" : "c_count",
+                         "c_count x gamma_count = " + std::to_string(grid.cCount) + " x " + std::to_string(grid.gammaCount) +
+                             " cells; at most " + std::to_string(kMaxTargetCells) + " (a 1 degree grid, 360 x 181)");
+    }
     grid.gammaMaxDeg = reader.number("gamma_max_deg", 90.0);
     if (!(grid.gammaMaxDeg > 0.0 && grid.gammaMaxDeg <= 180.0)) {
       throw reader.error("gamma_max_deg", "must be in (0, 180], got " + formatNumber(grid.gammaMaxDeg));

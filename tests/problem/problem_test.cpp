@@ -98,6 +98,15 @@ TEST_CASE("defaults") {
   CHECK(problem.lattice().freeCount() == 8);
   CHECK(problem.maxSlopeDeg == 0.0);  // no slope limit
   CHECK(parse(problemText("\"max_slope_deg\": 60")).maxSlopeDeg == 60.0);
+  // The finest lattice: 16 times the start, fewer doublings where 1024 would be passed; one
+  // maximum given sets the other.
+  const Problem wide = parse(problemText("\"grid\": {\"nx\": 100, \"ny\": 8}"));
+  CHECK(wide.grid.maxNx == 800);
+  CHECK(wide.grid.maxNy == 64);
+  const Problem oneGiven = parse(problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_nx\": 8}"));
+  CHECK(oneGiven.grid.maxNy == 16);
+  CHECK(parse(problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_ny\": 4}")).grid.maxNx == 2);
+  CHECK(parse(problemText("\"grid\": {\"nx\": 1024, \"ny\": 3}")).grid.maxNy == 3);
 }
 
 TEST_CASE("every bad key is refused with an InputError naming it") {
@@ -130,6 +139,16 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"grid\": {\"nx\": 0}"), "key 'grid.nx'", "must be in [1, 1024]"},
       {problemText("\"grid\": {\"nx\": 2.5}"), "key 'grid.nx'", "whole number"},
       {problemText("\"grid\": {\"ny\": 8, \"max_ny\": 4}"), "key 'grid.max_ny'", ">= ny"},
+      // The finest lattice must be one the doubling reaches (3 x 7 from 2 x 4 was accepted and never reached).
+      {problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_nx\": 3, \"max_ny\": 8}"), "key 'grid.max_nx'",
+       "must be nx = 2 doubled a whole number of times"},
+      {problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_nx\": 8, \"max_ny\": 64}"), "key 'grid.max_ny'",
+       "max_nx / nx = 4 and max_ny / ny = 16 must be equal"},
+      {problemText("\"grid\": {\"nx\": 4, \"ny\": 600, \"max_nx\": 8}"), "key 'grid.max_nx'", "takes ny = 600 past 1024"},
+      {problemText("\"target_grid\": {\"c_count\": 3600, \"gamma_count\": 1801}"), "key 'target_grid.gamma_count'",
+       "at most 65160"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"flux_lm\": 1e300}", true, false), "key 'lamp.flux_lm'", "at most 1e+09 lm"},
+      {problemText("\"material\": {\"type\": \"phong\", \"exponent\": 1e19}"), "key 'material.exponent'", "at most 1e+06"},
       {problemText("\"grid\": {\"nz\": 8}"), "key 'grid.nz'", "unknown key"},
       {problemText("\"grid\": 3"), "key 'grid'", "must be an object"},
       {problemText("\"material\": {\"type\": \"glass\"}"), "key 'material.type'", "one of mirror, phong"},
