@@ -111,6 +111,11 @@ void runSimulate(const SimulateOptions& options) {
     validateTraceOptions(trace, "simulate");
   }
 
+  // Error_2 against the problem's target on the output grid, a target shape simulated by the
+  // same method: read (a target file that cannot be, refused) before the simulation.
+  const CGammaMatrix target =
+      targetDistribution(problem, grid, options.threads, fast ? SimulationMethod::Fast : SimulationMethod::Trace);
+
   std::cout << "reflector  " << description << "\n";
   std::cout << "lamp       " << lamp.toString() << "\n";
   std::cout << "material   " << material.toString() << "\n";
@@ -159,9 +164,6 @@ void runSimulate(const SimulateOptions& options) {
               << " ray casts/s, " << number(result.wallSeconds, "%.3g") << " s\n";
   }
 
-  // Error_2 against the problem's target on the output grid, a target shape simulated by the same method.
-  CGammaMatrix target =
-      targetDistribution(problem, grid, options.threads, fast ? SimulationMethod::Fast : SimulationMethod::Trace);
   if (traced) {
     Error2WithBar e = error2Estimate(*traced, target);
     std::cout << "Error_2    " << number(e.error2) << " +- " << number(e.error2Bar, "%.2g") << " cd sr^0.5, relative "
@@ -194,7 +196,9 @@ void addSimulateCommand(CLI::App& app) {
       ->check(CLI::IsMember({"start", "target"}));
   command->add_option("--method", options->method, "trace (Monte Carlo light tracing) or fast (default: the problem's)");
   command->add_option("--rays", options->rays, "Paths to trace (default: simulation.rays)")->check(CLI::Range(1ull, 1000000000000ull));
-  command->add_option("--seed", options->seed, "Random seed (default: simulation.seed)");
+  // (CLI11 reads -1 and 1e23 into an unsigned as 2^64 - 1: the problem file's range is checked.)
+  command->add_option("--seed", options->seed, "Random seed (default: simulation.seed)")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{~0ull >> 1}));
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->check(CLI::Range(0, 1024));
   command->add_option("--grid", options->grid, "Output grid CxG, e.g. 36x37");
   command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required();

@@ -33,7 +33,9 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes) {
   return content;
 }
 
-void checkWritable(const std::filesystem::path& path) {
+namespace {
+// What can be told without writing: the directory exists, nothing but a file is in the way.
+void checkPlace(const std::filesystem::path& path) {
   std::filesystem::path directory = path.parent_path();
   if (directory.empty()) directory = ".";
   std::error_code ec;
@@ -50,9 +52,22 @@ void checkWritable(const std::filesystem::path& path) {
     throw errorInFile(path.string(), "cannot write: is not a regular file");
   }
 }
+}  // namespace
+
+void checkWritable(const std::filesystem::path& path) {
+  checkPlace(path);
+  // Then a file made and removed where the write will make its temporary one: a directory
+  // without write permission, a read-only file system or one that makes no files (/proc).
+  std::random_device entropy;
+  const std::string probe = path.string() + ".probe" + std::to_string(::getpid()) + "-" + std::to_string(entropy());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw errorInFile(path.string(), std::string("cannot write: ") + std::strerror(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
 
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
-  checkWritable(path);
+  checkPlace(path);
 
   // Write everything to a temporary file in the same directory, flush it to disk, then rename.
   std::random_device entropy;

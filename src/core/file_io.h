@@ -21,8 +21,10 @@ inline constexpr std::size_t kMaxInputFileBytes = 64u << 20;
 std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = kMaxInputFileBytes);
 
 // Throws InputError naming the path when a file could not be written there: its directory is
-// missing or no directory, or the path itself is a directory or some other non-file. Commands
-// call it on their outputs before the work (a trace of minutes), writeFileAtomic again.
+// missing or no directory, the path itself is a directory or some other non-file, or a file
+// cannot be made beside it (no write permission, a read-only file system, /proc: tried by
+// making one and removing it). Commands call it on their outputs before the work (a trace of
+// minutes); writeFileAtomic checks the same but the last, which its own write finds.
 void checkWritable(const std::filesystem::path& path);
 
 // Writes content to path atomically. Throws InputError naming the path when the directory

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
@@ -54,7 +56,9 @@ TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
   for (const Bad& bad : {Bad{"--grid 36", "--grid"}, Bad{"--grid 0x10", "--grid"}, Bad{"--method slow", "--method"},
                          Bad{"--reflector '" + (dir / "none.obj").string() + "'", "none.obj"},
                          Bad{"--reflector '" + (dir / "r.txt").string() + "'", "--reflector"},
-                         Bad{"--shape side", "--shape"}, Bad{"--rays 0", "--rays"}}) {
+                         Bad{"--shape side", "--shape"}, Bad{"--rays 0", "--rays"},
+                         // (CLI11 read both as 2^64 - 1.)
+                         Bad{"--seed -1", "--seed: Value -1 not in range"}, Bad{"--seed 1e23", "--seed"}}) {
     INFO(bad.arguments);
     CommandResult result = runReflector("simulate " + example() + " " + bad.arguments + " --out '" + out + "'");
     INFO(result.output);
@@ -75,5 +79,15 @@ TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
     CHECK(refused.output.find(message) != std::string::npos);
     CHECK(refused.output.find("method") == std::string::npos);  // nothing simulated
   }
+  // So is a target file that cannot be read (it used to be read after the trace).
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/example.json"));
+  problem["target"] = {{"file", "t.ies"}};
+  std::ofstream(dir / "t.json") << problem.dump();
+  std::ofstream(dir / "t.ies") << "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 3 1 1 2 0 0 0\n1 1 0\n0 45\n";
+  CommandResult truncated = runReflector("simulate " + quoted(dir / "t.json") + " --rays 20000000 --out " + quoted(dir / "x.ies"));
+  INFO(truncated.output);
+  CHECK(truncated.exitCode == 2);
+  CHECK(truncated.output.find("t.ies") != std::string::npos);
+  CHECK(truncated.output.find("method") == std::string::npos);
   std::filesystem::remove_all(dir);
 }

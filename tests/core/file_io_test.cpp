@@ -58,6 +58,13 @@ TEST_CASE("checkWritable names what stands in an output's way, and lets a file o
   CHECK_THROWS_WITH(checkWritable(dir), doctest::Contains("cannot write: is a directory"));
   CHECK_THROWS_WITH(checkWritable("/dev/null"), doctest::Contains("/dev/null: cannot write: is not a regular file"));
   CHECK_THROWS_AS(checkWritable(dir / "afile" / "x.ies"), InputError);
+  // The probe file it makes beside the output is gone again.
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++entries;
+  CHECK(entries == 1);
+  // A directory where no file can be made, even by root (a simulate into it used to trace to
+  // its end first).
+  CHECK_THROWS_WITH(checkWritable("/proc/x.ies"), doctest::Contains("/proc/x.ies: cannot write: "));
   std::filesystem::remove_all(dir);
 }
 
