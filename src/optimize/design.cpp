@@ -1469,6 +1469,8 @@ nlohmann::json Designer::checkpoint() const {
   nlohmann::json j;
   j["format"] = "reflector design checkpoint 2";
   j["problem"] = problem_.name;
+  j["problem_digest"] = problem_.digest;
+  j["method"] = settings_.method == SimulationMethod::Fast ? "fast" : "trace";
   j["algorithm"] = optimizerAlgorithmName(settings_.optimizer.algorithm);
   j["initialized"] = initialized_;
   j["finished"] = finished_;
@@ -1541,6 +1543,17 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     const std::string problemName = read.text(j, "problem");
     if (problemName != problem_.name) {
       throw read.error("problem", "belongs to problem " + quoteForMessage(problemName) + ", not '" + problem_.name + "'");
+    }
+    // The same file (budgets aside) and method: another problem of the same name, or a fast
+    // run resuming a traced one, would mix two runs' histories.
+    if (read.text(j, "problem_digest") != problem_.digest) {
+      throw read.error("problem_digest", "belongs to another version of problem '" + problem_.name +
+                                             "' (the file's content differs; only the optimizer's budgets may change between a run and its resume)");
+    }
+    const std::string method = read.text(j, "method");
+    const std::string thisMethod = settings_.method == SimulationMethod::Fast ? "fast" : "trace";
+    if (method != thisMethod) {
+      throw read.error("method", "was written by a " + quoteForMessage(method) + " run, not a '" + thisMethod + "' one");
     }
     const std::string algorithm = read.text(j, "algorithm");
     if (algorithm != optimizerAlgorithmName(settings_.optimizer.algorithm)) {

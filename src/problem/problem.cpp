@@ -202,8 +202,36 @@ class Parser {
 
   Problem parse(const std::string& text) {
     Json root;
+    // JSON keeps the last of two equal keys in an object: refused here, naming the key, as an
+    // unknown key is. The callback sees the keys of each open object (and the path to it).
+    std::vector<std::vector<std::string>> keysOfOpen;
+    std::vector<std::string> pathOfOpen;
+    std::string lastKey;
+    auto callback = [&](int, Json::parse_event_t event, Json& parsed) {
+      if (event == Json::parse_event_t::object_start) {
+        pathOfOpen.push_back(keysOfOpen.empty() ? std::string() : lastKey);
+        keysOfOpen.emplace_back();
+      } else if (event == Json::parse_event_t::object_end) {
+        keysOfOpen.pop_back();
+        pathOfOpen.pop_back();
+      } else if (event == Json::parse_event_t::array_start) {
+        lastKey.clear();  // (objects inside arrays are named by the array's key)
+      } else if (event == Json::parse_event_t::key && !keysOfOpen.empty()) {
+        lastKey = parsed.get<std::string>();
+        std::vector<std::string>& keys = keysOfOpen.back();
+        if (std::find(keys.begin(), keys.end(), lastKey) != keys.end()) {
+          std::string path;
+          for (std::size_t k = 1; k < pathOfOpen.size(); ++k) {
+            if (!pathOfOpen[k].empty()) path += pathOfOpen[k] + ".";
+          }
+          throw errorAtKey(sourceName_, path + lastKey, "appears twice in one object (JSON would keep the last silently)");
+        }
+        keys.push_back(lastKey);
+      }
+      return true;
+    };
     try {
-      root = Json::parse(text);
+      root = Json::parse(text, callback);
     } catch (const Json::parse_error& e) {
       // nlohmann reports a byte offset; name the line.
       std::size_t offset = std::min<std::size_t>(e.byte, text.size());
@@ -233,6 +261,17 @@ class Parser {
         throw errorAtKey(sourceName_, item.key(), "unknown key (known here: " + joinKeys(topLevel) + ")");
       }
     }
+    // What a design checkpoint is checked against: the file's content (keys sorted), the
+    // optimizer's budgets left out (a resumed run may be given others).
+    Json content = root;
+    if (content.contains("optimizer") && content["optimizer"].is_object()) {
+      for (const char* budget : {"max_seconds", "max_evaluations", "max_rays"}) content["optimizer"].erase(budget);
+    }
+    std::uint64_t hash = 14695981039346656037ull;  // FNV-1a, 64 bits
+    for (const char c : content.dump()) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    char digest[17];
+    std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+    problem_.digest = digest;
     ObjectReader reader(root, "", sourceName_);
     problem_.name = reader.string("name", problem_.source.stem().string());
     problem_.caseHeightMm = reader.length("case_height_mm", std::nullopt, "the case height in mm");

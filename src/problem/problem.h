@@ -144,6 +144,9 @@ struct Problem {
   std::filesystem::path source;     // the problem file
   std::filesystem::path directory;  // where its relative paths start
   std::string name;
+  // The file's content as a 16-hex-digit hash (keys sorted; optimizer.max_seconds,
+  // max_evaluations and max_rays left out): a design checkpoint names the problem it belongs to.
+  std::string digest;
   BorderSpec borderSpec;
   std::optional<Border> border;     // always set after parsing
   double caseHeightMm = 0.0;

@@ -144,6 +144,33 @@ TEST_CASE("design resumed from a checkpoint ends where the uninterrupted run end
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design --resume refuses a checkpoint of another problem of the same name or of another method") {
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"max_evaluations": 300})");
+  REQUIRE(runReflector("design " + quoted(problem) + " --quiet --out " + quoted(dir / "run")).exitCode == 0);
+  // The budgets may change between a run and its resume.
+  writeProblem(dir, R"({"max_evaluations": 600})");
+  CommandResult more = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(more.output);
+  CHECK(more.exitCode == 0);
+  // Another target under the same name: once accepted, the report mixing both runs.
+  std::string text = slurp(problem);
+  const std::string focal = "\"focal_length_mm\": 40";
+  text.replace(text.find(focal), focal.size(), "\"focal_length_mm\": 20");
+  std::ofstream(problem) << text;
+  CommandResult other = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(other.output);
+  CHECK(other.exitCode == 2);
+  CHECK(other.output.find("checkpoint.json: key 'problem_digest': belongs to another version of problem 'small'") != std::string::npos);
+  // The fast run's checkpoint resumed by a traced run.
+  writeProblem(dir, R"({"max_evaluations": 600})");
+  CommandResult traced = runReflector("design " + quoted(problem) + " --quiet --resume --method trace --out " + quoted(dir / "run"));
+  INFO(traced.output);
+  CHECK(traced.exitCode == 2);
+  CHECK(traced.output.find("key 'method': was written by a 'fast' run, not a 'trace' one") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --max-seconds without an evaluation budget runs until the clock, not the default 100 000 evaluations") {
   // report.json's budgets say what the run was given. (A fast 4 × 8 run's conic start alone
   // spends 65 000 evaluations: the default would end it seconds before a 20 s clock.)

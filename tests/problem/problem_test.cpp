@@ -122,6 +122,9 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("", true, true, false), "key 'target'", "missing"},
       {"{" + kBorder + ", " + kLamp + ", " + kTarget + "}", "key 'case_height_mm'", "missing"},
       {problemText("\"colour\": 3"), "key 'colour'", "unknown key"},
+      // JSON would keep the last of two equal keys silently.
+      {problemText("\"case_height_mm\": 70"), "key 'case_height_mm'", "appears twice in one object"},
+      {problemText("\"optimizer\": {\"rays\": {\"start\": 2000, \"start\": 4000}}"), "key 'optimizer.rays.start'", "appears twice"},
       {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
       {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
