@@ -476,6 +476,7 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     double weight;
     double spread;  // sr added to the footprint: a spherical lamp's mirror image (0 for a point)
     double u, v;    // barycentric: the sample is a + u (b − a) + v (c − a)
+    double intensity;  // cd: the lamp's, over the sub-triangle
   };
   // With visibility, a coarser lattice's points as the lamp sees them (see below): per point
   // kLit, and once asked kEscapeKnown with kEscapes.
@@ -486,6 +487,18 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
   // At most maxSubdivision² samples per triangle; no allocation per evaluation.
   thread_local std::vector<SubSample> samples;
   samples.resize(static_cast<std::size_t>(maxSubdivision * maxSubdivision));
+  // A measured lamp is read at the split's points too (once a triangle, when asked): where the
+  // corners of a sub-triangle disagree with its centroid by more than kSteepIntensity, or the
+  // sub-triangle straddles an edge of the lamp's lit γ range, its intensity is the mean over it
+  // (LampSampler::meanIntensity, kMeanSplit² pieces) instead of the centroid's. A lamp file
+  // stored to 90° in 2.5° steps lights to 91.25°; the split's centroids missed that band and
+  // the fast method intercepted 13 % less than the tracer on every lattice (a border facet
+  // spans it whatever the resolution); a lamp falling from 241 to 99 cd over 5° lost 6 % more.
+  constexpr double kSteepIntensity = 0.05;
+  constexpr int kMeanSplit = 4;
+  const double litLo = lamp_.litGammaLo(), litHi = lamp_.litGammaHi();
+  thread_local std::vector<double> pointIntensity;
+  pointIntensity.resize(static_cast<std::size_t>((maxSubdivision + 1) * (maxSubdivision + 1)));
 
   for (std::size_t e = firstEmitter; e < endEmitter; ++e) {
     const std::size_t t = emitters_[e];
@@ -608,6 +621,32 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     const double planeDistance = std::abs(glm::dot(a, normal));
     double weightSum = 0.0;
     std::size_t count = 0;
+    if (!isotropic) std::fill(pointIntensity.begin(), pointIntensity.end(), -1.0);
+    // The lamp's intensity over the sub-triangle whose centroid p is (see above).
+    auto subIntensity = [&](int i, int j, bool inverted, const Vec3& direction) {
+      const double centre = lamp_.intensity(direction);
+      const std::array<std::array<int, 2>, 3> points =
+          inverted ? std::array<std::array<int, 2>, 3>{{{i + 1, j}, {i, j + 1}, {i + 1, j + 1}}}
+                   : std::array<std::array<int, 2>, 3>{{{i, j}, {i + 1, j}, {i, j + 1}}};
+      std::array<Vec3, 3> corner;
+      bool uneven = false;
+      double gammaMin = kPi, gammaMax = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        corner[static_cast<std::size_t>(k)] = a + static_cast<double>(points[static_cast<std::size_t>(k)][0]) * stepU +
+                                              static_cast<double>(points[static_cast<std::size_t>(k)][1]) * stepV;
+        const Vec3& q = corner[static_cast<std::size_t>(k)];
+        const double gamma = std::acos(std::clamp(-q.z / glm::length(q), -1.0, 1.0));
+        gammaMin = std::min(gammaMin, gamma);
+        gammaMax = std::max(gammaMax, gamma);
+        double& value = pointIntensity[static_cast<std::size_t>(points[static_cast<std::size_t>(k)][0] * (m + 1) +
+                                                                points[static_cast<std::size_t>(k)][1])];
+        if (value < 0.0) value = lamp_.intensity(q);
+        uneven = uneven || std::abs(value - centre) > kSteepIntensity * centre;
+      }
+      const bool straddles = (litLo > 0.0 && gammaMin < litLo && litLo < gammaMax) ||
+                             (litHi < kPi && gammaMin < litHi && litHi < gammaMax);
+      return uneven || straddles ? lamp_.meanIntensity(corner[0], corner[1], corner[2], kMeanSplit) : centre;
+    };
     for (int i = 0; i < m; ++i) {
       for (int j = 0; i + j < m; ++j) {
         for (int inverted = 0; inverted < 2; ++inverted) {
@@ -626,8 +665,10 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
             const double rho = std::asin(std::min(1.0, lampRadius * inverseDistance));
             spread = 3.0 * rho * rho;
           }
-          samples[count++] = {p * inverseDistance, distanceSquared * inverseDistance, weight, spread,
-                              (i + offset) * inverseM, (j + offset) * inverseM};
+          const Vec3 direction = p * inverseDistance;
+          samples[count++] = {direction, distanceSquared * inverseDistance, weight, spread, (i + offset) * inverseM,
+                              (j + offset) * inverseM,
+                              isotropic ? isotropicIntensity : subIntensity(i, j, inverted != 0, direction)};
           weightSum += weight;
         }
       }
@@ -640,8 +681,7 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     const double scale = solidAngle / weightSum;
     for (std::size_t k = 0; k < count; ++k) {
       const Vec3& d = samples[k].direction;
-      double intensity = isotropic ? isotropicIntensity : lamp_.intensity(d);
-      const double flux = orbit * intensity * samples[k].weight * scale;
+      const double flux = orbit * samples[k].intensity * samples[k].weight * scale;
       // With visibility: lit only when the lamp sees the centroid (a tooth in front shadows it).
       bool litKnown = false, leaves = false;
       if (level > 0) {

@@ -25,7 +25,10 @@
 // solid angle of the triangle (Van Oosterom–Strackee) shared in proportion to its cos θ / r²
 // at the centroid, times the lamp's intensity there, spread (CellSplatter) over the cells
 // its mirrored solid angle covers around the mirrored centroid direction. A single point
-// direction per triangle is too coarse; the footprint keeps even subdivision 2 smooth.
+// direction per triangle is too coarse; the footprint keeps even subdivision 2 smooth. A
+// measured lamp is read at the sub-triangle's corners too: where they differ from the
+// centroid's by more than 5 % or the sub-triangle straddles an edge of the lamp's lit γ
+// range, its intensity is the mean over it (LampSampler::meanIntensity, 4 × 4 pieces).
 //
 // Direct light: the lamp's light that no triangle intercepts — the light leaving through the
 // border opening. Per cell the unoccluded flux is integrated once by a directSamples ×
@@ -128,7 +131,7 @@ struct FastResult {
   CGammaMatrix farField;  // cd
   double directFlux = 0;     // lm leaving unreflected
   double reflectedFlux = 0;  // lm that leaves after reflections (R × intercepted when bounces = 0)
-  double interceptedFlux = 0;  // lm the lamp sends into the triangles' solid angles (exact; with bounces, into their lit samples)
+  double interceptedFlux = 0;  // lm the lamp sends into the triangles' solid angles (exact for an isotropic lamp, a measured one's integrated as above; with bounces, into their lit samples)
 };
 
 class FastSimulator {

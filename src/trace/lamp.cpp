@@ -1,6 +1,7 @@
 #include "trace/lamp.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -117,6 +118,8 @@ LampSampler::LampSampler(const Lamp& lamp) : lamp_(lamp) {
   intensityScale_ = lamp_.fluxLm > 0.0 ? lamp_.fluxLm / ownFlux : 1.0;
   emittedFluxLm_ = intensityScale_ * ownFlux;
 
+  profileLo_ = radians(firstEdge);
+  profileHi_ = radians(lastEdge);
   rotational_ = true;
   for (std::size_t i = 1; i < s && rotational_; ++i) {
     for (std::size_t j = 0; j < t && rotational_; ++j) rotational_ = m.at(i, j) == m.at(0, j);
@@ -130,8 +133,6 @@ LampSampler::LampSampler(const Lamp& lamp) : lamp_(lamp) {
     for (std::size_t j = 0; j + 1 < t; ++j) {
       profileSlope_.push_back((profile_[j + 1] - profile_[j]) / (profileGamma_[j + 1] - profileGamma_[j]));
     }
-    profileLo_ = radians(firstEdge);
-    profileHi_ = radians(lastEdge);
     if (t > 1) {
       const double step = (m.gammaAngles[t - 1] - m.gammaAngles[0]) / static_cast<double>(t - 1);
       bool even = step > 0.0;
@@ -175,6 +176,55 @@ double LampSampler::intensity(const Vec3& direction) const {
   if (rotational_ && lengthSquared > 0.0) return rotationalIntensity(-direction.z / std::sqrt(lengthSquared));
   CGammaAngles angles = cGammaFromDirection(direction);
   return intensityScale_ * reflector::interpolate(*lamp_.distribution, angles.cDeg, angles.gammaDeg);
+}
+
+namespace {
+// The share of a triangle on which a linear function with corner values g[0..2] lies below e.
+double shareBelow(std::array<double, 3> g, double e) {
+  std::sort(g.begin(), g.end());
+  if (e <= g[0]) return 0.0;
+  if (e >= g[2]) return 1.0;
+  if (e <= g[1]) return g[1] > g[0] ? (e - g[0]) * (e - g[0]) / ((g[1] - g[0]) * (g[2] - g[0])) : 0.0;
+  return g[2] > g[1] ? 1.0 - (g[2] - e) * (g[2] - e) / ((g[2] - g[0]) * (g[2] - g[1])) : 1.0;
+}
+
+double gammaOf(const Vec3& p) { return std::acos(std::clamp(-p.z / glm::length(p), -1.0, 1.0)); }
+}  // namespace
+
+double LampSampler::meanIntensity(const Vec3& p0, const Vec3& p1, const Vec3& p2, int q) const {
+  if (!lamp_.distribution) return emittedFluxLm_ / (4.0 * kPi);
+  const double lo = profileLo_, hi = profileHi_, inside = 1e-9;
+  const Vec3 stepU = (p1 - p0) / static_cast<double>(q), stepV = (p2 - p0) / static_cast<double>(q);
+  double sum = 0.0, weightSum = 0.0;
+  for (int i = 0; i < q; ++i) {
+    for (int j = 0; i + j < q; ++j) {
+      for (int inverted = 0; inverted < 2; ++inverted) {
+        if (inverted && i + j + 1 >= q) continue;
+        const Vec3 base = p0 + static_cast<double>(i) * stepU + static_cast<double>(j) * stepV;
+        const std::array<Vec3, 3> corner = inverted ? std::array<Vec3, 3>{base + stepU, base + stepV, base + stepU + stepV}
+                                                    : std::array<Vec3, 3>{base, base + stepU, base + stepV};
+        const Vec3 centroid = (corner[0] + corner[1] + corner[2]) / 3.0;
+        const double r2 = glm::dot(centroid, centroid);
+        if (!(r2 > 0.0)) continue;
+        // dω ∝ cos θ / r² over equal areas, cos θ ∝ 1 / r: 1 / r³.
+        const double weight = 1.0 / (r2 * std::sqrt(r2));
+        weightSum += weight;
+        const std::array<double, 3> g{gammaOf(corner[0]), gammaOf(corner[1]), gammaOf(corner[2])};
+        const double share = shareBelow(g, hi) - shareBelow(g, lo);
+        if (!(share > 0.0)) continue;
+        // The centroid's intensity, read just inside the lit range when it lies beyond it.
+        Vec3 d = centroid / std::sqrt(r2);
+        const double gamma = gammaOf(d), held = std::clamp(gamma, lo + inside, hi - inside);
+        if (held != gamma) {
+          const double across = std::sqrt(d.x * d.x + d.y * d.y);
+          const double cx = across > 0.0 ? d.x / across : 1.0, cy = across > 0.0 ? d.y / across : 0.0;
+          d = Vec3(std::sin(held) * cx, std::sin(held) * cy, -std::cos(held));
+        }
+        sum += weight * share * intensity(d);
+      }
+    }
+  }
+  return weightSum > 0.0 ? sum / weightSum : 0.0;
 }
 
 double LampSampler::rotationalIntensity(double cosGamma) const {

@@ -53,6 +53,17 @@ class LampSampler {
   // Emitted flux (lm) and intensity (cd) in a direction (need not be unit).
   double emittedFlux() const { return emittedFluxLm_; }
   double intensity(const Vec3& direction) const;
+  // The mean intensity (cd) over the directions of the triangle p0 p1 p2 (positions relative
+  // to the lamp), weighted by solid angle: q × q pieces, each read at its centroid with the end
+  // rows held and times its share inside the lit γ range (γ taken linear over a piece). Where a
+  // triangle straddles the edge of a measured distribution's lit range (a file stored to 90°
+  // lights up to its last cell's edge, 91.25° for 2.5° steps, then nothing) or its intensity
+  // changes steeply, one read at the centroid misses the edge's band or the curvature.
+  double meanIntensity(const Vec3& p0, const Vec3& p1, const Vec3& p2, int q) const;
+  // The γ range (rad) outside which a measured lamp is dark: its first and last γ cells' outer
+  // edges; [0, π] for an isotropic lamp.
+  double litGammaLo() const { return profileLo_; }
+  double litGammaHi() const { return profileHi_; }
   // Flux (lm) the bare lamp sends into each cell of grid, C-major like grid.values.
   std::vector<double> cellFluxes(const CGammaMatrix& grid) const;
 
@@ -77,7 +88,7 @@ class LampSampler {
   double rotationalIntensity(double cosGamma) const;
   bool rotational_ = false;
   std::vector<double> profileGamma_, profile_, profileSlope_;  // γ (rad), cd (scaled), cd/rad
-  double profileLo_ = 0, profileHi_ = kPi;  // γ edges (rad) beyond which the lamp is dark
+  double profileLo_ = 0, profileHi_ = kPi;  // γ edges (rad) beyond which the lamp is dark (any measured lamp)
   double profileInverseStep_ = 0;           // > 0: 1 / the even γ spacing (1/rad)
 
   Lamp lamp_;

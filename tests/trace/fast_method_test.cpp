@@ -87,6 +87,47 @@ TEST_CASE("FastMethod: the intercepted flux is the lamp's flux into the mirror's
   }
 }
 
+TEST_CASE("FastMethod: a measured lamp's intercepted flux includes the band its last gamma cell lights past 90 degrees") {
+  // A constant lamp stored over γ 0..90° in 10° steps lights to its last cell's edge, 95°
+  // (I0 = Φ / (2π (1 − cos 95°))). A vertical wall x = d, |y| ≤ w, −lower ≤ z ≤ upper seen from
+  // the lamp at the origin receives I0 [2 arcsin(lower w / √((lower² + d²)(w² + d²))) −
+  // 2 arctan(w / d) cos 95°] (the part below the horizontal plus the band up to 95°). The
+  // centroid rule missed the band on a coarse split (−11.7 % on one square) and overshot a
+  // little past the edge (+3.2 % on 2 × 2 and 4 × 4).
+  const double d = 100.0, w = 100.0, lower = 100.0, upper = 50.0, flux = 1000.0;
+  Lamp lamp;
+  lamp.fluxLm = flux;
+  CGammaMatrix m;
+  m.cAngles = {0.0};
+  for (int gamma = 0; gamma <= 90; gamma += 10) m.gammaAngles.push_back(gamma);
+  m.values.assign(m.gammaAngles.size(), 100.0);
+  lamp.distribution = m;
+  const double edge = radians(95.0);
+  const double i0 = flux / (2.0 * kPi * (1.0 - std::cos(edge)));
+  const double wall = i0 * (2.0 * std::asin(lower * w / std::sqrt((lower * lower + d * d) * (w * w + d * d))) -
+                            2.0 * std::atan(w / d) * std::cos(edge));
+  CHECK(wall == doctest::Approx(173.347).epsilon(1e-5));
+  for (int n : {1, 2, 4}) {
+    CAPTURE(n);
+    TriangleMeshView mesh;  // n × n squares, two triangles each
+    for (int i = 0; i <= n; ++i) {
+      for (int j = 0; j <= n; ++j) {
+        mesh.positions.insert(mesh.positions.end(), {static_cast<float>(d), static_cast<float>(-w + 2.0 * w * i / n),
+                                                     static_cast<float>(-lower + (lower + upper) * j / n)});
+      }
+    }
+    auto id = [n](int i, int j) { return static_cast<unsigned>(i * (n + 1) + j); };
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        mesh.indices.insert(mesh.indices.end(), {id(i, j), id(i, j + 1), id(i + 1, j)});
+        mesh.indices.insert(mesh.indices.end(), {id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)});
+      }
+    }
+    const FastResult result = fastFarField(mesh, lamp, 0.0, makeGridMatrix(36, 37));
+    CHECK(result.interceptedFlux == doctest::Approx(wall).epsilon(2e-3));
+  }
+}
+
 TEST_CASE("FastMethod: a plane mirror doubles the lower-hemisphere intensity it covers") {
   const double height = 10.0, halfWidth = 20.0, flux = 1000.0;
   CGammaMatrix grid = makeGridMatrix(24, 37);

@@ -138,6 +138,37 @@ TEST_CASE("Lamp: a distribution alike in every C plane reads its γ profile as i
   }
 }
 
+TEST_CASE("Lamp: the mean intensity over a triangle holds the end rows to the lit edge and is 0 beyond") {
+  // A constant 100 cd stored over γ 0..90° in 10° steps: lit to 95° (its last cell's edge).
+  Lamp lamp;
+  lamp.fluxLm = 0.0;  // keep the candela
+  CGammaMatrix m;
+  m.cAngles = {0.0};
+  for (int gamma = 0; gamma <= 90; gamma += 10) m.gammaAngles.push_back(gamma);
+  m.values.assign(m.gammaAngles.size(), 100.0);
+  lamp.distribution = m;
+  const LampSampler sampler(lamp);
+  CHECK(sampler.litGammaLo() == 0.0);
+  CHECK(sampler.litGammaHi() == doctest::Approx(radians(95.0)).epsilon(1e-12));
+  auto at = [](double gammaDeg, double cDeg, double r) { return r * directionFromCGamma(cDeg, gammaDeg); };
+  // Inside the lit range: the constant, at any split.
+  for (int q : {1, 4}) {
+    CHECK(sampler.meanIntensity(at(30, 0, 100), at(40, 10, 100), at(35, 20, 120), q) == doctest::Approx(100.0).epsilon(1e-12));
+    CHECK(sampler.meanIntensity(at(100, 0, 100), at(120, 10, 100), at(110, 20, 90), q) == 0.0);  // all beyond 95°
+  }
+  // Across the edge: 100 × the triangle's share below 95°. A thin triangle along C between
+  // γ = 90° and 100° (a band of uniform width in γ to first order): about half.
+  const double straddling = sampler.meanIntensity(at(90, 0, 100), at(100, 0, 100), at(95, 1, 100), 16);
+  CHECK(straddling == doctest::Approx(50.0).epsilon(0.02));
+  // The centroid alone (γ = 95° exactly, read just inside) would say 100.
+  CHECK(sampler.intensity(directionFromCGamma(0.5, 94.9)) == doctest::Approx(100.0));
+  // An isotropic lamp: Φ / 4π everywhere.
+  Lamp isotropic;
+  isotropic.fluxLm = 1000.0;
+  CHECK(LampSampler(isotropic).meanIntensity(at(100, 0, 10), at(120, 10, 10), at(110, 20, 9), 4) ==
+        doctest::Approx(1000.0 / (4.0 * kPi)));
+}
+
 TEST_CASE("Lamp: a spherical lamp starts rays on its surface, leaving outwards") {
   Lamp lamp;
   lamp.positionMm = {1, 2, 3};
