@@ -14,6 +14,7 @@
 #include "geometry/mesh_io.h"
 #include "geometry/reflector_surface.h"
 #include "geometry/shapes.h"
+#include "geometry/slope_limit.h"
 #include "geometry/symmetry_map.h"
 #include "problem/problem.h"
 #include "simulation/optical_set.h"
@@ -81,6 +82,18 @@ void addMeshCommand(CLI::App& app) {
                   << "-symmetric; symmetrized (heights moved by up to " << moved << " mm)\n";
       }
       sample.heights = std::move(symmetric);
+    }
+    if (options->shape == "start" && problem.maxSlopeDeg > 0.0) {
+      // The start a design begins from has no face steeper than max_slope_deg (a manufacturing
+      // constraint on every surface it simulates and writes): so has the one written here.
+      const std::vector<double> limited = limitSlopes(ReflectorSurface(lattice), sample.heights, problem.maxSlopeDeg);
+      double lowered = 0.0;
+      for (std::size_t i = 0; i < limited.size(); ++i) lowered = std::max(lowered, sample.heights[i] - limited[i]);
+      if (lowered > 0.0) {
+        std::cerr << "reflector: note: heights lowered by up to " << lowered << " mm so that no face is steeper than max_slope_deg "
+                  << problem.maxSlopeDeg << "\n";
+      }
+      sample.heights = limited;
     }
     if (extension == ".csv") {
       writeHeightsCsv(out, lattice, sample.heights);

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "app/cli.h"
+#include "app/design_run.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
@@ -73,11 +74,14 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
   }
   const bool target = options.shape == "target";
   LatticeSize size = target ? targetLatticeSize(problem) : startLatticeSize(problem);
-  ReflectorSurface surface =
-      surfaceFromShape(problem, target ? problem.target.shape : problem.start, size, warnings);
+  // The start as a design measures its initial error: symmetric, in the case, and no face
+  // steeper than max_slope_deg (a 67° start was simulated as given, 696.7 where design said 768.8).
+  ReflectorSurface surface = target ? surfaceFromShape(problem, problem.target.shape, size, warnings)
+                                    : measuredStartSurface(problem, &warnings);
   description = std::string(target ? "target" : "start") + " shape " +
                 (target ? problem.target.shape : problem.start).toString() + " on a " + std::to_string(size.nx) +
                 " x " + std::to_string(size.ny) + " lattice";
+  if (!target && problem.maxSlopeDeg > 0.0) description += ", no face steeper than max_slope_deg " + number(problem.maxSlopeDeg, "%g");
   return meshView(surface.mesh());
 }
 

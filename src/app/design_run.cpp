@@ -57,9 +57,9 @@ void runDesignerToEnd(Designer& designer) {
   designer.wait();
 }
 
-ReflectorSurface measuredStartSurface(const Problem& problem) {
-  std::vector<std::string> warnings;
-  ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings);
+ReflectorSurface measuredStartSurface(const Problem& problem, std::vector<std::string>* warnings) {
+  std::vector<std::string> ignored;
+  ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings ? *warnings : ignored);
   const ParameterMap map(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
   std::vector<double> heights = map.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm);
   if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg);

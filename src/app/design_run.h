@@ -46,8 +46,9 @@ struct DesignMeasurement {
   bool keptStart = false;       // settings' start design (a two-stage run's fast design) was better
 };
 // The problem's start shape as a design measures its initial error: sampled at the start
-// lattice, symmetrized within the case and, under max_slope_deg, slope-limited.
-ReflectorSurface measuredStartSurface(const Problem& problem);
+// lattice, symmetrized within the case and, under max_slope_deg, slope-limited. The shape's
+// clamping warnings are appended to warnings when given.
+ReflectorSurface measuredStartSurface(const Problem& problem, std::vector<std::string>* warnings = nullptr);
 
 // The final accuracy: the start and the designer's best design measured with the problem's
 // lamp and material against target at settings.optimizer.raysMax rays and one seed. With a

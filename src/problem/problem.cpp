@@ -35,8 +35,10 @@ std::string joinKeys(const std::vector<std::string>& keys) {
   return text;
 }
 
-// The lengths a problem may give (mm): from a micrometre to a kilometre.
-constexpr double kMinLengthMm = 1e-3, kMaxLengthMm = 1e6;
+// The lengths a problem may give (mm): from a micrometre to 10 m. The tracer (Embree) works in
+// floats: a luminaire 900 m from the origin lost 16 % of its absorption to rounding (10 m from
+// it, its flux moves by 0.04 %).
+constexpr double kMinLengthMm = 1e-3, kMaxLengthMm = 1e4;
 constexpr double kMaxFluxLm = 1e9;
 constexpr double kMaxPhongExponent = 1e6;
 constexpr int kMaxTargetCells = 360 * 181;
@@ -80,7 +82,7 @@ class ObjectReader {
     if (!(value > 0.0)) throw error(key, "must be > 0, got " + formatNumber(value));
     return value;
   }
-  // A length of the luminaire (mm): from a micrometre to a kilometre, so that the lattice, its
+  // A length of the luminaire (mm): from a micrometre to 10 m, so that the lattice, its
   // mesh and the simulation stay finite (a case height of 1e300 made non-finite vertices).
   double length(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
     const double value = positive(key, fallback, why);
@@ -90,7 +92,7 @@ class ObjectReader {
     }
     return value;
   }
-  // A coordinate or signed offset of the luminaire (mm): within a kilometre of the origin.
+  // A coordinate or signed offset of the luminaire (mm): within 10 m of the origin.
   double coordinate(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
     const double value = number(key, fallback, why);
     if (std::abs(value) > kMaxLengthMm) {
@@ -98,7 +100,7 @@ class ObjectReader {
     }
     return value;
   }
-  // A step or tolerance of the search (mm): > 0 and at most a kilometre.
+  // A step or tolerance of the search (mm): > 0 and at most 10 m.
   double positiveLength(const std::string& key, double fallback) {
     const double value = positive(key, fallback);
     if (value > kMaxLengthMm) throw error(key, "must be at most " + formatNumber(kMaxLengthMm) + " mm, got " + formatNumber(value));

@@ -1,5 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
 #include "geometry/mesh_checks.h"
@@ -111,5 +114,26 @@ TEST_CASE("bad problems and options exit 2 with a message naming the key") {
   auto help = runReflector("mesh --help");
   CHECK(help.exitCode == 0);
   CHECK(help.output.find("Example") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("mesh and simulate give the start under max_slope_deg as design does, no face steeper") {
+  auto dir = freshTempDir("mesh-slope");
+  // The example's plane at 30 mm falls to the border at 0 over one cell: 67° faces.
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/example.json"));
+  problem["max_slope_deg"] = 20;
+  std::ofstream(dir / "p.json") << problem.dump();
+  CommandResult meshed = runReflector("mesh " + quoted(dir / "p.json") + " --out " + quoted(dir / "s.obj"));
+  INFO(meshed.output);
+  REQUIRE(meshed.exitCode == 0);
+  CHECK(meshed.output.find("so that no face is steeper than max_slope_deg 20") != std::string::npos);
+  const auto summary = nlohmann::json::parse(runReflector("info " + quoted(dir / "s.obj") + " --json").output);
+  CHECK(summary["slope_deg"]["max"].get<double>() <= 20.001);
+  CHECK(summary["slope_deg"]["max"].get<double>() >= 19.9);
+  CommandResult simulated =
+      runReflector("simulate " + quoted(dir / "p.json") + " --method fast --out " + quoted(dir / "s.ies"));
+  INFO(simulated.output);
+  CHECK(simulated.exitCode == 0);
+  CHECK(simulated.output.find("no face steeper than max_slope_deg 20") != std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -129,14 +129,14 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
       {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
       {"{" + kBorder + ", " + kLamp + ", " + kTarget + ", \"case_height_mm\": 1e300}", "key 'case_height_mm'",
-       "must be in [0.001, 1e+06] mm, got 1e+300"},
+       "must be in [0.001, 10000] mm, got 1e+300"},
       {"{\"case_height_mm\": 60, \"border\": {\"type\": \"rectangle\", \"width_mm\": 1e-300, \"depth_mm\": 100}, " + kLamp +
            ", " + kTarget + "}",
-       "key 'border.width_mm'", "must be in [0.001, 1e+06] mm"},
+       "key 'border.width_mm'", "must be in [0.001, 10000] mm"},
       {"{\"case_height_mm\": 60, \"border\": {\"type\": \"polygon\", \"points_mm\": [[0, 0], [1e300, 0], [0, 10]]}, " + kLamp +
            ", " + kTarget + "}",
-       "key 'border.points_mm'", "point 1 must lie within 1e+06 mm"},
-      {problemText("\"lamp\": {\"position_mm\": [0, 0, 1e9]}", true, false), "key 'lamp.position_mm'", "within 1e+06 mm"},
+       "key 'border.points_mm'", "point 1 must lie within 10000 mm"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 1e9]}", true, false), "key 'lamp.position_mm'", "within 10000 mm"},
       {problemText("\"max_slope_deg\": \"steep\""), "key 'max_slope_deg'", "must be a number"},
       {problemText("\"symmetry\": \"radial\""), "key 'symmetry'", "one of none, bilateral"},
       {problemText("\"grid\": {\"nx\": 0}"), "key 'grid.nx'", "must be in [1, 1024]"},
@@ -197,16 +197,16 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
        "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},
       {problemText("\"optimizer\": 5"), "key 'optimizer'", "must be an object"},
-      {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 1e+06 mm, got 1e+09"},
+      {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 10000 mm, got 1e+09"},
       {problemText("\"optimizer\": {\"epsilon_mm\": 0}"), "key 'optimizer.epsilon_mm'", "> 0"},
       // Every length within a kilometre (a plane at 1e300 mm was accepted and clamped).
       {problemText("\"start\": {\"shape\": \"plane\", \"height_mm\": 1e300}"), "key 'start.height_mm'",
-       "must lie within 1e+06 mm of 0, got 1e+300"},
-      {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"x\", \"radius_mm\": 5, \"axis_height_mm\": -2e6}"),
-       "key 'start.axis_height_mm'", "within 1e+06 mm"},
+       "must lie within 10000 mm of 0, got 1e+300"},
+      {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"x\", \"radius_mm\": 5, \"axis_height_mm\": -2e4}"),
+       "key 'start.axis_height_mm'", "within 10000 mm"},
       {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"x\", \"radius_mm\": 5, \"axis_height_mm\": 0, \"offset_mm\": 1e300}"),
-       "key 'start.offset_mm'", "within 1e+06 mm"},
-      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": 2e6}", true, false), "key 'lamp.radius_mm'", "at most 1e+06 mm"},
+       "key 'start.offset_mm'", "within 10000 mm"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": 2e4}", true, false), "key 'lamp.radius_mm'", "at most 10000 mm"},
   };
   auto withBorder = [](const std::string& border) {
     return "{\"case_height_mm\": 60, \"border\": " + border + ", " + kLamp + ", " + kTarget + "}";
