@@ -316,8 +316,11 @@ void runDesign(const DesignOptions& options) {
   });
 
   if (!options.quiet) {
-    std::cout << "finished   " << snapshot.finishReason << " after " << snapshot.pass << " passes, "
-              << snapshot.evaluations << " evaluations, " << number(snapshot.seconds, "%.1f") << " s\n";
+    // As the report says it (a two-stage run: both stages' evaluations and seconds, the
+    // correction rounds' finish; the traced stage alone said "time budget spent … 0.0 s").
+    std::cout << "finished   " << report["finish_reason"].get<std::string>() << " after " << snapshot.pass << " passes, "
+              << report["evaluations"].get<std::uint64_t>() << " evaluations, "
+              << number(report["wall_seconds"].get<double>(), "%.1f") << " s\n";
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
               << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
               << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
