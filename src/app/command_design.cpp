@@ -22,6 +22,7 @@
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
 #include "geometry/mesh_io.h"
+#include "geometry/symmetry_map.h"
 #include "optimize/design.h"
 #include "photometry/photometric_io.h"
 #include "simulation/optical_set.h"
@@ -156,6 +157,16 @@ void runDesign(const DesignOptions& options) {
   }
   settings.checkpointPath = checkpointPath;
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
+  if (auto warning = lampAboveReflectorWarning(meshView(measuredStartSurface(problem).mesh()), lampFromProblem(problem),
+                                               "the start shape")) {
+    std::cerr << "warning: " << *warning << "\n";
+  }
+  {
+    // A symmetry the border does not have applies to part of the lattice only.
+    const Lattice startLattice = problem.lattice();
+    const ParameterMap map(startLattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+    if (auto warning = map.unmatchedWarning()) std::cerr << "warning: " << *warning << "\n";
+  }
 
   const bool traced = settings.method == SimulationMethod::Trace;
   // Long phases inside a step (the conic start) report on the terminal as they go.

@@ -70,6 +70,7 @@ void addMeshCommand(CLI::App& app) {
     if (options->shape == "start" && problem.symmetry != SymmetryKind::None) {
       // The start is what the optimizer's parameters describe: make it obey the symmetry.
       ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm));
+      if (auto warning = map.unmatchedWarning()) std::cerr << "reflector: warning: " << *warning << "\n";
       // Parameters clamped into the case keep every height there (means and linear profiles
       // of values in [0, H] stay in [0, H]).
       std::vector<double> parameters = map.parametersFromHeights(sample.heights);

@@ -101,6 +101,7 @@ void runSimulate(const SimulateOptions& options) {
   TriangleMeshView mesh = reflectorMesh(problem, options, description, warnings);
   validateMesh(mesh, description);
   Lamp lamp = lampFromProblem(problem);
+  if (auto warning = lampAboveReflectorWarning(mesh, lamp, "the reflector")) warnings.push_back(*warning);
   Material material = materialFromProblem(problem);
   for (const auto& warning : warnings) std::cerr << "warning: " << warning << "\n";
 

@@ -87,13 +87,17 @@ ParameterMap::ParameterMap(const Lattice& lattice, SymmetryKind kind, Vec2 axis)
       images.push_back({-p.x, p.y});
       images.push_back({-p.x, -p.y});
     }
+    bool matched = true;
     for (Vec2 image : images) {
       long j = lattice.indexAt(image);
       if (j >= 0 && lattice.isFree(static_cast<std::size_t>(j))) {
         std::size_t a = find(i), b = find(static_cast<std::size_t>(j));
         if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      } else {
+        matched = false;
       }
     }
+    if (!matched) ++unmatchedPoints_;
   }
   for (std::size_t i : lattice.freeIndices()) {
     std::size_t root = find(i);
@@ -104,6 +108,15 @@ ParameterMap::ParameterMap(const Lattice& lattice, SymmetryKind kind, Vec2 axis)
     parameterOfPoint_[i] = parameterOfPoint_[root];
     members_[static_cast<std::size_t>(parameterOfPoint_[i])].push_back(i);
   }
+}
+
+std::optional<std::string> ParameterMap::unmatchedWarning() const {
+  if (unmatchedPoints_ == 0) return std::nullopt;
+  return "symmetry '" + std::string(symmetryKindName(kind_)) + "': " + std::to_string(unmatchedPoints_) + " of " +
+         std::to_string(lattice_->freeCount()) + " free points of the " + std::to_string(lattice_->nx()) + " x " +
+         std::to_string(lattice_->ny()) +
+         " lattice have no mirror image among its free points (the border is not symmetric about the axes): they keep "
+         "heights of their own";
 }
 
 double ParameterMap::radiusOf(std::size_t index) const { return glm::length(lattice_->point(index) - axis_); }

@@ -16,6 +16,7 @@
 // lattice is not centred on the axis) keeps its own parameter.
 // Parameters are ordered by their smallest lattice index; heights are in mm.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,10 @@ class ParameterMap {
   long parameterOfPoint(std::size_t index) const { return parameterOfPoint_[index]; }
   // Rotational maps: the knots' radii (mm) and each free point's radius.
   const std::vector<double>& knotRadii() const { return knotRadii_; }
+  // Class maps: how many free points lack a free mirror image (a border not symmetric about
+  // the axes, a lattice not centred on them), and a warning saying so (nullopt when none do).
+  std::size_t unmatchedPoints() const { return unmatchedPoints_; }
+  std::optional<std::string> unmatchedWarning() const;
   Vec2 axis() const { return axis_; }
 
  private:
@@ -66,6 +71,7 @@ class ParameterMap {
   std::vector<std::vector<std::size_t>> members_;
   std::vector<long> parameterOfPoint_;
   std::vector<double> knotRadii_;
+  std::size_t unmatchedPoints_ = 0;
 };
 
 }  // namespace reflector

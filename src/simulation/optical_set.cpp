@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 #include "core/error.h"
 #include "photometry/photometric_io.h"
@@ -92,6 +94,20 @@ ReflectorSurface surfaceFromShape(const Problem& problem, const ShapeSpec& shape
   ReflectorSurface surface(std::move(lattice));
   surface.setHeights(sample.heights);
   return surface;
+}
+
+std::optional<std::string> lampAboveReflectorWarning(const TriangleMeshView& mesh, const Lamp& lamp, const std::string& what) {
+  if (mesh.triangleCount() == 0) return std::nullopt;
+  const Scene scene(mesh, SceneOptions{.dynamic = false});
+  SurfaceHit hit;
+  if (scene.intersect(lamp.positionMm, Vec3(0.0, 0.0, 1.0), 0.0, std::numeric_limits<double>::infinity(), hit)) {
+    return std::nullopt;
+  }
+  char position[96];
+  std::snprintf(position, sizeof position, "(%g, %g, %g) mm", lamp.positionMm.x, lamp.positionMm.y, lamp.positionMm.z);
+  return "the lamp at " + std::string(position) + " is not under " + what +
+         " (straight up from it there is no reflector): its light above escapes upward, and the fast method's "
+         "hypotheses (a lamp under a height field) do not hold";
 }
 
 TriangleMeshView meshView(const TriangleMesh& mesh) { return {mesh.vertexPositions(), mesh.triangleIndices()}; }

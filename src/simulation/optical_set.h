@@ -31,6 +31,12 @@ CGammaMatrix targetGridFromProblem(const Problem& problem);
 // The problem's simulation block as tracer options on grid (threads: 0 = all cores).
 TraceOptions traceOptionsFromProblem(const Problem& problem, const CGammaMatrix& grid, int threads = 0);
 
+// A warning when the lamp is not under the reflector: a ray straight up from the lamp's centre
+// meets no triangle of mesh (its light above then escapes upward, where a luminaire's reflector
+// sends none, and the fast method's hypotheses — a lamp under a height field — do not hold);
+// nothing otherwise. what names the reflector ("the start shape", a file).
+std::optional<std::string> lampAboveReflectorWarning(const TriangleMeshView& mesh, const Lamp& lamp, const std::string& what);
+
 // The problem's fast-method options: FastOptions' defaults but for bounces
 // (simulation.fast_bounces).
 FastOptions fastOptionsFromProblem(const Problem& problem);

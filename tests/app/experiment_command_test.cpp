@@ -10,6 +10,7 @@
 #include "app/design_run.h"
 #include "geometry/heights_csv.h"
 #include "geometry/slope_limit.h"
+#include "simulation/optical_set.h"
 #include "problem/problem.h"
 #include "test_support.h"
 
@@ -361,8 +362,15 @@ TEST_CASE("experiment unseen traces the start as the runs start from it, under m
     REQUIRE(at != std::string::npos);
     return std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
   };
+  // (simulate --shape start limits the start too, as design measures it: the free start is
+  // the shape as sampled.)
+  std::vector<std::string> warnings;
+  const reflector::ReflectorSurface free =
+      reflector::surfaceFromShape(loaded, loaded.start, reflector::startLatticeSize(loaded), warnings);
+  reflector::writeHeightsCsv(dir / "free.csv", free.lattice(), free.heights());
   const double limited = tracedError(" --reflector " + quoted(dir / "start.csv"));
-  const double unlimited = tracedError(" --shape start");
+  CHECK(tracedError(" --shape start") == limited);
+  const double unlimited = tracedError(" --reflector " + quoted(dir / "free.csv"));
   CHECK(csv.number(0, "traced_start") == doctest::Approx(limited).epsilon(2e-5));
   CHECK(std::abs(limited - unlimited) > 20 * csv.number(0, "traced_start_bar"));
   std::filesystem::remove_all(dir);

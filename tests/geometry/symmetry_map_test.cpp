@@ -87,6 +87,15 @@ TEST_CASE("heights -> parameters -> heights is exact for symmetric heights and a
   // x < 0: 8 free points in 4 mirror pairs; x > 0: 4 free points below y = 0 whose images
   // (in the notch) are fixed, each alone.
   CHECK(lMap.parameterCount() == 4 + 4);
+  // ... and are counted and warned about; a symmetric border has none.
+  CHECK(lMap.unmatchedPoints() == 4);
+  REQUIRE(lMap.unmatchedWarning());
+  CHECK(*lMap.unmatchedWarning() ==
+        "symmetry 'bilateral': 4 of 12 free points of the 4 x 4 lattice have no mirror image among its free points (the "
+        "border is not symmetric about the axes): they keep heights of their own");
+  CHECK(ParameterMap(Lattice(Border::rectangle(200, 100), 2, 4), SymmetryKind::Biaxial).unmatchedPoints() == 0);
+  CHECK_FALSE(ParameterMap(Lattice(Border::rectangle(200, 100), 2, 4), SymmetryKind::Biaxial).unmatchedWarning());
+  CHECK_FALSE(ParameterMap(l, SymmetryKind::None).unmatchedWarning());
 }
 
 TEST_CASE("rotational: a radial profile in knots, exact for piecewise-linear profiles") {

@@ -228,3 +228,22 @@ TEST_CASE("a target file that is zero everywhere on the target grid is refused n
   CHECK_NOTHROW(targetDistribution(problem, targetGridFromProblem(problem), 1));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a lamp that is not under the reflector is warned about; one under it is not") {
+  const Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10]},
+    "target": {"shape": {"shape": "plane", "height_mm": 30}})", ".");
+  std::vector<std::string> warnings;
+  const ReflectorSurface plane = surfaceFromShape(problem, problem.target.shape, {4, 8}, warnings);
+  const TriangleMeshView mesh = meshView(plane.mesh());
+  Lamp lamp = lampFromProblem(problem);
+  CHECK_FALSE(lampAboveReflectorWarning(mesh, lamp, "the start shape"));
+  // Above the plane at 30 mm (inside the case box, as the problem file allows): its upper
+  // light escapes (the fast method let 1 034 lm leave a 1 000 lm lamp there).
+  lamp.positionMm = {0, 0, 45};
+  const auto above = lampAboveReflectorWarning(mesh, lamp, "the start shape");
+  REQUIRE(above);
+  CHECK(above->find("the lamp at (0, 0, 45) mm is not under the start shape") == 0);
+  // Outside the border's plan: nothing above it either.
+  lamp.positionMm = {150, 0, 10};
+  CHECK(lampAboveReflectorWarning(mesh, lamp, "the reflector"));
+}
