@@ -60,8 +60,34 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
     if (lowerExtension(path) == ".csv") {
       HeightsGrid grid = readHeightsCsv(path);
       Lattice lattice = problem.lattice(grid.nx, grid.ny);
+      const Bounds2& bounds = lattice.bounds();
+      const double slack = 1e-6 * std::max(bounds.width(), bounds.depth());
+      if (glm::length(grid.bounds.min - bounds.min) > slack || glm::length(grid.bounds.max - bounds.max) > slack) {
+        warnings.push_back(path.string() + ": its header's bounds x " + number(grid.bounds.min.x) + ".." + number(grid.bounds.max.x) +
+                           ", y " + number(grid.bounds.min.y) + ".." + number(grid.bounds.max.y) +
+                           " are not the border's (x " + number(bounds.min.x) + ".." + number(bounds.max.x) + ", y " +
+                           number(bounds.min.y) + ".." + number(bounds.max.y) + "): resampled onto the border's lattice");
+      }
+      const std::vector<double> heights = heightsOnLattice(grid, lattice);
+      std::size_t outside = 0;
+      double lowest = 0.0, highest = 0.0;
+      for (std::size_t i : lattice.freeIndices()) {
+        if (std::abs(heights[i]) > 1e4) {  // (1e300 made the mesh non-finite: "mesh has a non-finite vertex")
+          throw errorInFile(path.string(), "the height " + number(heights[i]) + " mm at column " +
+                                               std::to_string(lattice.column(i)) + ", row " + std::to_string(lattice.row(i)) +
+                                               " lies beyond 10000 mm");
+        }
+        lowest = std::min(lowest, heights[i]);
+        highest = std::max(highest, heights[i]);
+        outside += heights[i] < 0.0 || heights[i] > problem.caseHeightMm;
+      }
+      if (outside > 0) {
+        warnings.push_back(path.string() + ": " + std::to_string(outside) + " heights lie outside the case [0, " +
+                           number(problem.caseHeightMm) + "] mm (from " + number(lowest) + " to " + number(highest) +
+                           "): simulated as given");
+      }
       ReflectorSurface surface(lattice);
-      surface.setHeights(heightsOnLattice(grid, lattice));
+      surface.setHeights(heights);
       description = path.string() + " (" + std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " heights)";
       return meshView(surface.mesh());
     }

@@ -47,6 +47,33 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("simulate warns of a heights CSV outside the case or the border's bounds, and refuses heights past 10 m") {
+  auto dir = freshTempDir("simulate-csv");
+  const std::string header = "# reflector heights nx=2 ny=4 xmin=-100 xmax=100 ymin=-50 ymax=50\n";
+  auto run = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return runReflector("simulate " + example() + " --method fast --reflector " + quoted(dir / name) + " --out " +
+                        quoted(dir / "x.ies"));
+  };
+  CommandResult low = run("low.csv", header + "30,30\n-500,30\n30,30\n30,30\n");
+  INFO(low.output);
+  CHECK(low.exitCode == 0);
+  CHECK(low.output.find("low.csv: 1 heights lie outside the case [0, 60] mm (from -500 to 30): simulated as given") !=
+        std::string::npos);
+  CommandResult shifted = run("shifted.csv", "# reflector heights nx=2 ny=4 xmin=-50 xmax=100 ymin=-50 ymax=50\n30,30\n30,30\n30,30\n30,30\n");
+  INFO(shifted.output);
+  CHECK(shifted.exitCode == 0);
+  CHECK(shifted.output.find("are not the border's (x -100..100, y -50..50): resampled onto the border's lattice") != std::string::npos);
+  CommandResult inside = run("inside.csv", header + "30,30\n30,30\n30,30\n30,30\n");
+  CHECK(inside.exitCode == 0);
+  CHECK(inside.output.find("warning") == std::string::npos);
+  CommandResult huge = run("huge.csv", header + "30,1e300\n30,30\n30,30\n30,30\n");
+  INFO(huge.output);
+  CHECK(huge.exitCode == 2);
+  CHECK(huge.output.find("huge.csv: the height 1e+300 mm at column 1, row 0 lies beyond 10000 mm") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
   auto dir = freshTempDir("simulate");
   auto out = (dir / "x.cgamma").string();
