@@ -60,6 +60,22 @@ void addConvertCommand(CLI::App& app) {
       }
       file.matrix = resample(file.matrix, cAngles, gammaAngles);
     }
+    // What the input's reader noticed, and what the output cannot carry.
+    for (const auto& warning : file.warnings) std::cerr << "warning: " << options->input << ": " << warning << "\n";
+    for (const auto& [key, value] : file.metadata) {
+      if (key == "tilt" && value != "NONE") {
+        std::cerr << "warning: " << options->output << ": the input's TILT=" << value
+                  << " table is not converted: the output has none (TILT=NONE), its intensities as measured\n";
+      }
+    }
+    if (formatForExtension(options->output) == PhotometricFormat::Ies) {
+      const double first = file.matrix.gammaAngles.front(), last = file.matrix.gammaAngles.back();
+      if ((first != 0.0 && first != 90.0) || (last != 90.0 && last != 180.0)) {
+        std::cerr << "warning: " << options->output << ": its vertical angles run " << first << ".." << last
+                  << " deg, where LM-63 asks type C files to start at 0 or 90 and end at 90 or 180: other tools may "
+                     "refuse it (--gamma-step does not extend the range)\n";
+      }
+    }
     writePhotometricFile(options->output, file);
     std::cout << "wrote " << options->output << " (" << file.matrix.cCount() << " C x " << file.matrix.gammaCount()
               << " gamma)\n";

@@ -31,6 +31,26 @@ TEST_CASE("convert writes every format and resamples onto a requested grid") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("convert says what the output cannot carry: a tilt table, a vertical range LM-63 does not allow") {
+  auto dir = freshTempDir("convert-warn");
+  CommandResult tilt = runReflector("convert " + quoted(sharedData("photometry/ies/photompy_tilt_include_v19.ies")) + " " +
+                                    quoted(dir / "t.ies"));
+  INFO(tilt.output);
+  CHECK(tilt.exitCode == 0);
+  CHECK(tilt.output.find("t.ies: the input's TILT=INCLUDE table is not converted: the output has none (TILT=NONE)") !=
+        std::string::npos);
+  std::ofstream(dir / "narrow.cgamma") << "1 3\n0\n10 45 90\n100 80 0\n";
+  CommandResult narrow = runReflector("convert " + quoted(dir / "narrow.cgamma") + " " + quoted(dir / "n.ies"));
+  INFO(narrow.output);
+  CHECK(narrow.exitCode == 0);
+  CHECK(narrow.output.find("n.ies: its vertical angles run 10..90 deg, where LM-63 asks type C files to start at 0 or 90") !=
+        std::string::npos);
+  CommandResult ldt = runReflector("convert " + quoted(dir / "narrow.cgamma") + " " + quoted(dir / "n.ldt"));
+  CHECK(ldt.exitCode == 0);
+  CHECK(ldt.output.find("warning") == std::string::npos);  // (EULUMDAT has no such rule)
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("convert refuses bad requests with exit 2 and leaves existing output alone") {
   auto dir = freshTempDir("convert");
   auto sample = (sourceDir() / "assets/samples/downlight.cgamma").string();
