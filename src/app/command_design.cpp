@@ -154,6 +154,11 @@ void runDesign(const DesignOptions& options) {
     if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
       throw errorAtKey("design", "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
     }
+    // A log there would be overwritten by the output at the end (the report replaced it silently).
+    if (!options.log.empty() &&
+        std::filesystem::weakly_canonical(options.log, error) == std::filesystem::weakly_canonical(output, error)) {
+      throw errorAtKey("design", "--log", "'" + options.log + "' is the design's own " + name + ": log elsewhere");
+    }
   }
   settings.checkpointPath = checkpointPath;
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";

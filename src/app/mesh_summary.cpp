@@ -28,7 +28,7 @@ nlohmann::ordered_json meshSummaryJson(const std::string& file, const TriangleMe
   j["edges"] = topology.edgeCount;
   j["bounds_mm"] = {{"min", {bounds.min.x, bounds.min.y, bounds.min.z}}, {"max", {bounds.max.x, bounds.max.y, bounds.max.z}}};
   j["area_mm2"] = mesh.area();
-  j["projected_area_mm2"] = std::abs(mesh.signedProjectedArea());
+  j["projected_area_mm2"] = mesh.projectedArea();
 
   // Boundary: loops and their length.
   std::unordered_set<unsigned> boundaryVertices;

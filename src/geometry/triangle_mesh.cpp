@@ -227,12 +227,26 @@ double TriangleMesh::area() const {
   return total;
 }
 
+namespace {
+double faceProjectedArea(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+}
+}  // namespace
+
 double TriangleMesh::signedProjectedArea() const {
   double total = 0.0;
   for (std::size_t f = 0; f < faceCount(); ++f) {
     auto t = triangle(f);
-    Vec3 a = position(t[0]), b = position(t[1]), c = position(t[2]);
-    total += 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+    total += faceProjectedArea(position(t[0]), position(t[1]), position(t[2]));
+  }
+  return total;
+}
+
+double TriangleMesh::projectedArea() const {
+  double total = 0.0;
+  for (std::size_t f = 0; f < faceCount(); ++f) {
+    auto t = triangle(f);
+    total += std::abs(faceProjectedArea(position(t[0]), position(t[1]), position(t[2])));
   }
   return total;
 }

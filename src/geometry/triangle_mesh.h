@@ -73,6 +73,9 @@ class TriangleMesh {
   double area() const;  // mm²
   // Area of the faces projected on z = 0 (mm², positive for counter-clockwise seen from +z).
   double signedProjectedArea() const;
+  // The faces' projections on z = 0, each counted positive (mm²): a height field's projected area
+  // whatever its faces' orientation (a flipped face cancelled its neighbour in the signed sum).
+  double projectedArea() const;
   Bounds3 bounds() const;
   MeshTopology topology() const;
 

@@ -124,7 +124,9 @@ class ObjectReader {
     if (value.is_number_integer() && !value.is_number_unsigned() && value.get<std::int64_t>() < 0) {
       throw error(key, "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + std::to_string(value.get<std::int64_t>()));
     }
-    if (number < 0.0 || number > 1.8e19) throw error(key, "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
+    if (number < 0.0 || number > 1.8e19) {
+      throw error(key, "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + formatNumber(number));
+    }
     std::uint64_t result = value.is_number_float() ? static_cast<std::uint64_t>(number) : value.get<std::uint64_t>();
     if (result < low || result > high) {
       throw error(key, "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + std::to_string(result));
@@ -150,7 +152,10 @@ class ObjectReader {
   }
   Vec3 vec3(const std::string& key, const std::string& why = "") {
     const Json& value = required(key, why);
-    if (!value.is_array() || value.size() != 3) throw error(key, "must be an array of 3 numbers [x, y, z], got " + typeName(value));
+    if (!value.is_array() || value.size() != 3) {
+      throw error(key, "must be an array of 3 numbers [x, y, z], got " +
+                           (value.is_array() ? "an array of " + std::to_string(value.size()) : typeName(value)));
+    }
     Vec3 result;
     for (int c = 0; c < 3; ++c) {
       const Json& component = value.at(static_cast<std::size_t>(c));

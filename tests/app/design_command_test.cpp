@@ -296,7 +296,9 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
                          Bad{"{}", "--trace-corrections 2", "--trace-corrections"},
                          Bad{"{}", "--method trace --trace-corrections -1", "--trace-corrections"},
                          Bad{R"({"trace_corrections": 1.5})", "", "optimizer.trace_corrections"},
-                         Bad{R"({"trace_corrections": 1})", "--method trace --resume", "leaves no checkpoint"}}) {
+                         Bad{R"({"trace_corrections": 1})", "--method trace --resume", "leaves no checkpoint"},
+                         // (The report used to overwrite it at the end.)
+                         Bad{"{}", "--log " + quoted(dir / "out" / "report.json"), "is the design's own report.json"}}) {
     CAPTURE(bad.optimizer);
     CAPTURE(bad.arguments);
     auto problem = writeProblem(dir, bad.optimizer);

@@ -13,7 +13,14 @@ TEST_CASE("a unit square of two triangles: topology, area, normals, flat arrays"
   CHECK(mesh.faceCount() == 2);
   CHECK(mesh.area() == doctest::Approx(1.0));
   CHECK(mesh.signedProjectedArea() == doctest::Approx(1.0));
+  CHECK(mesh.projectedArea() == doctest::Approx(1.0));
   CHECK(mesh.faceNormal(0).z == doctest::Approx(1.0));
+  // A face wound the other way cancels in the signed sum, not in the projected area (`info`
+  // said "projected 0 mm²" of a mesh with a flipped face).
+  const TriangleMesh flipped = TriangleMesh::fromArrays({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {5, 0, 0}, {6, 0, 0}, {6, 1, 0}},
+                                                        {{0, 1, 2}, {3, 5, 4}});
+  CHECK(flipped.signedProjectedArea() == doctest::Approx(0.0));
+  CHECK(flipped.projectedArea() == doctest::Approx(1.0));
   MeshTopology topology = mesh.topology();
   CHECK(topology.manifold());
   CHECK(topology.oriented());

@@ -197,6 +197,8 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
        "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},
       {problemText("\"optimizer\": 5"), "key 'optimizer'", "must be an object"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0]}", true, false), "key 'lamp.position_mm'", "3 numbers [x, y, z], got an array of 2"},
+      {problemText("\"simulation\": {\"seed\": 1e20}"), "key 'simulation.seed'", "], got 1e+20"},
       {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 10000 mm, got 1e+09"},
       {problemText("\"optimizer\": {\"epsilon_mm\": 0}"), "key 'optimizer.epsilon_mm'", "> 0"},
       // Every length within a kilometre (a plane at 1e300 mm was accepted and clamped).
