@@ -18,6 +18,8 @@ constexpr double kAngleTolerance = 1e-6;  // degrees; the tolerance symmetry.cpp
 // Counts above this are refused outright; smaller ones are checked against the text that is left.
 constexpr long kMaxAngleCount = 1'000'000'000'000;
 constexpr std::size_t kMaxLineLength = 80;
+// LM-63-2002's own limit; only a word that fits no 80-character line is written past 80.
+constexpr std::size_t kMaxLongLineLength = 256;
 constexpr std::size_t kMaxKeywordLength = 40;
 constexpr double kMetresPerFoot = 0.3048;
 
@@ -312,9 +314,10 @@ std::string keywordValue(std::string_view value) {
 
 // The longest leading piece of text, at most width bytes, ending before a single space when it
 // can (a reader joins [MORE] lines with one space, so the text comes back unchanged), else
-// before any space; a longer word is cut, never inside a UTF-8 sequence. Removes the piece and
-// the spaces after it.
-std::string takeChunk(std::string_view& text, std::size_t width) {
+// before any space. A first word longer than width is taken whole when it fits in longWidth
+// (a line of LM-63-2002's 256 characters), so it too comes back unchanged; a longer one is cut,
+// never inside a UTF-8 sequence. Removes the piece and the spaces after it.
+std::string takeChunk(std::string_view& text, std::size_t width, std::size_t longWidth) {
   if (text.size() <= width) {
     std::string chunk(text);
     text = {};
@@ -329,8 +332,9 @@ std::string takeChunk(std::string_view& text, std::size_t width) {
     cut = space == std::string_view::npos ? 0 : space;
   }
   if (cut == 0) {
-    cut = width;
-    while (cut > 1 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+    const std::size_t wordEnd = std::min(text.find(' '), text.size());
+    cut = wordEnd <= longWidth ? wordEnd : longWidth;
+    while (cut > 1 && cut < text.size() && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
   }
   std::string chunk(trim(text.substr(0, cut)));
   text.remove_prefix(cut);
@@ -346,9 +350,11 @@ void writeKeyword(std::vector<std::string>& lines, const std::string& keyword, s
     lines.push_back(head);
     return;
   }
-  lines.push_back(head + " " + takeChunk(rest, kMaxLineLength - head.size() - 1));
+  lines.push_back(head + " " +
+                  takeChunk(rest, kMaxLineLength - head.size() - 1, kMaxLongLineLength - head.size() - 1));
   const std::string more = "[MORE] ";
-  while (!rest.empty()) lines.push_back(more + takeChunk(rest, kMaxLineLength - more.size()));
+  while (!rest.empty())
+    lines.push_back(more + takeChunk(rest, kMaxLineLength - more.size(), kMaxLongLineLength - more.size()));
 }
 
 // Numbers packed greedily onto lines of at most 80 characters; the list starts a new line.

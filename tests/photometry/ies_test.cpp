@@ -799,6 +799,25 @@ TEST_SUITE("ies") {
     std::string text = formatIes(relative);
     for (const std::string& line : linesOf(text)) CHECK(line.size() <= 80);
     IesFile written = parseText(text);
+    // A word no 80-character line holds (a URL) is written whole, on a line of up to
+    // LM-63-2002's 256 characters, and reads back unchanged; only a longer one is cut.
+    const std::string url = "https://example.com/" + std::string(110, 'u');
+    const std::string huge(300, 'h');
+    PhotometricFile longWords = relative;
+    longWords.metadata = {{"URL", "see " + url + " for the data"}, {"HUGE", huge}};
+    const std::string longText = formatIes(longWords);
+    std::size_t longLines = 0;
+    for (const std::string& line : linesOf(longText)) {
+      CHECK(line.size() <= 256);
+      if (line.size() > 80) ++longLines;
+    }
+    CHECK(longLines == 2);  // the URL's line and the huge word's first
+    const IesFile longRead = parseText(longText);
+    CHECK(longRead.keyword("URL") == "see " + url + " for the data");
+    std::string hugeRead = longRead.keyword("HUGE").value_or("");
+    CHECK(hugeRead.size() == huge.size() + 1);  // cut once, read back with one space
+    hugeRead.erase(std::remove(hugeRead.begin(), hugeRead.end(), ' '), hugeRead.end());
+    CHECK(hugeRead == huge);
     CHECK(written.lampCount == 2);
     CHECK(written.lumensPerLamp == 2900);
     CHECK(written.keyword("TEST") == relative.metadata[0].second);
