@@ -113,6 +113,23 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
   return csv.str();
 }
 
+// Before the run: an output's place taken by something that is no file (a directory) would
+// fail its write after the whole optimization, with the outputs before it written.
+void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command) {
+  for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "result.cgamma",
+                           "result.ies", "result.ldt", "report.json", "progress.csv"}) {
+    const std::filesystem::path output = dir / name;
+    std::error_code error;
+    if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
+      throw errorAtKey(command, "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
+    }
+    // A log there would be overwritten by the output at the end (the report replaced it silently).
+    if (!log.empty() && std::filesystem::weakly_canonical(log, error) == std::filesystem::weakly_canonical(output, error)) {
+      throw errorAtKey(command, "--log", "'" + log + "' is the design's own " + name + ": log elsewhere");
+    }
+  }
+}
+
 void runDesign(const DesignOptions& options) {
   const std::uint64_t pathsAtStart = pathsTracedInProcess();
   // From here on a signal asks for a clean stop (also while the target is simulated).
@@ -166,21 +183,7 @@ void runDesign(const DesignOptions& options) {
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
   const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
-  // Before the run: an output's place taken by something that is no file (a directory) would
-  // fail its write after the whole optimization, with the outputs before it written.
-  for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "result.cgamma",
-                           "result.ies", "result.ldt", "report.json", "progress.csv"}) {
-    const std::filesystem::path output = dir / name;
-    std::error_code error;
-    if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
-      throw errorAtKey("design", "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
-    }
-    // A log there would be overwritten by the output at the end (the report replaced it silently).
-    if (!options.log.empty() &&
-        std::filesystem::weakly_canonical(options.log, error) == std::filesystem::weakly_canonical(output, error)) {
-      throw errorAtKey("design", "--log", "'" + options.log + "' is the design's own " + name + ": log elsewhere");
-    }
-  }
+  refuseOutputsInTheWay(dir, options.log, "design");
   // A run with correction rounds leaves no checkpoint (its traced stage only measures the best
   // round's design, and --resume refuses it; the traced stage's one pass left a checkpoint
   // whose finish reason disagreed with the report's): one an earlier run left there goes once
@@ -223,8 +226,11 @@ void runDesign(const DesignOptions& options) {
     if (!std::filesystem::exists(checkpointPath)) {
       throw errorAtKey("design", "--resume", "no checkpoint in '" + options.out + "' to resume from");
     }
+    const std::string checkpointText = readFile(checkpointPath);
     try {
-      resumed = nlohmann::json::parse(readFile(checkpointPath));
+      resumed = nlohmann::json::parse(checkpointText);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw jsonParseError(e, checkpointText, checkpointPath.string());
     } catch (const nlohmann::json::exception& e) {
       throw errorInFile(checkpointPath.string(), std::string("invalid JSON: ") + e.what());
     }
@@ -426,7 +432,7 @@ void addDesignCommand(CLI::App& app) {
   auto* command = app.add_subcommand("design", "Design a reflector whose far field matches the problem's target");
   command->footer(
       "Example:\n  reflector design assets/problems/example.json --method fast --out design-A\n"
-      "  reflector design assets/problems/example.json --out design-A --resume\n\n"
+      "  reflector design assets/problems/example.json --method fast --out design-A --resume\n\n"
       "Runs the problem's optimizer block (default: continuation, two-stage when traced; 'paper': the\n"
       "paper's Status-ordered brute force) from the start\n"
       "shape on grid.nx x grid.ny, adding vertices and doubling the lattice up to grid.max_nx x grid.max_ny.\n"
@@ -437,7 +443,8 @@ void addDesignCommand(CLI::App& app) {
       "of --max-seconds, then traces from that design; --resume continues the traced stage.\n"
       "--trace-corrections K (optimizer.trace_corrections; implies --two-stage): the traced stage is K\n"
       "rounds of the fast search against the target corrected by the tracer's measure of the fast\n"
-      "method's error at the current design, an eighth of --max-seconds each.");
+      "method's error at the current design: the fast stage has 1 - K/8 of --max-seconds (at least a\n"
+      "quarter), each round an equal share of what it leaves (an eighth each when it uses all of it).");
   auto options = std::make_shared<DesignOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--out", options->out, "Output directory")->required();
@@ -484,6 +491,12 @@ void addDemoCommand(CLI::App& app) {
     const OutputDirectory out(options->out, "demo", "--out");
     const std::filesystem::path& dir = out.path();
     const std::filesystem::path problem = dir / kDemoProblemName;
+    // Refused before the problem is written, so a refused demo leaves nothing behind.
+    refuseOutputsInTheWay(dir, "", "demo");
+    std::error_code error;
+    if (std::filesystem::exists(problem, error) && !std::filesystem::is_regular_file(problem, error)) {
+      throw errorAtKey("demo", "--out", "'" + problem.string() + "' is in the way: it is no file, and the demo writes one there");
+    }
     writeFileAtomic(problem, kDemoProblemJson);
     DesignOptions run = *options;
     run.problem = problem.string();

@@ -56,8 +56,26 @@ void addInfoCommand(CLI::App& app) {
     // IES files of photometric type A or B are reported as stored: they have no C-γ matrix.
     const std::filesystem::path filePath(*path);
     if (lowerExtension(filePath) == ".json") {
-      throw errorInFile(*path, "a problem file: info reads photometric files (.ies, .ldt, .cgamma) and meshes "
-                               "(.obj, .ply, .stl); try 'reflector mesh' or 'reflector simulate'");
+      // Which JSON file it is, for the hint: a design's report or checkpoint, else a problem.
+      nlohmann::json content;
+      try {
+        content = nlohmann::json::parse(readFile(filePath));
+      } catch (const nlohmann::json::exception&) {
+      }
+      const bool object = content.is_object();
+      const std::string format = object && content.contains("format") && content["format"].is_string()
+                                     ? content["format"].get<std::string>()
+                                     : "";
+      std::string kind = "a problem file", hint = "try 'reflector mesh' or 'reflector simulate'";
+      if (object && content.contains("final_error") && content.contains("initial_error")) {
+        kind = "a design's report";
+        hint = "its figures are the JSON itself; try 'reflector info' on the design's result.ies or reflector.obj";
+      } else if (format.rfind("reflector design checkpoint", 0) == 0) {
+        kind = "a design's checkpoint";
+        hint = "'reflector design PROBLEM --out DIR --resume' continues from it";
+      }
+      throw errorInFile(*path, kind + ": info reads photometric files (.ies, .ldt, .cgamma) and meshes (.obj, .ply, .stl); " +
+                                   hint);
     }
     std::string text = readPhotometricText(filePath);
     if (text.rfind("# reflector heights", 0) == 0) {

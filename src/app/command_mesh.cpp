@@ -72,17 +72,12 @@ void addMeshCommand(CLI::App& app) {
       // The start is what the optimizer's parameters describe: make it obey the symmetry.
       ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm));
       if (auto warning = map.unmatchedWarning()) std::cerr << "reflector: warning: " << *warning << "\n";
-      // Parameters clamped into the case keep every height there (means and linear profiles
-      // of values in [0, H] stay in [0, H]).
-      std::vector<double> parameters = map.parametersFromHeights(sample.heights);
-      for (double& value : parameters) value = std::clamp(value, 0.0, problem.caseHeightMm);
-      std::vector<double> symmetric = map.heightsFromParameters(parameters);
+      // Parameters clamped into the case keep every height there (as design_run's start).
+      std::vector<double> symmetric = map.symmetrizeWithin(sample.heights, 0.0, problem.caseHeightMm);
       double moved = 0.0;
       for (std::size_t i = 0; i < symmetric.size(); ++i) moved = std::max(moved, std::abs(symmetric[i] - sample.heights[i]));
-      if (moved > 1e-6) {
-        std::cerr << "reflector: warning: the start shape is not " << symmetryKindName(problem.symmetry)
-                  << "-symmetric; symmetrized (heights moved by up to " << moved << " mm)\n";
-      }
+      // (1e-4 mm: a mesh read from floats is symmetric to its rounding, ~4e-6 mm at 60 mm.)
+      if (moved > kSymmetrizedNoteMm) std::cerr << "reflector: warning: " << symmetrizedShapeWarning(map, moved) << "\n";
       sample.heights = std::move(symmetric);
     }
     if (options->shape == "start" && problem.maxSlopeDeg > 0.0) {

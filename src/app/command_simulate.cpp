@@ -29,7 +29,7 @@ namespace {
 struct SimulateOptions {
   std::string problem, reflector, shape = "start", method, grid, out;
   std::uint64_t rays = 0, seed = 0;
-  bool raysSet = false, seedSet = false;
+  bool raysSet = false, seedSet = false, shapeSet = false;
   int threads = 0;
 };
 
@@ -144,6 +144,16 @@ void runSimulate(const SimulateOptions& options) {
   checkWritable(options.out);
   const bool fast = options.method.empty() ? problem.simulation.method == SimulationMethod::Fast
                                            : options.method == "fast";
+  // Options that would not act are refused, not ignored.
+  if (!options.reflector.empty() && options.shapeSet) {
+    throw errorAtKey("simulate", "--shape", "names one of the problem's shapes, and --reflector gives the reflector: give one of them");
+  }
+  if (fast && (options.raysSet || options.seedSet)) {
+    const std::string which = options.method.empty() ? "the problem's simulation.method is fast" : "--method fast";
+    const std::string option = options.raysSet ? "--rays" : "--seed";
+    throw errorAtKey("simulate", option,
+                     "applies to the tracer, and " + which + " (deterministic, no rays): give --method trace, or drop " + option);
+  }
 
   CGammaMatrix grid = options.grid.empty() ? targetGridFromProblem(problem) : parseGridOption(options.grid);
   std::vector<std::string> warnings = problem.warnings;
@@ -282,6 +292,7 @@ void addSimulateCommand(CLI::App& app) {
   command->callback([options, command] {
     options->raysSet = command->count("--rays") > 0;
     options->seedSet = command->count("--seed") > 0;
+    options->shapeSet = command->count("--shape") > 0;
     runSimulate(*options);
   });
 }

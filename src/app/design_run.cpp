@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
@@ -95,6 +96,11 @@ ReflectorSurface measuredStartSurface(const Problem& problem, std::vector<std::s
   ReflectorSurface start = surfaceFromShape(problem, problem.start, startLatticeSize(problem), warnings ? *warnings : ignored);
   const ParameterMap map(start.lattice(), problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
   std::vector<double> heights = map.symmetrizeWithin(start.heights(), 0.0, problem.caseHeightMm);
+  if (warnings) {
+    double moved = 0.0;
+    for (std::size_t i = 0; i < heights.size(); ++i) moved = std::max(moved, std::abs(heights[i] - start.heights()[i]));
+    if (moved > kSymmetrizedNoteMm) warnings->push_back(symmetrizedShapeWarning(map, moved));
+  }
   if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg);
   start.setHeights(heights);
   return start;

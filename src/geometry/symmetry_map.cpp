@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <stdexcept>
 
@@ -210,6 +211,19 @@ std::vector<double> ParameterMap::symmetrizeWithin(const std::vector<double>& he
   std::vector<double> parameters = parametersFromHeights(heights);
   for (double& value : parameters) value = std::clamp(value, low, high);
   return heightsFromParameters(parameters);
+}
+
+std::string symmetrizedShapeWarning(const ParameterMap& map, double movedMm) {
+  char moved[32];
+  std::snprintf(moved, sizeof moved, "%.3g", movedMm);
+  if (map.kind() == SymmetryKind::Rotational) {
+    return "the start shape, taken as the rotational profile of " + std::to_string(map.parameterCount()) +
+           " knots the optimizer varies (a least-squares fit, linear between knots), moved by up to " + moved +
+           " mm: a shape not rotational about the lamp's axis, or a kink between knots (where it meets 0 "
+           "inside the border)";
+  }
+  return std::string("the start shape is not ") + symmetryKindName(map.kind()) + "-symmetric; symmetrized (heights moved by up to " +
+         moved + " mm)";
 }
 
 }  // namespace reflector

@@ -75,4 +75,13 @@ class ParameterMap {
   std::size_t aloneUnmatched_ = 0;  // of them, with no image at all among the free points: their own height
 };
 
+// Above this a symmetrized shape is reported (a mesh read from floats is symmetric only to its
+// rounding, ~4e-6 mm at 60 mm).
+inline constexpr double kSymmetrizedNoteMm = 1e-4;
+// The warning for a start shape that symmetrizing moved by up to movedMm. A class map averages
+// mirror images, which moves only a shape that is not symmetric; the rotational map fits its
+// profile's knots by least squares, which also moves an exactly rotational shape with a kink
+// between knots (one that meets 0 inside the border).
+std::string symmetrizedShapeWarning(const ParameterMap& map, double movedMm);
+
 }  // namespace reflector

@@ -722,7 +722,7 @@ void Designer::runPass() {
     };
     baseFarField = evaluator_->smoothed(baseFarField);
   }
-  // A traced continuation pass's search does not use the ranking (the snapshot shows it): under
+  // A traced continuation pass's search does not use the ranking (Designer::snapshot() holds it): under
   // a clock it gets at most a quarter of the pass's share, as it is 1 024 traced evaluations on
   // 32 × 64 (paper-A --two-stage --max-seconds 8 on one thread ran 62 s, its pass then dropped).
   double statusDeadline = std::numeric_limits<double>::infinity();

@@ -253,12 +253,17 @@ class Parser {
     try {
       root = Json::parse(text, callback);
     } catch (const Json::parse_error& e) {
-      // nlohmann reports a byte offset; name the line.
-      std::size_t offset = std::min<std::size_t>(e.byte, text.size());
-      int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n'));
-      std::string what = e.what();
-      auto colon = what.find("syntax error");
-      throw errorAtLine(sourceName_, line, "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon)));
+      // Another of the tool's files given where a problem belongs: say so, not where JSON broke.
+      const std::string extension = lowerExtension(problem_.source);
+      const char* kind = extension == ".ies" || extension == ".ldt" || extension == ".cgamma"  ? "a photometric file"
+                         : extension == ".obj" || extension == ".ply" || extension == ".stl" ? "a mesh"
+                         : extension == ".csv"                                                ? "a heights CSV"
+                                                                                              : nullptr;
+      if (kind) {
+        throw errorInFile(sourceName_, std::string("is ") + kind + ", not a problem file: a problem is a JSON object "
+                                       "(see the README's 'The problem file'); 'reflector info' reads this file");
+      }
+      throw jsonParseError(e, text, sourceName_);
     } catch (const Json::out_of_range& e) {
       // A number beyond a double ("number overflow parsing '1e999'"): nlohmann names the token,
       // not its place; the line is the token's first.
@@ -714,6 +719,15 @@ bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algori
     }
   }
   return false;
+}
+
+InputError jsonParseError(const nlohmann::json::parse_error& error, const std::string& text, const std::string& source) {
+  // nlohmann reports a byte offset; name the line.
+  const std::size_t offset = std::min<std::size_t>(error.byte, text.size());
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n'));
+  const std::string what = error.what();
+  const auto colon = what.find("syntax error");
+  return errorAtLine(source, line, "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon)));
 }
 
 Problem parseProblem(const std::string& text, const std::filesystem::path& source, const std::filesystem::path& directory) {

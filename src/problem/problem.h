@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "geometry/border.h"
 #include "geometry/lattice.h"
 #include "geometry/shapes.h"
@@ -183,5 +184,10 @@ bool roundAboutLamp(const Problem& problem);
 Problem loadProblem(const std::filesystem::path& path);
 // The same from text; source names the file in messages, relative paths start at directory.
 Problem parseProblem(const std::string& text, const std::filesystem::path& source, const std::filesystem::path& directory);
+
+// The InputError for JSON text that does not parse, as problem files report it: "SOURCE:LINE:
+// invalid JSON: syntax error ..." (the line of nlohmann's byte offset), for other JSON inputs
+// (a design's checkpoint).
+InputError jsonParseError(const nlohmann::json::parse_error& error, const std::string& text, const std::string& source);
 
 }  // namespace reflector

@@ -168,6 +168,12 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   INFO(traced.output);
   CHECK(traced.exitCode == 2);
   CHECK(traced.output.find("key 'method': was written by a 'fast' run, not a 'trace' one") != std::string::npos);
+  // A damaged checkpoint: the line, as a problem file's JSON error names it.
+  std::ofstream(dir / "run" / "checkpoint.json") << "{\"x\":\n";
+  CommandResult damaged = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(damaged.output);
+  CHECK(damaged.exitCode == 2);
+  CHECK(damaged.output.find((dir / "run" / "checkpoint.json").string() + ":2: invalid JSON: syntax error") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
@@ -372,6 +378,14 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   CHECK(bad.exitCode == 2);
   CHECK(bad.output.find("--method") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "bad"));
+  // An output's place taken by a directory: refused before the problem is written, so nothing
+  // is left behind (the problem file was).
+  std::filesystem::create_directories(dir / "blocked" / "result.ies");
+  CommandResult blocked = runReflector("demo --method fast --max-seconds 2 --out " + quoted(dir / "blocked"));
+  CHECK(blocked.exitCode == 2);
+  CHECK(blocked.output.find("demo: key '--out': '" + (dir / "blocked" / "result.ies").string() + "' is in the way") !=
+        std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "blocked" / "paper-A-coarse.json"));
   std::filesystem::remove_all(dir);
 }
 

@@ -171,6 +171,17 @@ TEST_CASE("info on bad input exits 2 with the file named, never a signal") {
   CommandResult csv = runReflector("info '" + (dir / "heights.csv").string() + "'");
   CHECK(csv.exitCode == 2);
   CHECK(csv.output.find("heights.csv: a heights CSV: info reads photometric files") != std::string::npos);
+  // JSON files are told apart for the hint: a design's report and checkpoint are no problem files.
+  std::ofstream(dir / "report.json") << R"({"initial_error": {}, "final_error": {}, "relative_error": 0.1})";
+  std::ofstream(dir / "checkpoint.json") << R"({"format": "reflector design checkpoint 2", "problem": "p"})";
+  std::ofstream(dir / "problem.json") << R"({"border": {}})";
+  for (const auto& [name, kind] : {std::pair{"report.json", "a design's report"}, std::pair{"checkpoint.json", "a design's checkpoint"},
+                                   std::pair{"problem.json", "a problem file"}}) {
+    CommandResult json = runReflector("info '" + (dir / name).string() + "'");
+    INFO(json.output);
+    CHECK(json.exitCode == 2);
+    CHECK(json.output.find(std::string(name) + ": " + kind + ": info reads photometric files") != std::string::npos);
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -39,6 +39,19 @@ TEST_CASE("reflector mesh writes watertight-bordered meshes for every border kin
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("mesh says why a rotational start moved: the profile's fit, not an asymmetry of the sphere") {
+  // circle.json's start is a sphere about the lamp's axis, clamped at 0 inside the border: exactly
+  // rotational, yet the knots' least-squares profile moves it at the kink.
+  auto dir = freshTempDir("mesh-symmetrized");
+  auto result = runReflector("mesh " + quoted(sourceDir() / "assets/problems/circle.json") + " --nx 16 --ny 16 --out " +
+                             quoted(dir / "c.csv"));
+  INFO(result.output);
+  CHECK(result.exitCode == 0);
+  CHECK(result.output.find("warning: the start shape, taken as the rotational profile of 9 knots") != std::string::npos);
+  CHECK(result.output.find("not rotational-symmetric") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("reflector mesh writes PLY, STL and heights CSV; info reads meshes") {
   auto dir = freshTempDir("mesh-formats");
   auto problemPath = sourceDir() / "assets/problems/example.json";

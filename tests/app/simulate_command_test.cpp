@@ -107,7 +107,12 @@ TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
                          Bad{"--reflector '" + (dir / "r.txt").string() + "'", "--reflector"},
                          Bad{"--shape side", "--shape"}, Bad{"--rays 0", "--rays"},
                          // (CLI11 read both as 2^64 - 1.)
-                         Bad{"--seed -1", "--seed: must be a whole number"}, Bad{"--seed 1e23", "--seed"}}) {
+                         Bad{"--seed -1", "--seed: must be a whole number"}, Bad{"--seed 1e23", "--seed"},
+                         // Options that would not act: refused, not ignored.
+                         Bad{"--method fast --rays 1000", "key '--rays': applies to the tracer, and --method fast"},
+                         Bad{"--method fast --seed 5", "key '--seed': applies to the tracer, and --method fast"},
+                         Bad{"--shape start --reflector '" + (dir / "none.obj").string() + "'",
+                             "key '--shape': names one of the problem's shapes, and --reflector gives the reflector"}}) {
     INFO(bad.arguments);
     CommandResult result = runReflector("simulate " + example() + " " + bad.arguments + " --out '" + out + "'");
     INFO(result.output);

@@ -160,3 +160,20 @@ TEST_CASE("symmetrizeWithin keeps a shape clamped at 0 in the case, where the ro
   std::vector<double> heights = randomParameters(rectangle.pointCount(), 4);
   CHECK(bilateral.symmetrizeWithin(heights, 0.0, 60.0) == bilateral.symmetrize(heights));
 }
+
+TEST_CASE("the symmetrized start's warning names a rotational fit as a fit, a class map's as asymmetry") {
+  // An exactly rotational sphere, clamped at 0 inside the border, moves under the rotational
+  // map's least-squares profile: the warning says why, not that the shape is asymmetric.
+  Lattice circle(Border::circle(75, 64), 16, 16);
+  ParameterMap rotational(circle, SymmetryKind::Rotational, Vec2(0.0));
+  const std::string fit = symmetrizedShapeWarning(rotational, 3.42181);
+  CHECK(fit.find("rotational profile of " + std::to_string(rotational.parameterCount()) + " knots") != std::string::npos);
+  CHECK(fit.find("moved by up to 3.42 mm") != std::string::npos);
+  CHECK(fit.find("not rotational-symmetric") == std::string::npos);
+  Lattice rectangle(Border::rectangle(200, 100), 6, 8);
+  ParameterMap bilateral(rectangle, SymmetryKind::Bilateral);
+  CHECK(symmetrizedShapeWarning(bilateral, 0.5) == "the start shape is not bilateral-symmetric; symmetrized (heights moved by up to 0.5 mm)");
+  // A mesh read from floats is symmetric only to its rounding: below the note's threshold.
+  CHECK(kSymmetrizedNoteMm > 1.5e-6);
+  CHECK(kSymmetrizedNoteMm <= 1e-3);
+}

@@ -234,6 +234,29 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
     CHECK(message.find(c.key) != std::string::npos);
     CHECK(message.find(c.what) != std::string::npos);
   }
+  // Another of the tool's files where a problem belongs is named as what it is, not as JSON
+  // that broke at its first letter.
+  try {
+    loadProblem(test::sharedData("photometry/ies/photon-v2_1.ies"));
+    FAIL("accepted an IES file as a problem");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("photon-v2_1.ies: is a photometric file, not a problem file") != std::string::npos);
+  }
+  const std::filesystem::path dir = test::freshTempDir("problem-kind");
+  std::ofstream(dir / "r.obj") << "# a mesh\nv 0 0 0\n";
+  std::ofstream(dir / "h.csv") << "# reflector heights nx=2 ny=2\n";
+  std::ofstream(dir / "notes.txt") << "# not JSON\n";
+  for (const auto& [name, message] : {std::pair{"r.obj", "r.obj: is a mesh, not a problem file"},
+                                      std::pair{"h.csv", "h.csv: is a heights CSV, not a problem file"},
+                                      std::pair{"notes.txt", "notes.txt:1: invalid JSON: syntax error"}}) {
+    try {
+      loadProblem(dir / name);
+      FAIL("accepted " << name);
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find(message) != std::string::npos);
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("the rotational average is accepted on a round luminaire only") {
