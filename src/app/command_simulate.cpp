@@ -149,11 +149,12 @@ void runSimulate(const SimulateOptions& options) {
     throw errorAtKey("simulate", "--shape", "names one of the problem's shapes, and --reflector gives the reflector: give one of them");
   }
   if (fast && (options.raysSet || options.seedSet)) {
+    // A note, not a refusal: a script may loop over both methods with the same options.
     const std::string which = options.method.empty() ? "the problem's simulation.method is fast" : "--method fast";
-    const std::string option = options.raysSet ? "--rays" : "--seed";
-    throw errorAtKey("simulate", option,
-                     "applies to the tracer, and " + which + " (deterministic, no rays): give --method trace, or drop " + option);
+    std::cerr << "note: " << (options.raysSet && options.seedSet ? "--rays and --seed do" : options.raysSet ? "--rays does" : "--seed does")
+              << " not act here: " << which << " (deterministic, no rays)\n";
   }
+
 
   CGammaMatrix grid = options.grid.empty() ? targetGridFromProblem(problem) : parseGridOption(options.grid);
   std::vector<std::string> warnings = problem.warnings;

@@ -43,6 +43,9 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
                                         " --rays 40000 --grid 36x37 --out '" + (dir / (method + ".cgamma")).string() + "'");
     INFO(result.output);
     CHECK(result.exitCode == 0);
+    // --rays does not act on the fast method, and the run says so (not ignored silently).
+    CHECK((result.output.find("note: --rays does not act here: --method fast (deterministic, no rays)") != std::string::npos) ==
+          (method == "fast"));
     auto info = nlohmann::json::parse(runReflector("info --json '" + (dir / (method + ".cgamma")).string() + "'").output);
     CHECK(info["c_angles"]["count"] == 36);
     CHECK(info["gamma_angles"]["count"] == 37);
@@ -108,9 +111,7 @@ TEST_CASE("simulate refuses bad options with exit 2 and writes nothing") {
                          Bad{"--shape side", "--shape"}, Bad{"--rays 0", "--rays"},
                          // (CLI11 read both as 2^64 - 1.)
                          Bad{"--seed -1", "--seed: must be a whole number"}, Bad{"--seed 1e23", "--seed"},
-                         // Options that would not act: refused, not ignored.
-                         Bad{"--method fast --rays 1000", "key '--rays': applies to the tracer, and --method fast"},
-                         Bad{"--method fast --seed 5", "key '--seed': applies to the tracer, and --method fast"},
+                         // Options that contradict each other: refused, not one ignored.
                          Bad{"--shape start --reflector '" + (dir / "none.obj").string() + "'",
                              "key '--shape': names one of the problem's shapes, and --reflector gives the reflector"}}) {
     INFO(bad.arguments);
