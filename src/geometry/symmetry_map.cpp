@@ -219,8 +219,8 @@ std::string symmetrizedShapeWarning(const ParameterMap& map, double movedMm) {
   if (map.kind() == SymmetryKind::Rotational) {
     return "the start shape, taken as the rotational profile of " + std::to_string(map.parameterCount()) +
            " knots the optimizer varies (a least-squares fit, linear between knots), moved by up to " + moved +
-           " mm: a shape not rotational about the lamp's axis, or a kink between knots (where it meets 0 "
-           "inside the border)";
+           " mm: a curved profile moves where the lattice's radii fall between knots, most at a kink (where it "
+           "meets 0 inside the border), and a shape not rotational about the lamp's axis moves too";
   }
   return std::string("the start shape is not ") + symmetryKindName(map.kind()) + "-symmetric; symmetrized (heights moved by up to " +
          moved + " mm)";

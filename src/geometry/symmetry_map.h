@@ -80,8 +80,9 @@ class ParameterMap {
 inline constexpr double kSymmetrizedNoteMm = 1e-4;
 // The warning for a start shape that symmetrizing moved by up to movedMm. A class map averages
 // mirror images, which moves only a shape that is not symmetric; the rotational map fits its
-// profile's knots by least squares, which also moves an exactly rotational shape with a kink
-// between knots (one that meets 0 inside the border).
+// profile's knots by least squares, linear between them, which also moves an exactly rotational
+// curved shape (0.073 mm for a paraboloid start of f = 40 mm on circle.json's border at 16 × 16),
+// most at a kink (3.4 mm for its own sphere start, which meets 0 inside the border).
 std::string symmetrizedShapeWarning(const ParameterMap& map, double movedMm);
 
 }  // namespace reflector

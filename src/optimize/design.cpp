@@ -454,6 +454,8 @@ void Designer::runConicStart() {
                       found.gridSize, evaluator_->evaluations(), evaluator_->raysTraced(), seconds,
                       mapped ? "mapped start" : "conic start"});
   checkTermination();
+  // (Finished there, nothing more is evaluated: report.json's evaluations are the last entry's.)
+  if (finished_) return;
   // The lattice search goes on from the conic, under a mild smoothing (a fine-tuning schedule).
   evaluator_->setSmoothing(std::min(kConicWarmSmoothingDeg, initialSmoothingDeg()));
   current_ = objective()(parameters_, spec.raysStart, passSeed(spec.seed, 0) ^ 1);

@@ -100,7 +100,9 @@ std::optional<CSymmetry> horizontalSymmetry(const IesFile& ies);
 // outside [0°, 180°].
 PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source);
 
-// Writes an LM-63-2002 file with CRLF line endings, every line at most 80 characters:
+// Writes an LM-63-2002 file with CRLF line endings, every line at most 80 characters but for a
+// keyword's word that no such line holds (a URL: whole on a line of up to LM-63-2002's 256,
+// cut only beyond):
 //  - keywords [TEST], [TESTLAB], [ISSUEDATE], [MANUFAC] first, from the file's metadata or
 //    defaults ("reflector", today's date in UTC, the manufacturer or "unknown"), then every
 //    other metadata entry: IES keywords as they are, other keys as user keywords

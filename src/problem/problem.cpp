@@ -255,14 +255,20 @@ class Parser {
     } catch (const Json::parse_error& e) {
       // Another of the tool's files given where a problem belongs: say so, not where JSON broke.
       const std::string extension = lowerExtension(problem_.source);
-      const char* kind = extension == ".ies" || extension == ".ldt" || extension == ".cgamma"  ? "a photometric file"
-                         : extension == ".obj" || extension == ".ply" || extension == ".stl" ? "a mesh"
-                         : extension == ".csv"                                                ? "a heights CSV"
-                                                                                              : nullptr;
-      if (kind) {
-        throw errorInFile(sourceName_, std::string("is ") + kind + ", not a problem file: a problem is a JSON object "
-                                       "(see the README's 'The problem file'); 'reflector info' reads this file");
+      std::string kind, hint;
+      if (extension == ".ies" || extension == ".ldt" || extension == ".cgamma") {
+        kind = "a photometric file";
+        hint = "'reflector info' reads it; a problem takes it as \"target\": {\"file\": ...} or as the lamp's \"distribution\"";
+      } else if (extension == ".obj" || extension == ".ply" || extension == ".stl" ||
+                 (extension == ".csv" && text.rfind("# reflector heights", 0) == 0)) {
+        kind = extension == ".csv" ? "a heights CSV" : "a mesh";
+        hint = "'reflector simulate PROBLEM.json --reflector " + sourceName_ + "' simulates it, and a problem's start takes it as "
+               "\"start\": {\"shape\": \"" + std::string(extension == ".csv" ? "heights" : "mesh") + "\", \"file\": ...}";
+      } else if (extension == ".csv") {
+        kind = "a CSV file";
+        hint = "a problem is a JSON object (see the README's 'The problem file')";
       }
+      if (!kind.empty()) throw errorInFile(sourceName_, "is " + kind + ", not a problem file: " + hint);
       throw jsonParseError(e, text, sourceName_);
     } catch (const Json::out_of_range& e) {
       // A number beyond a double ("number overflow parsing '1e999'"): nlohmann names the token,
@@ -276,6 +282,15 @@ class Parser {
       throw errorAtLine(sourceName_, line, "invalid JSON: the number " + token + " is out of range");
     }
     if (!root.is_object()) throw errorInFile(sourceName_, "must hold a JSON object { ... }, got " + typeName(root));
+    // A design's own JSON outputs given where its problem belongs.
+    if (root.contains("format") && root["format"].is_string() &&
+        root["format"].get<std::string>().rfind("reflector design checkpoint", 0) == 0) {
+      throw errorInFile(sourceName_, "is a design's checkpoint, not a problem file: 'reflector design PROBLEM.json --out DIR "
+                                     "--resume' continues from it");
+    }
+    if (root.contains("initial_error") && root.contains("final_error")) {
+      throw errorInFile(sourceName_, "is a design's report, not a problem file: the problem is the JSON file the design was given");
+    }
     // Unknown top-level keys first: a typo there explains most other errors.
     static const std::vector<std::string> topLevel = {"name",   "border",      "case_height_mm", "max_slope_deg",
                                                       "grid",   "symmetry",    "lamp",           "material",

@@ -177,6 +177,26 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a run that finishes at the conic start's entry evaluates nothing after it") {
+  // report.json's evaluations are its last history entry's: it re-evaluated the design under the
+  // lattice search's smoothing first, one more (10 gave 12 with continuation, 11 with paper).
+  auto dir = freshTempDir("design");
+  const std::string problem = quoted(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json");
+  for (const char* algorithm : {"continuation", "paper"}) {
+    INFO(algorithm);
+    const std::filesystem::path out = dir / algorithm;
+    CommandResult result = runReflector("design " + problem + " --quiet --method fast --optimizer " + algorithm +
+                                        " --max-evaluations 10 --out " + quoted(out));
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
+    CHECK(report["finish_reason"] == "evaluation budget spent");
+    CHECK(report["evaluations"] == report["history"].back()["evaluations"]);
+    CHECK(report["evaluations"].get<int>() == 11);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --max-seconds without an evaluation budget runs until the clock, not the default 100 000 evaluations") {
   // report.json's budgets say what the run was given. (A fast 4 × 8 run's conic start alone
   // spends 65 000 evaluations: the default would end it seconds before a 20 s clock.)

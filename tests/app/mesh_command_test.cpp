@@ -52,6 +52,24 @@ TEST_CASE("mesh says why a rotational start moved: the profile's fit, not an asy
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("mesh warns of an asymmetric start, not of a float mesh's rounding") {
+  // coarse paper-A is bilateral (y -> -y): its 2 x 4 start's rows 0 and 3 are mirror images.
+  auto dir = freshTempDir("mesh-rounding");
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/coarse/paper-A.json"));
+  problem["start"] = {{"shape", "heights"}, {"file", "start.csv"}};
+  std::ofstream(dir / "p.json") << problem.dump();
+  for (const auto& [row3, warned] : {std::pair{"30.000005", false}, std::pair{"30.01", true}}) {
+    INFO(row3);
+    std::ofstream(dir / "start.csv") << "# reflector heights nx=2 ny=4 xmin=-100 xmax=100 ymin=-50 ymax=50\n"
+                                     << "30.000001,30.000001\n30,30\n30,30\n" << row3 << "," << row3 << "\n";
+    auto result = runReflector("mesh " + quoted(dir / "p.json") + " --out " + quoted(dir / "s.obj"));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    CHECK((result.output.find("warning: the start shape is not bilateral-symmetric; symmetrized") != std::string::npos) == warned);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("reflector mesh writes PLY, STL and heights CSV; info reads meshes") {
   auto dir = freshTempDir("mesh-formats");
   auto problemPath = sourceDir() / "assets/problems/example.json";

@@ -72,6 +72,25 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("simulate's --rays act on the tracer, whichever method the problem names") {
+  auto dir = freshTempDir("simulate-rays");
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/example.json"));
+  problem["simulation"]["method"] = "fast";
+  std::ofstream(dir / "fast.json") << problem.dump();
+  // --method trace on a fast problem: the rays are traced, no note.
+  CommandResult traced = runReflector("simulate " + quoted(dir / "fast.json") + " --method trace --rays 20000 --out " + quoted(dir / "t.cgamma"));
+  INFO(traced.output);
+  CHECK(traced.exitCode == 0);
+  CHECK(traced.output.find("trace (20000 paths") != std::string::npos);
+  CHECK(traced.output.find("note:") == std::string::npos);
+  // The problem's fast method: the note names where it comes from.
+  CommandResult fast = runReflector("simulate " + quoted(dir / "fast.json") + " --rays 20000 --seed 3 --out " + quoted(dir / "f.cgamma"));
+  INFO(fast.output);
+  CHECK(fast.exitCode == 0);
+  CHECK(fast.output.find("note: --rays and --seed do not act here: the problem's simulation.method is fast") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("simulate warns of a heights CSV outside the case or the border's bounds, and refuses heights past 10 m") {
   auto dir = freshTempDir("simulate-csv");
   const std::string header = "# reflector heights nx=2 ny=4 xmin=-100 xmax=100 ymin=-50 ymax=50\n";

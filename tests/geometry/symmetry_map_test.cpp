@@ -173,7 +173,4 @@ TEST_CASE("the symmetrized start's warning names a rotational fit as a fit, a cl
   Lattice rectangle(Border::rectangle(200, 100), 6, 8);
   ParameterMap bilateral(rectangle, SymmetryKind::Bilateral);
   CHECK(symmetrizedShapeWarning(bilateral, 0.5) == "the start shape is not bilateral-symmetric; symmetrized (heights moved by up to 0.5 mm)");
-  // A mesh read from floats is symmetric only to its rounding: below the note's threshold.
-  CHECK(kSymmetrizedNoteMm > 1.5e-6);
-  CHECK(kSymmetrizedNoteMm <= 1e-3);
 }

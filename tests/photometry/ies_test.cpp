@@ -818,6 +818,21 @@ TEST_SUITE("ies") {
     CHECK(hugeRead.size() == huge.size() + 1);  // cut once, read back with one space
     hugeRead.erase(std::remove(hugeRead.begin(), hugeRead.end(), ' '), hugeRead.end());
     CHECK(hugeRead == huge);
+    // At the limit: a [MORE] line holds 249 bytes of a word (256 with "[MORE] "); one more is cut
+    // there, and a UTF-8 character across the cut moves whole to the next line.
+    const std::string e = "\xC3\xA9";  // é
+    for (const auto& [word, readBack] :
+         {std::pair{std::string(249, 'a'), std::string(249, 'a')},
+          std::pair{std::string(250, 'a'), std::string(249, 'a') + " a"},
+          std::pair{std::string(248, 'a') + e + "bbbbb", std::string(248, 'a') + " " + e + "bbbbb"}}) {
+      PhotometricFile limit = relative;
+      limit.metadata = {{"URL", "see " + word}};
+      const std::string limitText = formatIes(limit);
+      std::size_t longest = 0;
+      for (const std::string& line : linesOf(limitText)) longest = std::max(longest, line.size());
+      CHECK(longest <= 256);
+      CHECK(parseText(limitText).keyword("URL") == "see " + readBack);
+    }
     CHECK(written.lampCount == 2);
     CHECK(written.lumensPerLamp == 2900);
     CHECK(written.keyword("TEST") == relative.metadata[0].second);

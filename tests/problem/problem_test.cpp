@@ -245,10 +245,17 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
   const std::filesystem::path dir = test::freshTempDir("problem-kind");
   std::ofstream(dir / "r.obj") << "# a mesh\nv 0 0 0\n";
   std::ofstream(dir / "h.csv") << "# reflector heights nx=2 ny=2\n";
+  std::ofstream(dir / "progress.csv") << "pass,nx,ny\n";
   std::ofstream(dir / "notes.txt") << "# not JSON\n";
-  for (const auto& [name, message] : {std::pair{"r.obj", "r.obj: is a mesh, not a problem file"},
-                                      std::pair{"h.csv", "h.csv: is a heights CSV, not a problem file"},
-                                      std::pair{"notes.txt", "notes.txt:1: invalid JSON: syntax error"}}) {
+  std::ofstream(dir / "checkpoint.json") << R"({"format": "reflector design checkpoint 2", "problem": "p"})";
+  std::ofstream(dir / "report.json") << R"({"initial_error": {}, "final_error": {}})";
+  for (const auto& [name, message] :
+       {std::pair{"r.obj", "r.obj: is a mesh, not a problem file: 'reflector simulate PROBLEM.json --reflector"},
+        std::pair{"h.csv", "h.csv: is a heights CSV, not a problem file: 'reflector simulate PROBLEM.json --reflector"},
+        std::pair{"progress.csv", "progress.csv: is a CSV file, not a problem file"},
+        std::pair{"notes.txt", "notes.txt:1: invalid JSON: syntax error"},
+        std::pair{"checkpoint.json", "checkpoint.json: is a design's checkpoint, not a problem file: 'reflector design PROBLEM.json"},
+        std::pair{"report.json", "report.json: is a design's report, not a problem file"}}) {
     try {
       loadProblem(dir / name);
       FAIL("accepted " << name);
