@@ -9,6 +9,7 @@
 #include "app/cli_validators.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "photometry/eulumdat.h"
 #include "photometry/ies.h"
 #include "photometry/photometric_io.h"
 
@@ -106,6 +107,11 @@ void addConvertCommand(CLI::App& app) {
                   << " deg, where LM-63 type C allows 0-90, 90-180 or 0-180: written over " << angle(written.gammaAngles.front())
                   << ".." << angle(written.gammaAngles.back()) << " deg, its flux kept\n";
       }
+    }
+    if (formatForExtension(options->output) == PhotometricFormat::Eulumdat) {
+      for (const std::string& field : eulumdatCutFields(carryMetadata(file, PhotometricFormat::Eulumdat)))
+        std::cerr << "warning: " << options->output << ": EULUMDAT holds 78 characters a text field: the " << field
+                  << " cut there\n";
     }
     writePhotometricFile(options->output, file);
     std::cout << "wrote " << options->output << " (" << file.matrix.cCount() << " C x " << gammaWritten << " gamma)\n";

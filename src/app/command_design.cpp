@@ -57,7 +57,7 @@ double remainingSeconds(const DesignSnapshot& s, const OptimizerSpec& spec) {
   return s.seconds * (1 - used) / used;
 }
 
-// Π (2 k_max + 1) saturates at 2^64 − 1 (53 or more exposed vertices at k_max 2): a bound,
+// Π (2 k_max + 1) saturates at 2^64 − 1 (33 or more exposed vertices at max_steps 2): a bound,
 // not a count. The reports say so: null in JSON, empty in CSV, "> 1.8e19" on the terminal.
 constexpr std::uint64_t kFamilyBeyondCount = std::numeric_limits<std::uint64_t>::max();
 
@@ -66,7 +66,8 @@ std::string progressLine(const DesignSnapshot& s, const OptimizerSpec& spec, boo
   const DesignHistoryEntry& last = s.history.back();
   line << "pass " << s.pass << "  " << s.nx << "x" << s.ny << "  exposed " << s.exposedVertices.size() << "/"
        << s.exposedVertices.size() + s.freeVertices.size() << "  family "
-       << (s.familySize == kFamilyBeyondCount ? std::string("> 1.8e19") : number(static_cast<double>(s.familySize), "%.3g")) << "  evals " << last.evaluations
+       << (last.familySize == kFamilyBeyondCount ? std::string("> 1.8e19") : number(static_cast<double>(last.familySize), "%.3g"))
+       << "  evals " << last.evaluations
        << "  Error_used " << number(s.errorUsed) << " +- " << number(s.bar, "%.2g") << " (rel "
        << number(s.initialError > 0 ? s.errorUsed / s.initialError : 0.0, "%.4f") << ")  ";
   if (s.smoothingDeg > 0) {

@@ -505,8 +505,18 @@ void runOptimizers(const ExperimentOptions& options) {
   Table table;
   table.csvHeader = {"problem", "optimizer", "initial", "initial_bar", "final", "final_bar", "relative", "passes",
                      "evaluations", "rays", "seconds", "wall_seconds", "finish_reason"};
-  table.markdownHeader = {"problem", "optimizer", "initial", "final", "relative", "evaluations", "rays", "seconds",
+  table.markdownHeader = {"problem", "optimizer", "initial", "final", "relative", "evaluations", "rays", "wall seconds",
                           "finished"};
+  // A budget below one evaluation ends every run at its start: a table of 1.000s, refused.
+  for (const char* letter : {"A", "B", "C"}) {
+    const Problem problem = loadPaperProblem(options, letter);
+    const std::uint64_t evaluation = designSettingsFromProblem(problem).optimizer.raysStart;
+    if (raysBudget <= evaluation) {
+      throw errorAtKey("experiment optimizers", "--max-rays",
+                       std::to_string(raysBudget) + " rays are no more than one evaluation of " + problem.name + " (" +
+                           std::to_string(evaluation) + " rays, optimizer.rays.start): every run would end at its start");
+    }
+  }
   std::size_t done = 0;
   for (const char* letter : {"A", "B", "C"}) {
     Problem problem = loadPaperProblem(options, letter);
@@ -530,7 +540,7 @@ void runOptimizers(const ExperimentOptions& options) {
       table.markdownRows.push_back({problem.name, name, withBar(m.initial.errorUsed, m.initial.bar),
                                     withBar(m.final.errorUsed, m.final.bar),
                                     number(relative(m.final, m.initial), "%.3f"), std::to_string(s.evaluations),
-                                    std::to_string(s.rays), number(s.seconds, "%.1f"), s.finishReason});
+                                    std::to_string(s.rays), number(r.wallSeconds, "%.1f"), s.finishReason});
     }
   }
   writeTable(options, "Every optimizer at equal ray budget, traced", table,

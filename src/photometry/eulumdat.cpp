@@ -776,17 +776,17 @@ std::string formatEulumdat(const PhotometricFile& file) {
   };
   auto keptNumber = [&](std::string_view name) { number(metadataNumber(file, name, 0.0)); };
 
-  text(file.manufacturer.empty() ? "reflector" : file.manufacturer);    // 1
+  text(file.manufacturer.empty() ? "unknown" : file.manufacturer);    // 1
   line(std::to_string(ityp));                                           // 2
   line(std::to_string(isym));                                           // 3
   line(std::to_string(m.cCount()));                                     // 4
   number(headerStep(m.cAngles));                                        // 5
   line(std::to_string(m.gammaCount()));                                 // 6
   number(headerStep(m.gammaAngles));                                    // 7
-  kept(key::kMeasurementReport, "reflector");                           // 8
-  text(file.luminaireName.empty() ? "reflector" : file.luminaireName);  // 9
-  kept(key::kLuminaireNumber, "reflector");                             // 10
-  kept(key::kFileName, "reflector");                                    // 11
+  kept(key::kMeasurementReport, "unknown");                           // 8
+  text(file.luminaireName.empty() ? "unknown" : file.luminaireName);  // 9
+  kept(key::kLuminaireNumber, "unknown");                             // 10
+  kept(key::kFileName, "unknown");                                    // 11
   kept(key::kDateUser, todayUtc());                                     // 12
   for (const char* dimension : {key::kLuminaireLength, key::kLuminaireWidth, key::kLuminaireHeight,
                                 key::kLuminousLength, key::kLuminousWidth, key::kLuminousHeightC0,
@@ -811,7 +811,7 @@ std::string formatEulumdat(const PhotometricFile& file) {
     const double count = metadataNumber(file, key::lampSet(k, key::kLampCount), 1.0);
     line(std::to_string(std::abs(count) <= INT_MAX ? static_cast<int>(count) : 1));
   }
-  for (std::size_t k = 0; k < sets; ++k) kept(key::lampSet(k, key::kLampType), "reflector");
+  for (std::size_t k = 0; k < sets; ++k) kept(key::lampSet(k, key::kLampType), "unknown");
   number(lampFlux);
   for (std::size_t k = 1; k < sets; ++k) number(std::max(0.0, metadataNumber(file, key::lampSet(k, key::kLampFlux), 0.0)));
   for (std::size_t k = 0; k < sets; ++k) kept(key::lampSet(k, key::kColourTemperature), "");
@@ -829,6 +829,30 @@ std::string formatEulumdat(const PhotometricFile& file) {
     for (std::size_t j = 0; j < t; ++j) number(planes.values[plane * t + j] * fileUnitsPerMatrixUnit);
   }
   return out;
+}
+
+std::vector<std::string> eulumdatCutFields(const PhotometricFile& file) {
+  namespace key = eulumdat_key;
+  std::vector<std::string> cut;
+  auto check = [&](const std::string& what, std::string_view value) {
+    // (Measured as written: Latin-1, one byte a character, trimmed.)
+    std::string latin1;
+    for (std::size_t position = 0; position < value.size();) {
+      decodeUtf8(value, position);
+      latin1 += 'x';
+    }
+    const std::size_t length = trim(value).empty() ? 0 : latin1.size();
+    if (length > kMaxTextFieldLength) cut.push_back(what + ", " + std::to_string(length) + " characters");
+  };
+  check("company", file.manufacturer);
+  check("luminaire name", file.luminaireName);
+  for (const auto& [name, value] : file.metadata) {
+    if (name == key::kMeasurementReport || name == key::kLuminaireNumber || name == key::kFileName || name == key::kDateUser ||
+        name.find(key::kLampType) != std::string::npos || name.find(key::kColourTemperature) != std::string::npos ||
+        name.find(key::kColourRendering) != std::string::npos)
+      check(name, value);
+  }
+  return cut;
 }
 
 }  // namespace reflector

@@ -143,5 +143,8 @@ PhotometricFile toPhotometricFile(const EulumdatFile& ldt, const std::string& so
 // are kept; DFF and LORL are computed from the matrix when unknown. Text is Latin-1 ('?' for
 // characters it lacks), at most 78 characters a field. Throws InputError when the matrix is invalid.
 std::string formatEulumdat(const PhotometricFile& file);
+// The text fields formatEulumdat would cut to its 78 characters (e.g. "measurement report, 132
+// characters"), for a warning: the file as it is handed to it (after carryMetadata).
+std::vector<std::string> eulumdatCutFields(const PhotometricFile& file);
 
 }  // namespace reflector

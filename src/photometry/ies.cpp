@@ -784,9 +784,9 @@ std::string formatIes(const PhotometricFile& file) {
   struct Required {
     std::string keyword, fallback;
   };
-  // (The test lab is the source's, else "unknown": a converted measurement is not computed;
-  // the files design and simulate write say what they are in [TEST].)
-  const Required required[] = {{"TEST", "reflector"},
+  // (The test and its lab are the source's, else "unknown": a converted measurement is neither
+  // computed nor the tool's; the files design and simulate write say what they are in both.)
+  const Required required[] = {{"TEST", "unknown"},
                                {"TESTLAB", "unknown"},
                                {"ISSUEDATE", todayUtc()},
                                {"MANUFAC", file.manufacturer.empty() ? "unknown" : file.manufacturer}};

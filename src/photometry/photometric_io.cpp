@@ -142,6 +142,7 @@ void carryToEulumdat(Metadata& metadata) {
   carryText(metadata, "TEST", key::kMeasurementReport, false);
   carryText(metadata, "LUMCAT", key::kLuminaireNumber, false);
   carryText(metadata, "LAMP", key::lampSet(0, key::kLampType), false);
+  carryText(metadata, "LAMPCAT", key::lampSet(0, key::kLampType), false);  // (a lamp's catalogue name when no [LAMP])
   carryText(metadata, "ISSUEDATE", key::kDateUser, false);
 }
 

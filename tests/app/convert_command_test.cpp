@@ -80,6 +80,13 @@ TEST_CASE("convert says what the output cannot carry: a tilt table, a vertical r
   CommandResult ldt = runReflector("convert " + quoted(dir / "narrow.cgamma") + " " + quoted(dir / "n.ldt"));
   CHECK(ldt.exitCode == 0);
   CHECK(ldt.output.find("warning") == std::string::npos);  // (EULUMDAT has no such rule)
+  // EULUMDAT's text fields hold 78 characters: photompy's sample A says in its [TEST] (153
+  // characters) that its "candela" are mW/sr, past the cut.
+  CommandResult cut = runReflector("convert " + quoted(sharedData("photometry/ies/photompy_sample_A.ies")) + " " + quoted(dir / "a.ldt"));
+  INFO(cut.output);
+  CHECK(cut.exitCode == 0);
+  CHECK(cut.output.find("a.ldt: EULUMDAT holds 78 characters a text field: the measurement report, 153 characters cut there") !=
+        std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -185,7 +185,7 @@ TEST_CASE("a run that finishes at the conic start's entry evaluates nothing afte
   for (const char* algorithm : {"continuation", "paper"}) {
     INFO(algorithm);
     const std::filesystem::path out = dir / algorithm;
-    CommandResult result = runReflector("design " + problem + " --quiet --method fast --optimizer " + algorithm +
+    CommandResult result = runReflector("design " + problem + " --method fast --optimizer " + algorithm +
                                         " --max-evaluations 10 --out " + quoted(out));
     INFO(result.output);
     REQUIRE(result.exitCode == 0);
@@ -193,6 +193,10 @@ TEST_CASE("a run that finishes at the conic start's entry evaluates nothing afte
     CHECK(report["finish_reason"] == "evaluation budget spent");
     CHECK(report["evaluations"] == report["history"].back()["evaluations"]);
     CHECK(report["evaluations"].get<int>() == 11);
+    // The terminal's line for the last entry gives its family, as the files do (it printed the
+    // designer's current family, 0 after a conic start, where the files said 9).
+    const std::string family = "family " + std::to_string(report["history"].back()["family_size"].get<std::uint64_t>()) + "  evals 11 ";
+    CHECK(result.output.find(family) != std::string::npos);
   }
   std::filesystem::remove_all(dir);
 }

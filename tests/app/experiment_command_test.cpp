@@ -253,6 +253,13 @@ TEST_CASE("experiment rejects a bad table name or option with exit 2") {
     CHECK(other.output.find("is an option of 'experiment ") != std::string::npos);
     CHECK_FALSE(std::filesystem::exists(dir / "other"));
   }
+  // A ray budget of no more than one evaluation would end all 27 runs at their start (a table of
+  // 1.000s): refused before any run.
+  CommandResult tiny = runReflector("experiment optimizers --max-rays 100000 --out " + quoted(dir / "tiny"));
+  INFO(tiny.output);
+  CHECK(tiny.exitCode == 2);
+  CHECK(tiny.output.find("key '--max-rays': 100000 rays are no more than one evaluation of paper-A (200000 rays") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "tiny" / "optimizers.md"));
   for (const char* option : {"--lattice 4y8", "--lattice 0x8", "--lattice 3x8", "--bump-lattice 2y4", "--bump-lattice 8x16",
                              "--method slow", "--optimizer best", "--targets 0", "--seeds 0", "--manufacturing-mm -1"}) {
     CAPTURE(option);

@@ -524,8 +524,12 @@ TEST_SUITE("eulumdat") {
       CHECK(ldt.lampSets.at(0).totalFluxLm == 2000);
       CHECK(ldt.lampSets.at(0).lampCount == 3);
       CHECK(ldt.intensities.at(0) == doctest::Approx(1000 / (4 * kPi) * 1000 / 2000).epsilon(1e-8));
-      CHECK(ldt.company == "reflector");
-      CHECK(ldt.luminaireName == "reflector");
+      // Fields the file does not know: "unknown", not the tool's name (a converted measurement
+      // is not the tool's; what design and simulate write names itself).
+      CHECK(ldt.company == "unknown");
+      CHECK(ldt.luminaireName == "unknown");
+      CHECK(ldt.measurementReport == "unknown");
+      CHECK(ldt.lampSets.at(0).lampType == "unknown");
     }
     SUBCASE("absolute photometry: the matrix's own flux, a negative lamp count") {
       file.absolutePhotometry = true;

@@ -754,7 +754,7 @@ TEST_SUITE("ies") {
       for (std::size_t k = 0; k < text.size(); ++k)
         bareLf += text[k] == '\n' && (k == 0 || text[k - 1] != '\r');
       CHECK(bareLf == 0);
-      for (const char* keyword : {"\r\n[TEST] reflector\r\n", "\r\n[TESTLAB] ", "\r\n[ISSUEDATE] 20",
+      for (const char* keyword : {"\r\n[TEST] unknown\r\n", "\r\n[TESTLAB] ", "\r\n[ISSUEDATE] 20",
                                   "\r\n[MANUFAC] unknown\r\n", "\r\nTILT=NONE\r\n"})
         CHECK(text.find(keyword) != std::string::npos);
       for (const std::string& line : linesOf(text)) CHECK(line.size() <= 80);

@@ -123,6 +123,12 @@ TEST_CASE("conversion carries the luminaire's dimensions, wattage and names to t
     CHECK(ldt.luminaireWidth == 0.0);
     // The IES has no [ISSUEDATE]: the LDT's date field is today's (it read "reflector").
     CHECK(ldt.dateUser == todayUtc());
+    // Nor a [LAMP]: the lamp type is its [LAMPCAT], and fields it lacks are unknown, never the
+    // tool's name (its file name, report and number read "reflector").
+    REQUIRE(ldt.lampSets.size() == 1);
+    CHECK(ldt.lampSets[0].lampType == "TC-F 36W");
+    CHECK(ldt.company == "ERCO Leuchten GmbH");
+    for (const std::string& field : {ldt.fileName, ldt.measurementReport, ldt.luminaireNumber}) CHECK(field != "reflector");
     writePhotometricFile(dir / "r.ies", readPhotometricFile(dir / "r.ldt"));
     IesFile back = parseIes(readFile(dir / "r.ies"), "r.ies", dir);
     CHECK(back.width == doctest::Approx(-0.262));
