@@ -58,7 +58,9 @@ TEST_CASE("mesh warns of an asymmetric start, not of a float mesh's rounding") {
   nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/coarse/paper-A.json"));
   problem["start"] = {{"shape", "heights"}, {"file", "start.csv"}};
   std::ofstream(dir / "p.json") << problem.dump();
-  for (const auto& [row3, warned] : {std::pair{"30.000005", false}, std::pair{"30.01", true}}) {
+  for (const auto& rowAndWarned : {std::pair{"30.000005", false}, std::pair{"30.01", true}}) {
+    const std::string row3 = rowAndWarned.first;
+    const bool warned = rowAndWarned.second;
     INFO(row3);
     std::ofstream(dir / "start.csv") << "# reflector heights nx=2 ny=4 xmin=-100 xmax=100 ymin=-50 ymax=50\n"
                                      << "30.000001,30.000001\n30,30\n30,30\n" << row3 << "," << row3 << "\n";
