@@ -155,7 +155,6 @@ void runSimulate(const SimulateOptions& options) {
               << " not act here: " << which << " (deterministic, no rays)\n";
   }
 
-
   CGammaMatrix grid = options.grid.empty() ? targetGridFromProblem(problem) : parseGridOption(options.grid);
   std::vector<std::string> warnings = problem.warnings;
   std::string description;
