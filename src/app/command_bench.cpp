@@ -288,6 +288,7 @@ void addBenchCommand(CLI::App& app) {
     nlohmann::json report;
     report["threads_all"] = allThreads;
     report["rays"] = options->rays;
+    report["repeats"] = options->repeats;
     struct Case {
       const char* name;
       TriangleMeshView mesh;
@@ -366,8 +367,9 @@ void addBenchCommand(CLI::App& app) {
     std::printf("                             %.0f evaluations/s (1 thread, every interior vertex moved at every "
                 "evaluation: no triangle replayed)\n",
                 report["fast_evaluations_per_s_16x16_every_vertex_1_thread"].get<double>());
-    std::printf("                             %.0f evaluations/s (adaptive split, footprints <= 1 cell; less accurate)\n",
-                report["fast_evaluations_per_s_16x16_adaptive_1_cell"].get<double>());
+    std::printf("                             %.0f evaluations/s (%d threads, one vertex moved, adaptive split: footprints "
+                "<= 1 cell; less accurate)\n",
+                report["fast_evaluations_per_s_16x16_adaptive_1_cell"].get<double>(), allThreads);
     std::printf("                             %.0f evaluations/s (1 thread, the direct light by occlusion rays instead of "
                 "the exact height-field horizon)\n",
                 report["fast_evaluations_per_s_16x16_occlusion_rays_1_thread"].get<double>());

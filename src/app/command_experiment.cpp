@@ -792,7 +792,7 @@ void runUnseen(const ExperimentOptions& options) {
                  ") on its finest lattice (" + std::to_string(targetLatticeSize(baseProblem).nx) + " × " +
                  std::to_string(targetLatticeSize(baseProblem).ny) +
                  "), every parameter of its symmetry lowered by one seeded amount from [4, 8] mm and given its own "
-                 "seeded bump from ±[4, 6] mm" +
+                 "seeded bump, uniform in ±A for one seeded A from [4, 6] mm a target" +
                  (recipe.bumpLattice ? " (the bumps drawn per parameter of the " + options.bumpLattice +
                                            " lattice and interpolated onto the finest: a smooth profile)"
                                      : std::string()) +

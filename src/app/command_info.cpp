@@ -31,8 +31,9 @@ void addInfoCommand(CLI::App& app) {
   auto caseHeight = std::make_shared<double>(0.0);
   command->add_option("--case-height", *caseHeight, "Meshes: count vertices above this height (mm)")->check(finiteRange(0.001, 1e6));
   command->footer(command->get_footer() +
-                  "\n\nMeshes (.obj, .ply, .stl): vertex and face counts, bounds, area, boundary loops and length,\n"
-                  "free (non-boundary) vertices, manifold / orientation checks, normals down or up, and the\n"
+                  "\n\nMeshes (.obj, .ply, .stl): vertex and face counts, bounds, area and projected area, boundary\n"
+                  "loops and length, free (non-boundary) vertices, manifold / orientation checks, normals down or up,\n"
+                  "slopes (the steepest face, the area-weighted mean, the area shares steeper than 60 and 80 deg), and the\n"
                   "paper's constraints: vertices below z = 0 (or above --case-height), boundary vertices off z = 0.\n"
                   "  reflector info start.obj --case-height 60");
   command->callback([path, json, caseHeight] {

@@ -102,7 +102,7 @@ void addMeshCommand(CLI::App& app) {
     surface.setHeights(sample.heights);
     writeMesh(out, surface.mesh());
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    std::cout << "wrote " << out.string() << ": " << nx << " x " << ny << " lattice, " << lattice.freeCount() << " free vertices, "
+    std::cout << "wrote " << out.string() << ": " << nx << " x " << ny << " lattice, " << lattice.freeCount() << (lattice.freeCount() == 1 ? " free vertex, " : " free vertices, ")
               << surface.mesh().vertexCount() << " vertices, " << surface.mesh().faceCount() << " triangles, " << shape->toString()
               << " (" << seconds << " s)\n";
   });

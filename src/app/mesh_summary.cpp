@@ -150,8 +150,9 @@ std::string meshSummaryText(const nlohmann::ordered_json& j) {
   if (c.contains("above_case")) {
     out << ", " << c["above_case"].get<std::size_t>() << " above the case height " << formatNumber(c["case_height_mm"].get<double>()) << " mm";
   }
-  out << ", " << c["boundary_off_plane"].get<std::size_t>() << " boundary vertices off z = 0";
+  // (The worst excess is the heights' outside [0, case height], so it follows them, not the border.)
   if (c["worst_excess_mm"].get<double>() > 0.0) out << " (worst by " << formatNumber(c["worst_excess_mm"].get<double>()) << " mm)";
+  out << ", " << c["boundary_off_plane"].get<std::size_t>() << " boundary vertices off z = 0";
   out << "\n";
   return out.str();
 }

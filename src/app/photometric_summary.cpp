@@ -41,7 +41,9 @@ nlohmann::ordered_json photometricSummaryJson(const PhotometricFile& file) {
   if (file.lampCount) lamp["count"] = *file.lampCount;
   if (file.lampLumens) lamp["lumens"] = *file.lampLumens;
   if (file.multiplier) lamp["multiplier"] = *file.multiplier;
-  lamp["absolute"] = file.absolutePhotometry;
+  // (A .cgamma file in cd holds absolute intensities and no lamp: absolute, as an IES file's −1 lumens.)
+  lamp["absolute"] = file.absolutePhotometry ||
+                     (file.format == PhotometricFormat::CGamma && file.matrix.unit == IntensityUnit::Candela && !file.lampLumens);
   j["lamp"] = lamp;
   j["max_intensity_cd"] = {{"value", peak.value}, {"c_deg", peak.cDeg}, {"gamma_deg", peak.gammaDeg}};
   j["flux_lm"] = {{"total", flux.total}, {"downward", flux.downward}, {"upward", flux.upward}};

@@ -92,3 +92,14 @@ TEST_CASE("the mesh summary of a file with a flipped face is the file's: its ver
   CHECK(meshSummaryText(summary).find("manifold, NOT consistently oriented") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("the mesh summary's worst excess follows the heights outside the case, not the border") {
+  // A cone 40 mm high in a 30 mm case: its apex 10 mm above, its border on z = 0.
+  const auto summary = meshSummaryJson("cone", cone(12, 80.0, 40.0), 30.0);
+  CHECK(summary["constraints"]["above_case"] == 1);
+  CHECK(summary["constraints"]["boundary_off_plane"] == 0);
+  CHECK(summary["constraints"]["worst_excess_mm"].get<double>() == doctest::Approx(10.0));
+  const std::string text = meshSummaryText(summary);
+  CAPTURE(text);
+  CHECK(text.find("1 above the case height 30 mm (worst by 10 mm), 0 boundary vertices off z = 0\n") != std::string::npos);
+}

@@ -8,6 +8,8 @@
 
 #include "core/math.h"
 #include "photometry/cgamma_matrix.h"
+#include "photometry/photometric_io.h"
+#include "test_support.h"
 
 using namespace reflector;
 
@@ -127,4 +129,13 @@ TEST_CASE("a type B file is summarized as stored: raw angles, the peak with mult
   CHECK(text.find("horizontal    2, -90..90 deg\n") != std::string::npos);
   CHECK(text.find("lamps         1 x 500 lm, multiplier 2\n") != std::string::npos);
   CHECK(text.find("max intensity 40 cd at horizontal -90, vertical 0 deg\n") != std::string::npos);
+}
+
+TEST_CASE("a .cgamma file in candela is absolute photometry in the summary") {
+  // (It said "absolute": false beside "unit": "cd" and no rated lumens.)
+  const PhotometricFile file = readPhotometricFile(test::sourceDir() / "assets" / "samples" / "downlight.cgamma");
+  const auto json = photometricSummaryJson(file);
+  CHECK(json["unit"] == "cd");
+  CHECK_FALSE(json["lamp"].contains("lumens"));
+  CHECK(json["lamp"]["absolute"] == true);
 }
