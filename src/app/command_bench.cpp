@@ -8,7 +8,7 @@
 // lattice closing at z = 0 on its border (also with the direct light by occlusion rays), and the
 // slope limit's cost on the 64 × 64 circle. --calibrate prints the paper's table instead: the
 // standard deviation of Error_2 over independent seeds against the ray count, next to the
-// batch-means bar.
+// mean of Error_2's bar.
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -206,7 +206,8 @@ double measureFastEvaluationsOn(int threads, double seconds, FastOptions fastOpt
 
 void runCalibration(bool json) {
   // The start reflector against a fixed target (the fast method's view of a gently domed
-  // reflector), so Error_2 is of a typical optimizer size; 8 seeds per ray count.
+  // reflector), so Error_2 is of a typical optimizer size; 64 seeds per ray count (the spread
+  // to ±9 %; 8 gave it to ±25 %).
   TriangleMeshView start = startReflector(17);
   TriangleMeshView dome = lattice(17, -100.0, 100.0, -50.0, 50.0, [](double x, double y) {
     return 30.0 + 15.0 * (1.0 - (x / 100.0) * (x / 100.0)) * (1.0 - (y / 50.0) * (y / 50.0));
@@ -220,22 +221,25 @@ void runCalibration(bool json) {
   mirror.reflectance = 0.9;
   LightTracer tracer(scene, sampler, mirror);
   nlohmann::json rows = nlohmann::json::array();
-  if (!json) std::printf("%10s %14s %14s %14s %12s\n", "rays", "mean Error_2", "std (seeds)", "batch bar", "relative std");
+  if (!json) std::printf("%10s %14s %14s %14s %12s\n", "rays", "mean Error_2", "std (seeds)", "mean bar", "relative std");
   for (std::uint64_t rays : {10000ull, 30000ull, 100000ull, 300000ull, 1000000ull}) {
-    constexpr int seeds = 8;
-    double sum = 0, sumSquares = 0, barSum = 0, relativeSum = 0;
+    constexpr int seeds = 64;
+    double sum = 0, barSum = 0, relativeSum = 0;
+    std::vector<double> errors;
     for (int seed = 1; seed <= seeds; ++seed) {
       TraceOptions options;
       options.rays = rays;
       options.seed = static_cast<std::uint64_t>(seed);
       Error2WithBar e = error2Estimate(tracer.trace(options), target);
       sum += e.error2;
-      sumSquares += e.error2 * e.error2;
+      errors.push_back(e.error2);
       barSum += e.error2Bar;
       relativeSum += e.relative;
     }
     double mean = sum / seeds;
-    double deviation = std::sqrt(std::max(0.0, (sumSquares - seeds * mean * mean) / (seeds - 1)));
+    double squares = 0.0;
+    for (double e : errors) squares += (e - mean) * (e - mean);
+    double deviation = std::sqrt(squares / (seeds - 1));
     if (json) {
       rows.push_back({{"rays", rays}, {"mean_error2", mean}, {"std_error2", deviation}, {"batch_bar", barSum / seeds},
                       {"mean_relative", relativeSum / seeds}});

@@ -134,7 +134,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
       searchError = estimate.error2;
       searchBar = estimate.error2Bar;
     } else {
-      // The smoothed mean and its batch-means bar; the far field kept is the raw one.
+      // The smoothed mean and its bar from the smoothed batches; the far field kept is the raw one.
       TraceResult smoothed;
       smoothed.farField = smoother_.apply(result.farField);
       smoothed.batchFarFields.reserve(result.batchFarFields.size());

@@ -8,7 +8,7 @@
 //
 // An Evaluator owns the reflector surface at one lattice resolution and its simulator: an Embree
 // Scene refit by updatePositions (trace) or a FastSimulator (fast). Each evaluation returns
-// Error_used with its bar: the batch-means standard error of Error_2 (trace) or 0 (fast: the
+// Error_used with its bar: Error_2's standard error from the batches (trace; error2Estimate) or 0 (fast: the
 // paper's fast method is deterministic).
 //
 // Smoothing (setSmoothing, photometry/smoothing.h): with σ > 0 the value the optimizer

@@ -392,19 +392,71 @@ TraceResult LightTracer::trace(const TraceOptions& options) const {
   return result;
 }
 
+namespace {
+
+// A matrix's values at the target's cells (interpolated when the grids differ, as error2 does).
+std::vector<double> valuesOnGrid(const CGammaMatrix& matrix, const CGammaMatrix& grid) {
+  if (matrix.sameGrid(grid)) return matrix.values;
+  std::vector<double> values(grid.values.size());
+  for (std::size_t i = 0; i < grid.cCount(); ++i)
+    for (std::size_t j = 0; j < grid.gammaCount(); ++j)
+      values[i * grid.gammaCount() + j] = interpolate(matrix, grid.cAngles[i], grid.gammaAngles[j]);
+  return values;
+}
+
+}  // namespace
+
+// The bar is the standard deviation of E = Error_2 over seeds, from the B batches alone.
+// Write d = I − T (the far field against the target, W the cells' solid angles) and Σ for the
+// covariance of I's noise; with I Gaussian, E² = dᵀWd has Var(E²) = 4 bᵀWΣWb + 2 tr((WΣ)²)
+// about its mean, b = E[d] (the noise-free misfit), and Var(E) ≈ Var(E²) / 4E². From the batches'
+// deviations δ_k = I_k − I (each a full estimate, covariance BΣ): Σ̂ = Σ_k δ_k δ_kᵀ / (B(B − 1));
+// dᵀWΣ̂Wd estimates bᵀWΣWb + tr((WΣ)²) (I and Σ̂ independent), and the Wishart moments give
+// tr((WΣ)²) unbiased as [tr((WA)²) − tr(WA)² / n] / ((n + 2)(n − 1)) / B², A = Σ_k δ_k δ_kᵀ,
+// n = B − 1. So far from the target the bar is the delta method's (the batch means' there), and
+// near the noise floor it is the spread of a chi-like norm, where the spread of the batches' own
+// Error_2 (each with B times the noise) misjudges it: 0.83 of the seeds' spread on a traced
+// design of coarse paper-A against a traced target (this estimate 1.02, 48 seeds).
 Error2WithBar error2Estimate(const TraceResult& result, const CGammaMatrix& target) {
   Error2WithBar estimate;
   estimate.error2 = error2(result.farField, target);
   const std::size_t batches = result.batchFarFields.size();
-  if (batches >= 2) {
-    std::vector<double> perBatch(batches);
-    double mean = 0.0;
-    for (std::size_t b = 0; b < batches; ++b) mean += perBatch[b] = error2(result.batchFarFields[b], target);
-    mean /= static_cast<double>(batches);
-    double sumSquares = 0.0;
-    for (double e : perBatch) sumSquares += (e - mean) * (e - mean);
-    const double count = static_cast<double>(batches);
-    estimate.error2Bar = std::sqrt(sumSquares / (count * (count - 1.0)));
+  if (batches >= 2 && estimate.error2 > 0.0) {
+    const std::vector<double> omega = cellSolidAngles(target);
+    const std::vector<double> mean = valuesOnGrid(result.farField, target);
+    const std::size_t cells = mean.size();
+    std::vector<std::vector<double>> deviations(batches);
+    for (std::size_t k = 0; k < batches; ++k) {
+      deviations[k] = valuesOnGrid(result.batchFarFields[k], target);
+      for (std::size_t c = 0; c < cells; ++c) deviations[k][c] -= mean[c];
+    }
+    const double count = static_cast<double>(batches), dof = count - 1.0;
+    // dᵀWΣ̂Wd = Σ_k (Σ_c ω_c d_c δ_kc)² / (B(B − 1)).
+    double misfitForm = 0.0;
+    for (std::size_t k = 0; k < batches; ++k) {
+      double projection = 0.0;
+      for (std::size_t c = 0; c < cells; ++c) projection += omega[c] * (mean[c] - target.values[c]) * deviations[k][c];
+      misfitForm += projection * projection;
+    }
+    misfitForm /= count * dof;
+    // tr((WA)²) = Σ_kl (δ_kᵀWδ_l)², tr(WA) = Σ_k δ_kᵀWδ_k.
+    double noiseForm = 0.0;
+    if (batches >= 3) {
+      double traceSquare = 0.0, trace = 0.0;
+      for (std::size_t k = 0; k < batches; ++k) {
+        for (std::size_t l = k; l < batches; ++l) {
+          double product = 0.0;
+          for (std::size_t c = 0; c < cells; ++c) product += omega[c] * deviations[k][c] * deviations[l][c];
+          traceSquare += (k == l ? 1.0 : 2.0) * product * product;
+          if (k == l) trace += product;
+        }
+      }
+      noiseForm = std::max(0.0, (traceSquare - trace * trace / dof) / ((dof + 2.0) * (dof - 1.0)) / (count * count));
+    }
+    // Below half the noise's own share the estimate is its own noise (at the floor, with a
+    // beam's few noisy cells, 8 % of seeds would give no bar at all): held there.
+    const double varianceOfSquare = std::max(4.0 * misfitForm - 2.0 * noiseForm, 0.5 * noiseForm);
+    estimate.error2Bar = std::sqrt(varianceOfSquare) / (2.0 * estimate.error2);
   }
   CGammaMatrix zero = target;
   std::fill(zero.values.begin(), zero.values.end(), 0.0);

@@ -11,7 +11,7 @@
 //
 // Noise: the N rays form `batches` contiguous, independent batches; each batch alone is a
 // full estimate, and the spread of the batch estimates gives the standard error of every
-// cell and of Error_2 (batch means).
+// cell (batch means) and, through Error_2's first two moments, of Error_2 (error2Estimate).
 //
 // Determinism: ray k draws its random numbers from Rng(seed, k) only; rays are traced in
 // fixed chunks of chunkRays, each chunk into its own tally, and chunk tallies are added in
@@ -82,7 +82,8 @@ struct Error2WithBar {
   double error2 = 0, error2Bar = 0;      // cd·sr^½: equation (1) of the mean and its standard error
   double relative = 0, relativeBar = 0;  // error2 / ‖target‖, dimensionless
 };
-// Error_2 of the result against target with its batch-means standard error.
+// Error_2 of the result against target with its standard error: the standard deviation of
+// Error_2 over seeds, estimated from the batches' covariance (light_tracer.cpp says how).
 Error2WithBar error2Estimate(const TraceResult& result, const CGammaMatrix& target);
 
 // The number of threads `threads = 0` means here.

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/rng.h"
 #include "trace/test_meshes.h"
 
 using namespace reflector;
@@ -575,4 +576,70 @@ TEST_CASE("an absorbing back face absorbs exactly the flux that reaches it") {
   CHECK(std::abs(back.balance.absorbed - 1000.0 * p) < 5.0 * sigma);
   TraceResult front = traceFarField(test::horizontalPlane(w, h), isotropicLamp(1000.0), m, o);
   CHECK(front.balance.absorbed == 0.0);
+}
+
+namespace {
+
+// Error_2's spread over many synthetic seeds against the mean of its bar: the batches drawn
+// Gaussian per cell (standard deviation sigma_c of the mean, √B times that per batch) about a
+// far field off the target by misfit_c.
+struct BarCheck {
+  double spread = 0, meanBar = 0, meanError = 0;
+};
+BarCheck syntheticBarCheck(const std::vector<double>& sigma, const std::vector<double>& misfit, int batches,
+                           int replicates) {
+  CGammaMatrix target = makeGridMatrix(24, 19, 0.0, 180.0, 100.0);
+  const std::size_t cells = target.values.size();
+  std::vector<double> errors;
+  BarCheck check;
+  for (int r = 0; r < replicates; ++r) {
+    Rng rng(20261224, static_cast<std::uint64_t>(r));
+    TraceResult result;
+    result.farField = target;
+    std::fill(result.farField.values.begin(), result.farField.values.end(), 0.0);
+    result.batchFarFields.assign(static_cast<std::size_t>(batches), result.farField);
+    for (CGammaMatrix& batch : result.batchFarFields) {
+      for (std::size_t c = 0; c < cells; ++c) {
+        batch.values[c] = target.values[c] + misfit[c] + std::sqrt(static_cast<double>(batches)) * sigma[c] * rng.normal();
+        result.farField.values[c] += batch.values[c] / batches;
+      }
+    }
+    Error2WithBar estimate = error2Estimate(result, target);
+    errors.push_back(estimate.error2);
+    check.meanBar += estimate.error2Bar / replicates;
+    check.meanError += estimate.error2 / replicates;
+  }
+  double sum = 0.0;
+  for (double e : errors) sum += (e - check.meanError) * (e - check.meanError);
+  check.spread = std::sqrt(sum / (replicates - 1));
+  return check;
+}
+
+}  // namespace
+
+TEST_CASE("error2Estimate: the bar is Error_2's spread over seeds, near the noise floor as far from it") {
+  // Cells of unequal noise (a beam's cells noisier than the rest, as a specular reflector's),
+  // and three misfits: none (the target reflector against itself), the target's own noise of
+  // the same size (a design at the floor against a traced target), and a large smooth one.
+  const std::size_t cells = 24 * 19;
+  std::vector<double> sigma(cells), none(cells, 0.0), targetNoise(cells), smooth(cells);
+  Rng rng(7, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const double u = rng.uniform();
+    sigma[c] = 0.3 + 4.0 * u * u * u;
+    targetNoise[c] = sigma[c] * rng.normal();
+    smooth[c] = 20.0 * std::cos(0.05 * static_cast<double>(c));
+  }
+  const int batches = 16, replicates = 3000;
+  for (const auto& regime : {std::pair{"at the floor", none}, std::pair{"off by the target's noise", targetNoise},
+                              std::pair{"far off", smooth}}) {
+    BarCheck check = syntheticBarCheck(sigma, regime.second, batches, replicates);
+    const std::string name = regime.first;
+    CAPTURE(name);
+    CAPTURE(check.meanError);
+    CAPTURE(check.spread);
+    CAPTURE(check.meanBar);
+    // The batch means' spread of each batch's own Error_2 gave 1.01, 0.82 and 1.04 here.
+    CHECK(check.meanBar / check.spread == doctest::Approx(1.0).epsilon(0.05));
+  }
 }
