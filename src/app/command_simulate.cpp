@@ -272,10 +272,11 @@ void addSimulateCommand(CLI::App& app) {
       "  reflector simulate assets/problems/example.json --shape target --rays 2000000 --grid 36x37 --out t.ies\n"
       "  reflector simulate assets/problems/example.json --reflector my_reflector.obj --method fast --out mine.ldt\n\n"
       "Prints the flux balance, the rays per second and Error_2 against the problem's target with its\n"
-      "bar (its standard deviation over seeds, estimated from the batches). --grid CxG: C angles evenly over [0, 360), G gamma angles evenly over [0, 180];\n"
+      "bar (its standard deviation over seeds, estimated from the batches).\n"
+      "--grid CxG: C angles evenly over [0, 360), G gamma angles evenly over [0, 180];\n"
       "default: the problem's target_grid. Error_2 is measured on the output grid (a target shape\n"
-      "simulated there, a target file resampled onto it): another --grid gives another figure. The start shape is built at grid.nx x grid.ny, a target shape\n"
-      "at grid.max_nx x grid.max_ny.");
+      "simulated there, a target file resampled onto it): another --grid gives another figure.\n"
+      "The start shape is built at grid.nx x grid.ny, a target shape at grid.max_nx x grid.max_ny.");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh or heights .csv");

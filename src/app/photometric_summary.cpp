@@ -152,6 +152,8 @@ std::string iesTypeABSummaryText(const IesFile& ies, const std::string& source) 
       << formatNumber(ies.verticalAngles.back()) << " deg\n";
   out << "horizontal    " << ies.horizontalAngles.size() << ", " << formatNumber(ies.horizontalAngles.front())
       << ".." << formatNumber(ies.horizontalAngles.back()) << " deg\n";
+  const std::optional<CSymmetry> symmetry = horizontalSymmetry(ies);
+  out << "symmetry      " << (symmetry ? std::string(symmetryName(*symmetry)) : std::string("unknown")) << "\n";
   out << "lamps         " << ies.lampCount << " x ";
   if (ies.lumensPerLamp < 0) out << "absolute photometry";
   else out << formatNumber(ies.lumensPerLamp) << " lm";

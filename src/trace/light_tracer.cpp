@@ -413,15 +413,18 @@ std::vector<double> valuesOnGrid(const CGammaMatrix& matrix, const CGammaMatrix&
 // deviations δ_k = I_k − I (each a full estimate, covariance BΣ): Σ̂ = Σ_k δ_k δ_kᵀ / (B(B − 1));
 // dᵀWΣ̂Wd estimates bᵀWΣWb + tr((WΣ)²) (I and Σ̂ independent), and the Wishart moments give
 // tr((WΣ)²) unbiased as [tr((WA)²) − tr(WA)² / n] / ((n + 2)(n − 1)) / B², A = Σ_k δ_k δ_kᵀ,
-// n = B − 1. So far from the target the bar is the delta method's (the batch means' there), and
+// n = B − 1 (over more than 64 batches, from 64 or fewer equal groups of them, as the sum is
+// over pairs). So far from the target the bar is the delta method's (the batch means' there), and
 // near the noise floor it is the spread of a chi-like norm, where the spread of the batches' own
 // Error_2 (each with B times the noise) misjudges it: 0.83 of the seeds' spread on a traced
-// design of coarse paper-A against a traced target (this estimate 1.02, 48 seeds).
+// design of coarse paper-A against a traced target (this estimate 0.96, 48 seeds). Its mean
+// runs ~3 % low (the square root of a B − 1 degrees-of-freedom estimate); with B = 2 the noise
+// term cannot be estimated and the bar is the delta method's, up to √2 high at the floor.
 Error2WithBar error2Estimate(const TraceResult& result, const CGammaMatrix& target) {
   Error2WithBar estimate;
   estimate.error2 = error2(result.farField, target);
   const std::size_t batches = result.batchFarFields.size();
-  if (batches >= 2 && estimate.error2 > 0.0) {
+  if (batches >= 2) {
     const std::vector<double> omega = cellSolidAngles(target);
     const std::vector<double> mean = valuesOnGrid(result.farField, target);
     const std::size_t cells = mean.size();
@@ -431,32 +434,54 @@ Error2WithBar error2Estimate(const TraceResult& result, const CGammaMatrix& targ
       for (std::size_t c = 0; c < cells; ++c) deviations[k][c] -= mean[c];
     }
     const double count = static_cast<double>(batches), dof = count - 1.0;
-    // dᵀWΣ̂Wd = Σ_k (Σ_c ω_c d_c δ_kc)² / (B(B − 1)).
-    double misfitForm = 0.0;
-    for (std::size_t k = 0; k < batches; ++k) {
-      double projection = 0.0;
-      for (std::size_t c = 0; c < cells; ++c) projection += omega[c] * (mean[c] - target.values[c]) * deviations[k][c];
+    auto form = [&](const std::vector<double>& u, const std::vector<double>& v) {
+      double sum = 0.0;
+      for (std::size_t c = 0; c < cells; ++c) sum += omega[c] * u[c] * v[c];
+      return sum;
+    };
+    // dᵀWΣ̂Wd = Σ_k (Σ_c ω_c d_c δ_kc)² / (B(B − 1)), and tr(WΣ̂) = Σ_k δ_kᵀWδ_k / (B(B − 1)).
+    std::vector<double> misfit(cells);
+    for (std::size_t c = 0; c < cells; ++c) misfit[c] = mean[c] - target.values[c];
+    double misfitForm = 0.0, noiseTrace = 0.0;
+    for (const std::vector<double>& deviation : deviations) {
+      const double projection = form(misfit, deviation);
       misfitForm += projection * projection;
+      noiseTrace += form(deviation, deviation);
     }
     misfitForm /= count * dof;
-    // tr((WA)²) = Σ_kl (δ_kᵀWδ_l)², tr(WA) = Σ_k δ_kᵀWδ_k.
+    noiseTrace /= count * dof;
+    // tr((WA)²) = Σ_gh (δ_gᵀWδ_h)² and tr(WA) = Σ_g δ_gᵀWδ_g over G groups of `size` batches
+    // (group means: covariance BΣ / size, so tr((WΣ)²) = (size / B)² tr((W S_G)²)).
     double noiseForm = 0.0;
-    if (batches >= 3) {
+    const std::size_t size = (batches + 63) / 64, groups = batches / size;
+    if (groups >= 3) {
+      std::vector<std::vector<double>> grouped(groups, std::vector<double>(cells, 0.0));
+      std::vector<double> groupMean(cells, 0.0);
+      for (std::size_t g = 0; g < groups; ++g) {
+        for (std::size_t k = g * size; k < (g + 1) * size; ++k)
+          for (std::size_t c = 0; c < cells; ++c) grouped[g][c] += deviations[k][c] / static_cast<double>(size);
+        for (std::size_t c = 0; c < cells; ++c) groupMean[c] += grouped[g][c] / static_cast<double>(groups);
+      }
+      for (std::vector<double>& group : grouped)
+        for (std::size_t c = 0; c < cells; ++c) group[c] -= groupMean[c];
       double traceSquare = 0.0, trace = 0.0;
-      for (std::size_t k = 0; k < batches; ++k) {
-        for (std::size_t l = k; l < batches; ++l) {
-          double product = 0.0;
-          for (std::size_t c = 0; c < cells; ++c) product += omega[c] * deviations[k][c] * deviations[l][c];
-          traceSquare += (k == l ? 1.0 : 2.0) * product * product;
-          if (k == l) trace += product;
+      for (std::size_t g = 0; g < groups; ++g) {
+        for (std::size_t h = g; h < groups; ++h) {
+          const double product = form(grouped[g], grouped[h]);
+          traceSquare += (g == h ? 1.0 : 2.0) * product * product;
+          if (g == h) trace += product;
         }
       }
-      noiseForm = std::max(0.0, (traceSquare - trace * trace / dof) / ((dof + 2.0) * (dof - 1.0)) / (count * count));
+      const double n = static_cast<double>(groups) - 1.0, scale = static_cast<double>(size) / count;
+      noiseForm = std::max(0.0, (traceSquare - trace * trace / n) / ((n + 2.0) * (n - 1.0)) * scale * scale);
     }
     // Below half the noise's own share the estimate is its own noise (at the floor, with a
     // beam's few noisy cells, 8 % of seeds would give no bar at all): held there.
     const double varianceOfSquare = std::max(4.0 * misfitForm - 2.0 * noiseForm, 0.5 * noiseForm);
-    estimate.error2Bar = std::sqrt(varianceOfSquare) / (2.0 * estimate.error2);
+    // E² lies near its noise's share tr(WΣ) or above, unless the target shares the far field's
+    // noise (the very trace it was made from, E = 0): there half that share stands for it.
+    const double square = std::max(estimate.error2 * estimate.error2, 0.5 * noiseTrace);
+    if (square > 0.0) estimate.error2Bar = std::sqrt(varianceOfSquare / square) / 2.0;
   }
   CGammaMatrix zero = target;
   std::fill(zero.values.begin(), zero.values.end(), 0.0);

@@ -127,6 +127,7 @@ TEST_CASE("a type B file is summarized as stored: raw angles, the peak with mult
   const std::string text = iesTypeABSummaryText(ies, "b.ies");
   CHECK(text.find("photometric type B: not converted to C-gamma, no flux computed") != std::string::npos);
   CHECK(text.find("horizontal    2, -90..90 deg\n") != std::string::npos);
+  CHECK(text.find("symmetry      none\n") != std::string::npos);  // as the JSON says (it had no line)
   CHECK(text.find("lamps         1 x 500 lm, multiplier 2\n") != std::string::npos);
   CHECK(text.find("max intensity 40 cd at horizontal -90, vertical 0 deg\n") != std::string::npos);
 }

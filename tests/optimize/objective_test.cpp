@@ -54,7 +54,7 @@ TEST_CASE("under a slope limit the evaluator simulates the surface limitSlopes m
   CHECK(free.evaluateHeights(heights, 0, 1).errorUsed != doctest::Approx(underLimit.errorUsed).epsilon(1e-6));
 }
 
-TEST_CASE("the traced objective has a batch-means bar, and a seed repeats exactly (common random numbers)") {
+TEST_CASE("the traced objective has a bar from its batches, and a seed repeats exactly (common random numbers)") {
   Problem problem = test::smallProblem();
   CGammaMatrix target = test::farFieldOfParameters(problem, {36, 28, 33, 25});
   Lattice lattice = problem.lattice();

@@ -630,16 +630,40 @@ TEST_CASE("error2Estimate: the bar is Error_2's spread over seeds, near the nois
     targetNoise[c] = sigma[c] * rng.normal();
     smooth[c] = 20.0 * std::cos(0.05 * static_cast<double>(c));
   }
-  const int batches = 16, replicates = 3000;
-  for (const auto& regime : {std::pair{"at the floor", none}, std::pair{"off by the target's noise", targetNoise},
-                              std::pair{"far off", smooth}}) {
-    BarCheck check = syntheticBarCheck(sigma, regime.second, batches, replicates);
-    const std::string name = regime.first;
-    CAPTURE(name);
-    CAPTURE(check.meanError);
-    CAPTURE(check.spread);
-    CAPTURE(check.meanBar);
-    // The batch means' spread of each batch's own Error_2 gave 1.01, 0.82 and 1.04 here.
-    CHECK(check.meanBar / check.spread == doctest::Approx(1.0).epsilon(0.05));
+  // {batches, replicates, tolerance}: the default 16; 130, over more than 64 batches in 43
+  // groups of three (one batch left out); 3, the fewest with a noise term, whose bar is itself
+  // noisy (its mean ~15 % low: the square root of a two-degrees-of-freedom estimate).
+  for (const auto& [batches, replicates, tolerance] : {std::tuple{16, 3000, 0.05}, std::tuple{130, 600, 0.07},
+                                                       std::tuple{3, 3000, 0.2}}) {
+    for (const auto& regime : {std::pair{"at the floor", none}, std::pair{"off by the target's noise", targetNoise},
+                                std::pair{"far off", smooth}}) {
+      BarCheck check = syntheticBarCheck(sigma, regime.second, batches, replicates);
+      const std::string name = regime.first;
+      const int batchCount = batches;
+      CAPTURE(batchCount);
+      CAPTURE(name);
+      CAPTURE(check.meanError);
+      CAPTURE(check.spread);
+      CAPTURE(check.meanBar);
+      // With 16 batches the batch means' spread of each batch's own Error_2 gave 1.01, 0.82 and
+      // 1.04 here; this estimate's mean runs ~3 % low (the square root of an estimate).
+      CHECK(std::abs(check.meanBar / check.spread - 1.0) < tolerance);
+    }
   }
+}
+
+TEST_CASE("error2Estimate: a far field equal to its target still has a bar") {
+  // The target made from this very trace (Error_2 = 0): the bar stands for the noise, not 0.
+  TraceOptions options;
+  options.rays = 20000;
+  options.grid = makeGridMatrix(12, 13);
+  TraceResult result = traceFarField(TriangleMeshView{}, isotropicLamp(1000.0), mirror(1.0), options);
+  Error2WithBar same = error2Estimate(result, result.farField);
+  CHECK(same.error2 == 0.0);
+  CHECK(std::isfinite(same.error2Bar));
+  CHECK(same.error2Bar > 0.0);
+  // Of the order of the bar against a target off by the noise (the lamp's exact 1000/4π cd).
+  Error2WithBar exact = error2Estimate(result, makeGridMatrix(12, 13, 0.0, 180.0, 1000.0 / (4.0 * kPi)));
+  CHECK(same.error2Bar > 0.3 * exact.error2Bar);
+  CHECK(same.error2Bar < 3.0 * exact.error2Bar);
 }
