@@ -1553,3 +1553,26 @@ TEST_CASE("a traced continuation pass ranks Status within a quarter of its share
   // Batches of 16 traced evaluations keep it within a fraction of a second of the budget.
   CHECK(seconds < 5.0);
 }
+
+TEST_CASE("traced, Status measures the base again under the pass's seed: a move too small to change a path ranks 0") {
+  // ε = 1e-9 mm is below the float mesh's resolution, so every displaced surface is the base
+  // itself: under the pass's seed its far field is the base's to the bit and every Δ_i (so
+  // Status_i) is 0. Had the base kept its far field from another seed (the pass's start), each
+  // Δ_i would be the noise between two seeds and every Status_i positive.
+  Problem problem = test::smallProblem(
+      R"({"epsilon_mm": 1e-9, "max_evaluations": 400, "tolerance_relative": 0, "rays": {"start": 4000, "max": 4000}})");
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.method = SimulationMethod::Trace;
+  settings.threads = 1;
+  Designer designer(problem, test::farFieldOfParameters(problem, kKnown), settings);
+  bool ranked = false, more = true;
+  while (!ranked && more) {
+    more = designer.step();
+    const DesignSnapshot now = designer.snapshot();
+    if (now.status.empty()) continue;
+    ranked = true;
+    REQUIRE(now.status.size() == 4);
+    for (double value : now.status) CHECK(value == 0.0);
+  }
+  CHECK(ranked);
+}
