@@ -214,6 +214,13 @@ void runDesign(const DesignOptions& options) {
   }
 
   const bool traced = settings.method == SimulationMethod::Trace;
+  // A target file's warnings (light outside target_grid, more than the lamp sends) before any
+  // work: a two-stage run would say them only after its fast stage.
+  std::vector<std::string> runWarnings;
+  if (problem.target.fromFile) {
+    targetDistribution(problem, targetGridFromProblem(problem), options.threads, settings.method, &runWarnings);
+    for (const auto& warning : runWarnings) std::cerr << "warning: " << warning << "\n";
+  }
   // Long phases inside a step (the conic start) report on the terminal as they go.
   std::function<void(const std::string&)> activity;
   if (!options.quiet) activity = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
@@ -260,8 +267,10 @@ void runDesign(const DesignOptions& options) {
   }
   CGammaMatrix grid = targetGridFromProblem(problem);
   std::vector<std::string> targetWarnings;
-  CGammaMatrix target = targetDistribution(problem, grid, options.threads, settings.method, &targetWarnings);
+  CGammaMatrix target = targetDistribution(problem, grid, options.threads, settings.method,
+                                           problem.target.fromFile ? nullptr : &targetWarnings);
   for (const auto& warning : targetWarnings) std::cerr << "warning: " << warning << "\n";
+  runWarnings.insert(runWarnings.end(), targetWarnings.begin(), targetWarnings.end());
   Designer designer(problem, target, settings);
   if (options.resume) {
     designer.restore(resumed, checkpointPath.string());
@@ -316,6 +325,11 @@ void runDesign(const DesignOptions& options) {
   StagedOutputs staged(dir);
   ReflectorSurface surface(lattice);
   surface.setHeights(heights);
+  // A design the lamp is not under (an uplight's target cut to a 0–90° grid lay flat at z = 0).
+  if (auto warning = lampAboveReflectorWarning(meshView(surface.mesh()), lampFromProblem(problem), "the design")) {
+    std::cerr << "warning: " << *warning << "\n";
+    runWarnings.push_back(*warning);
+  }
   staged.write([&] {
     for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
     writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
@@ -354,6 +368,7 @@ void runDesign(const DesignOptions& options) {
   report["rays_traced_all"] = pathsTracedInProcess() - pathsAtStart;
   report["wall_seconds"] = snapshot.seconds + (fastStage ? fastStage->record.wallSeconds : 0.0);
   report["passes"] = snapshot.pass;
+  report["warnings"] = runWarnings;  // the target's (file or shape) and the design's
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
   report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},

@@ -1,6 +1,7 @@
 #include "problem/problem.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -56,6 +57,29 @@ constexpr double kMaxFluxLm = 1e9;
 constexpr double kMaxPhongExponent = 1e6;
 constexpr int kMaxTargetCells = 360 * 181;
 
+// Two keys alike enough that one is likely the other misspelt: the same word before the first
+// '_' (`width` / `width_mm`, `case_height_cm` / `case_height_mm`), or at most two edits apart
+// ignoring case (`foucs_mm` / `focus_mm`).
+bool similarKey(const std::string& a, const std::string& b) {
+  auto lower = [](std::string text) {
+    for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return text;
+  };
+  const std::string x = lower(a), y = lower(b);
+  const std::string stemX = x.substr(0, x.find('_')), stemY = y.substr(0, y.find('_'));
+  if (stemX.size() >= 3 && stemX == stemY) return true;
+  // Levenshtein distance, two rows.
+  std::vector<std::size_t> previous(y.size() + 1), current(y.size() + 1);
+  for (std::size_t j = 0; j <= y.size(); ++j) previous[j] = j;
+  for (std::size_t i = 1; i <= x.size(); ++i) {
+    current[0] = i;
+    for (std::size_t j = 1; j <= y.size(); ++j)
+      current[j] = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (x[i - 1] == y[j - 1] ? 0u : 1u)});
+    std::swap(previous, current);
+  }
+  return previous[y.size()] <= 2 && std::min(x.size(), y.size()) > 2;
+}
+
 // Reads one JSON object: every read marks its key as known; finish() refuses the rest.
 class ObjectReader {
  public:
@@ -69,8 +93,20 @@ class ObjectReader {
     known_.push_back(key);
     return object_.contains(key);
   }
+  // A required key that is absent, naming a given key not read so far that looks like it (a
+  // misspelling: `width` for `width_mm` was reported as width_mm missing, not as the key typed).
+  InputError missing(const std::string& key, const std::string& why) const {
+    std::string what = "missing" + (why.empty() ? std::string() : " (" + why + ")");
+    for (const auto& item : object_.items()) {
+      const std::string& given = item.key();
+      if (std::find(known_.begin(), known_.end(), given) != known_.end() || !similarKey(given, key)) continue;
+      what += "; '" + keyPath(given) + "' is given: did you mean '" + key + "'?";
+      break;
+    }
+    return error(key, what);
+  }
   const Json& required(const std::string& key, const std::string& why = "") {
-    if (!has(key)) throw error(key, "missing" + (why.empty() ? std::string() : " (" + why + ")"));
+    if (!has(key)) throw missing(key, why);
     return object_.at(key);
   }
 
@@ -82,7 +118,7 @@ class ObjectReader {
     return value.get<bool>();
   }
   double number(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
-    if (!fallback && !has(key)) throw error(key, "missing" + (why.empty() ? std::string() : " (" + why + ")"));
+    if (!fallback && !has(key)) throw missing(key, why);
     if (!has(key)) return *fallback;
     const Json& value = object_.at(key);
     if (!value.is_number()) throw error(key, "must be a number, got " + typeName(value));
@@ -150,7 +186,7 @@ class ObjectReader {
     return static_cast<int>(integer(key, static_cast<std::uint64_t>(fallback), static_cast<std::uint64_t>(low), static_cast<std::uint64_t>(high)));
   }
   std::string string(const std::string& key, std::optional<std::string> fallback, const std::string& why = "") {
-    if (!fallback && !has(key)) throw error(key, "missing" + (why.empty() ? std::string() : " (" + why + ")"));
+    if (!fallback && !has(key)) throw missing(key, why);
     if (!has(key)) return *fallback;
     const Json& value = object_.at(key);
     if (!value.is_string()) throw error(key, "must be a string, got " + typeName(value));

@@ -166,6 +166,31 @@ double fastReflectance(const Material& material) {
   return material.model == MaterialModel::Mirror ? material.reflectance : material.specular;
 }
 
+std::vector<std::string> targetFileWarnings(const Problem& problem, const CGammaMatrix& file, const CGammaMatrix& onGrid) {
+  std::vector<std::string> warnings;
+  if (file.unit != IntensityUnit::Candela || onGrid.unit != IntensityUnit::Candela) return warnings;
+  const std::string source = problem.target.file.string();
+  char text[512];
+  const double fileFlux = luminousFlux(file), gridFlux = luminousFlux(onGrid);
+  if (fileFlux > 0.0 && gridFlux < (1.0 - kTargetFluxOutsideShare) * fileFlux) {
+    std::snprintf(text, sizeof text,
+                  "%s: %.3g %% of the target's flux (%.4g of %.4g lm) lies outside target_grid (gamma %g..%g deg): the "
+                  "design neither sees nor is judged by it; widen target_grid.gamma_max_deg (up to 180) to keep it",
+                  source.c_str(), 100.0 * (1.0 - gridFlux / fileFlux), fileFlux - gridFlux, fileFlux,
+                  cellBounds(onGrid, 0, 0).gammaLoDeg, cellBounds(onGrid, 0, onGrid.gammaCount() - 1).gammaHiDeg);
+    warnings.emplace_back(text);
+  }
+  const double lampFlux = lampFromProblem(problem).fluxLm;
+  if (lampFlux > 0.0 && gridFlux > (1.0 + kTargetFluxOverLamp) * lampFlux) {
+    std::snprintf(text, sizeof text,
+                  "%s: the target sends %.4g lm on target_grid, %.0f %% more than the lamp's %.4g lm (lamp.flux_lm): a "
+                  "reflector only redirects and absorbs light, so no design reaches it; scale the target or the lamp",
+                  source.c_str(), gridFlux, 100.0 * (gridFlux / lampFlux - 1.0), lampFlux);
+    warnings.emplace_back(text);
+  }
+  return warnings;
+}
+
 CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid, int threads,
                                 SimulationMethod method, std::vector<std::string>* warnings) {
   if (problem.target.fromFile) {
@@ -174,6 +199,10 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
     if (std::all_of(target.values.begin(), target.values.end(), [](double value) { return value == 0.0; })) {
       throw errorInFile(problem.target.file.string(), "the target distribution is zero everywhere on the target grid: "
                                                       "nothing to design towards");
+    }
+    if (warnings) {
+      const std::vector<std::string> found = targetFileWarnings(problem, file.matrix, target);
+      warnings->insert(warnings->end(), found.begin(), found.end());
     }
     return target;
   }

@@ -90,6 +90,13 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
                                 SimulationMethod method = SimulationMethod::Trace,
                                 std::vector<std::string>* warnings = nullptr);
 
+// What a target file resampled onto target_grid (onGrid, from the file's own matrix) says about
+// the problem, each naming the file: more than kTargetFluxOutsideShare of its flux outside the
+// grid's γ range (an uplight's target on a 0–90° grid: cut away unseen), and a target sending
+// more than (1 + kTargetFluxOverLamp) × the lamp's flux (no reflector reaches it). Candela only.
+constexpr double kTargetFluxOutsideShare = 0.05, kTargetFluxOverLamp = 0.02;
+std::vector<std::string> targetFileWarnings(const Problem& problem, const CGammaMatrix& file, const CGammaMatrix& onGrid);
+
 // The wrap error as a far-field difference (the paper's Table 3, measured with its fast method):
 // Error_2 of the wrapped surface's far field against the unwrapped surface's on grid, and its
 // relative form. Both height vectors are over the same lattice (pointCount() values, mm).

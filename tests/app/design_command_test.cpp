@@ -590,3 +590,30 @@ TEST_CASE("design says when a heights CSV start or target lies on other bounds t
   CHECK(count == 2);  // the start and the target
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("design warns, on the terminal and in report.json, of a target cut by its grid and of a design the lamp is not under") {
+  // An uplight's target file on a 0–90° grid, and a start (so, with one evaluation, a design)
+  // lying flat at z = 0 under a lamp at z = 10: the run reported success without a word.
+  auto dir = freshTempDir("design");
+  auto problem = dir / "uplight.json";
+  std::ofstream(problem) << R"({"name": "uplight", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
+    "case_height_mm": 60, "grid": {"nx": 2, "ny": 4}, "symmetry": "bilateral",
+    "lamp": {"position_mm": [0, 0, 10], "flux_lm": 5000}, "material": {"type": "mirror", "reflectance": 0.9},
+    "start": {"shape": "plane", "height_mm": 0},
+    "target": {"file": ")" + sharedData("photometry/ies/photon-v2_7.ies").string() + R"("},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
+    "simulation": {"method": "fast"}, "optimizer": {"algorithm": "paper"}})";
+  CommandResult result = runReflector("design " + quoted(problem) + " --quiet --max-evaluations 1 --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("outside target_grid") != std::string::npos);
+  CHECK(result.output.find("not under the design") != std::string::npos);
+  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  REQUIRE(report["warnings"].size() == 2);
+  CHECK(report["warnings"][0].get<std::string>().find("outside target_grid") != std::string::npos);
+  CHECK(report["warnings"][1].get<std::string>().find("not under the design") != std::string::npos);
+  // An ordinary run has none.
+  auto plain = writeProblem(dir, R"({"max_evaluations": 50})");
+  REQUIRE(runReflector("design " + quoted(plain) + " --quiet --out " + quoted(dir / "plain")).exitCode == 0);
+  CHECK(nlohmann::json::parse(slurp(dir / "plain" / "report.json"))["warnings"].empty());
+}

@@ -465,3 +465,26 @@ TEST_CASE("shape parameters land in their fields in [x, y, z] order; every semi-
   CHECK(parse(problemText("")).lamp.positionMm == Vec3(0, 0, 10));
   CHECK(parse(problemText(R"("lamp": {"position_mm": [30, -20, 10]})", true, false)).lamp.positionMm == Vec3(30, -20, 10));
 }
+
+TEST_CASE("a required key that is absent names a given key that looks like it misspelt") {
+  // `width` for `width_mm` was reported as width_mm missing, never naming the key typed.
+  auto messageOf = [](const std::string& text) {
+    try {
+      parseProblem(text, "p.json", ".");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string lampAndTarget = R"("case_height_mm": 60, "lamp": {"position_mm": [0, 0, 10]},
+    "target": {"shape": {"shape": "plane", "height_mm": 40}})";
+  const std::string width = messageOf(R"({"border": {"type": "rectangle", "width": 200, "depth_mm": 100}, )" + lampAndTarget + "}");
+  CHECK(width.find("key 'border.width_mm': missing") != std::string::npos);
+  CHECK(width.find("'border.width' is given: did you mean 'width_mm'?") != std::string::npos);
+  const std::string focus = messageOf(problemText(R"("start": {"shape": "paraboloid", "foucs_mm": [0, 0, 10], "focal_length_mm": 40})"));
+  CHECK(focus.find("'start.foucs_mm' is given: did you mean 'focus_mm'?") != std::string::npos);
+  // Nothing alike given: the plain message.
+  const std::string plain = messageOf(R"({"border": {"type": "rectangle", "depth_mm": 100}, )" + lampAndTarget + "}");
+  CHECK(plain.find("key 'border.width_mm': missing") != std::string::npos);
+  CHECK(plain.find("did you mean") == std::string::npos);
+}

@@ -316,3 +316,34 @@ TEST_CASE("a measured lamp without flux_lm emits its own flux, its candela as me
   CHECK(lampFromProblem(problemFrom(R"("lamp": {"position_mm": [0, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 40}})", dir)).fluxLm == 1000.0);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a target file with light outside target_grid, or more light than the lamp's, is warned about by name") {
+  // photon-v2_7.ies, an ERCO uplight: 3 190 of its 3 196 lm above the horizon, which the
+  // problem's 0–90° grid cut away unseen (a design then reported relative 0.008 lying flat
+  // under the lamp).
+  auto dir = test::freshTempDir("optical-set");
+  const std::string uplight = test::sharedData("photometry/ies/photon-v2_7.ies").string();
+  auto warningsOn = [&](double lampLm, const std::string& file, const CGammaMatrix& grid) {
+    const Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": )" + std::to_string(lampLm) +
+                                            R"(}, "target": {"file": ")" + file + R"("})",
+                                        dir);
+    std::vector<std::string> warnings;
+    targetDistribution(problem, grid, 0, SimulationMethod::Fast, &warnings);
+    return warnings;
+  };
+  const CGammaMatrix lower = makeGridMatrix(12, 10, 0.0, 90.0), sphere = makeGridMatrix(12, 19);
+  std::vector<std::string> cut = warningsOn(5000, uplight, lower);
+  REQUIRE(cut.size() == 1);
+  CHECK(cut[0].find(uplight) == 0);
+  CHECK(cut[0].find("of the target's flux") != std::string::npos);
+  CHECK(cut[0].find("outside target_grid") != std::string::npos);
+  CHECK(cut[0].find("gamma_max_deg") != std::string::npos);
+  CHECK(warningsOn(5000, uplight, sphere).empty());  // all of it on the grid, under the lamp's 5 000 lm
+  // The same target from a 1 000 lm lamp: no reflector sends 3 196 lm.
+  std::vector<std::string> dim = warningsOn(1000, uplight, sphere);
+  REQUIRE(dim.size() == 1);
+  CHECK(dim[0].find("more than the lamp's 1000 lm") != std::string::npos);
+  // A downlight's target (photon-v2_1.ies, 1 099 lm, all below the horizon) on the 0–90° grid: nothing to say.
+  CHECK(warningsOn(2000, test::sharedData("photometry/ies/photon-v2_1.ies").string(), lower).empty());
+  std::filesystem::remove_all(dir);
+}
