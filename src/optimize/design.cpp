@@ -68,6 +68,10 @@ constexpr double kConicSigma0 = 10.0;               // the conic start's σ0 (Co
 constexpr double kConicRefineSigma0 = 3.0;          // … at its first refining stage on the finest lattice (then halved)
 constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of each refining stage
 
+// How a continuation run ends at its finest lattice when neither a hop, a scan nor another
+// round of its schedule is left to gain.
+constexpr const char* kConvergedReason = "converged at the finest lattice (its last schedule gained nothing)";
+
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
 }
@@ -416,7 +420,10 @@ void Designer::runConicStart() {
     if (!stopRequested_) {
       finished_ = true;
       // (Its best so far may be an earlier run's, restored, that this one did not beat.)
-      finishReason_ = cutBestBetter() ? "time budget spent (in the conic start: its best so far is the design)" : "time budget spent";
+      // (A start left unchanged said only "time budget spent": under a slope limit no biconic
+      // may beat the plane.)
+      finishReason_ = cutBestBetter() ? "time budget spent (in the conic start: its best so far is the design)"
+                                      : "time budget spent (in the conic start: nothing it tried beats the start)";
     }
     return;
   }
@@ -883,7 +890,9 @@ void Designer::runPass() {
           changed = true;
         } else {
           finished_ = true;
-          finishReason_ = "no vertex left to add at the finest lattice";
+          // (Continuation exposes every vertex: "no vertex left to add", the paper's words, said
+          // nothing of why it ended.)
+          finishReason_ = continuation ? kConvergedReason : "no vertex left to add at the finest lattice";
         }
       }
       if (changed) {
@@ -1250,7 +1259,7 @@ void Designer::runScan() {
       roundStartBar_ = current_.rawBar;
     } else if (!cut) {
       finished_ = true;
-      finishReason_ = "no vertex left to add at the finest lattice";
+      finishReason_ = kConvergedReason;
     }
   }
   checkTermination(false);

@@ -624,7 +624,7 @@ TEST_CASE("continuation at the finest lattice restarts its schedule while a roun
     roundStart = entry.errorUsed;
   }
   CHECK(restarts >= 1);
-  if (snapshot.finishReason == "no vertex left to add at the finest lattice") {
+  if (snapshot.finishReason == "converged at the finest lattice (its last schedule gained nothing)") {
     CHECK(snapshot.history.back().errorUsed >= (1.0 - 1e-3) * roundStart);  // the last round gained nothing
   } else {
     CHECK(snapshot.finishReason == "evaluation budget spent");
@@ -654,7 +654,7 @@ TEST_CASE("with hops off, a scan that finds nothing restarts the schedule while 
   }
   CHECK(fruitless >= 1);
   CHECK(restartedThere >= 1);
-  if (snapshot.finishReason == "no vertex left to add at the finest lattice") {
+  if (snapshot.finishReason == "converged at the finest lattice (its last schedule gained nothing)") {
     CHECK(snapshot.history.back().errorUsed >= (1.0 - 1e-3) * roundStart);  // the last round gained nothing
   } else {
     CHECK(snapshot.finishReason == "evaluation budget spent");
@@ -782,7 +782,7 @@ TEST_CASE("continuation scans the best design one and two heights at a time befo
   const DesignSnapshot s = stuck.snapshot(), f = found.snapshot();
   MESSAGE("scans off: " << s.finishReason << " at " << stuck.bestErrorUsed() << " cd·sr^½; on: " << f.finishReason
                         << " at " << found.bestErrorUsed() << ", " << f.evaluations << " evaluations");
-  CHECK(s.finishReason == "no vertex left to add at the finest lattice");
+  CHECK(s.finishReason == "converged at the finest lattice (its last schedule gained nothing)");
   CHECK(stuck.bestErrorUsed() > 100.0);
   CHECK(f.finishReason == "tolerance reached");
   CHECK(found.bestErrorUsed() <= 1.0);
@@ -1195,7 +1195,7 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
     check.setLattice(cut.lattice());
     CHECK(check.evaluateHeights(cut.heights(), 0, 1).rawErrorUsed == doctest::Approx(cut.bestErrorUsed()));
   } else {
-    CHECK(cutSnapshot.finishReason == "time budget spent");
+    CHECK(cutSnapshot.finishReason == "time budget spent (in the conic start: nothing it tried beats the start)");
   }
   nlohmann::json checkpoint = nlohmann::json::parse(cut.checkpoint().dump());
   CHECK(checkpoint.at("conic_pending") == true);
