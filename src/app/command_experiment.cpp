@@ -524,13 +524,18 @@ void runOptimizers(const ExperimentOptions& options) {
       if (stopSignalReceived()) break;
       DesignSettings settings = designSettingsFromProblem(problem);
       settings.method = SimulationMethod::Trace;
-      settings.optimizer.algorithm = algorithm;  // (single-stage, all of them: the same ray budget, traced)
+      settings.optimizer.algorithm = algorithm;
+      // Single-stage, all of them: the same ray budget, traced. (The coarse problems name a
+      // two-stage run: each got an unbudgeted fast stage first, continuation's 0.020 on A was its
+      // kept fast design, and the table counted only the traced stage's evaluations.)
+      settings.optimizer.twoStage = false;
+      settings.optimizer.traceCorrections = 0;
       settings.optimizer.maxRays = raysBudget;
       setTimeBudget(settings.optimizer, seconds);
       const std::string name = optimizerAlgorithmName(algorithm);
       RunResult r = runOne(problem, settings, options, "optimizers " + problem.name + " " + name);
       ++done;
-      const DesignSnapshot& s = r.run.snapshot;
+      const DesignSnapshot s = countingFastStage(r.run);  // (single-stage: the traced run's own)
       const DesignMeasurement& m = r.run.measurement;
       table.csvRows.push_back({problem.name, name, csvNumber(m.initial.errorUsed), csvNumber(m.initial.bar),
                                csvNumber(m.final.errorUsed), csvNumber(m.final.bar),

@@ -840,6 +840,13 @@ void Designer::runPass() {
     stepMm_ = std::min(2.0 * stepMm_, kMaxExpansion * spec.stepMm);
     event = "step doubled";
   }
+  // A pass the evaluation or ray budget ended is kept (the clock's are dropped): say so, as its
+  // search did not run its course (`--max-evaluations 10` logged its pass as "no improvement"
+  // after 10 of 225 evaluations).
+  if (cut && (evaluator_->evaluations() >= spec.maxEvaluations ||
+              (spec.maxRays > 0 && evaluator_->raysTraced() >= spec.maxRays))) {
+    event += " (cut by the budget)";
+  }
   checkTermination(false);
 
   const bool continuation = spec.algorithm == OptimizerAlgorithm::Continuation;

@@ -231,6 +231,31 @@ TEST_CASE("experiment optimizers runs every algorithm on A, B, C at one ray budg
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("experiment optimizers on the coarse problems is single-stage: every run traced at one ray budget") {
+  // The coarse problems name a two-stage run: each run got an unbudgeted fast stage first (its
+  // evaluations on the terminal, not in the table; continuation's design its fast stage's).
+  auto dir = freshTempDir("experiment");
+  CommandResult result = runReflector("experiment optimizers --out " + quoted(dir) +
+                                      " --max-seconds 60 --max-rays 30000 --ray-scale 0.01 --problems " +
+                                      quoted(sourceDir() / "assets" / "problems" / "coarse"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("fast stage") == std::string::npos);
+  Csv csv = readCsv(dir / "optimizers.csv");
+  REQUIRE(csv.rows.size() == 27);
+  for (std::size_t row = 0; row < 27; ++row) {
+    CAPTURE(row);
+    const std::string label = "optimizers " + csv.rows[row][0] + " " + csv.rows[row][1] + ": ";
+    const std::size_t at = result.output.find(label);
+    REQUIRE(at != std::string::npos);
+    const std::string line = result.output.substr(at, result.output.find('\n', at) - at);
+    // The terminal's evaluations are the table's, and no more than the ray budget allows.
+    CHECK(line.find(" " + csv.rows[row][csv.column("evaluations")] + " evals") != std::string::npos);
+    CHECK(std::stoull(csv.rows[row][csv.column("rays")]) <= 30000u + 10000u);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("experiment rejects a bad table name or option with exit 2") {
   auto dir = freshTempDir("experiment");
   CommandResult bad = runReflector("experiment table9 --out " + quoted(dir));

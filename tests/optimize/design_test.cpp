@@ -1576,3 +1576,21 @@ TEST_CASE("traced, Status measures the base again under the pass's seed: a move 
   }
   CHECK(ranked);
 }
+
+TEST_CASE("a pass the evaluation budget ends is kept and its history entry says the budget cut it") {
+  // (It read "no improvement" after 10 of its 225 evaluations.)
+  Problem problem = test::smallProblem(R"({"max_evaluations": 10, "tolerance_relative": 0})");
+  Designer designer(problem, test::farFieldOfParameters(problem, kKnown), designSettingsFromProblem(problem));
+  designer.run();
+  const DesignSnapshot snapshot = designer.snapshot();
+  CHECK(snapshot.finishReason == "evaluation budget spent");
+  REQUIRE(snapshot.history.size() == 2);
+  CHECK(snapshot.history.back().event.find(" (cut by the budget)") != std::string::npos);
+  // A pass that runs its course says nothing of the kind.
+  Problem roomy = test::smallProblem(R"({"max_evaluations": 5000, "tolerance_relative": 0, "family_budget": 81})");
+  Designer whole(roomy, test::farFieldOfParameters(roomy, kKnown), designSettingsFromProblem(roomy));
+  REQUIRE(whole.step());  // the initial evaluation
+  REQUIRE(whole.step());  // pass 1
+  REQUIRE(whole.snapshot().history.size() == 2);
+  CHECK(whole.snapshot().history.back().event.find("cut by") == std::string::npos);
+}

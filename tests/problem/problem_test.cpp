@@ -201,6 +201,9 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"simulation\": {\"seed\": 1e20}"), "key 'simulation.seed'", "], got 1e+20"},
       {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 10000 mm, got 1e+09"},
       {problemText("\"optimizer\": {\"epsilon_mm\": 0}"), "key 'optimizer.epsilon_mm'", "> 0"},
+      // 1 or more ended the run at its start ("tolerance reached" after one evaluation).
+      {problemText("\"optimizer\": {\"tolerance_relative\": 1}"), "key 'optimizer.tolerance_relative'", "must be below 1"},
+      {problemText("\"optimizer\": {\"tolerance_relative\": 2}"), "key 'optimizer.tolerance_relative'", "in [0, 1]"},
       // Every length within a kilometre (a plane at 1e300 mm was accepted and clamped).
       {problemText("\"start\": {\"shape\": \"plane\", \"height_mm\": 1e300}"), "key 'start.height_mm'",
        "must lie within 10000 mm of 0, got 1e+300"},
