@@ -341,7 +341,7 @@ void runDesign(const DesignOptions& options) {
   output.lampCount = 1;
   output.manufacturer = "reflector";
   output.luminaireName = problem.name;
-  output.metadata = luminaireMetadata(problem);
+  output.metadata = luminaireMetadata(problem, !traced);
   output.matrix = final.farField;
   for (const char* name : {"result.cgamma", "result.ies", "result.ldt"}) {
     output.format = formatForExtension(dir / name);
@@ -368,6 +368,14 @@ void runDesign(const DesignOptions& options) {
   report["rays_traced_all"] = pathsTracedInProcess() - pathsAtStart;
   report["wall_seconds"] = snapshot.seconds + (fastStage ? fastStage->record.wallSeconds : 0.0);
   report["passes"] = snapshot.pass;
+  // Where the design sits: the problem as given (its lamp, border, case and material; paths in
+  // it relative to problem_file), so a shop and a lab can place the lamp from the outputs alone.
+  report["problem_file"] = std::filesystem::absolute(problem.source).lexically_normal().string();
+  try {
+    report["problem_input"] = nlohmann::json::parse(readFile(problem.source));
+  } catch (const std::exception&) {
+    report["problem_input"] = nullptr;  // (an embedded problem, or one rewritten since it was read)
+  }
   report["warnings"] = runWarnings;  // the target's (file or shape) and the design's
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
@@ -439,6 +447,12 @@ void runDesign(const DesignOptions& options) {
                                             : "kept       the fast stage's design: the traced stage did not move from it\n");
     }
     std::cout << "wrote      " << dir.string() << "/{reflector.obj,.ply,.stl, heights.csv, result.cgamma,.ies,.ldt, report.json, progress.csv}\n";
+    if (!traced) {
+      // (The fast model's candela: a built part differs by what its hypotheses leave out.)
+      std::cout << "note       result.* hold the fast method's far field (one specular bounce, no shadows); the traced one:\n"
+                   "           reflector simulate " << options.problem << " --reflector " << (dir / "reflector.obj").string()
+                << " --method trace --out traced.ies\n";
+    }
   }
 }
 

@@ -83,7 +83,9 @@ void addMeshCommand(CLI::App& app) {
     if (options->shape == "start" && problem.maxSlopeDeg > 0.0) {
       // The start a design begins from has no face steeper than max_slope_deg (a manufacturing
       // constraint on every surface it simulates and writes): so has the one written here.
-      const std::vector<double> limited = limitSlopes(ReflectorSurface(lattice), sample.heights, problem.maxSlopeDeg);
+      const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+      const std::vector<double> limited =
+          limitSlopes(ReflectorSurface(lattice), sample.heights, problem.maxSlopeDeg, map.equalHeightGroups());
       double lowered = 0.0;
       for (std::size_t i = 0; i < limited.size(); ++i) lowered = std::max(lowered, sample.heights[i] - limited[i]);
       if (lowered > 0.0) {

@@ -200,7 +200,7 @@ void runSimulate(const SimulateOptions& options) {
   output.lampCount = 1;
   output.manufacturer = "reflector";
   output.luminaireName = problem.name;
-  output.metadata = luminaireMetadata(problem);
+  output.metadata = luminaireMetadata(problem, fast);
 
   std::optional<TraceResult> traced;
   if (fast) {

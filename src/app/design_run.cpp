@@ -76,6 +76,8 @@ EvaluatorOptions evaluatorOptionsFor(const Problem& problem, SimulationMethod me
   options.fast = fastOptionsFromProblem(problem);
   if (threads > 0) options.fast.threads = threads;  // (one evaluation at a time here, outside a designer's arena)
   options.maxSlopeDeg = problem.maxSlopeDeg;
+  options.symmetry = problem.symmetry;
+  options.symmetryAxis = Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
   return options;
 }
 
@@ -101,7 +103,7 @@ ReflectorSurface measuredStartSurface(const Problem& problem, std::vector<std::s
     for (std::size_t i = 0; i < heights.size(); ++i) moved = std::max(moved, std::abs(heights[i] - start.heights()[i]));
     if (moved > kSymmetrizedNoteMm) warnings->push_back(symmetrizedShapeWarning(map, moved));
   }
-  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg);
+  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg, map.equalHeightGroups());
   start.setHeights(heights);
   return start;
 }
@@ -149,7 +151,10 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   measure.setLattice(start.lattice());
   Evaluation initial = measure.evaluateHeights(start.heights(), spec.raysMax, finalSeed);
   // Under max_slope_deg the design is the surface measured: its heights with the limit applied.
-  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg);
+  if (problem.maxSlopeDeg > 0.0) {
+    const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+    heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg, map.equalHeightGroups());
+  }
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved};
 }
 

@@ -130,4 +130,26 @@ std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<dou
   return heights;
 }
 
+std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
+                                const std::vector<std::vector<std::size_t>>& equalHeightGroups) {
+  heights = limitSlopes(surface, std::move(heights), maxSlopeDeg);
+  if (equalHeightGroups.empty()) return heights;
+  for (int round = 0; round < 1000; ++round) {
+    bool moved = false;
+    for (const auto& group : equalHeightGroups) {
+      double lowest = heights[group.front()];
+      for (std::size_t i : group) lowest = std::min(lowest, heights[i]);
+      for (std::size_t i : group) {
+        if (heights[i] > lowest) {
+          heights[i] = lowest;
+          moved = true;
+        }
+      }
+    }
+    if (!moved) break;
+    heights = limitSlopes(surface, std::move(heights), maxSlopeDeg);
+  }
+  return heights;
+}
+
 }  // namespace reflector

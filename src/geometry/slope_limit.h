@@ -23,4 +23,12 @@ double steepestFaceDeg(const ReflectorSurface& surface, const std::vector<double
 // must lie in (0, 90). Throws std::invalid_argument otherwise or on a size mismatch.
 std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg);
 
+// The same keeping a symmetry: each group of lattice points that must share one height
+// (ParameterMap::equalHeightGroups) is lowered to its lowest member after each repair, and the
+// two alternate until neither moves a height (both only lower, so they meet). The face-by-face
+// repair alone is not symmetric (each cell has one diagonal): a rotational design limited to
+// 60° had points at one radius 3.3 mm apart, a bilateral one mirror images 0.3 mm apart.
+std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
+                                const std::vector<std::vector<std::size_t>>& equalHeightGroups);
+
 }  // namespace reflector

@@ -128,6 +128,29 @@ std::optional<std::string> ParameterMap::unmatchedWarning() const {
               : std::to_string(aloneUnmatched_) + " keep heights of their own, the rest share theirs with the images they have");
 }
 
+std::vector<std::vector<std::size_t>> ParameterMap::equalHeightGroups() const {
+  std::vector<std::vector<std::size_t>> groups;
+  if (kind_ != SymmetryKind::Rotational) {
+    for (const auto& group : members_)
+      if (group.size() >= 2) groups.push_back(group);
+    return groups;
+  }
+  std::vector<std::pair<double, std::size_t>> byRadius;
+  for (std::size_t i : lattice_->freeIndices()) byRadius.emplace_back(radiusOf(i), i);
+  std::sort(byRadius.begin(), byRadius.end());
+  for (std::size_t k = 0; k < byRadius.size();) {
+    std::size_t end = k + 1;
+    while (end < byRadius.size() && byRadius[end].first - byRadius[k].first <= 1e-6) ++end;
+    if (end - k >= 2) {
+      std::vector<std::size_t> group;
+      for (std::size_t m = k; m < end; ++m) group.push_back(byRadius[m].second);
+      groups.push_back(std::move(group));
+    }
+    k = end;
+  }
+  return groups;
+}
+
 double ParameterMap::radiusOf(std::size_t index) const { return glm::length(lattice_->point(index) - axis_); }
 
 std::vector<double> ParameterMap::heightsFromParameters(const std::vector<double>& parameters) const {

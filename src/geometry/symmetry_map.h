@@ -53,6 +53,10 @@ class ParameterMap {
   // Class maps (none, bilateral, biaxial): the free lattice points each parameter sets, and
   // the parameter of a free point (−1 for fixed points or rotational maps).
   const std::vector<std::vector<std::size_t>>& members() const { return members_; }
+  // The free lattice points the symmetry asks to share one height, each group of two or more:
+  // a class map's classes, or a rotational map's points at one radius (to 1e-6 mm). What a
+  // lowering that breaks the symmetry (the slope limit, face by face) must level again.
+  std::vector<std::vector<std::size_t>> equalHeightGroups() const;
   long parameterOfPoint(std::size_t index) const { return parameterOfPoint_[index]; }
   // Rotational maps: the knots' radii (mm) and each free point's radius.
   const std::vector<double>& knotRadii() const { return knotRadii_; }

@@ -89,6 +89,8 @@ EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSett
   // where the batches of evaluations already run on every core.
   if (settings.threads == 1) options.fast.threads = 1;
   options.maxSlopeDeg = problem.maxSlopeDeg;
+  options.symmetry = problem.symmetry;
+  options.symmetryAxis = Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
   // simulation.fast_rotational_average: the search's fast evaluations follow one triangle per
   // orbit and compare C averages (FastOptions::rotationalSymmetry); the design is measured
   // afterwards in full. The problem file checked the luminaire's shape, this its lamp.

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "geometry/slope_limit.h"
+#include "geometry/symmetry_map.h"
 #include "simulation/optical_set.h"
 
 namespace reflector {
@@ -77,6 +78,9 @@ void Evaluator::setLattice(const Lattice& lattice) {
   scene_.reset();
   fast_.reset();
   surface_ = std::make_unique<ReflectorSurface>(lattice);
+  slopeGroups_.clear();
+  if (options_.maxSlopeDeg > 0.0 && options_.symmetry != SymmetryKind::None)
+    slopeGroups_ = ParameterMap(lattice, options_.symmetry, options_.symmetryAxis).equalHeightGroups();
   TriangleMeshView mesh = meshView(surface_->mesh());
   if (options_.method == SimulationMethod::Fast) {
     fast_ = std::make_unique<FastSimulator>(mesh, lamp_, fastReflectance(material_), grid_, options_.fast);
@@ -101,7 +105,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
   // Simulate the surface clamped into the case; the penalty keeps the search there.
   std::vector<double> clamped = heights;
   for (double& h : clamped) h = std::clamp(h, 0.0, caseHeightMm_);
-  if (options_.maxSlopeDeg > 0.0) clamped = limitSlopes(*surface_, std::move(clamped), options_.maxSlopeDeg);
+  if (options_.maxSlopeDeg > 0.0) clamped = limitSlopes(*surface_, std::move(clamped), options_.maxSlopeDeg, slopeGroups_);
   surface_->setHeights(clamped);
   std::vector<float> positions = surface_->vertexPositions();
 

@@ -66,6 +66,10 @@ struct EvaluatorOptions {
   // > 0: the surface simulated has no face steeper than this (degrees; problem.max_slope_deg):
   // the heights clamped into the case are lowered by limitSlopes (geometry/slope_limit.h).
   double maxSlopeDeg = 0;
+  // … keeping the problem's symmetry (the lattice points it asks to share a height levelled at
+  // their lowest; the axis: the lamp's x, y, for rotational symmetry).
+  SymmetryKind symmetry = SymmetryKind::None;
+  Vec2 symmetryAxis{0.0};
 };
 
 class Evaluator {
@@ -135,6 +139,7 @@ class Evaluator {
   double caseHeightMm_;
   EvaluatorOptions options_;
   std::unique_ptr<ReflectorSurface> surface_;
+  std::vector<std::vector<std::size_t>> slopeGroups_;  // ParameterMap::equalHeightGroups under maxSlopeDeg
   std::unique_ptr<Scene> scene_;
   std::unique_ptr<LampSampler> sampler_;
   std::unique_ptr<LightTracer> tracer_;

@@ -160,6 +160,14 @@ std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem
   return metadata;
 }
 
+std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem& problem, bool fastMethod) {
+  std::vector<std::pair<std::string, std::string>> metadata = luminaireMetadata(problem);
+  if (fastMethod)
+    for (auto& [name, value] : metadata)
+      if (name == eulumdat_key::kMeasurementReport) value = kFastMethodReport;
+  return metadata;
+}
+
 TriangleMeshView meshView(const TriangleMesh& mesh) { return {mesh.vertexPositions(), mesh.triangleIndices()}; }
 
 double fastReflectance(const Material& material) {

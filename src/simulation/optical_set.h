@@ -46,6 +46,11 @@ std::optional<std::string> lampAboveReflectorWarning(const TriangleMeshView& mes
 // (luminous heights 0); EULUMDAT's date/user today (UTC) and who computed it. (Written as zeros
 // before: a point-size luminaire to DIALux or Relux, no luminance, no UGR.)
 std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem& problem);
+// The same for a far field the fast method computed: its measurement report / [TEST] says so
+// (a lab comparing a built fast design with result.ies met the fast model's simplifications as
+// a 36 % miss of its peak, with nothing in the file to say the candela were not traced).
+std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem& problem, bool fastMethod);
+inline constexpr const char* kFastMethodReport = "computed by reflector's fast method (one bounce, no shadows), not traced";
 
 // The problem's fast-method options: FastOptions' defaults but for bounces
 // (simulation.fast_bounces).

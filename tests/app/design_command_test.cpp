@@ -51,6 +51,13 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   CHECK(report["evaluations"].get<int>() >= 1500);
   CHECK(report["final_error"]["bar"].get<double>() == 0.0);  // the fast method
   CHECK(report["levels"].size() >= 1);
+  // The problem as given, so the outputs place the lamp (they named only the problem's name).
+  CHECK(report["problem_file"].get<std::string>() == std::filesystem::absolute(problem).lexically_normal().string());
+  CHECK(report["problem_input"]["lamp"]["position_mm"][2].get<double>() == 10.0);
+  CHECK(report["problem_input"]["case_height_mm"].get<double>() == 60.0);
+  // A fast design's result files and the terminal say the candela are the fast model's.
+  CHECK(slurp(dir / "out" / "result.ies").find("fast method") != std::string::npos);
+  CHECK(result.output.find("result.* hold the fast method's far field") != std::string::npos);
   // progress.csv: a header, the initial evaluation and one line per pass.
   std::string csv = slurp(dir / "out" / "progress.csv");
   CHECK(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')) == report["passes"].get<int>() + 2);

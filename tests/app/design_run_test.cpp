@@ -362,7 +362,10 @@ TEST_CASE("the start as measured is the start shape symmetrized within the case 
 
   problem.maxSlopeDeg = 20.0;
   const ReflectorSurface limited = measuredStartSurface(problem);
-  CHECK(limited.heights() == limitSlopes(shape, symmetric, 20.0));
+  CHECK(limited.heights() == limitSlopes(shape, symmetric, 20.0, map.equalHeightGroups()));
+  // … and still the symmetry's: mirror images at one height (the repair alone, face by face, is not).
+  for (const auto& group : map.equalHeightGroups())
+    for (std::size_t i : group) CHECK(limited.heights()[i] == limited.heights()[group.front()]);
   CHECK(steepestFaceDeg(limited, limited.heights()) <= 20.0 + 1e-9);
   // What the design's report calls its initial error is that surface's.
   const CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 2, SimulationMethod::Fast);

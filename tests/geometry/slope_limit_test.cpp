@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/rng.h"
+#include "geometry/symmetry_map.h"
 
 using namespace reflector;
 
@@ -63,4 +64,49 @@ TEST_CASE("limitSlopes brings random heights within the limit by lowering only, 
   CHECK_THROWS_AS(limitSlopes(surface, heights, 90.0), std::invalid_argument);
   CHECK_THROWS_AS(limitSlopes(surface, heights, std::nan("")), std::invalid_argument);
   CHECK_THROWS_AS(limitSlopes(surface, std::vector<double>(3, 0.0), 45.0), std::invalid_argument);
+}
+
+TEST_CASE("limitSlopes with equal-height groups keeps a rotational or mirror symmetry the face-by-face repair breaks") {
+  // Each cell has one diagonal, so the repair lowers mirror images and points at one radius
+  // differently (a 60° rotational design: 3.3 mm apart at one radius, a spinning shop's problem).
+  const Lattice lattice(Border::circle(80, 96), 32, 32);
+  const ReflectorSurface surface(lattice);
+  auto spread = [](const std::vector<double>& heights, const std::vector<std::vector<std::size_t>>& groups) {
+    double widest = 0.0;
+    for (const auto& group : groups) {
+      double low = heights[group.front()], high = low;
+      for (std::size_t i : group) {
+        low = std::min(low, heights[i]);
+        high = std::max(high, heights[i]);
+      }
+      widest = std::max(widest, high - low);
+    }
+    return widest;
+  };
+  // A deep rotational bowl with walls up to ~70°.
+  std::vector<double> bowl(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) {
+    const double r = glm::length(lattice.point(i));
+    bowl[i] = std::max(0.0, 60.0 - r * r / 40.0);
+  }
+  const auto rings = ParameterMap(lattice, SymmetryKind::Rotational).equalHeightGroups();
+  REQUIRE(!rings.empty());
+  CHECK(spread(bowl, rings) == 0.0);
+  CHECK(spread(limitSlopes(surface, bowl, 45.0), rings) > 0.1);  // the plain repair
+  const std::vector<double> round = limitSlopes(surface, bowl, 45.0, rings);
+  CHECK(spread(round, rings) == 0.0);
+  CHECK(steepestFaceDeg(surface, round) <= 45.0 + 1e-9);
+  for (std::size_t i = 0; i < bowl.size(); ++i) CHECK(round[i] <= bowl[i]);
+  // Random heights made mirror images about y = 0 (bilateral), limited to 60°.
+  const ParameterMap bilateral(lattice, SymmetryKind::Bilateral);
+  Rng rng(5, 1);
+  std::vector<double> rough(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) rough[i] = 50.0 * rng.uniform();
+  rough = bilateral.symmetrize(rough);
+  const auto mirrors = bilateral.equalHeightGroups();
+  CHECK(spread(rough, mirrors) < 1e-9);
+  CHECK(spread(limitSlopes(surface, rough, 60.0), mirrors) > 0.1);
+  const std::vector<double> mirrored = limitSlopes(surface, rough, 60.0, mirrors);
+  CHECK(spread(mirrored, mirrors) == 0.0);
+  CHECK(steepestFaceDeg(surface, mirrored) <= 60.0 + 1e-9);
 }

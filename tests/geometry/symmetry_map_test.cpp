@@ -174,3 +174,36 @@ TEST_CASE("the symmetrized start's warning names a rotational fit as a fit, a cl
   ParameterMap bilateral(rectangle, SymmetryKind::Bilateral);
   CHECK(symmetrizedShapeWarning(bilateral, 0.5) == "the start shape is not bilateral-symmetric; symmetrized (heights moved by up to 0.5 mm)");
 }
+
+TEST_CASE("equalHeightGroups: a class map's mirror images, a rotational map's rings of one radius") {
+  const Lattice lattice(Border::circle(80, 96), 16, 16);
+  // Rotational about an axis off the centre: every group at one radius from it, every free
+  // point whose radius another shares in one group, none with fewer than two.
+  const Vec2 axis(3.0, -2.0);
+  const auto rings = ParameterMap(lattice, SymmetryKind::Rotational, axis).equalHeightGroups();
+  std::size_t grouped = 0;
+  for (const auto& ring : rings) {
+    REQUIRE(ring.size() >= 2);
+    grouped += ring.size();
+    for (std::size_t i : ring)
+      CHECK(glm::length(lattice.point(i) - axis) == doctest::Approx(glm::length(lattice.point(ring.front()) - axis)).epsilon(1e-9));
+  }
+  std::size_t shared = 0;
+  for (std::size_t i : lattice.freeIndices()) {
+    std::size_t sameRadius = 0;
+    for (std::size_t j : lattice.freeIndices())
+      sameRadius += std::abs(glm::length(lattice.point(i) - axis) - glm::length(lattice.point(j) - axis)) <= 1e-6 ? 1 : 0;
+    shared += sameRadius >= 2 ? 1 : 0;
+  }
+  CHECK(grouped == shared);
+  // Bilateral about y = 0 on the centred lattice: pairs of mirror images (points on y = 0 are
+  // their own image, in no group).
+  const auto pairs = ParameterMap(lattice, SymmetryKind::Bilateral).equalHeightGroups();
+  REQUIRE(!pairs.empty());
+  for (const auto& pair : pairs) {
+    REQUIRE(pair.size() == 2);
+    CHECK(lattice.point(pair[0]).x == doctest::Approx(lattice.point(pair[1]).x));
+    CHECK(lattice.point(pair[0]).y == doctest::Approx(-lattice.point(pair[1]).y));
+  }
+  CHECK(ParameterMap(lattice, SymmetryKind::None).equalHeightGroups().empty());
+}
