@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "app/design_run.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/math.h"
 #include "geometry/heights_csv.h"
 #include "geometry/mesh_io.h"
 #include "photometry/photometric_io.h"
@@ -74,6 +76,32 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
                 "fast method deposits each of their pieces as one square footprint, so their light may ring; "
                 "--method trace follows it exactly",
                 description.c_str(), 100.0 * slender / total, worst);
+  return std::string(text);
+}
+
+// A reflector of the user's with faces steeper than the problem's max_slope_deg, which every
+// surface the problem itself builds keeps (simulated as given: an 82° mesh against a 60° problem
+// went without a word). A hair of float rounding (1e-4°) is not reported.
+std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh, double maxSlopeDeg,
+                                                   const std::string& description) {
+  if (!(maxSlopeDeg > 0.0)) return std::nullopt;
+  double steepest = 0.0, steepArea = 0.0, total = 0.0;
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const Vec3 a = mesh.vertex(mesh.indices[t]), b = mesh.vertex(mesh.indices[t + 1]), c = mesh.vertex(mesh.indices[t + 2]);
+    const Vec3 normal = glm::cross(b - a, c - a);
+    const double twiceArea = glm::length(normal);
+    if (!(twiceArea > 0.0)) continue;
+    const double slope = degrees(std::acos(std::min(1.0, std::abs(static_cast<double>(normal.z)) / twiceArea)));
+    total += twiceArea;
+    if (slope > maxSlopeDeg + 1e-4) steepArea += twiceArea;
+    steepest = std::max(steepest, slope);
+  }
+  if (!(steepest > maxSlopeDeg + 1e-4)) return std::nullopt;
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "%s: faces up to %.3g deg (%.3g %% of its area) are steeper than the problem's max_slope_deg %g, which "
+                "the problem's own surfaces keep: simulated as given",
+                description.c_str(), steepest, 100.0 * steepArea / total, maxSlopeDeg);
   return std::string(text);
 }
 
@@ -164,6 +192,9 @@ void runSimulate(const SimulateOptions& options) {
   if (auto warning = lampAboveReflectorWarning(mesh, lamp, "the reflector")) warnings.push_back(*warning);
   if (fast && !options.reflector.empty()) {
     if (auto warning = slenderTrianglesWarning(mesh, options.reflector)) warnings.push_back(*warning);
+  }
+  if (!options.reflector.empty()) {
+    if (auto warning = steeperThanLimitWarning(mesh, problem.maxSlopeDeg, options.reflector)) warnings.push_back(*warning);
   }
   Material material = materialFromProblem(problem);
   for (const auto& warning : warnings) std::cerr << "warning: " << warning << "\n";

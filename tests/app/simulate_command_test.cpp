@@ -72,6 +72,30 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("simulate warns of a reflector of the user's steeper than the problem's max_slope_deg") {
+  // A cone of 45° (apex 40 mm up, a 32-gon of 40 mm at z = 0: its faces 45.1°) against limits of 40° and 50°.
+  auto dir = freshTempDir("simulate");
+  std::string cone = "v 0 0 40\n";
+  for (int k = 0; k < 32; ++k) {
+    const double angle = 2.0 * reflector::kPi * k / 32.0;
+    cone += "v " + std::to_string(40.0 * std::cos(angle)) + " " + std::to_string(40.0 * std::sin(angle)) + " 0\n";
+  }
+  for (int k = 0; k < 32; ++k) cone += "f 1 " + std::to_string(2 + (k + 1) % 32) + " " + std::to_string(2 + k) + "\n";
+  reflector::writeFileAtomic(dir / "cone.obj", cone);
+  const std::string text = reflector::readFile(sourceDir() / "assets/problems/example.json");
+  for (const int limit : {40, 50}) {
+    const auto problem = dir / ("limited" + std::to_string(limit) + ".json");
+    reflector::writeFileAtomic(problem, "{\"max_slope_deg\": " + std::to_string(limit) + ", " + text.substr(text.find('{') + 1));
+    CommandResult result = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "cone.obj") +
+                                        " --method fast --grid 36x19 --out " + quoted(dir / "cone.cgamma"));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    CHECK((result.output.find("are steeper than the problem's max_slope_deg 40") != std::string::npos) == (limit == 40));
+    CHECK((result.output.find("faces up to 45.1 deg (100 % of its area)") != std::string::npos) == (limit == 40));  // (the 32-gon's apothem)
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("simulate's --rays act on the tracer, whichever method the problem names") {
   auto dir = freshTempDir("simulate-rays");
   nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/example.json"));
