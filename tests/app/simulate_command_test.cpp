@@ -15,6 +15,19 @@ using namespace reflector::test;
 
 namespace {
 std::string example() { return "'" + (sourceDir() / "assets/problems/example.json").string() + "'"; }
+
+// An OBJ fan of `segments` triangles from a centre at (0, 0, centreZ) to a regular polygon of
+// radius 40 mm at rimZ: a flat disc (both 30) or a cone.
+std::string fanObj(double centreZ, double rimZ, int segments) {
+  std::string obj = "v 0 0 " + std::to_string(centreZ) + "\n";
+  for (int k = 0; k < segments; ++k) {
+    const double angle = 2.0 * reflector::kPi * k / segments;
+    obj += "v " + std::to_string(40.0 * std::cos(angle)) + " " + std::to_string(40.0 * std::sin(angle)) + " " +
+           std::to_string(rimZ) + "\n";
+  }
+  for (int k = 0; k < segments; ++k) obj += "f 1 " + std::to_string(2 + (k + 1) % segments) + " " + std::to_string(2 + k) + "\n";
+  return obj;
+}
 }  // namespace
 
 TEST_CASE("simulate traces the start, prints the balance and Error_2, and writes the far field") {
@@ -55,13 +68,7 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
   }
   // A flat disc at z = 30 as a fan of 64 triangles from its centre (each 40 mm long, 3.9 mm
   // wide): the fast method says its footprints may ring there; the tracer needs no warning.
-  std::string fan = "v 0 0 30\n";
-  for (int k = 0; k < 64; ++k) {
-    const double angle = 2.0 * reflector::kPi * k / 64.0;
-    fan += "v " + std::to_string(40.0 * std::cos(angle)) + " " + std::to_string(40.0 * std::sin(angle)) + " 30\n";
-  }
-  for (int k = 0; k < 64; ++k) fan += "f 1 " + std::to_string(2 + (k + 1) % 64) + " " + std::to_string(2 + k) + "\n";
-  reflector::writeFileAtomic(dir / "fan.obj", fan);
+  reflector::writeFileAtomic(dir / "fan.obj", fanObj(30.0, 30.0, 64));
   for (const std::string method : {"fast", "trace"}) {
     CommandResult result = runReflector("simulate " + example() + " --reflector " + quoted(dir / "fan.obj") + " --method " +
                                         method + " --rays 20000 --grid 36x19 --out " + quoted(dir / "fan.cgamma"));
@@ -75,13 +82,7 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
 TEST_CASE("simulate warns of a reflector of the user's steeper than the problem's max_slope_deg") {
   // A cone of 45° (apex 40 mm up, a 32-gon of 40 mm at z = 0: its faces 45.1°) against limits of 40° and 50°.
   auto dir = freshTempDir("simulate");
-  std::string cone = "v 0 0 40\n";
-  for (int k = 0; k < 32; ++k) {
-    const double angle = 2.0 * reflector::kPi * k / 32.0;
-    cone += "v " + std::to_string(40.0 * std::cos(angle)) + " " + std::to_string(40.0 * std::sin(angle)) + " 0\n";
-  }
-  for (int k = 0; k < 32; ++k) cone += "f 1 " + std::to_string(2 + (k + 1) % 32) + " " + std::to_string(2 + k) + "\n";
-  reflector::writeFileAtomic(dir / "cone.obj", cone);
+  reflector::writeFileAtomic(dir / "cone.obj", fanObj(40.0, 0.0, 32));
   const std::string text = reflector::readFile(sourceDir() / "assets/problems/example.json");
   for (const int limit : {40, 50}) {
     const auto problem = dir / ("limited" + std::to_string(limit) + ".json");
