@@ -19,7 +19,7 @@ reflector_add_module(trace
 find_package(OpenMesh REQUIRED)
 reflector_add_module(geometry
   SOURCES geometry/border.cpp geometry/lattice.cpp geometry/tessellation.cpp geometry/triangle_mesh.cpp
-          geometry/reflector_surface.cpp geometry/mesh_io.cpp geometry/heights_csv.cpp geometry/shapes.cpp
+          geometry/reflector_surface.cpp geometry/mesh_io.cpp geometry/heights_csv.cpp geometry/profile_csv.cpp geometry/shapes.cpp
           geometry/symmetry_map.cpp geometry/constraint_penalty.cpp geometry/delaunay.cpp geometry/akima.cpp
           geometry/resolution.cpp geometry/wrapper.cpp geometry/slope_limit.cpp
   DEPENDS reflector_core

@@ -8,6 +8,9 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/error.h"
+#include "simulation/optical_set.h"
+
 namespace reflector {
 
 // CLI::Range for a floating-point option that also refuses NaN and infinities: every comparison
@@ -55,6 +58,27 @@ inline CLI::Validator wholeNumber(std::uint64_t low, std::uint64_t high) {
         return "";
       },
       "in " + range);
+}
+
+// "NXxNY" (e.g. 4x8), counts 1..4096; an InputError naming command and option otherwise.
+inline LatticeSize parseLatticeOption(const std::string& text, const std::string& command,
+                                      const std::string& option = "--lattice") {
+  const std::size_t x = text.find_first_of("xX");
+  auto count = [&](const std::string& part) {
+    std::size_t used = 0;
+    int value = 0;
+    try {
+      value = std::stoi(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || value < 1 || value > 4096) {
+      throw errorAtKey(command, option, "expected NXxNY with counts 1..4096 (e.g. 4x8), got '" + text + "'");
+    }
+    return value;
+  };
+  if (x == std::string::npos) count("");
+  return {count(text.substr(0, x)), count(text.substr(x + 1))};
 }
 
 }  // namespace reflector

@@ -2,8 +2,8 @@
 //   [--max-seconds S] [--max-evaluations N] [--resume] [--quiet] [--log FILE.jsonl] [--threads T]`:
 // the inverse design (optimize/design.h), with one progress line per pass, a checkpoint after
 // every pass (DIR/checkpoint.json), SIGINT/SIGTERM ending the run cleanly with the best so far,
-// and the outputs in DIR: reflector.obj/.ply/.stl, heights.csv, result.cgamma/.ies/.ldt,
-// report.json and progress.csv.
+// and the outputs in DIR: reflector.obj/.ply/.stl, heights.csv (and profile.csv under rotational
+// symmetry), result.cgamma/.ies/.ldt, report.json and progress.csv.
 
 #include <CLI/CLI.hpp>
 #include <limits>
@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
+#include "geometry/profile_csv.h"
 #include "geometry/mesh_io.h"
 #include "geometry/symmetry_map.h"
 #include "optimize/design.h"
@@ -117,8 +118,8 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
 // Before the run: an output's place taken by something that is no file (a directory) would
 // fail its write after the whole optimization, with the outputs before it written.
 void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command) {
-  for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "result.cgamma",
-                           "result.ies", "result.ldt", "report.json", "progress.csv"}) {
+  for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "profile.csv",
+                           "result.cgamma", "result.ies", "result.ldt", "report.json", "progress.csv"}) {
     const std::filesystem::path output = dir / name;
     std::error_code error;
     if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
@@ -323,6 +324,7 @@ void runDesign(const DesignOptions& options) {
 
   // Outputs, together or not at all: a write that fails (a full disk) leaves DIR as it was.
   StagedOutputs staged(dir);
+  const bool rotational = problem.symmetry == SymmetryKind::Rotational;
   ReflectorSurface surface(lattice);
   surface.setHeights(heights);
   // A design the lamp is not under (an uplight's target cut to a 0–90° grid lay flat at z = 0).
@@ -333,6 +335,11 @@ void runDesign(const DesignOptions& options) {
   staged.write([&] {
     for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
     writeHeightsCsv(staged.stagedPath("heights.csv"), lattice, heights);
+    // A rotational design's profile, the table a spinning or turning shop works from.
+    if (rotational) {
+      const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
+      writeProfileCsv(staged.stagedPath("profile.csv"), profileOfDesign(map, lattice, heights));
+    }
   });
   PhotometricFile output;
   output.source = options.problem;
@@ -426,6 +433,10 @@ void runDesign(const DesignOptions& options) {
       staged.commit();
       std::error_code error;
       if (corrected) std::filesystem::remove(checkpointPath, error);
+      // An earlier rotational design's profile would describe another reflector than these files.
+      if (!rotational && std::filesystem::is_regular_file(dir / "profile.csv", error)) {
+        std::filesystem::remove(dir / "profile.csv", error);
+      }
     }
   });
 
@@ -446,7 +457,8 @@ void runDesign(const DesignOptions& options) {
       std::cout << (measurement.tracedMoved ? "kept       the fast stage's design: at the final accuracy it beats the traced stage's\n"
                                             : "kept       the fast stage's design: the traced stage did not move from it\n");
     }
-    std::cout << "wrote      " << dir.string() << "/{reflector.obj,.ply,.stl, heights.csv, result.cgamma,.ies,.ldt, report.json, progress.csv}\n";
+    std::cout << "wrote      " << dir.string() << "/{reflector.obj,.ply,.stl, heights.csv, " << (rotational ? "profile.csv, " : "")
+              << "result.cgamma,.ies,.ldt, report.json, progress.csv}\n";
     if (!traced) {
       // (The fast model's candela: a built part differs by what its hypotheses leave out.)
       std::cout << "note       result.* hold the fast method's far field (one specular bounce, no shadows); the traced one:\n"

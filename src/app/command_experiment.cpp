@@ -563,25 +563,6 @@ void runOptimizers(const ExperimentOptions& options) {
 constexpr std::uint64_t kCheckSeed = 99;  // the re-check's tracer seed (another when the target's)
 constexpr int kManufacturedCopies = 4;  // copies of each target as manufactured (--manufacturing-mm), traced alike
 
-LatticeSize parseLatticeOption(const std::string& text, const std::string& option = "--lattice") {
-  const std::size_t x = text.find_first_of("xX");
-  auto count = [&](const std::string& part) {
-    std::size_t used = 0;
-    int value = 0;
-    try {
-      value = std::stoi(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (part.empty() || used != part.size() || value < 1 || value > 4096) {
-      throw errorAtKey("experiment", option, "expected NXxNY with counts 1..4096 (e.g. 4x8), got '" + text + "'");
-    }
-    return value;
-  };
-  if (x == std::string::npos) count("");
-  return {count(text.substr(0, x)), count(text.substr(x + 1))};
-}
-
 void runUnseen(const ExperimentOptions& options) {
   const std::filesystem::path problemFile =
       options.problem.empty() ? std::filesystem::path(options.problems) / "coarse" / "paper-A.json"
@@ -604,7 +585,7 @@ void runUnseen(const ExperimentOptions& options) {
     algorithm = parsed;
   }
   std::optional<LatticeSize> finest;
-  if (!options.lattice.empty()) finest = parseLatticeOption(options.lattice);
+  if (!options.lattice.empty()) finest = parseLatticeOption(options.lattice, "experiment");
   const nlohmann::json base = portableProblemJson(problemFile, finest);
   const Problem baseProblem = [&] {
     std::filesystem::path directory = problemFile.parent_path();
@@ -633,7 +614,7 @@ void runUnseen(const ExperimentOptions& options) {
   }
   UnseenRecipe recipe;
   if (!options.bumpLattice.empty()) {
-    const LatticeSize bump = parseLatticeOption(options.bumpLattice, "--bump-lattice");
+    const LatticeSize bump = parseLatticeOption(options.bumpLattice, "experiment", "--bump-lattice");
     const LatticeSize finestSize = targetLatticeSize(baseProblem);
     if (bump.nx > finestSize.nx || bump.ny > finestSize.ny) {
       throw errorAtKey("experiment", "--bump-lattice",

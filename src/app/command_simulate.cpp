@@ -19,6 +19,7 @@
 #include "core/file_io.h"
 #include "core/math.h"
 #include "geometry/heights_csv.h"
+#include "geometry/profile_csv.h"
 #include "geometry/mesh_io.h"
 #include "photometry/photometric_io.h"
 #include "simulation/optical_set.h"
@@ -29,7 +30,7 @@ namespace reflector {
 namespace {
 
 struct SimulateOptions {
-  std::string problem, reflector, shape = "start", method, grid, out;
+  std::string problem, reflector, shape = "start", method, grid, lattice, out;
   std::uint64_t rays = 0, seed = 0;
   bool raysSet = false, seedSet = false, shapeSet = false;
   int threads = 0;
@@ -108,30 +109,64 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
 // The reflector to simulate: a user's mesh or heights CSV, else the problem's start or target shape.
 TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& options, std::string& description,
                                std::vector<std::string>& warnings) {
+  if (!options.lattice.empty() && options.reflector.empty()) {
+    throw errorAtKey("simulate", "--lattice", "applies to a profile .csv given as --reflector; the problem's shapes are built at "
+                                              "its grid (the start) or max grid (the target)");
+  }
   if (!options.reflector.empty()) {
     std::filesystem::path path(options.reflector);
+    if (!options.lattice.empty() && lowerExtension(path) != ".csv") {
+      throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'), not to '" +
+                                                   options.reflector + "'");
+    }
     if (isMeshExtension(path)) {
       TriangleMesh mesh = readMesh(path, &warnings);
       description = path.string() + " (" + std::to_string(mesh.faceCount()) + " triangles)";
       return meshView(mesh);
     }
     if (lowerExtension(path) == ".csv") {
-      HeightsGrid grid = readHeightsCsv(path);
-      Lattice lattice = problem.lattice(grid.nx, grid.ny);
-      if (auto warning = boundsMismatchWarning(grid, lattice, path.string())) warnings.push_back(*warning);
-      if (auto warning = dashAtFreePointWarning(grid, lattice, path.string())) warnings.push_back(*warning);
-      const std::vector<double> heights = heightsOnLattice(grid, lattice);
+      const std::string text = readFile(path);
+      const bool profileFile = isProfileCsvText(text);
+      Lattice lattice = problem.lattice(1, 1);
+      std::vector<double> heights;
+      if (profileFile) {
+        const ProfileTable profile = parseProfileCsv(text, path.string());
+        const LatticeSize size = options.lattice.empty() ? LatticeSize{profile.nx, profile.ny} : parseLatticeOption(options.lattice, "simulate");
+        lattice = problem.lattice(size.nx, size.ny);
+        const Vec2 lampAxis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
+        if (glm::length(profile.axis - lampAxis) > 1e-6) {
+          warnings.push_back(path.string() + ":1: the profile's axis (" + number(profile.axis.x) + ", " + number(profile.axis.y) +
+                             ") mm is not under the problem's lamp (" + number(lampAxis.x) + ", " + number(lampAxis.y) +
+                             "): simulated about its own axis");
+        }
+        heights = heightsOnLattice(profile, lattice);
+        description = path.string() + " (a profile of " + std::to_string(profile.radiusMm.size()) + " rows on a " +
+                      std::to_string(size.nx) + " x " + std::to_string(size.ny) + " lattice)";
+      } else {
+        if (!options.lattice.empty()) {
+          throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'); '" + options.reflector +
+                                                       "' is a heights CSV, whose lattice is its own");
+        }
+        HeightsGrid grid = parseHeightsCsv(text, path.string());
+        lattice = problem.lattice(grid.nx, grid.ny);
+        if (auto warning = boundsMismatchWarning(grid, lattice, path.string())) warnings.push_back(*warning);
+        if (auto warning = dashAtFreePointWarning(grid, lattice, path.string())) warnings.push_back(*warning);
+        heights = heightsOnLattice(grid, lattice);
+        description = path.string() + " (" + std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " heights)";
+        for (std::size_t i : lattice.freeIndices()) {
+          if (std::abs(heights[i]) > 1e4) {  // (1e300 made the mesh non-finite: "mesh has a non-finite vertex")
+            throw errorInFile(path.string(), "the height " + number(heights[i]) + " mm at column " +
+                                                 std::to_string(lattice.column(i)) + ", row " + std::to_string(lattice.row(i)) +
+                                                 " lies beyond 10000 mm");
+          }
+        }
+      }
       std::size_t outside = 0;
       double lowest = 0.0, highest = 0.0;
       for (std::size_t i : lattice.freeIndices()) {
-        if (std::abs(heights[i]) > 1e4) {  // (1e300 made the mesh non-finite: "mesh has a non-finite vertex")
-          throw errorInFile(path.string(), "the height " + number(heights[i]) + " mm at column " +
-                                               std::to_string(lattice.column(i)) + ", row " + std::to_string(lattice.row(i)) +
-                                               " lies beyond 10000 mm");
-        }
         lowest = std::min(lowest, heights[i]);
         highest = std::max(highest, heights[i]);
-        outside += heights[i] < 0.0 || heights[i] > problem.caseHeightMm;
+        outside += heights[i] < -1e-6 || heights[i] > problem.caseHeightMm + 1e-6;  // (files to the nanometre)
       }
       if (outside > 0) {
         warnings.push_back(path.string() + ": " + std::to_string(outside) + " heights lie outside the case [0, " +
@@ -140,7 +175,6 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
       }
       ReflectorSurface surface(lattice);
       surface.setHeights(heights);
-      description = path.string() + " (" + std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " heights)";
       return meshView(surface.mesh());
     }
     throw errorAtKey("simulate", "--reflector", "expected an .obj, .ply, .stl or heights .csv file, got '" +
@@ -320,6 +354,8 @@ void addSimulateCommand(CLI::App& app) {
       ->transform(wholeNumber(0, ~0ull >> 1));
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->transform(wholeNumber(0, 1024));
   command->add_option("--grid", options->grid, "Output grid CxG, e.g. 36x37");
+  command->add_option("--lattice", options->lattice,
+                      "With a profile .csv: the lattice NXxNY it is read onto (default: its header's, the design's)");
   command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required();
   command->callback([options, command] {
     options->raysSet = command->count("--rays") > 0;

@@ -624,3 +624,64 @@ TEST_CASE("design warns, on the terminal and in report.json, of a target cut by 
   REQUIRE(runReflector("design " + quoted(plain) + " --quiet --out " + quoted(dir / "plain")).exitCode == 0);
   CHECK(nlohmann::json::parse(slurp(dir / "plain" / "report.json"))["warnings"].empty());
 }
+
+TEST_CASE("a rotational design writes profile.csv, which simulate reads back as the design's reflector") {
+  auto dir = freshTempDir("design-profile");
+  auto write = [&](const std::string& name, const std::string& symmetry) {
+    auto path = dir / name;
+    std::ofstream(path) << R"({"name": "spun", "border": {"type": "circle", "radius_mm": 50, "segments": 64},
+      "case_height_mm": 40, "grid": {"nx": 8, "ny": 8, "max_nx": 8, "max_ny": 8}, "symmetry": ")" + symmetry + R"(",
+      "lamp": {"position_mm": [0, 0, 8]}, "material": {"type": "mirror", "reflectance": 0.9},
+      "start": {"shape": "sphere", "centre_mm": [0, 0, 0], "radius_mm": 45},
+      "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 8], "focal_length_mm": 20}},
+      "simulation": {"method": "fast"}, "optimizer": {"algorithm": "paper", "max_evaluations": 200}})";
+    return path;
+  };
+  const auto spun = write("spun.json", "rotational");
+  CommandResult design = runReflector("design " + quoted(spun) + " --threads 2 --out " + quoted(dir / "out"));
+  INFO(design.output);
+  REQUIRE(design.exitCode == 0);
+  CHECK(design.output.find("heights.csv, profile.csv, result.cgamma") != std::string::npos);
+  const std::string profile = slurp(dir / "out" / "profile.csv");
+  CHECK(profile.rfind("# reflector profile axis_x=0 axis_y=0 nx=8 ny=8\n", 0) == 0);
+  CHECK(profile.find("\n0,") != std::string::npos);   // the axis row
+  CHECK(profile.find("\n50,0\n") != std::string::npos);  // the rim
+  // The fast far field of the profile on its lattice is the written mesh's (a float32 OBJ: to 1e-5).
+  auto error2 = [](const std::string& output) {
+    const std::size_t at = output.find("Error_2    ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(output.substr(at + 11));
+  };
+  CommandResult fromProfile = runReflector("simulate " + quoted(spun) + " --reflector " + quoted(dir / "out" / "profile.csv") +
+                                           " --method fast --threads 2 --out " + quoted(dir / "p.cgamma"));
+  INFO(fromProfile.output);
+  REQUIRE(fromProfile.exitCode == 0);
+  CHECK(fromProfile.output.find("a profile of") != std::string::npos);
+  CommandResult fromMesh = runReflector("simulate " + quoted(spun) + " --reflector " + quoted(dir / "out" / "reflector.obj") +
+                                        " --method fast --threads 2 --out " + quoted(dir / "m.cgamma"));
+  REQUIRE(fromMesh.exitCode == 0);
+  CHECK(error2(fromProfile.output) == doctest::Approx(error2(fromMesh.output)).epsilon(1e-5));
+  // On a finer lattice: another mesh of the same profile, closer to the turned part.
+  CommandResult fine = runReflector("simulate " + quoted(spun) + " --reflector " + quoted(dir / "out" / "profile.csv") +
+                                    " --lattice 32x32 --method fast --threads 2 --out " + quoted(dir / "f.cgamma"));
+  INFO(fine.output);
+  REQUIRE(fine.exitCode == 0);
+  CHECK(fine.output.find("on a 32 x 32 lattice") != std::string::npos);
+  // --lattice is for profiles only; a bad one names itself.
+  for (const std::string& arguments : {" --reflector " + quoted(dir / "out" / "heights.csv") + " --lattice 32x32",
+                                       " --reflector " + quoted(dir / "out" / "reflector.obj") + " --lattice 32x32",
+                                       " --reflector " + quoted(dir / "out" / "profile.csv") + " --lattice 32"}) {
+    CommandResult bad = runReflector("simulate " + quoted(spun) + arguments + " --method fast --out " + quoted(dir / "bad.cgamma"));
+    INFO(bad.output);
+    CHECK(bad.exitCode == 2);
+    CHECK(bad.output.find("key '--lattice'") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir / "bad.cgamma"));
+  }
+  // A design that is not rotational into the same directory leaves no stale profile there.
+  CommandResult flat = runReflector("design " + quoted(write("free.json", "none")) + " --quiet --threads 2 --out " + quoted(dir / "out"));
+  INFO(flat.output);
+  REQUIRE(flat.exitCode == 0);
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "profile.csv"));
+  CHECK(std::filesystem::exists(dir / "out" / "heights.csv"));
+  std::filesystem::remove_all(dir);
+}
