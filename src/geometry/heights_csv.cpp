@@ -39,6 +39,7 @@ std::string heightsCsvText(const Lattice& lattice, const std::vector<double>& he
   out << "# reflector heights nx=" << lattice.nx() << " ny=" << lattice.ny() << " xmin=" << formatValue(b.min.x)
       << " xmax=" << formatValue(b.max.x) << " ymin=" << formatValue(b.min.y) << " ymax=" << formatValue(b.max.y) << "\n";
   out << "# row l = lattice y index (first row = smallest y), column k = x index; '-' = fixed point (z = 0); mm\n";
+  out << "# point (k, l) at the centre of its cell: x = xmin + (k + 0.5) (xmax - xmin) / nx, y = ymin + (l + 0.5) (ymax - ymin) / ny\n";
   for (int l = 0; l < lattice.ny(); ++l) {
     for (int k = 0; k < lattice.nx(); ++k) {
       std::size_t i = lattice.index(k, l);

@@ -4,6 +4,7 @@
 // Layout (mm):
 //   # reflector heights nx=2 ny=4 xmin=-100 xmax=100 ymin=-50 ymax=50
 //   # row l = lattice y index (first row = smallest y), column k = x index; '-' = fixed point
+//   # point (k, l) at the centre of its cell: x = xmin + (k + 0.5) (xmax - xmin) / nx, ...
 //   30,30
 //   30,30
 //   30,30

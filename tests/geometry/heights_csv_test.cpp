@@ -17,6 +17,8 @@ TEST_CASE("heights CSV round trip, fixed points as '-'") {
   CHECK(grid.nx == 4);
   CHECK(grid.ny == 4);
   CHECK(heightsOnLattice(grid, lattice) == heights);
+  // Where each point is: the cells' centres.
+  CHECK(text.find("# point (k, l) at the centre of its cell: x = xmin + (k + 0.5) (xmax - xmin) / nx") != std::string::npos);
   // Row 3 (largest y) has the notch: its two right points are '-'.
   CHECK(text.find("-,-\n") != std::string::npos);
 }
@@ -91,7 +93,7 @@ TEST_CASE("a '-' at a point inside the border is warned about with its line; the
   for (std::size_t i : lattice.freeIndices()) heights[i] = 20.0;
   const std::string text = heightsCsvText(lattice, heights);
   CHECK_FALSE(dashAtFreePointWarning(parseHeightsCsv(text, "h.csv"), lattice, "h.csv"));
-  // Line 3 is row 0 (smallest y): its second value made '-', and two of row 1 (line 4).
+  // Line 4 is row 0 (smallest y, after the header and two comments): its second value made '-', and two of row 1 (line 5).
   std::string edited = text;
   const std::size_t row0 = edited.find("20,20,20,20\n");
   REQUIRE(row0 != std::string::npos);
@@ -103,7 +105,7 @@ TEST_CASE("a '-' at a point inside the border is warned about with its line; the
   const auto warning = dashAtFreePointWarning(grid, lattice, "h.csv");
   REQUIRE(warning);
   CHECK(*warning ==
-        "h.csv:3: value 2 has no height ('-' or empty) at a point inside the border (and 2 more): height 0 there, a pit in the reflector");
+        "h.csv:4: value 2 has no height ('-' or empty) at a point inside the border (and 2 more): height 0 there, a pit in the reflector");
   // On another lattice the file is resampled ('-' as the border's 0): not this warning's case.
   CHECK_FALSE(dashAtFreePointWarning(grid, Lattice(lattice.border(), 8, 8), "h.csv"));
 }
