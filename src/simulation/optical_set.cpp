@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/text_scanner.h"
 #include "photometry/eulumdat.h"
 #include "photometry/ies.h"
 #include "photometry/photometric_io.h"
@@ -154,6 +155,23 @@ std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem
   number(key::kLuminousWidth, round ? 0.0 : widthMm);
   for (const char* side : {key::kLuminousHeightC0, key::kLuminousHeightC90, key::kLuminousHeightC180, key::kLuminousHeightC270})
     number(side, 0.0);
+  // A measured lamp's own description, as the luminaire's lamp (its file read as an LDT reads it:
+  // an IES [LAMP] or [LAMPCAT] as the lamp type, its input watts as the wattage). A planning tool
+  // takes the wattage for its energy figures; they were "unknown" and 0 W.
+  if (!problem.lamp.isotropic && !problem.lamp.distributionFile.empty()) {
+    const PhotometricFile lampFile = carryMetadata(readPhotometricFile(problem.lamp.distributionFile), PhotometricFormat::Eulumdat);
+    for (const char* field : {key::kLampType, key::kColourTemperature, key::kColourRendering, key::kWattage}) {
+      const std::string name = key::lampSet(0, field);
+      for (const auto& [fileKey, value] : lampFile.metadata) {
+        if (fileKey != name) continue;
+        const std::string_view kept = trim(value);
+        if (kept.empty() || kept == "0") break;  // ("0": not stated)
+        metadata.emplace_back(name, std::string(kept));
+        if (field == key::kWattage) metadata.emplace_back(std::string(ies_key::kInputWatts), std::string(kept));
+        break;
+      }
+    }
+  }
   metadata.emplace_back(key::kDateUser, todayUtc());
   metadata.emplace_back(key::kMeasurementReport, "computed by reflector, not measured");
   metadata.emplace_back("TESTLAB", "reflector (computed, not measured)");

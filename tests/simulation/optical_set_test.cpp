@@ -296,6 +296,48 @@ TEST_CASE("the files design and simulate write describe the luminaire: its openi
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("the files design and simulate write name a measured lamp: its type, colour and wattage") {
+  // (They said "unknown" and 0 W whatever the lamp: a planning tool's energy figures read 0.)
+  auto dir = test::freshTempDir("optical-set");
+  auto written = [&](const std::filesystem::path& lampFile) {
+    const Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "distribution": ")" + lampFile.string() +
+                                            R"("}, "target": {"shape": {"shape": "plane", "height_mm": 40}})",
+                                        dir);
+    PhotometricFile file;
+    file.matrix = makeGridMatrix(8, 7);
+    for (double& value : file.matrix.values) value = 100.0;
+    file.lampLumens = 1000;
+    file.metadata = luminaireMetadata(problem);
+    writePhotometricFile(dir / "l.ies", file);
+    writePhotometricFile(dir / "l.ldt", file);
+    return std::make_pair(parseIes(readFile(dir / "l.ies"), "l.ies", dir), parseEulumdat(readFile(dir / "l.ldt"), "l.ldt"));
+  };
+  // An LDT lamp: LED Module, 3000 K, Ra 90, 15 W.
+  const auto [iesOfLdt, ldtOfLdt] = written(test::sharedData("photometry/ldt/photometric-viewer_symmetry_about_vertical_axis.ldt"));
+  REQUIRE(ldtOfLdt.lampSets.size() == 1);
+  CHECK(ldtOfLdt.lampSets[0].lampType == "LED Module");
+  CHECK(ldtOfLdt.lampSets[0].colourTemperature == "3000");
+  CHECK(ldtOfLdt.lampSets[0].colourRendering == "90");
+  CHECK(ldtOfLdt.lampSets[0].wattage == doctest::Approx(15.0));
+  CHECK(iesOfLdt.keyword("LAMP").value_or("") == "LED Module");
+  CHECK(iesOfLdt.inputWatts == doctest::Approx(15.0));
+  // The project's IES lamp: its [LAMP] and 12 input watts.
+  const auto [iesOfIes, ldtOfIes] = written(test::sourceDir() / "assets" / "lamps" / "project-downlight.ies");
+  CHECK(ldtOfIes.lampSets[0].lampType == "frosted 1000 lm lamp, 60 mm bulb");
+  CHECK(ldtOfIes.lampSets[0].wattage == doctest::Approx(12.0));
+  CHECK(ldtOfIes.lampSets[0].colourTemperature.empty());
+  CHECK(iesOfIes.keyword("LAMP").value_or("") == "frosted 1000 lm lamp, 60 mm bulb");
+  CHECK(iesOfIes.inputWatts == doctest::Approx(12.0));
+  // An isotropic lamp states none (the fields' defaults).
+  PhotometricFile plain;
+  plain.matrix = makeGridMatrix(8, 7);
+  plain.lampLumens = 1000;
+  plain.metadata = luminaireMetadata(problemFrom(R"("lamp": {"position_mm": [0, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 40}})", dir));
+  writePhotometricFile(dir / "p.ldt", plain);
+  CHECK(parseEulumdat(readFile(dir / "p.ldt"), "p.ldt").lampSets[0].wattage == 0.0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a measured lamp without flux_lm emits its own flux, its candela as measured; with flux_lm it is scaled") {
   // (It was scaled to 1000 lm whatever the file: a 5 169 lm LED luminaire became a 1 000 lm one.)
   auto dir = test::freshTempDir("optical-set");
