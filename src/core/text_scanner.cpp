@@ -8,6 +8,39 @@
 
 namespace reflector {
 
+std::vector<double> parseHeaderNumbers(std::string_view words, const std::vector<std::string_view>& names,
+                                       std::string_view source, int line) {
+  std::vector<double> values(names.size(), 0.0);
+  std::vector<bool> seen(names.size(), false);
+  std::size_t position = 0;
+  while (true) {
+    while (position < words.size() && (words[position] == ' ' || words[position] == '\t')) ++position;
+    if (position >= words.size()) break;
+    std::size_t end = position;
+    while (end < words.size() && words[end] != ' ' && words[end] != '\t') ++end;
+    const std::string_view word = trim(words.substr(position, end - position));
+    position = end;
+    if (word.empty()) continue;
+    const std::size_t equals = word.find('=');
+    const std::string_view name = word.substr(0, equals);
+    std::size_t which = names.size();
+    for (std::size_t n = 0; n < names.size(); ++n) {
+      if (name == names[n]) which = n;
+    }
+    if (which == names.size() || equals == std::string_view::npos) {
+      throw errorAtLine(source, line, "unknown header field " + quoteForMessage(word));
+    }
+    const std::optional<double> value = parseFiniteDouble(word.substr(equals + 1));
+    if (!value) throw errorAtLine(source, line, "header field " + std::string(names[which]) + " is not a number");
+    values[which] = *value;
+    seen[which] = true;
+  }
+  for (std::size_t n = 0; n < names.size(); ++n) {
+    if (!seen[n]) throw errorAtLine(source, line, "header misses " + std::string(names[n]) + "=");
+  }
+  return values;
+}
+
 namespace {
 bool isSpace(char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n' || ch == '\f' || ch == '\v'; }
 }  // namespace

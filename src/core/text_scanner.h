@@ -24,6 +24,12 @@ std::string_view trim(std::string_view text);
 // True when text holds a NUL byte or many control characters: such a file is binary, not text.
 bool looksBinary(std::string_view text);
 
+// The "name=number" words of a header line after its prefix ("nx=4 ny=8 xmin=-100 ..." of
+// "# reflector heights nx=4 ..."): one value per name, in names' order. Throws InputError at
+// source:line naming an unknown field, one that is not a number, or the first one missing.
+std::vector<double> parseHeaderNumbers(std::string_view words, const std::vector<std::string_view>& names,
+                                       std::string_view source, int line = 1);
+
 // Reads whitespace-separated tokens (optionally also comma-separated, optionally with a
 // comment character that skips to the end of the line) and remembers the line of each token.
 class TextScanner {

@@ -67,27 +67,8 @@ HeightsGrid parseHeightsCsv(const std::string& text, const std::string& source) 
   if (header.rfind(prefix, 0) != 0) {
     throw errorAtLine(source, 1, "expected '# reflector heights nx=N ny=N xmin=.. xmax=.. ymin=.. ymax=..'");
   }
-  std::istringstream words(header.substr(prefix.size()));
-  std::string word;
-  bool seen[6] = {false, false, false, false, false, false};
-  const char* names[6] = {"nx", "ny", "xmin", "xmax", "ymin", "ymax"};
-  double values[6] = {0, 0, 0, 0, 0, 0};
-  while (words >> word) {
-    std::size_t equals = word.find('=');
-    std::string name = word.substr(0, equals);
-    int which = -1;
-    for (int n = 0; n < 6; ++n) {
-      if (name == names[n]) which = n;
-    }
-    if (which < 0 || equals == std::string::npos) throw errorAtLine(source, 1, "unknown header field " + quoteForMessage(word));
-    auto value = parseFiniteDouble(word.substr(equals + 1));
-    if (!value) throw errorAtLine(source, 1, std::string("header field ") + names[which] + " is not a number");
-    values[which] = *value;
-    seen[which] = true;
-  }
-  for (int n = 0; n < 6; ++n) {
-    if (!seen[n]) throw errorAtLine(source, 1, std::string("header misses ") + names[n] + "=");
-  }
+  const std::vector<double> values =
+      parseHeaderNumbers(std::string_view(header).substr(prefix.size()), {"nx", "ny", "xmin", "xmax", "ymin", "ymax"}, source);
   if (values[0] < 1 || values[0] > 4096 || values[0] != std::floor(values[0]) || values[1] < 1 || values[1] > 4096 ||
       values[1] != std::floor(values[1])) {
     throw errorAtLine(source, 1, "nx and ny must be whole numbers in [1, 4096]");

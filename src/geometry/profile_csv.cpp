@@ -103,28 +103,10 @@ ProfileTable parseProfileCsv(const std::string& text, const std::string& source)
   }
   ProfileTable profile;
   // The header: the axis and the lattice.
-  std::istringstream words(std::string(trim(lines[0])).substr(std::string(kHeader).size()));
-  const char* names[4] = {"axis_x", "axis_y", "nx", "ny"};
-  double values[4] = {0, 0, 0, 0};
-  bool seen[4] = {false, false, false, false};
-  std::string word;
-  while (words >> word) {
-    const std::size_t equals = word.find('=');
-    const std::string name = word.substr(0, equals);
-    int which = -1;
-    for (int n = 0; n < 4; ++n) {
-      if (name == names[n]) which = n;
-    }
-    if (which < 0 || equals == std::string::npos) throw errorAtLine(source, 1, "unknown header field " + quoteForMessage(word));
-    auto value = parseFiniteDouble(word.substr(equals + 1));
-    if (!value) throw errorAtLine(source, 1, std::string("header field ") + names[which] + " is not a number");
-    values[which] = *value;
-    seen[which] = true;
-  }
-  for (int n = 0; n < 4; ++n) {
-    if (!seen[n]) throw errorAtLine(source, 1, std::string("header misses ") + names[n] + "=");
-  }
-  for (int n = 2; n < 4; ++n) {
+  const std::string header(trim(lines[0]));
+  const std::vector<double> values =
+      parseHeaderNumbers(std::string_view(header).substr(std::string_view(kHeader).size()), {"axis_x", "axis_y", "nx", "ny"}, source);
+  for (std::size_t n = 2; n < 4; ++n) {
     if (values[n] < 1 || values[n] > 4096 || values[n] != std::floor(values[n])) {
       throw errorAtLine(source, 1, "nx and ny must be whole numbers in [1, 4096]");
     }

@@ -80,3 +80,20 @@ TEST_CASE("TextScanner counts a lone CR as a line end") {
   CHECK(scanner.nextInteger("c", 0, 9) == 3);
   CHECK(scanner.line() == 4);
 }
+
+TEST_CASE("parseHeaderNumbers reads name=number words in any order and names what is wrong") {
+  const std::vector<std::string_view> names{"nx", "ny", "xmin"};
+  CHECK(parseHeaderNumbers(" ny=8\txmin=-100  nx=4 ", names, "h.csv") == std::vector<double>{4.0, 8.0, -100.0});
+  auto message = [&](std::string_view words) {
+    try {
+      parseHeaderNumbers(words, names, "h.csv", 3);
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("(accepted)");
+  };
+  CHECK(message("nx=4 ny=8") == "h.csv:3: header misses xmin=");
+  CHECK(message("nx=4 ny=8 xmin=1e999") == "h.csv:3: header field xmin is not a number");
+  CHECK(message("nx=4 ny=8 xmin=0 zmax=3") == "h.csv:3: unknown header field 'zmax=3'");
+  CHECK(message("nx=4 ny=8 xmin") == "h.csv:3: unknown header field 'xmin'");
+}
