@@ -259,7 +259,11 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
   silenceOpenMeshErrors();
   std::ostringstream out;
   std::string extension = lowerExtension(path);
-  if (!OpenMesh::IO::write_mesh(mesh.impl().mesh, out, extension, OpenMesh::IO::Options::Default, 17)) {
+  // STL binary: a fifth of the ASCII's size (525 MB for a 1024 × 1024 lattice), the same float32
+  // vertices, and what CAM and slicers read first.
+  OpenMesh::IO::Options options = OpenMesh::IO::Options::Default;
+  if (extension == ".stl") options += OpenMesh::IO::Options::Binary;
+  if (!OpenMesh::IO::write_mesh(mesh.impl().mesh, out, extension, options, 17)) {
     throw errorInFile(path.string(), "OpenMesh could not write the mesh");
   }
   writeFileAtomic(path, out.str());
@@ -269,8 +273,9 @@ TriangleMesh readMesh(const std::filesystem::path& path, std::vector<std::string
   if (!isMeshExtension(path)) {
     throw errorInFile(path.string(), "unknown mesh format " + quoteForMessage(lowerExtension(path)) + " (use .obj, .ply or .stl)");
   }
-  // Up to 1 GiB: the ASCII STL `mesh` writes for a 1024 × 1024 lattice is about 525 MB (2 M
-  // facets), and the 64 MiB every other input has refused STLs from 430 × 430 on.
+  // Up to 1 GiB: an ASCII STL of a 1024 × 1024 lattice (another tool's, or this one's before it
+  // wrote binary) is about 525 MB (2 M facets), and the 64 MiB every other input has refused
+  // ASCII STLs from 430 × 430 on.
   std::string content = readFile(path, kMaxMeshFileBytes);
   silenceOpenMeshErrors();
   TriangleMesh result;

@@ -41,6 +41,13 @@ TEST_CASE("OBJ -> mesh -> OBJ round trip gives the same file; PLY and STL reload
     CHECK(other.area() == doctest::Approx(surface.mesh().area()).epsilon(1e-6));
     CHECK(other.topology().boundaryLoops.size() == 1);
   }
+  // STL is written binary: 80 header bytes, the count, 50 bytes a facet (ASCII was 5x larger).
+  const std::string stl = readFile(dir / "a.stl");
+  CHECK(stl.size() == 84 + 50 * surface.mesh().faceCount());
+  std::uint32_t count = 0;
+  std::memcpy(&count, stl.data() + 80, 4);
+  CHECK(count == surface.mesh().faceCount());
+  CHECK(stl.find("facet") == std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
