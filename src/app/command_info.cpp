@@ -1,4 +1,4 @@
-// `reflector info FILE [--json]`: the facts of a photometric file.
+// `reflector info FILE [--json]`: the facts of a photometric file, a mesh or a rotational profile.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -9,6 +9,8 @@
 #include "app/cli_validators.h"
 #include "app/mesh_summary.h"
 #include "app/photometric_summary.h"
+#include "app/profile_summary.h"
+#include "geometry/profile_csv.h"
 #include "geometry/mesh_io.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -18,7 +20,7 @@
 namespace reflector {
 
 void addInfoCommand(CLI::App& app) {
-  auto* command = app.add_subcommand("info", "Print the facts of a photometric file (.ies, .ldt, .cgamma) or a mesh (.obj, .ply, .stl)");
+  auto* command = app.add_subcommand("info", "Print the facts of a photometric file (.ies, .ldt, .cgamma), a mesh (.obj, .ply, .stl) or a profile (.csv)");
   command->footer(
       "Example:\n  reflector info lamp.ies\n  reflector info luminaire.ldt --json\n\n"
       "Reports format and version, angle counts and ranges, symmetry, lamp lumens and multiplier\n"
@@ -29,13 +31,17 @@ void addInfoCommand(CLI::App& app) {
   command->add_option("FILE", *path, "Photometric file or mesh")->required();
   command->add_flag("--json", *json, "Print JSON instead of text");
   auto caseHeight = std::make_shared<double>(0.0);
-  command->add_option("--case-height", *caseHeight, "Meshes: count vertices above this height (mm)")->check(finiteRange(0.001, 1e6));
+  command->add_option("--case-height", *caseHeight, "Meshes and profiles: count vertices (rows) above this height (mm)")->check(finiteRange(0.001, 1e6));
   command->footer(command->get_footer() +
                   "\n\nMeshes (.obj, .ply, .stl): vertex and face counts, bounds, area and projected area, boundary\n"
                   "loops and length, free (non-boundary) vertices, manifold / orientation checks, normals down or up,\n"
                   "slopes (the steepest face, the area-weighted mean, the area shares steeper than 60 and 80 deg), and the\n"
                   "paper's constraints: vertices below z = 0 (or above --case-height), boundary vertices off z = 0.\n"
-                  "  reflector info start.obj --case-height 60");
+                  "  reflector info start.obj --case-height 60\n\n"
+                  "Profiles (profile.csv of a rotational design): rows, axis, radius and height ranges, the steepest\n"
+                  "segment, whether the height falls monotonically from the axis to the rim (a spun part comes off its\n"
+                  "mandrel only then), rows below z = 0 (or above --case-height).\n"
+                  "  reflector info DIR/profile.csv --case-height 70");
   command->callback([path, json, caseHeight] {
     auto print = [&](const nlohmann::ordered_json& summary, const std::string& text) {
       if (*json) std::cout << summary.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
@@ -51,11 +57,21 @@ void addInfoCommand(CLI::App& app) {
       print(summary, meshSummaryText(summary));
       return;
     }
+    const std::filesystem::path filePath(*path);
+    if (lowerExtension(filePath) == ".csv") {
+      const std::string csv = readFile(filePath);
+      if (isProfileCsvText(csv)) {
+        const ProfileTable profile = parseProfileCsv(csv, *path);
+        const auto summary =
+            profileSummaryJson(*path, profile, *caseHeight > 0.0 ? std::optional<double>(*caseHeight) : std::nullopt);
+        print(summary, profileSummaryText(summary));
+        return;
+      }
+    }
     if (*caseHeight > 0.0) {
-      throw errorAtKey("info", "--case-height", "applies to meshes (.obj, .ply, .stl), not to '" + *path + "'");
+      throw errorAtKey("info", "--case-height", "applies to meshes (.obj, .ply, .stl) and profiles (.csv), not to '" + *path + "'");
     }
     // IES files of photometric type A or B are reported as stored: they have no C-γ matrix.
-    const std::filesystem::path filePath(*path);
     if (lowerExtension(filePath) == ".json") {
       // Which JSON file it is, for the hint: a design's report or checkpoint, else a problem.
       nlohmann::json content;
@@ -75,13 +91,13 @@ void addInfoCommand(CLI::App& app) {
         kind = "a design's checkpoint";
         hint = "'reflector design PROBLEM --out DIR --resume' continues from it";
       }
-      throw errorInFile(*path, kind + ": info reads photometric files (.ies, .ldt, .cgamma) and meshes (.obj, .ply, .stl); " +
+      throw errorInFile(*path, kind + ": info reads photometric files (.ies, .ldt, .cgamma), meshes (.obj, .ply, .stl) and profiles (.csv); " +
                                    hint);
     }
     std::string text = readPhotometricText(filePath);
     if (text.rfind("# reflector heights", 0) == 0) {
-      throw errorInFile(*path, "a heights CSV: info reads photometric files (.ies, .ldt, .cgamma) and meshes "
-                               "(.obj, .ply, .stl); try 'reflector simulate PROBLEM --reflector " + *path + "'");
+      throw errorInFile(*path, "a heights CSV: info reads photometric files (.ies, .ldt, .cgamma), meshes (.obj, .ply, .stl) and "
+                               "profiles (profile.csv); try 'reflector simulate PROBLEM --reflector " + *path + "'");
     }
     if (detectPhotometricFormat(filePath, text) == PhotometricFormat::Ies) {
       IesFile ies = parseIes(text, *path, filePath.parent_path());
