@@ -446,6 +446,28 @@ double error2(const CGammaMatrix& candidate, const CGammaMatrix& target) {
   return std::sqrt(sum);
 }
 
+Error2Split error2Split(const CGammaMatrix& candidate, const CGammaMatrix& target) {
+  std::vector<double> omega = cellSolidAngles(target);
+  const bool same = candidate.sameGrid(target);
+  const std::size_t t = target.gammaCount();
+  double average = 0.0, ripple = 0.0;
+  std::vector<double> d(target.cCount());
+  for (std::size_t j = 0; j < t; ++j) {
+    double weight = 0.0, mean = 0.0;
+    for (std::size_t i = 0; i < target.cCount(); ++i) {
+      const double a = same ? candidate.at(i, j) : interpolate(candidate, target.cAngles[i], target.gammaAngles[j]);
+      d[i] = a - target.at(i, j);
+      weight += omega[i * t + j];
+      mean += omega[i * t + j] * d[i];
+    }
+    if (!(weight > 0.0)) continue;
+    mean /= weight;
+    average += weight * mean * mean;
+    for (std::size_t i = 0; i < target.cCount(); ++i) ripple += omega[i * t + j] * (d[i] - mean) * (d[i] - mean);
+  }
+  return {std::sqrt(average), std::sqrt(ripple)};
+}
+
 double relativeError2(const CGammaMatrix& candidate, const CGammaMatrix& target) {
   std::vector<double> omega = cellSolidAngles(target);
   double norm = 0.0;

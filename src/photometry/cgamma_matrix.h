@@ -150,4 +150,13 @@ double error2(const CGammaMatrix& candidate, const CGammaMatrix& target);
 // error2 / sqrt(Σ ω_ij B_ij²): dimensionless; 0 for a perfect match, 1 for an all-zero candidate.
 double relativeError2(const CGammaMatrix& candidate, const CGammaMatrix& target);
 
+// error2 split in quadrature about each γ row's mean over C (error2² = cAverage² + ripple²):
+// cAverage from the rows' solid-angle-weighted mean differences, ripple from what is left about
+// them. Under rotational symmetry the first is what a profile moves; the second is the C pattern
+// (on a square lattice, the print of its facets, which only the same facets reproduce).
+struct Error2Split {
+  double cAverage = 0, ripple = 0;  // cd·sr^½
+};
+Error2Split error2Split(const CGammaMatrix& candidate, const CGammaMatrix& target);
+
 }  // namespace reflector

@@ -187,6 +187,30 @@ TEST_CASE("error2 follows equation (1) and its relative form") {
   CHECK(error2(other, target) == doctest::Approx(std::sqrt(4 * kPi * 25.0)));
 }
 
+TEST_CASE("error2Split parts Error_2 in quadrature into the C-averaged error and the C ripple") {
+  const CGammaMatrix target = makeGridMatrix(36, 19, 0, 180, 10.0);
+  // A difference the same in every C: all of it C average.
+  CGammaMatrix offset = target;
+  scale(offset, 1.5);
+  Error2Split split = error2Split(offset, target);
+  CHECK(split.cAverage == doctest::Approx(error2(offset, target)));
+  CHECK(split.ripple == doctest::Approx(0.0).epsilon(1e-12));
+  // A difference of cos 2C (mean 0 over every row): all of it ripple.
+  CGammaMatrix wave = target;
+  for (std::size_t i = 0; i < wave.cCount(); ++i)
+    for (std::size_t j = 0; j < wave.gammaCount(); ++j) wave.at(i, j) += 3.0 * std::cos(2.0 * wave.cAngles[i] * kPi / 180.0);
+  split = error2Split(wave, target);
+  CHECK(split.cAverage == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(split.ripple == doctest::Approx(error2(wave, target)));
+  // Both: the parts add in quadrature to Error_2 (here to 4 pi (2^2 + 3^2 / 2)).
+  CGammaMatrix both = wave;
+  for (double& value : both.values) value += 2.0;
+  split = error2Split(both, target);
+  CHECK(std::hypot(split.cAverage, split.ripple) == doctest::Approx(error2(both, target)).epsilon(1e-12));
+  CHECK(split.cAverage == doctest::Approx(std::sqrt(4 * kPi * 4.0)).epsilon(1e-9));
+  CHECK(split.ripple == doctest::Approx(std::sqrt(4 * kPi * 4.5)).epsilon(1e-9));
+}
+
 TEST_CASE("validateMatrix refuses unsorted, out-of-range and negative data") {
   CGammaMatrix m = makeGridMatrix(4, 3);
   CHECK_NOTHROW(validateMatrix(m, "m"));
