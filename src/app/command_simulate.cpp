@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/math.h"
+#include "core/text_scanner.h"
 #include "geometry/heights_csv.h"
 #include "geometry/profile_csv.h"
 #include "geometry/mesh_io.h"
@@ -139,6 +140,17 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
                              ") mm is not under the problem's lamp (" + number(lampAxis.x) + ", " + number(lampAxis.y) +
                              "): simulated about its own axis");
         }
+        // A profile that stops short of the lattice's outermost points by more than a cell of its own
+        // lattice (another border's, or one cut short): its last height holds out to the border.
+        double farthest = 0.0;
+        for (std::size_t i : lattice.freeIndices()) farthest = std::max(farthest, glm::length(lattice.point(i) - profile.axis));
+        const Bounds2& box = lattice.border().bounds();
+        const double ownCell = std::hypot(box.width() / profile.nx, box.depth() / profile.ny);
+        if (profile.radiusMm.back() + ownCell < farthest) {
+          warnings.push_back(path.string() + ":" + std::to_string(profile.lines.back()) + ": the profile ends at r = " +
+                             number(profile.radiusMm.back()) + " mm, the lattice's points reach " + number(farthest) +
+                             " mm from its axis: its last height, " + number(profile.heightMm.back()) + " mm, holds out to the border");
+        }
         heights = heightsOnLattice(profile, lattice);
         description = path.string() + " (a profile of " + std::to_string(profile.radiusMm.size()) + " rows on a " +
                       std::to_string(size.nx) + " x " + std::to_string(size.ny) + " lattice)";
@@ -146,6 +158,11 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
         if (!options.lattice.empty()) {
           throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'); '" + options.reflector +
                                                        "' is a heights CSV, whose lattice is its own");
+        }
+        const std::string_view body = std::string_view(text).substr(std::string_view(text).rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0);
+        if (!looksBinary(text) && body.rfind("# reflector heights", 0) != 0) {
+          throw errorAtLine(path.string(), 1, "expected a heights CSV ('# reflector heights nx=.. ny=.. xmin=.. ...') or a profile "
+                                              "CSV ('# reflector profile axis_x=.. axis_y=.. nx=.. ny=..') first line");
         }
         HeightsGrid grid = parseHeightsCsv(text, path.string());
         lattice = problem.lattice(grid.nx, grid.ny);
@@ -319,6 +336,12 @@ void runSimulate(const SimulateOptions& options) {
     std::cout << "Error_2    " << number(error2(output.matrix, target)) << " cd sr^0.5, relative "
               << number(relativeError2(output.matrix, target), "%.4f")
               << " (the fast method is deterministic: no Monte Carlo bar)\n";
+  }
+  // Under rotational symmetry: how much of it a profile can move, and how much is C pattern.
+  if (problem.symmetry == SymmetryKind::Rotational && output.matrix.cCount() > 1) {
+    const Error2Split split = error2Split(output.matrix, target);
+    std::cout << "           C average " << number(split.cAverage, "%.4g") << ", C ripple " << number(split.ripple, "%.4g")
+              << " (in quadrature; a profile moves the first, the second is the C pattern, on a lattice its facets' print)\n";
   }
   if (!options.grid.empty() && !grid.sameGrid(targetGridFromProblem(problem))) {
     std::cout << "           (on the --grid " << options.grid

@@ -67,7 +67,8 @@ std::string profileSummaryText(const nlohmann::ordered_json& s) {
     out += name + std::string(name.size() < 13 ? 13 - name.size() : 1, ' ') + value + "\n";
   };
   line("file:", s["file"].get<std::string>());
-  line("profile:", std::to_string(s["rows"].get<std::size_t>()) + " rows, axis (" + number(s["axis_mm"][0].get<double>()) + ", " +
+  const std::size_t rows = s["rows"].get<std::size_t>();
+  line("profile:", std::to_string(rows) + (rows == 1 ? " row" : " rows") + ", axis (" + number(s["axis_mm"][0].get<double>()) + ", " +
                        number(s["axis_mm"][1].get<double>()) + ") mm, made on a " + std::to_string(s["lattice"][0].get<int>()) +
                        " x " + std::to_string(s["lattice"][1].get<int>()) + " lattice");
   const auto& height = s["height_mm"];

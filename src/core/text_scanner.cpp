@@ -32,6 +32,7 @@ std::vector<double> parseHeaderNumbers(std::string_view words, const std::vector
     }
     const std::optional<double> value = parseFiniteDouble(word.substr(equals + 1));
     if (!value) throw errorAtLine(source, line, "header field " + std::string(names[which]) + " is not a number");
+    if (seen[which]) throw errorAtLine(source, line, "header field " + std::string(names[which]) + " is given twice");
     values[which] = *value;
     seen[which] = true;
   }

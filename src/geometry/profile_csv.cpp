@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,9 +17,14 @@ namespace {
 
 constexpr const char* kHeader = "# reflector profile";
 
+// A value a message names: the fewest digits (6 to 17) that read back as it (10.1, not
+// 10.099999999999999; 1e+300, not 1.0000000000000001e+300).
 std::string formatValue(double value) {
   char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
   return buffer;
 }
 
@@ -36,7 +42,11 @@ std::string formatMm(double value) {
 
 }  // namespace
 
-bool isProfileCsvText(const std::string& text) { return text.rfind(kHeader, 0) == 0; }
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
+
+std::string_view withoutBom(std::string_view text) { return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text; }
+
+bool isProfileCsvText(const std::string& text) { return withoutBom(text).substr(0, std::string_view(kHeader).size()) == kHeader; }
 
 ProfileTable profileOfDesign(const ParameterMap& map, const Lattice& lattice, const std::vector<double>& heights) {
   if (map.kind() != SymmetryKind::Rotational) throw std::invalid_argument("profileOfDesign: the map is not rotational");
@@ -44,34 +54,56 @@ ProfileTable profileOfDesign(const ParameterMap& map, const Lattice& lattice, co
   profile.axis = map.axis();
   profile.nx = lattice.nx();
   profile.ny = lattice.ny();
+  // The design's heights by radius: one group of free points at each distance from the axis.
+  std::vector<std::pair<double, double>> byRadius;
+  for (std::size_t i : lattice.freeIndices()) byRadius.emplace_back(glm::length(lattice.point(i) - map.axis()), heights[i]);
+  if (byRadius.empty()) return profile;
+  std::sort(byRadius.begin(), byRadius.end());
+  const double tolerance = 1e-9 * std::min(lattice.cellWidth(), lattice.cellDepth());
+  std::vector<double> groupRadius, groupHeight;
+  for (std::size_t a = 0; a < byRadius.size();) {
+    std::size_t b = a;
+    double sum = 0.0;
+    while (b < byRadius.size() && byRadius[b].first - byRadius[a].first <= tolerance) sum += byRadius[b++].second;
+    groupRadius.push_back(byRadius[a].first);
+    groupHeight.push_back(sum / static_cast<double>(b - a));
+    a = b;
+  }
+  const double lowest = *std::min_element(groupHeight.begin(), groupHeight.end());
+  const double highest = *std::max_element(groupHeight.begin(), groupHeight.end());
+  // The knots when the heights follow them (a design whose parameters are the knots): a short
+  // table, linear between the knots as the optimizer's profile is. Otherwise (heights the paper's
+  // wrapper interpolated between its vertices, or lowered by the slope limit) every radius.
   std::vector<double> knots = map.parametersFromHeights(heights);
+  for (double& knot : knots) knot = std::clamp(knot, lowest, highest);  // (the fit's residue at a clamped knot)
   const std::vector<double>& radii = map.knotRadii();
-  if (knots.empty()) return profile;
-  // Within the heights' own range (the fit's residue overshoots a knot clamped at the case).
-  double lowest = 1e300, highest = -1e300;
-  for (std::size_t i : lattice.freeIndices()) {
-    lowest = std::min(lowest, heights[i]);
-    highest = std::max(highest, heights[i]);
+  ProfileTable knotted;
+  knotted.radiusMm = radii;
+  knotted.heightMm = knots;
+  bool followsKnots = radii.size() == knots.size() && !knots.empty();
+  for (std::size_t g = 0; followsKnots && g < groupRadius.size(); ++g) {
+    followsKnots = std::abs(profileHeight(knotted, groupRadius[g]) - groupHeight[g]) <= 1e-6;
   }
-  for (double& knot : knots) knot = std::clamp(knot, lowest, highest);
-  if (radii.front() > 0.0) {
+  const std::vector<double>& rowRadius = followsKnots ? radii : groupRadius;
+  const std::vector<double>& rowHeight = followsKnots ? knots : groupHeight;
+  if (rowRadius.front() > 0.0) {
     profile.radiusMm.push_back(0.0);
-    profile.heightMm.push_back(knots.front());
+    profile.heightMm.push_back(rowHeight.front());
   }
-  for (std::size_t k = 0; k < knots.size(); ++k) {
-    profile.radiusMm.push_back(radii[k]);
-    profile.heightMm.push_back(knots[k]);
-  }
-  // A border all one distance from the axis: the rim, where the mesh meets z = 0.
+  profile.radiusMm.insert(profile.radiusMm.end(), rowRadius.begin(), rowRadius.end());
+  profile.heightMm.insert(profile.heightMm.end(), rowHeight.begin(), rowHeight.end());
+  // A circle about the axis: its rim, where the mesh meets z = 0. (Another border meets the
+  // plane at other radii in other directions: no rim row, the part is cut along the border.)
   double nearest = 1e300, farthest = 0.0;
   for (Vec2 p : lattice.border().points()) {
     const double r = glm::length(p - map.axis());
     nearest = std::min(nearest, r);
     farthest = std::max(farthest, r);
   }
-  if (farthest - nearest <= 1e-6 * farthest && farthest > profile.radiusMm.back()) {
+  if (lattice.border().kind() == BorderKind::Circle && farthest - nearest <= 1e-6 * farthest && farthest > profile.radiusMm.back()) {
     profile.radiusMm.push_back(farthest);
     profile.heightMm.push_back(0.0);
+    profile.rim = true;
   }
   return profile;
 }
@@ -80,10 +112,13 @@ std::string profileCsvText(const ProfileTable& profile) {
   std::ostringstream out;
   out << kHeader << " axis_x=" << formatMm(profile.axis.x) << " axis_y=" << formatMm(profile.axis.y)
       << " nx=" << profile.nx << " ny=" << profile.ny << "\n";
-  out << "# The rotational reflector's height (mm) against the distance from its axis (mm, the lamp's x, y),\n"
-         "# linear between rows. reflector.obj is this profile read at the points of the nx x ny lattice,\n"
-         "# flat triangles between them; a part turned to the profile is the smooth surface through the same\n"
-         "# points (`reflector simulate PROBLEM --reflector profile.csv --lattice 256x256` comes closer to it).\n";
+  out << "# The rotational reflector's height above the border's plane z = 0 (mm) against the distance from\n"
+         "# its axis (mm; the axis through the lamp's x, y), linear between rows.";
+  if (profile.lampHeightMm) out << " The lamp's centre is " << formatMm(*profile.lampHeightMm) << " mm above the plane.";
+  out << "\n# " << (profile.rim ? "The last row is the rim, where the part meets the plane." : "No rim row: the part meets the plane along the border.")
+      << " reflector.obj is this profile read at the points\n"
+         "# of the nx x ny lattice, flat triangles between them; a part turned to the profile is the smooth surface\n"
+         "# through the same points (`reflector simulate PROBLEM --reflector profile.csv --lattice 128x128` comes closer).\n";
   out << "radius_mm,height_mm\n";
   for (std::size_t k = 0; k < profile.radiusMm.size(); ++k) {
     out << formatMm(profile.radiusMm[k]) << "," << formatMm(profile.heightMm[k]) << "\n";
@@ -95,10 +130,11 @@ void writeProfileCsv(const std::filesystem::path& path, const ProfileTable& prof
   writeFileAtomic(path, profileCsvText(profile));
 }
 
-ProfileTable parseProfileCsv(const std::string& text, const std::string& source) {
-  if (looksBinary(text)) throw errorInFile(source, "is binary, not a profile CSV");
+ProfileTable parseProfileCsv(const std::string& file, const std::string& source) {
+  if (looksBinary(file)) throw errorInFile(source, "is binary, not a profile CSV");
+  const std::string_view text = withoutBom(file);  // (a spreadsheet's UTF-8 export starts with one)
   std::vector<std::string_view> lines = splitLines(text);
-  if (lines.empty() || !isProfileCsvText(text)) {
+  if (lines.empty() || !isProfileCsvText(file)) {
     throw errorAtLine(source, 1, "expected '# reflector profile axis_x=.. axis_y=.. nx=N ny=N'");
   }
   ProfileTable profile;
@@ -138,6 +174,7 @@ ProfileTable parseProfileCsv(const std::string& text, const std::string& source)
                                                 formatValue(profile.radiusMm.back()) + " mm)");
     }
     if (std::abs(*height) > 1e4) throw errorAtLine(source, lineNumber, "height " + formatValue(*height) + " mm lies beyond 10000 mm");
+    if (*radius > 1e4) throw errorAtLine(source, lineNumber, "radius " + formatValue(*radius) + " mm lies beyond 10000 mm");
     profile.radiusMm.push_back(*radius);
     profile.heightMm.push_back(*height);
     profile.lines.push_back(lineNumber);

@@ -16,16 +16,21 @@
 // in the radius, before the first row the first height, beyond the last the last.
 //
 // Written by `design` under rotational symmetry, to the nanometre (1e-6 mm): the profile's knots
-// (ParameterMap), a row at
-// radius 0 with the first knot's height (the lattice has no point on the axis: the mesh is flat
-// inside its innermost ring), and, for a border whose vertices are all one distance from the
-// axis (a circle about the lamp), a last row at that radius with height 0, where the mesh meets
-// the border. The mesh (reflector.obj) is this profile read at the lattice's points with flat
+// (ParameterMap) when the design's heights follow them, else the height at every distinct radius
+// of the lattice's free points (the paper's wrapper interpolates between its vertices, and the
+// slope limit lowers single radii); a row at radius 0 with the first row's height (the lattice
+// has no point on the axis: the mesh is flat inside its innermost ring); and, for a circular
+// border about the axis, a last row at its radius with height 0, where the mesh meets it
+// (another border meets the plane at other radii in other directions: no rim row). A design
+// standing above 0 at its outermost points has a near-vertical last segment to the rim, as its
+// mesh has from those points to the border.
+// The mesh (reflector.obj) is this profile read at the lattice's points with flat
 // triangles between; a part turned to the profile is the smooth surface through the same points.
 // `simulate --reflector profile.csv` reads it back onto the header's lattice (the design's mesh
 // to rounding) or onto a finer one (--lattice), which comes closer to the turned part.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +45,8 @@ struct ProfileTable {
   std::vector<double> radiusMm;  // ascending
   std::vector<double> heightMm;
   std::vector<int> lines;  // the file line of each row
+  bool rim = false;                     // written: the last row is a circular border's rim at z = 0
+  std::optional<double> lampHeightMm;   // written as a comment when set (not read back)
 };
 
 // Whether text starts with the profile header (as a heights CSV starts with its own).

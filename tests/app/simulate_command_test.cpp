@@ -244,3 +244,34 @@ TEST_CASE("a 0-90 degree IES target is measured alike by design and simulate") {
   CHECK(error2 == doctest::Approx(initial).epsilon(1e-6));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("simulate reads a profile CSV: one cut short is warned about, a CSV of neither kind is named so") {
+  auto dir = freshTempDir("simulate-profile");
+  const auto problem = dir / "round.json";
+  std::ofstream(problem) << R"({"name": "round", "border": {"type": "circle", "radius_mm": 50, "segments": 64},
+    "case_height_mm": 40, "grid": {"nx": 8, "ny": 8}, "symmetry": "rotational", "lamp": {"position_mm": [0, 0, 8]},
+    "material": {"type": "mirror", "reflectance": 0.9}, "start": {"shape": "plane", "height_mm": 20},
+    "target": {"shape": {"shape": "plane", "height_mm": 25}}, "simulation": {"method": "fast"}})";
+  // Ends at r = 20 mm on a 50 mm circle: its last height holds out to the border.
+  std::ofstream(dir / "short.csv") << "# reflector profile axis_x=0 axis_y=0 nx=8 ny=8\n0,30\n20,25\n";
+  CommandResult cut = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "short.csv") + " --out " +
+                                   quoted(dir / "s.ies"));
+  INFO(cut.output);
+  CHECK(cut.exitCode == 0);
+  CHECK(cut.output.find("short.csv:3: the profile ends at r = 20 mm") != std::string::npos);
+  // The whole radius: no such warning.
+  std::ofstream(dir / "whole.csv") << "# reflector profile axis_x=0 axis_y=0 nx=8 ny=8\n0,30\n50,0\n";
+  CommandResult whole = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "whole.csv") + " --out " +
+                                     quoted(dir / "w.ies"));
+  CHECK(whole.exitCode == 0);
+  CHECK(whole.output.find("the profile ends") == std::string::npos);
+  // Neither header: both kinds named, exit 2, nothing written.
+  std::ofstream(dir / "plain.csv") << "radius_mm,height_mm\n0,30\n50,0\n";
+  CommandResult plain = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "plain.csv") + " --out " +
+                                     quoted(dir / "p.ies"));
+  CHECK(plain.exitCode == 2);
+  CHECK(plain.output.find("plain.csv:1: expected a heights CSV ('# reflector heights") != std::string::npos);
+  CHECK(plain.output.find("or a profile CSV ('# reflector profile") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "p.ies"));
+  std::filesystem::remove_all(dir);
+}

@@ -96,4 +96,5 @@ TEST_CASE("parseHeaderNumbers reads name=number words in any order and names wha
   CHECK(message("nx=4 ny=8 xmin=1e999") == "h.csv:3: header field xmin is not a number");
   CHECK(message("nx=4 ny=8 xmin=0 zmax=3") == "h.csv:3: unknown header field 'zmax=3'");
   CHECK(message("nx=4 ny=8 xmin") == "h.csv:3: unknown header field 'xmin'");
+  CHECK(message("nx=4 ny=8 xmin=0 nx=5") == "h.csv:3: header field nx is given twice");
 }

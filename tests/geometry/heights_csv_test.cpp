@@ -127,3 +127,8 @@ TEST_CASE("a heights CSV header needs whole nx, ny in [1, 4096], min < max and n
                        doctest::Contains("unknown header field 'nx'"), InputError);
   CHECK(parseHeightsCsv(header("nx=1 ny=1 xmin=0 xmax=1 ymin=0 ymax=1") + "7\n", "h.csv").heights == std::vector<double>{7.0});
 }
+
+TEST_CASE("a heights CSV with a UTF-8 byte-order mark is read") {
+  const HeightsGrid grid = parseHeightsCsv("\xEF\xBB\xBF# reflector heights nx=2 ny=1 xmin=-1 xmax=1 ymin=-1 ymax=1\n3,4\n", "h.csv");
+  CHECK(grid.heights == std::vector<double>{3.0, 4.0});
+}

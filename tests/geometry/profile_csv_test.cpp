@@ -108,6 +108,39 @@ TEST_CASE("a knot at the case or at 0 is written as exactly that") {
   }
 }
 
+TEST_CASE("heights that do not follow the knots are written at every radius, exactly; a square has no rim row") {
+  // The paper's wrapper interpolates between its vertices (Akima), the slope limit lowers single
+  // radii: such heights are rotational but not linear between the knots. Written as knots they
+  // came back 0.25 mm off on a square border; and the square's corner radius was written as a rim.
+  Lattice lattice(Border::rectangle(160, 160), 16, 16);
+  ParameterMap map(lattice, SymmetryKind::Rotational, Vec2(0.0));
+  std::vector<double> heights(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) {
+    const double r = glm::length(lattice.point(i));
+    heights[i] = 40.0 - r * r / 400.0 + 3.0 * std::sin(r);
+  }
+  const ProfileTable profile = profileOfDesign(map, lattice, heights);
+  CHECK(profile.radiusMm.size() > map.knotRadii().size() + 2);
+  CHECK_FALSE(profile.rim);
+  const std::string text = profileCsvText(profile);
+  CHECK(text.find("No rim row") != std::string::npos);
+  const std::vector<double> back = heightsOnLattice(parseProfileCsv(text, "p.csv"), lattice);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < lattice.pointCount(); ++i) worst = std::max(worst, std::abs(back[i] - heights[i]));
+  CHECK(worst < 5e-6);  // (radii and heights to the nanometre, slopes up to 3)
+  // The same border's heights on the knots stay knots, and still no rim row.
+  const ProfileTable knots = profileOfDesign(map, lattice, map.heightsFromParameters(std::vector<double>(map.knotRadii().size(), 20.0)));
+  CHECK(knots.radiusMm.size() == map.knotRadii().size() + 1);
+  CHECK(knots.radiusMm.back() == doctest::Approx(map.knotRadii().back()));
+}
+
+TEST_CASE("a profile or heights CSV from a spreadsheet's UTF-8 export (a byte-order mark) is read") {
+  const std::string bom = "\xEF\xBB\xBF";
+  ProfileTable profile = parseProfileCsv(bom + "# reflector profile axis_x=0 axis_y=0 nx=4 ny=4\r\n0,10\r\n5,0\r\n", "p.csv");
+  CHECK(profile.heightMm == std::vector<double>{10.0, 0.0});
+  CHECK(isProfileCsvText(bom + "# reflector profile axis_x=0"));
+}
+
 TEST_CASE("profileHeight: linear between rows, the end rows' heights beyond them") {
   ProfileTable profile;
   profile.radiusMm = {0.0, 10.0, 30.0};
@@ -144,6 +177,9 @@ TEST_CASE("a malformed profile CSV is refused with its file and line") {
   CHECK(message(header + "0,forty\n").find("p.csv:2: radius and height must be finite") == 0);
   CHECK(message(header + "0,1e300\n").find("p.csv:2: height 1") == 0);
   CHECK(message(header + "0,1e300\n").find("mm lies beyond 10000 mm") != std::string::npos);
+  CHECK(message(header + "0,1\n1e300,0\n") == "p.csv:3: radius 1e+300 mm lies beyond 10000 mm");
+  CHECK(message(header + "0,40\n10.1,30\n10.1,20\n") == "p.csv:4: radius 10.1 mm does not ascend (the row before: 10.1 mm)");
+  CHECK(message("# reflector profile axis_x=0 axis_y=0 nx=16 ny=16 axis_x=5\n0,1\n") == "p.csv:1: header field axis_x is given twice");
   CHECK(message(header + "# nothing\n") == "p.csv: has no radius,height rows");
   CHECK(message(std::string("# reflector profile\0\0\0", 22)).find("is binary") != std::string::npos);
   // Comments and blank lines anywhere; the column line is optional.
