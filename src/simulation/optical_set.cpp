@@ -158,19 +158,39 @@ std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem
   // A measured lamp's own description, as the luminaire's lamp (its file read as an LDT reads it:
   // an IES [LAMP] or [LAMPCAT] as the lamp type, its input watts as the wattage). A planning tool
   // takes the wattage for its energy figures; they were "unknown" and 0 W.
+  // A lamp scaled to flux_lm draws its wattage scaled alike (the same efficacy: photon-v2_9's
+  // 5 000 lm at 94 W as a 1 000 lm lamp kept 94 W, a fifth of its lm/W in a planning tool).
   if (!problem.lamp.isotropic && !problem.lamp.distributionFile.empty()) {
     const PhotometricFile lampFile = carryMetadata(readPhotometricFile(problem.lamp.distributionFile), PhotometricFormat::Eulumdat);
+    double fluxScale = 1.0;
+    if (problem.lamp.fluxLm > 0.0) {
+      Lamp own = lampFromProblem(problem);
+      own.fluxLm = 0.0;  // (the sampler then emits the file's candela as they are)
+      const double ownFlux = LampSampler(own).emittedFlux();
+      if (ownFlux > 0.0) fluxScale = problem.lamp.fluxLm / ownFlux;
+    }
+    bool described = false;
     for (const char* field : {key::kLampType, key::kColourTemperature, key::kColourRendering, key::kWattage}) {
       const std::string name = key::lampSet(0, field);
       for (const auto& [fileKey, value] : lampFile.metadata) {
         if (fileKey != name) continue;
-        const std::string_view kept = trim(value);
+        std::string kept(trim(value));
         if (kept.empty() || kept == "0") break;  // ("0": not stated)
-        metadata.emplace_back(name, std::string(kept));
-        if (field == key::kWattage) metadata.emplace_back(std::string(ies_key::kInputWatts), std::string(kept));
+        if (field == key::kWattage) {
+          const std::optional<double> watts = parseFiniteDouble(kept);
+          if (!watts || !(*watts > 0.0)) break;
+          char text[32];
+          std::snprintf(text, sizeof text, "%.4g", *watts * fluxScale);
+          kept = text;
+          metadata.emplace_back(std::string(ies_key::kInputWatts), kept);
+        }
+        metadata.emplace_back(name, kept);
+        described = true;
         break;
       }
     }
+    // (One lamp set: an IES file then says so, and a conversion of it back to EULUMDAT keeps the fields.)
+    if (described) metadata.emplace_back(key::kLampSetCount, "1");
   }
   metadata.emplace_back(key::kDateUser, todayUtc());
   metadata.emplace_back(key::kMeasurementReport, "computed by reflector, not measured");

@@ -328,6 +328,32 @@ TEST_CASE("the files design and simulate write name a measured lamp: its type, c
   CHECK(ldtOfIes.lampSets[0].colourTemperature.empty());
   CHECK(iesOfIes.keyword("LAMP").value_or("") == "frosted 1000 lm lamp, 60 mm bulb");
   CHECK(iesOfIes.inputWatts == doctest::Approx(12.0));
+  // Converted back and forth, the colour fields stay (the IES says it has one lamp set).
+  {
+    static_cast<void>(written(test::sharedData("photometry/ldt/photometric-viewer_symmetry_about_vertical_axis.ldt")));
+    writePhotometricFile(dir / "back.ldt", readPhotometricFile(dir / "l.ies"));
+    const EulumdatFile back = parseEulumdat(readFile(dir / "back.ldt"), "back.ldt");
+    CHECK(back.lampSets[0].colourTemperature == "3000");
+    CHECK(back.lampSets[0].colourRendering == "90");
+    CHECK(back.lampSets[0].wattage == doctest::Approx(15.0));
+  }
+  // A lamp scaled to flux_lm draws its wattage scaled alike: the LDT lamp (1 000 lm of its own,
+  // 15 W) asked for 2 000 lm draws 30 W.
+  {
+    const std::filesystem::path ldtLamp = test::sharedData("photometry/ldt/photometric-viewer_symmetry_about_vertical_axis.ldt");
+    const Problem scaled = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 2000, "distribution": ")" +
+                                           ldtLamp.string() + R"("}, "target": {"shape": {"shape": "plane", "height_mm": 40}})",
+                                       dir);
+    Lamp own = lampFromProblem(scaled);
+    own.fluxLm = 0.0;
+    const double ownFlux = LampSampler(own).emittedFlux();
+    PhotometricFile file;
+    file.matrix = makeGridMatrix(8, 7);
+    file.lampLumens = 2000;
+    file.metadata = luminaireMetadata(scaled);
+    writePhotometricFile(dir / "s.ldt", file);
+    CHECK(parseEulumdat(readFile(dir / "s.ldt"), "s.ldt").lampSets[0].wattage == doctest::Approx(15.0 * 2000.0 / ownFlux).epsilon(1e-3));
+  }
   // An isotropic lamp states none (the fields' defaults).
   PhotometricFile plain;
   plain.matrix = makeGridMatrix(8, 7);
