@@ -338,7 +338,9 @@ void runDesign(const DesignOptions& options) {
     // A rotational design's profile, the table a spinning or turning shop works from.
     if (rotational) {
       const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
-      writeProfileCsv(staged.stagedPath("profile.csv"), profileOfDesign(map, lattice, heights));
+      ProfileTable profile = profileOfDesign(map, lattice, heights);
+      profile.lampHeightMm = problem.lamp.positionMm.z;
+      writeProfileCsv(staged.stagedPath("profile.csv"), profile);
     }
   });
   PhotometricFile output;
@@ -365,6 +367,12 @@ void runDesign(const DesignOptions& options) {
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
   report["relative_error"] = initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
+  // Under rotational symmetry: the final Error_2 as the C-averaged error and the C ripple (in
+  // quadrature), what a profile can move and what is the lattice's C pattern.
+  if (rotational && final.farField.cCount() > 1) {
+    const Error2Split split = error2Split(final.farField, target);
+    report["final_error2_split"] = {{"c_average", split.cAverage}, {"c_ripple", split.ripple}};
+  }
   report["relative_to_target"] = relativeError2(final.farField, target);
   // A two-stage run's evaluations and seconds count both stages (as the experiment tables do);
   // its passes, levels and history are the traced stage's, the fast stage's are in fast_stage.

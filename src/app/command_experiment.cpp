@@ -639,7 +639,8 @@ void runUnseen(const ExperimentOptions& options) {
                      "evaluations", "finish_reason", "traced_start", "traced_start_bar", "traced_design",
                      "traced_design_bar", "traced_target", "traced_target_bar", "traced_relative", "manufacturing_mm",
                      "traced_manufactured", "traced_manufactured_bar", "fast_path_design", "fast_path_peak", "fast_path",
-                     "problem", "design_obj"};
+                     "traced_design_c_average", "traced_design_c_ripple", "traced_target_c_average",
+                     "traced_target_c_ripple", "problem", "design_obj"};
   table.markdownHeader = {"target", "lower, bump (mm)", "seed", "initial", "final", "relative", "seconds",
                           "finished", "traced: start", "design", "target reflector",
                           "target as made, σ " + number(options.manufacturingMm, "%g") + " mm", "design / start",
@@ -665,12 +666,18 @@ void runUnseen(const ExperimentOptions& options) {
     check.batches = static_cast<int>(std::clamp<std::uint64_t>(static_cast<std::uint64_t>(check.batches), 2, check.rays));
     const Lamp lamp = lampFromProblem(problem);
     const Material material = materialFromProblem(problem);
+    // (Each trace's Error_2 split too: under rotational symmetry the C ripple is what only the
+    // target's own facets reproduce.)
+    Error2Split lastSplit;
     auto traced = [&](const TriangleMesh& mesh) {
-      return error2Estimate(traceFarField(meshView(mesh), lamp, material, check), tracedTarget);
+      const TraceResult result = traceFarField(meshView(mesh), lamp, material, check);
+      lastSplit = error2Split(result.farField, tracedTarget);
+      return error2Estimate(result, tracedTarget);
     };
     std::vector<std::string> warnings;
     const Error2WithBar targetCheck =
         traced(surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings).mesh());
+    const Error2Split targetSplit = lastSplit;
     // The start as the runs start from it (as their reports measure it: under max_slope_deg limited).
     const Error2WithBar startCheck = traced(measuredStartSurface(problem).mesh());
     // The target reflector as manufactured (σ --manufacturing-mm), kManufacturedCopies copies traced
@@ -714,6 +721,7 @@ void runUnseen(const ExperimentOptions& options) {
       const std::filesystem::path obj = dir / (name + "-seed-" + std::to_string(seed) + ".obj");
       writeMesh(obj, design.mesh());
       const Error2WithBar designCheck = traced(readMesh(obj));
+      const Error2Split designSplit = lastSplit;
       const bool hit = s.finishReason == "tolerance reached";
       if (hit) {
         ++reached;
@@ -741,7 +749,8 @@ void runUnseen(const ExperimentOptions& options) {
            csvNumber(designCheck.error2Bar), csvNumber(targetCheck.error2), csvNumber(targetCheck.error2Bar),
            csvNumber(tracedRelative), csvNumber(options.manufacturingMm), csvNumber(manufacturedCheck.error2),
            csvNumber(manufacturedCheck.error2Bar), csvNumber(path.errors.front()), csvNumber(path.peak()), pathText,
-           problemPath.string(), obj.string()});
+           csvNumber(designSplit.cAverage), csvNumber(designSplit.ripple), csvNumber(targetSplit.cAverage),
+           csvNumber(targetSplit.ripple), problemPath.string(), obj.string()});
       table.markdownRows.push_back(
           {std::to_string(index), number(target.lowerMm, "%.1f") + ", ±" + number(target.bumpMm, "%.1f"),
            std::to_string(seed), number(m.initial.errorUsed), number(m.final.errorUsed),

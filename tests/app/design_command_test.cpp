@@ -646,6 +646,14 @@ TEST_CASE("a rotational design writes profile.csv, which simulate reads back as 
   CHECK(profile.rfind("# reflector profile axis_x=0 axis_y=0 nx=8 ny=8\n", 0) == 0);
   CHECK(profile.find("\n0,") != std::string::npos);   // the axis row
   CHECK(profile.find("\n50,0\n") != std::string::npos);  // the rim
+  // Its Error_2 in quadrature: the C-averaged error and the C ripple.
+  const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  REQUIRE(report.contains("final_error2_split"));
+  const double average = report["final_error2_split"]["c_average"].get<double>();
+  const double ripple = report["final_error2_split"]["c_ripple"].get<double>();
+  CHECK(average > 0.0);
+  CHECK(ripple > 0.0);
+  CHECK(std::hypot(average, ripple) <= report["final_error"]["error_used"].get<double>() * (1.0 + 1e-9));
   // The fast far field of the profile on its lattice is the written mesh's (a float32 OBJ: to 1e-5).
   auto error2 = [](const std::string& output) {
     const std::size_t at = output.find("Error_2    ");
@@ -657,6 +665,7 @@ TEST_CASE("a rotational design writes profile.csv, which simulate reads back as 
   INFO(fromProfile.output);
   REQUIRE(fromProfile.exitCode == 0);
   CHECK(fromProfile.output.find("a profile of") != std::string::npos);
+  CHECK(fromProfile.output.find("C average ") != std::string::npos);
   CommandResult fromMesh = runReflector("simulate " + quoted(spun) + " --reflector " + quoted(dir / "out" / "reflector.obj") +
                                         " --method fast --threads 2 --out " + quoted(dir / "m.cgamma"));
   REQUIRE(fromMesh.exitCode == 0);
@@ -682,6 +691,7 @@ TEST_CASE("a rotational design writes profile.csv, which simulate reads back as 
   INFO(flat.output);
   REQUIRE(flat.exitCode == 0);
   CHECK_FALSE(std::filesystem::exists(dir / "out" / "profile.csv"));
+  CHECK_FALSE(nlohmann::json::parse(slurp(dir / "out" / "report.json")).contains("final_error2_split"));
   CHECK(std::filesystem::exists(dir / "out" / "heights.csv"));
   std::filesystem::remove_all(dir);
 }

@@ -360,6 +360,11 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
     CHECK(csv.number(row, "traced_manufactured") > csv.number(row, "traced_target"));
     CHECK(csv.number(row, "traced_manufactured") < csv.number(row, "traced_start"));
     CHECK(csv.number(row, "traced_manufactured_bar") > 0);
+    // The traced Error_2s in quadrature: the C-averaged error and the C ripple.
+    CHECK(std::hypot(csv.number(row, "traced_design_c_average"), csv.number(row, "traced_design_c_ripple")) ==
+          doctest::Approx(csv.number(row, "traced_design")).epsilon(1e-4));
+    CHECK(std::hypot(csv.number(row, "traced_target_c_average"), csv.number(row, "traced_target_c_ripple")) ==
+          doctest::Approx(csv.number(row, "traced_target")).epsilon(1e-4));
   }
   CHECK(csv.rows[0][csv.column("target")] != csv.rows[1][csv.column("target")]);
   CHECK(slurp(dir / "targets" / "paper-A-coarse-unseen-1.csv") != slurp(dir / "targets" / "paper-A-coarse-unseen-2.csv"));
