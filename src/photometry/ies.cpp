@@ -594,7 +594,7 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   if (ies.photometricType != 1) {
     throw errorAtLine(source, ies.photometricTypeLine,
                       "photometric type " + photometricTypeName(ies.photometricType) +
-                          " is not supported: its angles are not C-gamma angles; convert it to type C first");
+                          " is not supported: its angles are not C-gamma angles; this tool reads type C only (another tool must convert it; `reflector info` shows it as stored)");
   }
   const std::size_t nV = ies.verticalAngles.size(), nH = ies.horizontalAngles.size();
   if (nV == 0 || nH == 0 || ies.candela.size() != nV * nH) {

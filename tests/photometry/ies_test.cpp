@@ -337,7 +337,7 @@ TEST_SUITE("ies") {
       CHECK_THROWS_WITH(
           toPhotometricFile(ies, name),
           doctest::Contains((std::string(name) + ":12: photometric type B (2) is not supported").c_str()));
-      CHECK_THROWS_WITH(toPhotometricFile(ies, name), doctest::Contains("convert it to type C first"));
+      CHECK_THROWS_WITH(toPhotometricFile(ies, name), doctest::Contains("this tool reads type C only"));
     }
     IesFile full = readShared("photompy_type_b_full.ies");
     CHECK(full.verticalAngles.front() == -90);
