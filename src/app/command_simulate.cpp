@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -33,7 +34,7 @@ namespace {
 struct SimulateOptions {
   std::string problem, reflector, shape = "start", method, grid, lattice, out;
   std::uint64_t rays = 0, seed = 0;
-  bool raysSet = false, seedSet = false, shapeSet = false;
+  bool raysSet = false, seedSet = false, shapeSet = false, json = false;
   int threads = 0;
 };
 
@@ -270,9 +271,19 @@ void runSimulate(const SimulateOptions& options) {
   if (!(options.reflector.empty() && options.shape == "target"))
     for (const auto& warning : targetWarnings) std::cerr << "warning: " << warning << "\n";
 
-  std::cout << "reflector  " << description << "\n";
-  std::cout << "lamp       " << lamp.toString() << "\n";
-  std::cout << "material   " << material.toString() << "\n";
+  // --json: the same facts as one JSON object at the end instead of these lines (warnings stay on
+  // stderr and are in it too).
+  std::ostream nowhere(nullptr);
+  std::ostream& out = options.json ? nowhere : std::cout;
+  nlohmann::ordered_json report;
+  report["problem"] = options.problem;
+  report["reflector"] = description;
+  report["lamp"] = lamp.toString();
+  report["material"] = material.toString();
+  report["method"] = fast ? "fast" : "trace";
+  out << "reflector  " << description << "\n";
+  out << "lamp       " << lamp.toString() << "\n";
+  out << "material   " << material.toString() << "\n";
 
   PhotometricFile output;
   output.format = formatForExtension(options.out);
@@ -287,7 +298,8 @@ void runSimulate(const SimulateOptions& options) {
   std::optional<TraceResult> traced;
   if (fast) {
     if (material.model == MaterialModel::Phong && material.diffuse > 0) {
-      std::cerr << "warning: the fast method is perfectly specular: the Phong diffuse part is ignored\n";
+      warnings.push_back("the fast method is perfectly specular: the Phong diffuse part is ignored");
+      std::cerr << "warning: " << warnings.back() << "\n";
     }
     auto start = std::chrono::steady_clock::now();
     FastOptions fastOptions = fastOptionsFromProblem(problem);
@@ -296,59 +308,86 @@ void runSimulate(const SimulateOptions& options) {
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     output.matrix = result.farField;
     FluxSplit split = fluxSplit(result.farField);
+    report["fast_bounces"] = problem.simulation.fastBounces;
     if (problem.simulation.fastBounces == 0) {
-      std::cout << "method     fast (the paper's approximation: one specular bounce, no visibility)\n";
+      out << "method     fast (the paper's approximation: one specular bounce, no visibility)\n";
     } else {
-      std::cout << "method     fast (specular, the reflector's visibility and up to " << problem.simulation.fastBounces
+      out << "method     fast (specular, the reflector's visibility and up to " << problem.simulation.fastBounces
                 << " further bounces: simulation.fast_bounces)\n";
     }
     // (The direct light is counted on the grid's cells, the reflected light wherever it goes: a
     // grid short of the horizon showed direct 69.7 + reflected 541.8 against 201 downward.)
     const bool wholeSphere = grid.gammaAngles.front() <= 0.0 && grid.gammaAngles.back() >= 180.0;
     const double reflectedBeyond = result.reflectedFlux - (split.total - result.directFlux);
-    std::cout << "flux       emitted " << number(lamp.fluxLm) << " lm: direct " << number(result.directFlux)
+    report["flux_lm"] = {{"emitted", lamp.fluxLm}, {"direct", result.directFlux}, {"reflected", result.reflectedFlux},
+                         {"intercepted", result.interceptedFlux},
+                         {"reflected_beyond_grid", reflectedBeyond > 1e-6 * lamp.fluxLm ? reflectedBeyond : 0.0},
+                         {"downward", split.downward}, {"upward", split.upward}, {"on_whole_sphere", wholeSphere}};
+    report["seconds"] = seconds;
+    out << "flux       emitted " << number(lamp.fluxLm) << " lm: direct " << number(result.directFlux)
               << (wholeSphere ? "" : " on the grid") << ", reflected " << number(result.reflectedFlux) << " of "
               << number(result.interceptedFlux) << " intercepted";
-    if (reflectedBeyond > 1e-6 * lamp.fluxLm) std::cout << " (" << number(reflectedBeyond) << " of it beyond the grid)";
-    std::cout << "; " << (wholeSphere ? "" : "on the grid ") << "downward " << number(split.downward) << ", upward "
+    if (reflectedBeyond > 1e-6 * lamp.fluxLm) out << " (" << number(reflectedBeyond) << " of it beyond the grid)";
+    out << "; " << (wholeSphere ? "" : "on the grid ") << "downward " << number(split.downward) << ", upward "
               << number(split.upward) << "\n";
-    std::cout << "time       " << number(seconds * 1e3, "%.3g") << " ms\n";
+    out << "time       " << number(seconds * 1e3, "%.3g") << " ms\n";
   } else {
     traced = traceFarField(mesh, lamp, material, trace);
     const TraceResult& result = *traced;
     output.matrix = result.farField;
     const FluxBalance& b = result.balance;
-    std::cout << "method     trace (" << result.paths << " paths, " << trace.batches << " batches, seed " << trace.seed
+    report["paths"] = result.paths;
+    report["batches"] = trace.batches;
+    report["seed"] = trace.seed;
+    report["max_bounces"] = trace.maxBounces;
+    report["flux_lm"] = {{"emitted", b.emitted},         {"escaped_downward", b.escapedDownward}, {"escaped_upward", b.escapedUpward},
+                         {"absorbed", b.absorbed},       {"cut_at_max_bounces", b.cutAtMaxBounces}, {"roulette", b.rouletteNet}};
+    report["seconds"] = result.wallSeconds;
+    report["paths_per_second"] = static_cast<double>(result.paths) / result.wallSeconds;
+    report["ray_casts_per_second"] = static_cast<double>(result.raysCast) / result.wallSeconds;
+    out << "method     trace (" << result.paths << " paths, " << trace.batches << " batches, seed " << trace.seed
               << ", max " << trace.maxBounces << " bounces)\n";
-    std::cout << "flux       emitted " << number(b.emitted) << " lm: escaped downward " << number(b.escapedDownward)
+    out << "flux       emitted " << number(b.emitted) << " lm: escaped downward " << number(b.escapedDownward)
               << ", upward " << number(b.escapedUpward) << ", absorbed " << number(b.absorbed)
               << ", cut at max bounces " << number(b.cutAtMaxBounces) << ", roulette " << number(b.rouletteNet) << "\n";
-    std::cout << "speed      " << number(static_cast<double>(result.paths) / result.wallSeconds, "%.3g")
+    out << "speed      " << number(static_cast<double>(result.paths) / result.wallSeconds, "%.3g")
               << " paths/s, " << number(static_cast<double>(result.raysCast) / result.wallSeconds, "%.3g")
               << " ray casts/s, " << number(result.wallSeconds, "%.3g") << " s\n";
   }
 
   if (traced) {
     Error2WithBar e = error2Estimate(*traced, target);
-    std::cout << "Error_2    " << number(e.error2) << " +- " << number(e.error2Bar, "%.2g") << " cd sr^0.5, relative "
+    report["error2"] = {{"value", e.error2}, {"bar", e.error2Bar}, {"relative", e.relative}, {"relative_bar", e.relativeBar}};
+    out << "Error_2    " << number(e.error2) << " +- " << number(e.error2Bar, "%.2g") << " cd sr^0.5, relative "
               << number(e.relative, "%.4f") << " +- " << number(e.relativeBar, "%.2g") << "\n";
   } else {
-    std::cout << "Error_2    " << number(error2(output.matrix, target)) << " cd sr^0.5, relative "
+    report["error2"] = {{"value", error2(output.matrix, target)}, {"bar", nullptr},
+                        {"relative", relativeError2(output.matrix, target)}, {"relative_bar", nullptr}};
+    out << "Error_2    " << number(error2(output.matrix, target)) << " cd sr^0.5, relative "
               << number(relativeError2(output.matrix, target), "%.4f")
               << " (the fast method is deterministic: no Monte Carlo bar)\n";
   }
   // Under rotational symmetry: how much of it a profile can move, and how much is C pattern.
   if (problem.symmetry == SymmetryKind::Rotational && output.matrix.cCount() > 1) {
     const Error2Split split = error2Split(output.matrix, target);
-    std::cout << "           C average " << number(split.cAverage, "%.4g") << ", C ripple " << number(split.ripple, "%.4g")
+    report["error2_split"] = {{"c_average", split.cAverage}, {"c_ripple", split.ripple}};
+    out << "           C average " << number(split.cAverage, "%.4g") << ", C ripple " << number(split.ripple, "%.4g")
               << " (in quadrature; a profile moves the first, the second is the C pattern, on a lattice its facets' print)\n";
   }
   if (!options.grid.empty() && !grid.sameGrid(targetGridFromProblem(problem))) {
-    std::cout << "           (on the --grid " << options.grid
+    out << "           (on the --grid " << options.grid
               << " cells, the target moved onto them: design and its reports measure on the problem's target_grid)\n";
   }
   writePhotometricFile(options.out, output);
-  std::cout << "wrote      " << options.out << " (" << grid.cCount() << " C x " << grid.gammaCount() << " gamma)\n";
+  report["grid"] = {{"c_count", grid.cCount()}, {"gamma_count", grid.gammaCount()}};
+  report["out"] = options.out;
+  nlohmann::ordered_json warningList = nlohmann::ordered_json::array();
+  for (const auto& warning : warnings) warningList.push_back(warning);
+  if (!(options.reflector.empty() && options.shape == "target"))
+    for (const auto& warning : targetWarnings) warningList.push_back(warning);
+  report["warnings"] = warningList;
+  if (options.json) std::cout << report.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+  out << "wrote      " << options.out << " (" << grid.cCount() << " C x " << grid.gammaCount() << " gamma)\n";
 }
 
 }  // namespace
@@ -380,6 +419,7 @@ void addSimulateCommand(CLI::App& app) {
   command->add_option("--lattice", options->lattice,
                       "With a profile .csv: the lattice NXxNY it is read onto (default: its header's, the design's)");
   command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required();
+  command->add_flag("--json", options->json, "Print the results as one JSON object instead of text (warnings also on stderr)");
   command->callback([options, command] {
     options->raysSet = command->count("--rays") > 0;
     options->seedSet = command->count("--seed") > 0;

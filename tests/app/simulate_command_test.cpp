@@ -275,3 +275,41 @@ TEST_CASE("simulate reads a profile CSV: one cut short is warned about, a CSV of
   CHECK_FALSE(std::filesystem::exists(dir / "p.ies"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("simulate --json prints the same facts as one JSON object, for both methods") {
+  auto dir = freshTempDir("simulate-json");
+  CommandResult text = runReflector("simulate " + example() + " --method fast --out " + quoted(dir / "t.ies"));
+  REQUIRE(text.exitCode == 0);
+  CommandResult fast = runReflector("simulate " + example() + " --method fast --json --out " + quoted(dir / "f.ies"));
+  INFO(fast.output);
+  REQUIRE(fast.exitCode == 0);
+  CHECK(fast.output.find("Error_2    ") == std::string::npos);  // no text lines
+  const auto f = nlohmann::json::parse(fast.output);
+  CHECK(f["method"] == "fast");
+  CHECK(f["error2"]["bar"].is_null());
+  const std::size_t at = text.output.find("Error_2    ");
+  REQUIRE(at != std::string::npos);
+  CHECK(f["error2"]["value"].get<double>() == doctest::Approx(std::stod(text.output.substr(at + 11))).epsilon(1e-5));
+  CHECK(f["flux_lm"]["emitted"].get<double>() == 1000.0);
+  CHECK(f["grid"]["c_count"].get<int>() > 0);
+  CHECK(f["warnings"].is_array());
+  CHECK(std::filesystem::is_regular_file(dir / "f.ies"));
+  CommandResult traced = runReflector("simulate " + example() + " --method trace --rays 20000 --threads 2 --json --out " +
+                                      quoted(dir / "r.ies"));
+  INFO(traced.output);
+  REQUIRE(traced.exitCode == 0);
+  const auto t = nlohmann::json::parse(traced.output);
+  CHECK(t["method"] == "trace");
+  CHECK(t["paths"].get<std::uint64_t>() == 20000);
+  CHECK(t["error2"]["bar"].get<double>() > 0.0);
+  CHECK(t["paths_per_second"].get<double>() > 0.0);
+  const auto& flux = t["flux_lm"];
+  CHECK(flux["escaped_downward"].get<double>() + flux["escaped_upward"].get<double>() + flux["absorbed"].get<double>() +
+            flux["cut_at_max_bounces"].get<double>() + flux["roulette"].get<double>() ==
+        doctest::Approx(flux["emitted"].get<double>()).epsilon(1e-6));
+  // Bad input is still one message and exit 2.
+  CommandResult bad = runReflector("simulate " + example() + " --json --grid 0x0 --out " + quoted(dir / "b.ies"));
+  CHECK(bad.exitCode == 2);
+  CHECK(bad.output.find("key '--grid'") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
