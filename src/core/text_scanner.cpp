@@ -1,12 +1,23 @@
 #include "core/text_scanner.h"
 
 #include <charconv>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <string>
 
 #include "core/error.h"
 
 namespace reflector {
+
+std::string formatShortest(double value) {
+  char buffer[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
 
 std::vector<double> parseHeaderNumbers(std::string_view words, const std::vector<std::string_view>& names,
                                        std::string_view source, int line) {

@@ -24,6 +24,10 @@ std::string_view trim(std::string_view text);
 // True when text holds a NUL byte or many control characters: such a file is binary, not text.
 bool looksBinary(std::string_view text);
 
+// A value a message names: the fewest digits (6 to 17) that read back as it, so that 89.0000001
+// refused by [1, 89] is not shown as "got 89", nor 10.1 as 10.099999999999999.
+std::string formatShortest(double value);
+
 // The "name=number" words of a header line after its prefix ("nx=4 ny=8 xmin=-100 ..." of
 // "# reflector heights nx=4 ..."): one value per name, in names' order. Throws InputError at
 // source:line naming an unknown field, one that is not a number, or the first one missing.

@@ -17,16 +17,7 @@ namespace {
 
 constexpr const char* kHeader = "# reflector profile";
 
-// A value a message names: the fewest digits (6 to 17) that read back as it (10.1, not
-// 10.099999999999999; 1e+300, not 1.0000000000000001e+300).
-std::string formatValue(double value) {
-  char buffer[40];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
+std::string formatValue(double value) { return formatShortest(value); }
 
 // To the nanometre (1e-6 mm), trailing zeros dropped: what a shop reads, far below any tolerance
 // it holds, and free of the knots' fit's 1e-8 mm residue (40.000000000437 for a knot at the case).

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/text_scanner.h"
 #include "core/file_io.h"
 #include "photometry/photometric_io.h"
 
@@ -32,16 +33,8 @@ std::string formatNumber(double value) {
   return buffer;
 }
 
-// A value a message says it got: the fewest digits (6 to 17) that read back as that value, so
-// that 89.0000001 refused by [1, 89] is not shown as "got 89".
-std::string formatGot(double value) {
-  char buffer[40];
-  for (int digits = 6; digits <= 17; ++digits) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
+// A value a message says it got (core/text_scanner.h).
+std::string formatGot(double value) { return formatShortest(value); }
 
 std::string joinKeys(const std::vector<std::string>& keys) {
   std::string text;
