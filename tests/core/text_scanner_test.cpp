@@ -98,3 +98,11 @@ TEST_CASE("parseHeaderNumbers reads name=number words in any order and names wha
   CHECK(message("nx=4 ny=8 xmin") == "h.csv:3: unknown header field 'xmin'");
   CHECK(message("nx=4 ny=8 xmin=0 nx=5") == "h.csv:3: header field nx is given twice");
 }
+
+TEST_CASE("formatShortest gives the fewest digits that read back as the value") {
+  CHECK(formatShortest(10.1) == "10.1");
+  CHECK(formatShortest(89.0000001) == "89.0000001");
+  CHECK(formatShortest(1e300) == "1e+300");
+  CHECK(formatShortest(0.1 + 0.2) == "0.30000000000000004");
+  CHECK(std::stod(formatShortest(2.0 / 3.0)) == 2.0 / 3.0);
+}
