@@ -14,6 +14,7 @@
 #include "geometry/mesh_io.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text_scanner.h"
 #include "photometry/ies.h"
 #include "photometry/photometric_io.h"
 
@@ -67,9 +68,16 @@ void addInfoCommand(CLI::App& app) {
         print(summary, profileSummaryText(summary));
         return;
       }
+      const std::string what = "info reads photometric files (.ies, .ldt, .cgamma), meshes (.obj, .ply, .stl) and profile "
+                               "CSVs ('# reflector profile ...')";
+      if (skipByteOrderMark(csv).rfind("# reflector heights", 0) == 0) {
+        throw errorInFile(*path, "a heights CSV: " + what + "; try 'reflector simulate PROBLEM --reflector " + *path + "'");
+      }
+      throw errorAtLine(*path, 1, "neither a heights CSV ('# reflector heights ...') nor a profile CSV ('# reflector "
+                                  "profile ...'): " + what);
     }
     if (*caseHeight > 0.0) {
-      throw errorAtKey("info", "--case-height", "applies to meshes (.obj, .ply, .stl) and profiles (.csv), not to '" + *path + "'");
+      throw errorAtKey("info", "--case-height", "applies to meshes (.obj, .ply, .stl) and profile CSVs, not to '" + *path + "'");
     }
     // IES files of photometric type A or B are reported as stored: they have no C-γ matrix.
     if (lowerExtension(filePath) == ".json") {
@@ -95,9 +103,9 @@ void addInfoCommand(CLI::App& app) {
                                    hint);
     }
     std::string text = readPhotometricText(filePath);
-    if (text.rfind("# reflector heights", 0) == 0) {
+    if (skipByteOrderMark(text).rfind("# reflector heights", 0) == 0) {  // (a heights CSV named otherwise)
       throw errorInFile(*path, "a heights CSV: info reads photometric files (.ies, .ldt, .cgamma), meshes (.obj, .ply, .stl) and "
-                               "profiles (profile.csv); try 'reflector simulate PROBLEM --reflector " + *path + "'");
+                               "profile CSVs; try 'reflector simulate PROBLEM --reflector " + *path + "'");
     }
     if (detectPhotometricFormat(filePath, text) == PhotometricFormat::Ies) {
       IesFile ies = parseIes(text, *path, filePath.parent_path());

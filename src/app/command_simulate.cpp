@@ -153,15 +153,15 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
                              " mm from its axis: its last height, " + number(profile.heightMm.back()) + " mm, holds out to the border");
         }
         heights = heightsOnLattice(profile, lattice);
-        description = path.string() + " (a profile of " + std::to_string(profile.radiusMm.size()) + " rows on a " +
+        description = path.string() + " (a profile of " + std::to_string(profile.radiusMm.size()) +
+                      (profile.radiusMm.size() == 1 ? " row" : " rows") + " on a " +
                       std::to_string(size.nx) + " x " + std::to_string(size.ny) + " lattice)";
       } else {
         if (!options.lattice.empty()) {
           throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'); '" + options.reflector +
                                                        "' is a heights CSV, whose lattice is its own");
         }
-        const std::string_view body = std::string_view(text).substr(std::string_view(text).rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0);
-        if (!looksBinary(text) && body.rfind("# reflector heights", 0) != 0) {
+        if (!looksBinary(text) && skipByteOrderMark(text).rfind("# reflector heights", 0) != 0) {
           throw errorAtLine(path.string(), 1, "expected a heights CSV ('# reflector heights nx=.. ny=.. xmin=.. ...') or a profile "
                                               "CSV ('# reflector profile axis_x=.. axis_y=.. nx=.. ny=..') first line");
         }
@@ -372,7 +372,7 @@ void runSimulate(const SimulateOptions& options) {
     const Error2Split split = error2Split(output.matrix, target);
     report["error2_split"] = {{"c_average", split.cAverage}, {"c_ripple", split.ripple}};
     out << "           C average " << number(split.cAverage, "%.4g") << ", C ripple " << number(split.ripple, "%.4g")
-              << " (in quadrature; a profile moves the first, the second is the C pattern, on a lattice its facets' print)\n";
+              << " (Error_2 in quadrature: the C-averaged distribution's error and the C pattern about it)\n";
   }
   if (!options.grid.empty() && !grid.sameGrid(targetGridFromProblem(problem))) {
     out << "           (on the --grid " << options.grid

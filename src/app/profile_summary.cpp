@@ -42,6 +42,20 @@ nlohmann::ordered_json profileSummaryJson(const std::string& path, const Profile
   }
   nlohmann::ordered_json slope = {{"max_deg", steepest}};
   if (r.size() > 1) slope["between_mm"] = {r[steepestAt], r[steepestAt + 1]};
+  // When the last segment is the steepest (a design's drop to its rim row), the profile's own
+  // steepest before it too: the drop hid it.
+  if (r.size() > 2 && steepestAt + 2 == r.size()) {
+    double inner = 0.0;
+    std::size_t innerAt = 0;
+    for (std::size_t k = 0; k + 2 < r.size(); ++k) {
+      const double angle = std::atan2(std::abs(z[k + 1] - z[k]), r[k + 1] - r[k]) * 180.0 / M_PI;
+      if (angle > inner) {
+        inner = angle;
+        innerAt = k;
+      }
+    }
+    slope["before_last_row"] = {{"max_deg", inner}, {"between_mm", {r[innerAt], r[innerAt + 1]}}};
+  }
   summary["slope"] = slope;
   nlohmann::ordered_json monotone = {{"falls_to_the_rim", rising == 0}, {"rising_segments", rising},
                                      {"segments", r.empty() ? 0 : r.size() - 1}};
@@ -81,6 +95,12 @@ std::string profileSummaryText(const nlohmann::ordered_json& s) {
   if (slope.contains("between_mm")) {
     slopeText += " (between r = " + number(slope["between_mm"][0].get<double>(), "%.4g") + " and " +
                  number(slope["between_mm"][1].get<double>(), "%.4g") + " mm)";
+  }
+  if (slope.contains("before_last_row")) {
+    const auto& inner = slope["before_last_row"];
+    slopeText += "; before the last row up to " + number(inner["max_deg"].get<double>(), "%.3g") + " deg (between r = " +
+                 number(inner["between_mm"][0].get<double>(), "%.4g") + " and " +
+                 number(inner["between_mm"][1].get<double>(), "%.4g") + " mm)";
   }
   line("slope:", slopeText);
   const auto& monotone = s["monotone"];

@@ -10,6 +10,11 @@
 
 namespace reflector {
 
+std::string_view skipByteOrderMark(std::string_view text) {
+  constexpr std::string_view kMark = "\xEF\xBB\xBF";
+  return text.substr(0, kMark.size()) == kMark ? text.substr(kMark.size()) : text;
+}
+
 std::string formatShortest(double value) {
   char buffer[40];
   for (int digits = 6; digits <= 17; ++digits) {

@@ -18,6 +18,9 @@ std::optional<double> parseFiniteDouble(std::string_view token);
 // ending is kept; a trailing empty line after the last ending is not.
 std::vector<std::string_view> splitLines(std::string_view text);
 
+// text without a leading UTF-8 byte-order mark (a spreadsheet's UTF-8 export starts with one).
+std::string_view skipByteOrderMark(std::string_view text);
+
 // Trims ASCII whitespace (space, tab, CR, LF, FF, VT) from both ends.
 std::string_view trim(std::string_view text);
 

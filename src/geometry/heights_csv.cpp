@@ -59,7 +59,7 @@ void writeHeightsCsv(const std::filesystem::path& path, const Lattice& lattice, 
 HeightsGrid parseHeightsCsv(const std::string& file, const std::string& source) {
   if (looksBinary(file)) throw errorInFile(source, "is binary, not a heights CSV");
   // (A spreadsheet's UTF-8 export starts with a byte-order mark.)
-  const std::string_view text = std::string_view(file).substr(std::string_view(file).rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0);
+  const std::string_view text = skipByteOrderMark(file);
   std::vector<std::string_view> lines = splitLines(text);
   if (lines.empty()) throw errorInFile(source, "is empty; expected a '# reflector heights nx=... ny=...' first line");
   HeightsGrid grid;

@@ -33,11 +33,13 @@ std::string formatMm(double value) {
 
 }  // namespace
 
-constexpr std::string_view kBom = "\xEF\xBB\xBF";
-
-std::string_view withoutBom(std::string_view text) { return text.substr(0, kBom.size()) == kBom ? text.substr(kBom.size()) : text; }
-
-bool isProfileCsvText(const std::string& text) { return withoutBom(text).substr(0, std::string_view(kHeader).size()) == kHeader; }
+bool isProfileCsvText(const std::string& text) {
+  // The header, then a space or the line's end ("# reflector profileaxis_x=0" is not it).
+  const std::string_view body = skipByteOrderMark(text), header(kHeader);
+  if (body.substr(0, header.size()) != header) return false;
+  return body.size() == header.size() || body[header.size()] == ' ' || body[header.size()] == '\t' ||
+         body[header.size()] == '\r' || body[header.size()] == '\n';
+}
 
 ProfileTable profileOfDesign(const ParameterMap& map, const Lattice& lattice, const std::vector<double>& heights) {
   if (map.kind() != SymmetryKind::Rotational) throw std::invalid_argument("profileOfDesign: the map is not rotational");
@@ -123,7 +125,7 @@ void writeProfileCsv(const std::filesystem::path& path, const ProfileTable& prof
 
 ProfileTable parseProfileCsv(const std::string& file, const std::string& source) {
   if (looksBinary(file)) throw errorInFile(source, "is binary, not a profile CSV");
-  const std::string_view text = withoutBom(file);  // (a spreadsheet's UTF-8 export starts with one)
+  const std::string_view text = skipByteOrderMark(file);
   std::vector<std::string_view> lines = splitLines(text);
   if (lines.empty() || !isProfileCsvText(file)) {
     throw errorAtLine(source, 1, "expected '# reflector profile axis_x=.. axis_y=.. nx=N ny=N'");
@@ -137,6 +139,9 @@ ProfileTable parseProfileCsv(const std::string& file, const std::string& source)
     if (values[n] < 1 || values[n] > 4096 || values[n] != std::floor(values[n])) {
       throw errorAtLine(source, 1, "nx and ny must be whole numbers in [1, 4096]");
     }
+  }
+  for (std::size_t n = 0; n < 2; ++n) {
+    if (std::abs(values[n]) > 1e4) throw errorAtLine(source, 1, std::string(n == 0 ? "axis_x" : "axis_y") + " lies beyond 10000 mm of 0");
   }
   profile.axis = Vec2(values[0], values[1]);
   profile.nx = static_cast<int>(values[2]);

@@ -152,8 +152,10 @@ double relativeError2(const CGammaMatrix& candidate, const CGammaMatrix& target)
 
 // error2 split in quadrature about each γ row's mean over C (error2² = cAverage² + ripple²):
 // cAverage from the rows' solid-angle-weighted mean differences, ripple from what is left about
-// them. Under rotational symmetry the first is what a profile moves; the second is the C pattern
-// (on a square lattice, the print of its facets, which only the same facets reproduce).
+// them. For a rotational reflector under a circular border about its axis the first is the
+// profile's share; the second is the C pattern, there the print of the square lattice's facets
+// (another border prints its own, which the profile moves too). A traced far field's Monte Carlo
+// noise lies mostly in the ripple: compare with the target reflector's own split. No bar.
 struct Error2Split {
   double cAverage = 0, ripple = 0;  // cd·sr^½
 };

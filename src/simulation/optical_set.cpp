@@ -179,9 +179,11 @@ std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem
         if (field == key::kWattage) {
           const std::optional<double> watts = parseFiniteDouble(kept);
           if (!watts || !(*watts > 0.0)) break;
-          char text[32];
-          std::snprintf(text, sizeof text, "%.4g", *watts * fluxScale);
+          char text[48];
+          std::snprintf(text, sizeof text, "%.2f", *watts * fluxScale);  // (fixed: 10 kW was 1e+04)
           kept = text;
+          while (kept.back() == '0') kept.pop_back();
+          if (kept.back() == '.') kept.pop_back();
           metadata.emplace_back(std::string(ies_key::kInputWatts), kept);
         }
         metadata.emplace_back(name, kept);

@@ -653,7 +653,8 @@ TEST_CASE("a rotational design writes profile.csv, which simulate reads back as 
   const double ripple = report["final_error2_split"]["c_ripple"].get<double>();
   CHECK(average > 0.0);
   CHECK(ripple > 0.0);
-  CHECK(std::hypot(average, ripple) <= report["final_error"]["error_used"].get<double>() * (1.0 + 1e-9));
+  // (The design lies in the case: no penalty, Error_used is its Error_2.)
+  CHECK(std::hypot(average, ripple) == doctest::Approx(report["final_error"]["error_used"].get<double>()).epsilon(1e-9));
   // The fast far field of the profile on its lattice is the written mesh's (a float32 OBJ: to 1e-5).
   auto error2 = [](const std::string& output) {
     const std::size_t at = output.find("Error_2    ");

@@ -171,6 +171,15 @@ TEST_CASE("info on bad input exits 2 with the file named, never a signal") {
   CommandResult csv = runReflector("info '" + (dir / "heights.csv").string() + "'");
   CHECK(csv.exitCode == 2);
   CHECK(csv.output.find("heights.csv: a heights CSV: info reads photometric files") != std::string::npos);
+  // With a byte-order mark too; and a CSV of neither kind is named so (both read as EULUMDAT before).
+  std::ofstream(dir / "bom.csv") << "\xEF\xBB\xBF# reflector heights nx=2 ny=2 xmin=-1 xmax=1 ymin=-1 ymax=1\n-,-\n-,-\n";
+  CommandResult bom = runReflector("info '" + (dir / "bom.csv").string() + "'");
+  CHECK(bom.exitCode == 2);
+  CHECK(bom.output.find("bom.csv: a heights CSV: info reads") != std::string::npos);
+  std::ofstream(dir / "plain.csv") << "radius_mm,height_mm\n0,40\n";
+  CommandResult plain = runReflector("info '" + (dir / "plain.csv").string() + "'");
+  CHECK(plain.exitCode == 2);
+  CHECK(plain.output.find("plain.csv:1: neither a heights CSV") != std::string::npos);
   // JSON files are told apart for the hint: a design's report and checkpoint are no problem files.
   std::ofstream(dir / "report.json") << R"({"initial_error": {}, "final_error": {}, "relative_error": 0.1})";
   std::ofstream(dir / "checkpoint.json") << R"({"format": "reflector design checkpoint 2", "problem": "p"})";

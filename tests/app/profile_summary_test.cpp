@@ -40,6 +40,18 @@ TEST_CASE("a profile that falls to the rim is spinnable; its steepest segment is
   CHECK(text.find("2 above the case (35 mm)") != std::string::npos);
 }
 
+TEST_CASE("a drop to the rim row does not hide the profile's own steepest segment") {
+  // A design standing 10 mm high 0.06 mm inside its rim: the drop is 89.7°, the profile 45°.
+  const auto summary = profileSummaryJson("p.csv", table({0, 10, 20, 79.94, 80}, {60, 60, 50, 10, 0}));
+  CHECK(summary["slope"]["max_deg"].get<double>() > 89.0);
+  REQUIRE(summary["slope"].contains("before_last_row"));
+  CHECK(summary["slope"]["before_last_row"]["max_deg"].get<double>() == doctest::Approx(45.0));
+  CHECK(summary["slope"]["before_last_row"]["between_mm"][0].get<double>() == 10.0);
+  CHECK(profileSummaryText(summary).find("; before the last row up to 45 deg (between r = 10 and 20 mm)") != std::string::npos);
+  // When the steepest is elsewhere, nothing more.
+  CHECK_FALSE(profileSummaryJson("p.csv", table({0, 10, 20, 30}, {40, 10, 5, 0}))["slope"].contains("before_last_row"));
+}
+
 TEST_CASE("a saw-tooth profile is not spinnable: the first rise outward is named") {
   const auto summary = profileSummaryJson("p.csv", table({0, 2.5, 5, 7.5, 10}, {40, 35, 38, 33, 0}));
   CHECK_FALSE(summary["monotone"]["falls_to_the_rim"].get<bool>());

@@ -99,6 +99,13 @@ TEST_CASE("parseHeaderNumbers reads name=number words in any order and names wha
   CHECK(message("nx=4 ny=8 xmin=0 nx=5") == "h.csv:3: header field nx is given twice");
 }
 
+TEST_CASE("skipByteOrderMark drops a leading UTF-8 byte-order mark and nothing else") {
+  CHECK(skipByteOrderMark("\xEF\xBB\xBF# x") == "# x");
+  CHECK(skipByteOrderMark("# x") == "# x");
+  CHECK(skipByteOrderMark("\xEF\xBB") == "\xEF\xBB");
+  CHECK(skipByteOrderMark("a\xEF\xBB\xBF") == "a\xEF\xBB\xBF");
+}
+
 TEST_CASE("formatShortest gives the fewest digits that read back as the value") {
   CHECK(formatShortest(10.1) == "10.1");
   CHECK(formatShortest(89.0000001) == "89.0000001");

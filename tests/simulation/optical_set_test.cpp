@@ -337,8 +337,8 @@ TEST_CASE("the files design and simulate write name a measured lamp: its type, c
     CHECK(back.lampSets[0].colourRendering == "90");
     CHECK(back.lampSets[0].wattage == doctest::Approx(15.0));
   }
-  // A lamp scaled to flux_lm draws its wattage scaled alike: the LDT lamp (1 000 lm of its own,
-  // 15 W) asked for 2 000 lm draws 30 W.
+  // A lamp scaled to flux_lm draws its wattage scaled alike: the LDT lamp (15 W; its candela
+  // integrate to 904.5 lm, though its header says 1 000) asked for 2 000 lm draws 15 × 2 000 / 904.5 W.
   {
     const std::filesystem::path ldtLamp = test::sharedData("photometry/ldt/photometric-viewer_symmetry_about_vertical_axis.ldt");
     const Problem scaled = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 2000, "distribution": ")" +
