@@ -48,7 +48,12 @@ int runCommandLine(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints the message and the usage hint
+    // One line, as every other refusal: "reflector: design: --max-seconds: Value -1 not in range …"
+    // (CLI11's own printed the message bare and a second line of usage hint).
+    std::string command;
+    for (const CLI::App* sub : app.get_subcommands()) command = sub->get_name();
+    std::cerr << "reflector: " << (command.empty() ? "" : command + ": ") << e.what() << " (reflector "
+              << (command.empty() ? "" : command + " ") << "--help lists the options)\n";
     return static_cast<int>(ExitCode::BadInput);
   } catch (const InputError& e) {
     std::cerr << "reflector: " << e.what() << "\n";

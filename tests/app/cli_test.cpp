@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,6 +22,21 @@ TEST_CASE("usage errors exit 2 and help exits 0") {
     CHECK(result.exitCode == 0);
     CHECK(result.output.find("Example") != std::string::npos);
   }
+}
+
+TEST_CASE("a command line CLI11 refuses is one line naming the command and the option") {
+  // (It was the bare message and a second line of usage hint, without "reflector:".)
+  const std::string problem = quoted(sourceDir() / "assets" / "problems" / "example.json");
+  const CommandResult range = runReflector("design " + problem + " --out /nonexistent/x --max-seconds -1");
+  CHECK(range.exitCode == 2);
+  CHECK(range.output.rfind("reflector: design: --max-seconds: ", 0) == 0);
+  CHECK(std::count(range.output.begin(), range.output.end(), '\n') == 1);
+  const CommandResult twice = runReflector("design " + problem + " --out /nonexistent/x --method fast --method trace");
+  CHECK(twice.exitCode == 2);
+  CHECK(twice.output.rfind("reflector: design: --method: ", 0) == 0);
+  const CommandResult missing = runReflector("info");
+  CHECK(missing.exitCode == 2);
+  CHECK(missing.output == "reflector: info: FILE is required (reflector info --help lists the options)\n");
 }
 
 TEST_CASE("a floating-point option refuses NaN, infinities and text with exit 2, naming the option") {
