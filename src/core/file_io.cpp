@@ -1,6 +1,8 @@
 #include "core/file_io.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -8,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include "core/error.h"
@@ -34,6 +37,31 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes) {
 }
 
 namespace {
+// Where a write to path lands: path, or the file its symbolic link (chain) names, so a link an
+// output replaced stays a link (and its file gets the content).
+std::filesystem::path writeTarget(const std::filesystem::path& path) {
+  std::filesystem::path target = path;
+  std::error_code error;
+  for (int hops = 0; hops < 40 && std::filesystem::is_symlink(target, error); ++hops) {
+    const std::filesystem::path link = std::filesystem::read_symlink(target, error);
+    if (error) break;
+    target = link.is_absolute() ? link : target.parent_path() / link;
+  }
+  return target;
+}
+
+// The permission bits of an existing file at path (nullopt when there is none), and a refusal
+// when this process may not write it: a read-only file in a writable directory was replaced
+// (as mv would; cp refuses), and a mode-600 one became 644.
+std::optional<mode_t> existingMode(const std::filesystem::path& path) {
+  struct stat status {};
+  if (::stat(path.c_str(), &status) != 0 || !S_ISREG(status.st_mode)) return std::nullopt;
+  if (::access(path.c_str(), W_OK) != 0) {
+    throw errorInFile(path.string(), std::string("cannot write: the existing file is read-only (") + std::strerror(errno) + ")");
+  }
+  return status.st_mode & 07777;
+}
+
 // What can be told without writing: the directory exists, nothing but a file is in the way.
 void checkPlace(const std::filesystem::path& path) {
   std::filesystem::path directory = path.parent_path();
@@ -54,8 +82,10 @@ void checkPlace(const std::filesystem::path& path) {
 }
 }  // namespace
 
-void checkWritable(const std::filesystem::path& path) {
+void checkWritable(const std::filesystem::path& given) {
+  const std::filesystem::path path = writeTarget(given);
   checkPlace(path);
+  (void)existingMode(path);
   // Then a file made and removed where the write will make its temporary one: a directory
   // without write permission, a read-only file system or one that makes no files (/proc).
   std::random_device entropy;
@@ -66,8 +96,10 @@ void checkWritable(const std::filesystem::path& path) {
   ::unlink(probe.c_str());
 }
 
-void writeFileAtomic(const std::filesystem::path& path, std::string_view content) {
+void writeFileAtomic(const std::filesystem::path& given, std::string_view content) {
+  const std::filesystem::path path = writeTarget(given);
   checkPlace(path);
+  const std::optional<mode_t> mode = existingMode(path);
 
   // Write everything to a temporary file in the same directory, flush it to disk, then rename.
   std::random_device entropy;
@@ -88,6 +120,7 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view content
     data += written;
     remaining -= static_cast<std::size_t>(written);
   }
+  if (mode) (void)::fchmod(fd, *mode);  // (the file replaced keeps its permissions)
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     int saved = errno;
     ::unlink(temporary.c_str());
@@ -113,7 +146,8 @@ OutputDirectory::OutputDirectory(const std::filesystem::path& path, const std::s
   }
   std::filesystem::create_directories(path, error);
   if (error || !std::filesystem::is_directory(path)) {
-    throw errorAtKey(what, key, "cannot create directory '" + path.string() + "'");
+    throw errorAtKey(what, key, "cannot create directory '" + path.string() + "'" +
+                                    (error ? ": " + error.message() : std::string(": a file is in the way")));
   }
 }
 
@@ -125,6 +159,24 @@ OutputDirectory::~OutputDirectory() {
     std::filesystem::remove(*it, error);
     if (error) break;
   }
+}
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& directory, const std::string& command, const std::string& key) {
+  fd_ = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0) throw errorAtKey(command, key, "'" + directory.string() + "' cannot be opened: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int why = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (why == EWOULDBLOCK) {
+      throw errorAtKey(command, key, "'" + directory.string() + "' is being written by another reflector run: give each run its own directory");
+    }
+    throw errorAtKey(command, key, "'" + directory.string() + "' cannot be locked: " + std::strerror(why));
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // (closing releases the lock)
 }
 
 StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
@@ -177,6 +229,8 @@ void StagedOutputs::commit() {
     const std::filesystem::path from = staging_ / name;
     if (!std::filesystem::is_regular_file(from, error)) continue;
     const std::filesystem::path to = directory_ / name;
+    struct stat existing {};
+    if (::stat(to.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) (void)::chmod(from.c_str(), existing.st_mode & 07777);
     if (std::rename(from.c_str(), to.c_str()) != 0) {
       throw errorInFile(to.string(), std::string("cannot write: ") + std::strerror(errno));
     }

@@ -48,6 +48,20 @@ class OutputDirectory {
   std::vector<std::filesystem::path> created_;  // outermost first
 };
 
+// An exclusive lock on a directory for as long as the object lives (flock on the directory: two
+// designs into one --out mixed their checkpoints and left one's results). Throws InputError
+// naming the directory and key when another process holds it.
+class DirectoryLock {
+ public:
+  DirectoryLock(const std::filesystem::path& directory, const std::string& command, const std::string& key);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Outputs that appear together or not at all. Each is written (writeFileAtomic or any writer
 // built on it) at stagedPath(name), in a staging directory made inside directory; commit()
 // then moves them in, one rename each, in the order they were named. Destroyed uncommitted (a

@@ -160,3 +160,50 @@ TEST_CASE("OutputDirectory creates the missing directories and removes those sti
                     doctest::Contains("--out"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a file replaced keeps its permissions, and a symbolic link stays one with its file written") {
+  // (convert made a mode-600 file world-readable, 644; a link was replaced by a plain file.)
+  auto dir = test::freshTempDir("file-io-mode");
+  const auto file = dir / "private.ies";
+  writeFileAtomic(file, "old");
+  std::filesystem::permissions(file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  writeFileAtomic(file, "new");
+  CHECK(readFile(file) == "new");
+  CHECK(std::filesystem::status(file).permissions() ==
+        (std::filesystem::perms::owner_read | std::filesystem::perms::owner_write));
+  // Through StagedOutputs too.
+  {
+    StagedOutputs staged(dir);
+    writeFileAtomic(staged.stagedPath("private.ies"), "staged");
+    staged.commit();
+  }
+  CHECK(readFile(file) == "staged");
+  CHECK(std::filesystem::status(file).permissions() ==
+        (std::filesystem::perms::owner_read | std::filesystem::perms::owner_write));
+  // A link (relative, into another directory) keeps pointing there, and its file has the content.
+  std::filesystem::create_directory(dir / "shared");
+  writeFileAtomic(dir / "shared" / "real.ldt", "before");
+  std::filesystem::create_symlink("shared/real.ldt", dir / "link.ldt");
+  checkWritable(dir / "link.ldt");
+  writeFileAtomic(dir / "link.ldt", "after");
+  CHECK(std::filesystem::is_symlink(dir / "link.ldt"));
+  CHECK(readFile(dir / "shared" / "real.ldt") == "after");
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("DirectoryLock: a second lock on a directory is refused until the first is gone") {
+  auto dir = test::freshTempDir("file-io-lock");
+  {
+    DirectoryLock first(dir, "design", "--out");
+    try {
+      DirectoryLock second(dir, "design", "--out");
+      FAIL("a second lock was granted");
+    } catch (const InputError& error) {
+      CHECK(std::string(error.what()).find("is being written by another reflector run") != std::string::npos);
+      CHECK(std::string(error.what()).find("key '--out'") != std::string::npos);
+    }
+  }
+  CHECK_NOTHROW(DirectoryLock(dir, "design", "--out"));
+  CHECK_THROWS_AS(DirectoryLock(dir / "missing", "design", "--out"), InputError);
+  std::filesystem::remove_all(dir);
+}
