@@ -116,8 +116,14 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
 }
 
 // Before the run: an output's place taken by something that is no file (a directory) would
-// fail its write after the whole optimization, with the outputs before it written.
+// fail its write after the whole optimization, with the outputs before it written; so would a
+// directory this process cannot write (a read-only one ran its 30 s budget, then failed).
 void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command) {
+  try {
+    checkWritable(dir / "report.json");
+  } catch (const InputError& error) {
+    throw errorAtKey(command, "--out", std::string(error.what()) + " (before the run: its outputs go there)");
+  }
   for (const char* name : {"checkpoint.json", "reflector.obj", "reflector.ply", "reflector.stl", "heights.csv", "profile.csv",
                            "result.cgamma", "result.ies", "result.ldt", "report.json", "progress.csv"}) {
     const std::filesystem::path output = dir / name;
@@ -126,7 +132,7 @@ void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& 
       throw errorAtKey(command, "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
     }
     // A log there would be overwritten by the output at the end (the report replaced it silently).
-    if (!log.empty() && std::filesystem::weakly_canonical(log, error) == std::filesystem::weakly_canonical(output, error)) {
+    if (!log.empty() && log != "-" && std::filesystem::weakly_canonical(log, error) == std::filesystem::weakly_canonical(output, error)) {
       throw errorAtKey(command, "--log", "'" + log + "' is the design's own " + name + ": log elsewhere");
     }
   }
@@ -186,6 +192,7 @@ void runDesign(const DesignOptions& options) {
   const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
   refuseOutputsInTheWay(dir, options.log, "design");
+  const DirectoryLock lock(dir, "design", "--out");  // (held to the end: one run a directory)
   // A run with correction rounds leaves no checkpoint (its traced stage only measures the best
   // round's design, and --resume refuses it; the traced stage's one pass left a checkpoint
   // whose finish reason disagreed with the report's): one an earlier run left there goes once
@@ -208,10 +215,19 @@ void runDesign(const DesignOptions& options) {
   }
 
   // The log opened before any work (a bad path was refused after the fast stage and the target's trace).
-  std::ofstream log;
-  if (!options.log.empty()) {
-    log.open(options.log, std::ios::app);
-    if (!log) throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
+  // "--log -": the JSON lines on stdout, for a pipe (with --quiet, so no progress line mixes in;
+  // it made a file called "-").
+  std::ofstream logFile;
+  std::ostream* log = nullptr;
+  if (options.log == "-") {
+    if (!options.quiet) {
+      throw errorAtKey("design", "--log", "'-' writes the JSON lines to stdout: add --quiet, so the progress lines do not mix with them");
+    }
+    log = &std::cout;
+  } else if (!options.log.empty()) {
+    logFile.open(options.log, std::ios::app);
+    if (!logFile) throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
+    log = &logFile;
   }
 
   const bool traced = settings.method == SimulationMethod::Trace;
@@ -300,8 +316,8 @@ void runDesign(const DesignOptions& options) {
     if (snapshot.history.size() <= reported) return;
     // Every entry new since the last call (a conic start adds the initial one and its own).
     if (log)
-      for (std::size_t k = reported; k < snapshot.history.size(); ++k) log << historyJson(snapshot.history[k]).dump() << "\n";
-    if (log) log << std::flush;
+      for (std::size_t k = reported; k < snapshot.history.size(); ++k) *log << historyJson(snapshot.history[k]).dump() << "\n";
+    if (log) *log << std::flush;
     if (!options.quiet) {
       // The entries before the newest (the initial one under a conic start): a line each.
       for (std::size_t k = reported; k + 1 < snapshot.history.size(); ++k) std::cout << entryLine(snapshot.history[k], snapshot.initialError) << "\n";
@@ -512,7 +528,7 @@ void addDesignCommand(CLI::App& app) {
                       "Traced two-stage runs: rounds of the fast search against the traced-corrected target")
       ->transform(wholeNumber(0, 1000));
   command->add_flag("--quiet", options->quiet, "No progress output");
-  command->add_option("--log", options->log, "Append one JSON line per pass to this file");
+  command->add_option("--log", options->log, "Append one JSON line per pass to this file ('-': stdout, with --quiet)");
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->transform(wholeNumber(0, 1024));
   command->callback([options] { runDesign(*options); });
 }

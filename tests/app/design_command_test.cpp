@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/file_io.h"
 #include "test_support.h"
 
 using namespace reflector::test;
@@ -694,5 +696,45 @@ TEST_CASE("a rotational design writes profile.csv, which simulate reads back as 
   CHECK_FALSE(std::filesystem::exists(dir / "out" / "profile.csv"));
   CHECK_FALSE(nlohmann::json::parse(slurp(dir / "out" / "report.json")).contains("final_error2_split"));
   CHECK(std::filesystem::exists(dir / "out" / "heights.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a design into a directory another run is writing is refused at once") {
+  // (Two designs into one --out both ran and mixed their checkpoints; one's results remained.)
+  auto dir = freshTempDir("design-lock");
+  std::filesystem::create_directory(dir / "out");
+  const auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_seconds": 60})");
+  const reflector::DirectoryLock held(dir / "out", "test", "--out");  // (this process, as the other run)
+  const auto start = std::chrono::steady_clock::now();
+  CommandResult second = runReflector("design " + quoted(problem) + " --quiet --threads 2 --out " + quoted(dir / "out"));
+  INFO(second.output);
+  CHECK(second.exitCode == 2);
+  CHECK(second.output.find("is being written by another reflector run") != std::string::npos);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(20));
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "report.json"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused without it") {
+  // (It made a file called "-" in the working directory.)
+  auto dir = freshTempDir("design-log-stdout");
+  const auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000})");
+  CommandResult piped = runReflector("design " + quoted(problem) + " --quiet --threads 2 --log - --out " + quoted(dir / "out") +
+                                     " 2>/dev/null");
+  INFO(piped.output);
+  REQUIRE(piped.exitCode == 0);
+  const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  std::istringstream lines(piped.output);
+  std::string line;
+  std::size_t count = 0;
+  while (std::getline(lines, line)) {
+    CHECK(nlohmann::json::parse(line).contains("event"));
+    ++count;
+  }
+  CHECK(count == report["history"].size());
+  CHECK_FALSE(std::filesystem::exists(std::filesystem::current_path() / "-"));
+  CommandResult loud = runReflector("design " + quoted(problem) + " --threads 2 --log - --out " + quoted(dir / "loud"));
+  CHECK(loud.exitCode == 2);
+  CHECK(loud.output.find("key '--log': '-' writes the JSON lines to stdout: add --quiet") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
