@@ -47,7 +47,8 @@ reflector_add_module(app
   DEPENDS reflector_optimize reflector_simulation reflector_problem reflector_photometry reflector_trace nlohmann_json::nlohmann_json)
 
 # `experiment` finds the paper's problems in the source tree unless --problems says otherwise.
-target_compile_definitions(reflector_app PRIVATE REFLECTOR_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/assets/problems")
+target_compile_definitions(reflector_app PRIVATE REFLECTOR_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/assets/problems"
+                                                 REFLECTOR_VERSION="${PROJECT_VERSION}")
 
 # `demo` runs paper-A (its coarse variant: the target on the 4 x 8 lattice the paper's runs
 # converged at) embedded in the binary (the Quick start's main job).

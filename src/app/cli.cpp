@@ -14,7 +14,7 @@ namespace reflector {
 int runCommandLine(int argc, char** argv) {
   CLI::App app{"reflector: inverse reflector design from far-field C-gamma intensity distributions", "reflector"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "reflector 0.1.0");
+  app.set_version_flag("--version", std::string("reflector ") + REFLECTOR_VERSION);
   app.footer("Run 'reflector SUBCOMMAND --help' for a subcommand's options and an example.");
   addInfoCommand(app);
   addMeshCommand(app);

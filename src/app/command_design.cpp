@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <thread>
 #include <iostream>
 #include <sstream>
 
@@ -374,6 +375,11 @@ void runDesign(const DesignOptions& options) {
   }
   nlohmann::json report;
   report["problem"] = problem.name;
+  // What made it, for a report read weeks later: the tool's version and the threads it was given
+  // (0: every core, which hardware_threads counts).
+  report["tool"] = {{"version", std::string("reflector ") + REFLECTOR_VERSION},
+                    {"threads", options.threads},
+                    {"hardware_threads", std::thread::hardware_concurrency()}};
   report["algorithm"] = optimizerAlgorithmName(spec.algorithm);
   report["method"] = traced ? "trace" : "fast";
   // After correction rounds the traced stage only measured their design: they say how it ended.

@@ -733,6 +733,11 @@ TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused 
   }
   CHECK(count == report["history"].size());
   CHECK_FALSE(std::filesystem::exists(std::filesystem::current_path() / "-"));
+  // The report says what made it: the tool's version (as --version prints it) and the threads.
+  const std::string version = runReflector("--version").output;
+  CHECK(report["tool"]["version"].get<std::string>() + "\n" == version);
+  CHECK(report["tool"]["threads"].get<int>() == 2);
+  CHECK(report["tool"]["hardware_threads"].get<unsigned>() >= 1);
   CommandResult loud = runReflector("design " + quoted(problem) + " --threads 2 --log - --out " + quoted(dir / "loud"));
   CHECK(loud.exitCode == 2);
   CHECK(loud.output.find("key '--log': '-' writes the JSON lines to stdout: add --quiet") != std::string::npos);
