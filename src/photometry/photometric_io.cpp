@@ -20,6 +20,11 @@ PhotometricFormat formatForExtension(const std::filesystem::path& path) {
   if (extension == ".cgamma") return PhotometricFormat::CGamma;
   if (extension == ".ies") return PhotometricFormat::Ies;
   if (extension == ".ldt") return PhotometricFormat::Eulumdat;
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw errorInFile(path.string(), "is a directory: name a file in it (.cgamma, .ies or .ldt)");
+  }
+  if (extension.empty()) throw errorInFile(path.string(), "has no extension: name it .cgamma, .ies or .ldt");
   throw errorInFile(path.string(), "unknown photometric format '" + extension + "' (expected .cgamma, .ies or .ldt)");
 }
 

@@ -220,6 +220,9 @@ TEST_CASE("the format comes from the extension, else from the content") {
   // Uppercase extensions count (photon-v2_9.IES).
   CHECK(readPhotometricFile(test::sharedData("photometry/ies/photon-v2_9.IES")).format == PhotometricFormat::Ies);
   CHECK_THROWS_WITH(formatForExtension("x.png"), doctest::Contains("unknown photometric format '.png'"));
+  // An output named as a directory, or with no extension (it said "unknown photometric format ''").
+  CHECK_THROWS_WITH(formatForExtension(dir), doctest::Contains("is a directory: name a file in it"));
+  CHECK_THROWS_WITH(formatForExtension(dir / "result"), doctest::Contains("result: has no extension: name it .cgamma, .ies or .ldt"));
   // Neither IES nor .cgamma by its content and no extension that names a format: the EULUMDAT
   // reader's message says why it was read as EULUMDAT.
   std::ofstream(dir / "notes.txt") << "hello\nworld\n";
