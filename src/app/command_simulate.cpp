@@ -195,7 +195,7 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
       surface.setHeights(heights);
       return meshView(surface.mesh());
     }
-    throw errorAtKey("simulate", "--reflector", "expected an .obj, .ply, .stl or heights .csv file, got '" +
+    throw errorAtKey("simulate", "--reflector", "expected an .obj, .ply or .stl mesh or a heights or profile .csv, got '" +
                                                    options.reflector + "'");
   }
   if (options.shape == "target" && problem.target.fromFile) {
@@ -406,7 +406,7 @@ void addSimulateCommand(CLI::App& app) {
       "The start shape is built at grid.nx x grid.ny, a target shape at grid.max_nx x grid.max_ny.");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
-  command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh or heights .csv");
+  command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh, heights .csv or profile .csv");
   command->add_option("--shape", options->shape, "Which problem shape to simulate: start or target (default start)")
       ->check(CLI::IsMember({"start", "target"}));
   command->add_option("--method", options->method, "trace (Monte Carlo light tracing) or fast (default: the problem's)");
