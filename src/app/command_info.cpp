@@ -52,7 +52,7 @@ void addInfoCommand(CLI::App& app) {
       std::vector<std::string> warnings;
       std::size_t fileVertices = 0;
       TriangleMesh mesh = readMesh(*path, &warnings, &fileVertices);
-      for (const std::string& warning : warnings) std::cerr << "reflector: warning: " << warning << "\n";
+      for (const std::string& warning : warnings) std::cerr << "warning: " << warning << "\n";
       auto summary = meshSummaryJson(*path, mesh, *caseHeight > 0.0 ? std::optional<double>(*caseHeight) : std::nullopt,
                                      fileVertices);
       print(summary, meshSummaryText(summary));

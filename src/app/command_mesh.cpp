@@ -51,7 +51,7 @@ void addMeshCommand(CLI::App& app) {
     }
     checkWritable(out);
     Problem problem = loadProblem(options->problem);
-    for (const auto& warning : problem.warnings) std::cerr << "reflector: warning: " << warning << "\n";
+    for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
     const ShapeSpec* shape = &problem.start;
     if (options->shape == "target") {
       if (problem.target.fromFile) {
@@ -67,17 +67,17 @@ void addMeshCommand(CLI::App& app) {
     auto started = std::chrono::steady_clock::now();
     Lattice lattice = problem.lattice(nx, ny);
     ShapeSample sample = sampleShape(*shape, lattice, problem.caseHeightMm);
-    for (const auto& warning : sample.warnings) std::cerr << "reflector: warning: " << warning << "\n";
+    for (const auto& warning : sample.warnings) std::cerr << "warning: " << warning << "\n";
     if (options->shape == "start" && problem.symmetry != SymmetryKind::None) {
       // The start is what the optimizer's parameters describe: make it obey the symmetry.
       ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm));
-      if (auto warning = map.unmatchedWarning()) std::cerr << "reflector: warning: " << *warning << "\n";
+      if (auto warning = map.unmatchedWarning()) std::cerr << "warning: " << *warning << "\n";
       // Parameters clamped into the case keep every height there (as design_run's start).
       std::vector<double> symmetric = map.symmetrizeWithin(sample.heights, 0.0, problem.caseHeightMm);
       double moved = 0.0;
       for (std::size_t i = 0; i < symmetric.size(); ++i) moved = std::max(moved, std::abs(symmetric[i] - sample.heights[i]));
       // (1e-4 mm: a mesh read from floats is symmetric to its rounding, ~4e-6 mm at 60 mm.)
-      if (moved > kSymmetrizedNoteMm) std::cerr << "reflector: warning: " << symmetrizedShapeWarning(map, moved) << "\n";
+      if (moved > kSymmetrizedNoteMm) std::cerr << "warning: " << symmetrizedShapeWarning(map, moved) << "\n";
       sample.heights = std::move(symmetric);
     }
     if (options->shape == "start" && problem.maxSlopeDeg > 0.0) {

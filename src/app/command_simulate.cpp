@@ -228,11 +228,13 @@ void runSimulate(const SimulateOptions& options) {
   if (!options.reflector.empty() && options.shapeSet) {
     throw errorAtKey("simulate", "--shape", "names one of the problem's shapes, and --reflector gives the reflector: give one of them");
   }
+  std::vector<std::string> notes;  // (also in --json's "notes")
   if (fast && (options.raysSet || options.seedSet)) {
     // A note, not a refusal: a script may loop over both methods with the same options.
     const std::string which = options.method.empty() ? "the problem's simulation.method is fast" : "--method fast";
-    std::cerr << "note: " << (options.raysSet && options.seedSet ? "--rays and --seed do" : options.raysSet ? "--rays does" : "--seed does")
-              << " not act here: " << which << " (deterministic, no rays)\n";
+    notes.push_back(std::string(options.raysSet && options.seedSet ? "--rays and --seed do" : options.raysSet ? "--rays does" : "--seed does") +
+                    " not act here: " + which + " (deterministic, no rays)");
+    std::cerr << "note: " << notes.back() << "\n";
   }
 
   CGammaMatrix grid = options.grid.empty() ? targetGridFromProblem(problem) : parseGridOption(options.grid);
@@ -386,6 +388,7 @@ void runSimulate(const SimulateOptions& options) {
   if (!(options.reflector.empty() && options.shape == "target"))
     for (const auto& warning : targetWarnings) warningList.push_back(warning);
   report["warnings"] = warningList;
+  report["notes"] = notes;
   if (options.json) std::cout << report.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   out << "wrote      " << options.out << " (" << grid.cCount() << " C x " << grid.gammaCount() << " gamma)\n";
 }

@@ -719,8 +719,7 @@ TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused 
   // (It made a file called "-" in the working directory.)
   auto dir = freshTempDir("design-log-stdout");
   const auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000})");
-  CommandResult piped = runReflector("design " + quoted(problem) + " --quiet --threads 2 --log - --out " + quoted(dir / "out") +
-                                     " 2>/dev/null");
+  CommandResult piped = runReflector("design " + quoted(problem) + " --quiet --threads 2 --log - --out " + quoted(dir / "out"));
   INFO(piped.output);
   REQUIRE(piped.exitCode == 0);
   const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
@@ -728,6 +727,7 @@ TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused 
   std::string line;
   std::size_t count = 0;
   while (std::getline(lines, line)) {
+    if (line.rfind("warning: ", 0) == 0) continue;  // (stderr comes with stdout here)
     CHECK(nlohmann::json::parse(line).contains("event"));
     ++count;
   }

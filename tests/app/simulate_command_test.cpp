@@ -293,6 +293,17 @@ TEST_CASE("simulate --json prints the same facts as one JSON object, for both me
   CHECK(f["flux_lm"]["emitted"].get<double>() == 1000.0);
   CHECK(f["grid"]["c_count"].get<int>() > 0);
   CHECK(f["warnings"].is_array());
+  CHECK(f["notes"].empty());
+  // A note said on stderr is in the object too.
+  CommandResult noted = runReflector("simulate " + example() + " --method fast --rays 5 --json --out " + quoted(dir / "n.ies"));
+  REQUIRE(noted.exitCode == 0);
+  // (stdout and stderr come together here: the object is what lies between its braces.)
+  const std::size_t open = noted.output.find('{'), close = noted.output.rfind('}');
+  REQUIRE(open != std::string::npos);
+  CHECK(noted.output.substr(0, open).find("note: --rays does not act") != std::string::npos);
+  const auto n = nlohmann::json::parse(noted.output.substr(open, close - open + 1));
+  REQUIRE(n["notes"].size() == 1);
+  CHECK(n["notes"][0].get<std::string>().find("--rays does not act here") == 0);
   CHECK(std::filesystem::is_regular_file(dir / "f.ies"));
   CommandResult traced = runReflector("simulate " + example() + " --method trace --rays 20000 --threads 2 --json --out " +
                                       quoted(dir / "r.ies"));
