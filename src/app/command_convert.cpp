@@ -84,7 +84,9 @@ void addConvertCommand(CLI::App& app) {
       file.matrix = resampleByCells(file.matrix, cAngles, gammaAngles, file.matrix.horizonBounded);
     }
     // What the input's reader noticed, and what the output cannot carry.
-    for (const auto& warning : file.warnings) std::cerr << "warning: " << options->input << ": " << warning << "\n";
+    // (An EULUMDAT reader's warnings name the file and line already: the path was printed twice.)
+    for (const auto& warning : file.warnings)
+      std::cerr << "warning: " << (warning.rfind(options->input, 0) == 0 ? warning : options->input + ": " + warning) << "\n";
     for (const auto& [key, value] : file.metadata) {
       if (key == "tilt" && value != "NONE") {
         std::cerr << "warning: " << options->output << ": the input's TILT=" << value
@@ -106,6 +108,24 @@ void addConvertCommand(CLI::App& app) {
                   << ".." << angle(file.matrix.gammaAngles.back())
                   << " deg, where LM-63 type C allows 0-90, 90-180 or 0-180: written over " << angle(written.gammaAngles.front())
                   << ".." << angle(written.gammaAngles.back()) << " deg, its flux kept\n";
+      }
+    }
+    // An IES or EULUMDAT file whose γ angles end at 90° holds one hemisphere: the light of the
+    // input's end cell past the horizon (the tool's own 0–90° grid, a .cgamma file without a
+    // "# hemisphere:" line) is not in it — 44 % of a coarse .cgamma's flux was dropped unsaid.
+    if (formatForExtension(options->output) != PhotometricFormat::CGamma) {
+      CGammaMatrix asRead =
+          formatForExtension(options->output) == PhotometricFormat::Ies ? withLm63VerticalRange(file.matrix) : file.matrix;
+      asRead.horizonBounded = true;
+      const double before = luminousFlux(file.matrix), after = luminousFlux(asRead);
+      if (std::abs(after - before) > 1e-6 * std::abs(before)) {
+        const char* unit = file.matrix.unit == IntensityUnit::CandelaPerKilolumen ? "lm/klm" : "lm";
+        char flux[160];
+        std::snprintf(flux, sizeof flux, "%.6g %s of its %.6g %s (%+.1f %%)", after, unit, before, unit,
+                      100.0 * (after - before) / before);
+        std::cerr << "warning: " << options->input
+                  << ": its gamma cells reach past 90 deg, where an IES or EULUMDAT file ending there holds one hemisphere: "
+                  << options->output << " reads back " << flux << ", the light past the horizon dropped\n";
       }
     }
     if (formatForExtension(options->output) == PhotometricFormat::Eulumdat) {

@@ -736,10 +736,15 @@ std::string formatEulumdat(const PhotometricFile& file) {
   if (!std::isfinite(split.total))
     throw errorInFile(file.source, "the intensities are too large to integrate");
   double lampFlux = 1000.0;
-  if (file.lampLumens && std::isfinite(*file.lampLumens) && *file.lampLumens > 0.0)
+  const bool rated = file.lampLumens && std::isfinite(*file.lampLumens) && *file.lampLumens > 0.0;
+  if (rated)
     lampFlux = *file.lampLumens;
   else if (!relativeMatrix && split.total > 0.0)
     lampFlux = split.total;
+  // Candela with no rated lamp (a .cgamma file, an absolute IES or EULUMDAT one) is absolute
+  // photometry, as formatIes writes it (lumens −1) and `info` reports it: a positive lamp count
+  // made up a lamp of the matrix's flux and said LORL 100 %. A design's result has its lamp.
+  const bool absolute = !relativeMatrix && (file.absolutePhotometry || !rated);
   const double fileUnitsPerMatrixUnit = relativeMatrix ? 1.0 : 1000.0 / lampFlux;
   const double luminaireFlux = relativeMatrix ? split.total * lampFlux / 1000.0 : split.total;
 
@@ -806,7 +811,7 @@ std::string formatEulumdat(const PhotometricFile& file) {
           ? static_cast<std::size_t>(keptSets)
           : 1;
   line(std::to_string(sets));
-  line(std::to_string(file.absolutePhotometry ? -lamps : lamps));
+  line(std::to_string(absolute ? -lamps : lamps));
   for (std::size_t k = 1; k < sets; ++k) {
     const double count = metadataNumber(file, key::lampSet(k, key::kLampCount), 1.0);
     line(std::to_string(std::abs(count) <= INT_MAX ? static_cast<int>(count) : 1));

@@ -138,8 +138,9 @@ PhotometricFile toPhotometricFile(const EulumdatFile& ldt, const std::string& so
 // Writes a standard EULUMDAT file (CRLF, one field a line, the stored planes of the most
 // compact symmetry that holds the matrix exactly). Intensities in cd/klm against the lamp flux
 // (the file's lamp lumens, or the matrix's own flux when it has none), conversion factor 1, one
-// lamp set whose lamp count is negative in absolute photometry. Mc/Dc and Ng/Dg come from the
-// matrix (a step of 0 when uneven). Header fields that a previous EULUMDAT read left in metadata
+// lamp set whose lamp count is negative in absolute photometry (the file's, or a candela matrix
+// with no lamp lumens, as a .cgamma file is: formatIes's lumens −1). Mc/Dc and Ng/Dg come from
+// the matrix (a step of 0 when uneven). Header fields that a previous EULUMDAT read left in metadata
 // are kept; DFF and LORL are computed from the matrix when unknown. Text is Latin-1 ('?' for
 // characters it lacks), at most 78 characters a field. Throws InputError when the matrix is invalid.
 std::string formatEulumdat(const PhotometricFile& file);

@@ -40,6 +40,14 @@ constexpr std::string_view kDerivedKeys[] = {"units",
                                              "file generation type",
                                              "tilt"};
 
+// The keywords LM-63-2002 defines. The writer labels its files LM-63-2002, so any other keyword a
+// source carries (LM-63-1995's [DATE], LM-63-2019's [LUMINOUSGEOMETRY], Radiance's [FIXT], an
+// EULUMDAT company as [COMPANY]) is written as a user keyword ([_FIXT]), which LM-63-2002 allows.
+constexpr std::string_view kLm63_2002Keywords[] = {
+    "TEST",  "TESTLAB",    "TESTDATE",  "NEARFIELD",    "MANUFAC",    "LUMCAT",        "LUMINAIRE",
+    "LAMPCAT", "LAMP",     "BALLAST",   "BALLASTCAT",   "MAINTCAT",   "DISTRIBUTION",  "FLASHAREA",
+    "COLORCONSTANT", "LAMPPOSITION", "ISSUEDATE", "OTHER", "SEARCH", "MORE"};
+
 // Each number takes at least two characters ("0 "), so n bytes hold at most n/2 + 1 numbers:
 // counts beyond that are refused before anything is allocated.
 std::size_t maxNumbersIn(std::string_view text) {
@@ -269,6 +277,13 @@ std::string futureUseName(const std::string& version) {
   return "future use";
 }
 
+// Raw candela × this = candela: the multiplier, the ballast factor and, where the revision
+// says so (appliesBallastLampFactor), a positive ballast-lamp photometric factor.
+double candelaScale(const IesFile& ies) {
+  const double factor = appliesBallastLampFactor(ies) && ies.futureUse > 0.0 ? ies.futureUse : 1.0;
+  return ies.candelaMultiplier * ies.ballastFactor * factor;
+}
+
 std::string photometricTypeName(int type) {
   switch (type) {
     case 1:
@@ -297,6 +312,8 @@ std::string keywordFor(std::string_view key) {
   }
   while (!name.empty() && name.back() == '_') name.pop_back();
   if (name.empty()) name = "_METADATA";
+  if (std::find(std::begin(kLm63_2002Keywords), std::end(kLm63_2002Keywords), name) == std::end(kLm63_2002Keywords))
+    wasKeyword = false;
   if (!wasKeyword && name.front() != '_') name = "_" + name;
   if (name.size() > kMaxKeywordLength) name.resize(kMaxKeywordLength);
   return name;
@@ -520,6 +537,7 @@ IesFile parseIes(std::string_view text, const std::string& source,
                       "ballast factor " + formatNumber(ies.ballastFactor) + " must be positive");
   }
   ies.futureUse = scanner.nextDouble("the " + futureUseName(ies.version) + " field");
+  ies.futureUseLine = scanner.line();
   ies.inputWatts = scanner.nextDouble("the input watts");
   if (ies.inputWatts < 0.0) {
     throw errorAtLine(source, scanner.line(),
@@ -552,7 +570,7 @@ IesFile parseIes(std::string_view text, const std::string& source,
                             formatNumber(ies.horizontalAngles[k / nV]) + ", vertical " +
                             formatNumber(ies.verticalAngles[k % nV]));
     }
-    if (value * ies.candelaMultiplier * ies.ballastFactor > kMaxIntensity) {
+    if (value * candelaScale(ies) > kMaxIntensity) {
       throw errorAtLine(source, scanner.line(),
                         "candela value " + formatNumber(value) + " at horizontal " +
                             formatNumber(ies.horizontalAngles[k / nV]) + ", vertical " +
@@ -624,8 +642,22 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   file.source = source;
   file.warnings = ies.warnings;
 
-  // Candela = raw × multiplier × ballast factor; a 360° plane repeats 0° and is dropped.
-  const double scale = ies.candelaMultiplier * ies.ballastFactor;
+  // Candela = raw × multiplier × ballast factor (× the ballast-lamp photometric factor of
+  // LM-63-1986/1991, which those revisions apply to every value; other readers often ignore
+  // it, hence the warning); a 360° plane repeats 0° and is dropped.
+  const double scale = candelaScale(ies);
+  if (ies.futureUse != 1.0 && futureUseName(ies.version) == "ballast-lamp photometric factor") {
+    const std::string what = "line " + std::to_string(ies.futureUseLine) + ": ballast-lamp photometric factor " +
+                             formatNumber(ies.futureUse);
+    if (!appliesBallastLampFactor(ies))
+      file.warnings.push_back(
+          what + " is not applied: LM-63-1995 reserves the field (future use, 1)" +
+          (ies.version == "LM-63-1995" ? std::string() : ", and this " + ies.version + " file is read as LM-63-1995"));
+    else if (ies.futureUse > 0.0)
+      file.warnings.push_back(what + " is applied, as " + ies.version + " says: every candela value is multiplied by it");
+    else
+      file.warnings.push_back(what + " is not applied: it must be positive");
+  }
   std::vector<double> storedC = ies.horizontalAngles;
   std::vector<double> values(ies.candela.size());
   for (std::size_t k = 0; k < values.size(); ++k) values[k] = ies.candela[k] * scale;
@@ -689,6 +721,10 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
                             " angles) is kept but not applied; the intensities are as measured");
   }
   return file;
+}
+
+bool appliesBallastLampFactor(const IesFile& ies) {
+  return ies.version == "LM-63-1986" || ies.version == "LM-63-1991" || ies.version == "IESNA91";
 }
 
 CGammaMatrix withLm63VerticalRange(const CGammaMatrix& m) {
@@ -782,33 +818,56 @@ std::string formatIes(const PhotometricFile& file) {
 
   // Keywords: the four LM-63-2002 requires, then everything else the metadata holds.
   struct Required {
-    std::string keyword, fallback;
+    std::string keyword;
+    std::string_view older;  // the keyword an older or non-standard file holds it under ("" none)
+    std::string fallback;
   };
   // (The test and its lab are the source's, else "unknown": a converted measurement is neither
-  // computed nor the tool's; the files design and simulate write say what they are in both.)
-  const Required required[] = {{"TEST", "unknown"},
-                               {"TESTLAB", "unknown"},
-                               {"ISSUEDATE", todayUtc()},
-                               {"MANUFAC", file.manufacturer.empty() ? "unknown" : file.manufacturer}};
+  // computed nor the tool's; the files design and simulate write say what they are in both.
+  // LM-63-1995's [DATE] is its issue date: a 2004 file converted today is not issued today.
+  // [COMPANY], an EULUMDAT company or a non-standard keyword, is the manufacturer.)
+  const Required required[] = {{"TEST", "", "unknown"},
+                               {"TESTLAB", "", "unknown"},
+                               {"ISSUEDATE", "DATE", todayUtc()},
+                               {"MANUFAC", "COMPANY", "unknown"}};
   std::vector<bool> written(file.metadata.size(), false);
   bool hasLuminaire = false;
   for (std::size_t k = 0; k < file.metadata.size(); ++k) {
     const std::string& key = file.metadata[k].first;
+    // (Derived keys are numbers of the numeric block; an empty value is no fact: "[BALL]" alone.)
     if (isDerivedKey(key)) written[k] = true;
+    if (keywordValue(file.metadata[k].second).empty()) {
+      written[k] = true;
+      continue;
+    }
     std::string keyword = keywordFor(key);
     // (An IES file's name falls back to its [LUMCAT]: that one is not written again as [LUMINAIRE].)
     if (keyword == "LUMINAIRE" ||
         (keyword == "LUMCAT" && file.format == PhotometricFormat::Ies && file.metadata[k].second == file.luminaireName))
       hasLuminaire = true;
   }
+  // The first unwritten entry under keyword (a metadata key as upper case letters), or npos.
+  auto entryFor = [&](std::string_view keyword) {
+    for (std::size_t k = 0; k < file.metadata.size(); ++k)
+      if (!written[k] && upper(keywordValue(file.metadata[k].first)) == keyword) return k;
+    return std::string::npos;
+  };
   for (const Required& entry : required) {
     std::string value = entry.fallback;
-    for (std::size_t k = 0; k < file.metadata.size(); ++k) {
-      if (!written[k] && keywordFor(file.metadata[k].first) == entry.keyword) {
-        value = file.metadata[k].second;
-        written[k] = true;
-        break;
+    std::size_t found = entryFor(entry.keyword);
+    if (found == std::string::npos && entry.keyword == "MANUFAC" && !keywordValue(file.manufacturer).empty()) {
+      value = file.manufacturer;
+    } else {
+      if (found == std::string::npos && !entry.older.empty()) found = entryFor(entry.older);
+      if (found != std::string::npos) {
+        value = file.metadata[found].second;
+        written[found] = true;
       }
+    }
+    // The older keyword is written only when it says something else ([_DATE] beside [ISSUEDATE]).
+    if (!entry.older.empty()) {
+      const std::size_t older = entryFor(entry.older);
+      if (older != std::string::npos && trim(file.metadata[older].second) == trim(value)) written[older] = true;
     }
     writeKeyword(lines, entry.keyword, value);
   }

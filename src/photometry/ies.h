@@ -29,7 +29,8 @@ inline constexpr std::string_view kInputWatts = "input watts (W)";
 }  // namespace ies_key
 
 // The keyword formatIes writes a metadata key under: upper case, [A-Z0-9_-] only, a key that is
-// not a keyword already ("header line") a user keyword ("_HEADER_LINE"); at most 40 characters.
+// not an LM-63-2002 keyword a user keyword ("header line" → "_HEADER_LINE", LM-63-1995's "DATE"
+// or Radiance's "FIXT" → "_DATE", "_FIXT"); at most 40 characters.
 std::string iesKeyword(std::string_view metadataKey);
 
 struct IesTilt {
@@ -67,6 +68,7 @@ struct IesFile {
   int photometricTypeLine = 0;           // line of the photometric type field
   int verticalAnglesLine = 0;            // line of the first vertical angle
   int horizontalAnglesLine = 0;          // line of the first horizontal angle
+  int futureUseLine = 0;                 // line of the ballast-lamp photometric factor / future use field
   std::vector<std::string> warnings;     // non-fatal oddities found while reading
 
   double rawCandela(std::size_t horizontal, std::size_t vertical) const {
@@ -91,8 +93,15 @@ IesFile parseIes(std::string_view text, const std::string& source,
 // Quadrant; −90–90 → None.
 std::optional<CSymmetry> horizontalSymmetry(const IesFile& ies);
 
+// True for the revisions whose field after the ballast factor is the ballast-lamp photometric
+// factor that every candela value is multiplied by: LM-63-1986 and LM-63-1991 (IESNA91).
+// LM-63-1995 made it "future use" (1), and IESNA95 is read like LM-63-1995.
+bool appliesBallastLampFactor(const IesFile& ies);
+
 // The common view, with the matrix in candela: raw × candela multiplier × ballast factor
-// (the ballast-lamp / future-use field is not applied), the stored horizontal range expanded
+// (× the ballast-lamp photometric factor of LM-63-1986/1991, with a warning naming its line
+// when it is not 1; a value that is not positive is not applied, nor the field of a later
+// revision, with a warning for an LM-63-1995 one that is not 1), the stored horizontal range expanded
 // to the full C range by horizontalSymmetry() (a 360° plane is dropped as the duplicate of
 // 0°). Measured values are kept as they are: the poles are not corrected. A tilt table is
 // kept in the IesFile but not applied (a warning says so). Throws InputError ("FILE:LINE:
@@ -104,10 +113,12 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
 // keyword's word that no such line holds (a URL: whole on a line of up to LM-63-2002's 256,
 // cut only beyond):
 //  - keywords [TEST], [TESTLAB], [ISSUEDATE], [MANUFAC] first, from the file's metadata or
-//    defaults ("reflector", today's date in UTC, the manufacturer or "unknown"), then every
-//    other metadata entry: IES keywords as they are, other keys as user keywords
-//    ("header line" → [_HEADER_LINE]); the facts the numeric block holds (units,
-//    dimensions, watts, tilt, ...) are not repeated. Long values continue on [MORE] lines.
+//    defaults ("unknown", the source's LM-63-1995 [DATE] or else today's date in UTC, the
+//    manufacturer, else a [COMPANY] or "unknown"), then every other metadata entry that is not
+//    empty: LM-63-2002 keywords as they are, other keys as user keywords (iesKeyword: "header
+//    line" → [_HEADER_LINE], [FIXT] → [_FIXT]; a [DATE] or [COMPANY] that the first four hold
+//    is not repeated); the facts the numeric block holds (units, dimensions, watts, tilt, ...)
+//    are not repeated. Long values continue on [MORE] lines.
 //  - TILT=NONE; multiplier 1, ballast factor 1, future use 1, type C, units metres,
 //    dimensions from the metadata "width (m)" / "length (m)" / "height (m)" or 0, input
 //    watts from "input watts (W)" or 0.

@@ -12,6 +12,7 @@
 #include "photometry/cgamma_format.h"
 #include "photometry/eulumdat.h"
 #include "photometry/ies.h"
+#include "photometry/symmetry.h"
 
 namespace reflector {
 
@@ -96,11 +97,12 @@ void addNumber(Metadata& metadata, std::string_view key, double value) {
   metadata.emplace_back(std::string(key), text);
 }
 
-// from → to, where `to` is absent and `from` present; moving drops `from`.
+// from → to, where `to` is absent and `from` present and not empty (an empty field is no fact:
+// it became an empty [ISSUEDATE] ahead of the source's [DATE]); moving drops `from`.
 void carryText(Metadata& metadata, std::string_view from, std::string_view to, bool move) {
   if (hasKey(metadata, to)) return;
   auto found = findKey(metadata, from);
-  if (found == metadata.end()) return;
+  if (found == metadata.end() || trim(found->second).empty()) return;
   std::string value = found->second;
   if (move) metadata.erase(found);
   metadata.emplace_back(std::string(to), std::move(value));
@@ -149,10 +151,49 @@ void carryToEulumdat(Metadata& metadata) {
   carryText(metadata, "LAMP", key::lampSet(0, key::kLampType), false);
   carryText(metadata, "LAMPCAT", key::lampSet(0, key::kLampType), false);  // (a lamp's catalogue name when no [LAMP])
   carryText(metadata, "ISSUEDATE", key::kDateUser, false);
+  carryText(metadata, "DATE", key::kDateUser, false);  // (LM-63-1995's issue date: a 2004 file was dated today)
 }
 
-void carryToIes(Metadata& metadata) {
+// The EULUMDAT grid fields (Isym, Mc, Dc, Ng, Dg) an IES file keeps as user keywords, dropped
+// where the grid written differs (a resampled file said [_C_PLANES_MC] 24 of its 12 planes):
+// written is the matrix as formatIes writes it.
+void dropStaleGridFields(Metadata& metadata, const CGammaMatrix& written) {
   namespace key = eulumdat_key;
+  auto statedStep = [](const std::vector<double>& angles) {  // as formatEulumdat states Dc and Dg
+    if (angles.size() < 2 || angles.front() != 0.0) return 0.0;
+    const double step = angles[1] - angles[0];
+    for (std::size_t k = 2; k < angles.size(); ++k)
+      if (std::abs(angles[k] - angles[k - 1] - step) > 1e-6) return 0.0;
+    return step;
+  };
+  int indicator = 0;
+  switch (detectSymmetry(written)) {
+    case CSymmetry::None: indicator = 0; break;
+    case CSymmetry::Rotational: indicator = 1; break;
+    case CSymmetry::BilateralC0C180: indicator = 2; break;
+    case CSymmetry::BilateralC90C270: indicator = 3; break;
+    case CSymmetry::Quadrant: indicator = 4; break;
+  }
+  const std::pair<const char*, double> grid[] = {{key::kSymmetryIndicator, indicator},
+                                                 {key::kCPlaneCount, static_cast<double>(written.cCount())},
+                                                 {key::kCPlaneStep, statedStep(written.cAngles)},
+                                                 {key::kGammaCount, static_cast<double>(written.gammaCount())},
+                                                 {key::kGammaStep, statedStep(written.gammaAngles)}};
+  for (const auto& [name, value] : grid) {
+    for (const std::string& stored : {std::string(name), iesKeyword(name)}) {
+      auto found = findKey(metadata, stored);
+      if (found == metadata.end()) continue;
+      const std::optional<double> kept = parseFiniteDouble(trim(found->second));
+      if (!kept || std::abs(*kept - value) > 1e-6) metadata.erase(found);
+    }
+  }
+}
+
+void carryToIes(Metadata& metadata, const CGammaMatrix& matrix) {
+  namespace key = eulumdat_key;
+  // (A matrix formatIes refuses is not measured here: it says why.)
+  if (matrix.cCount() > 0 && matrix.gammaCount() > 0 && matrix.values.size() == matrix.cCount() * matrix.gammaCount())
+    dropStaleGridFields(metadata, withLm63VerticalRange(matrix));
   const std::optional<double> length = numberAt(metadata, key::kLuminousLength),
                               width = numberAt(metadata, key::kLuminousWidth);
   if (length && width && !hasKey(metadata, ies_key::kWidth)) {
@@ -192,7 +233,7 @@ void carryToIes(Metadata& metadata) {
 
 PhotometricFile carryMetadata(PhotometricFile file, PhotometricFormat format) {
   if (format == PhotometricFormat::Eulumdat) carryToEulumdat(file.metadata);
-  if (format == PhotometricFormat::Ies) carryToIes(file.metadata);
+  if (format == PhotometricFormat::Ies) carryToIes(file.metadata, file.matrix);
   return file;
 }
 

@@ -28,12 +28,14 @@ std::string readPhotometricText(const std::filesystem::path& path);
 // - to EULUMDAT: the luminous opening (metres; width = length < 0, IES's round opening, becomes
 //   a diameter with width 0) as the luminous area and, IES knowing no other, as the luminaire's
 //   dimensions too (mm), its height as the four luminous heights; the input watts as the lamp
-//   set's wattage; [TEST], [LUMCAT], [LAMP] and [ISSUEDATE] as the measurement report, the
-//   luminaire number, the lamp type and date/user.
+//   set's wattage; [TEST], [LUMCAT], [LAMP] and [ISSUEDATE] (else LM-63-1995's [DATE]) as the
+//   measurement report, the luminaire number, the lamp type and date/user.
 // - to IES: the luminous area as the opening (a round one, width 0, as width = length =
 //   −diameter; its height the mean of the four), every lamp set's wattage summed as the input
 //   watts; the measurement report, luminaire number, first lamp type and date/user as [TEST],
-//   [LUMCAT], [LAMP] and [ISSUEDATE] (moved: not written twice).
+//   [LUMCAT], [LAMP] and [ISSUEDATE] (moved: not written twice); the EULUMDAT grid fields (Isym,
+//   Mc, Dc, Ng, Dg) are dropped where the grid formatIes writes differs (a resampled matrix).
+// An empty field carries nothing.
 // Other formats' keys pass unchanged (an IES writer keeps the rest as user keywords).
 PhotometricFile carryMetadata(PhotometricFile file, PhotometricFormat format);
 

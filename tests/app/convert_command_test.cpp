@@ -135,3 +135,48 @@ TEST_CASE("convert onto a coarser grid keeps a 0-90 degree file one hemisphere")
   CHECK(info["flux_lm"]["total"].get<double>() == doctest::Approx(original["flux_lm"]["total"].get<double>()).epsilon(0.03));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("convert says when the output drops the light of cells past the horizon, and writes a .cgamma's candela as absolute") {
+  // The tool's own 0-90 deg grid: the last cell reaches half a step past 90 deg (30.34 lm, 13.33
+  // of them upward); an IES or EULUMDAT file ending at 90 deg holds one hemisphere (17.01 lm).
+  // convert said only "wrote ...", and the LDT had one made-up lamp of 17.0 lm (relative).
+  auto dir = freshTempDir("convert-horizon");
+  std::ofstream(dir / "c.cgamma") << "2 2\n0 180\n0 90\n1 2 3 4\n";
+  for (const char* out : {"c.ies", "c.ldt"}) {
+    CommandResult result = runReflector("convert " + quoted(dir / "c.cgamma") + " " + quoted(dir / out));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    CHECK(result.output.find("warning: " + (dir / "c.cgamma").string() +
+                             ": its gamma cells reach past 90 deg, where an IES or EULUMDAT file ending there holds one "
+                             "hemisphere: " + (dir / out).string() + " reads back 17.0093 lm of its 30.3379 lm (-43.9 %), the "
+                             "light past the horizon dropped") != std::string::npos);
+    auto info = nlohmann::json::parse(runReflector("info --json " + quoted(dir / out)).output);
+    CHECK(info["flux_lm"]["total"].get<double>() == doctest::Approx(17.0093).epsilon(1e-5));
+    CHECK(info["lamp"]["absolute"] == true);
+  }
+  CHECK(slurp(dir / "c.ldt").find("\r\n1\r\n-1\r\nunknown\r\n") != std::string::npos);  // one lamp set, lamp count -1
+  // A .cgamma output keeps the cells: nothing to say.
+  CommandResult same = runReflector("convert " + quoted(dir / "c.cgamma") + " " + quoted(dir / "d.cgamma"));
+  CHECK(same.exitCode == 0);
+  CHECK(same.output.find("warning") == std::string::npos);
+  // A file bounded at the horizon (an IES one) loses nothing: no warning.
+  CommandResult bounded =
+      runReflector("convert " + quoted(sharedData("photometry/ies/photon-v2_9.IES")) + " " + quoted(dir / "b.ldt"));
+  CHECK(bounded.exitCode == 0);
+  CHECK(bounded.output.find("warning") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("convert names the input once in an EULUMDAT reader's warning") {
+  // photometric-viewer_no_symmetry.ldt says Dc = 90 for its 10 deg planes; the warning read
+  // "warning: X.ldt: X.ldt:5: Dc = 90 ...".
+  auto dir = freshTempDir("convert-dc");
+  const std::filesystem::path inputPath = sharedData("photometry/ldt/photometric-viewer_no_symmetry.ldt");
+  const std::string input = inputPath.string();
+  CommandResult result = runReflector("convert " + quoted(inputPath) + " " + quoted(dir / "x.ies"));
+  INFO(result.output);
+  CHECK(result.exitCode == 0);
+  CHECK(result.output.find("warning: " + input + ":5: Dc = 90") != std::string::npos);
+  CHECK(result.output.find(input + ": " + input) == std::string::npos);
+  std::filesystem::remove_all(dir);
+}

@@ -24,6 +24,12 @@ IesFile readShared(const std::string& name) {
   return parseIes(readFile(path), path.string(), path.parent_path());
 }
 
+// The keywords LM-63-2002 defines.
+const std::set<std::string> kLm63_2002Keywords = {
+    "TEST",         "TESTLAB",   "TESTDATE",      "NEARFIELD",    "MANUFAC",   "LUMCAT",    "LUMINAIRE",
+    "LAMPCAT",      "LAMP",      "BALLAST",       "BALLASTCAT",   "MAINTCAT",  "DISTRIBUTION", "FLASHAREA",
+    "COLORCONSTANT", "LAMPPOSITION", "ISSUEDATE", "OTHER",        "SEARCH",    "MORE"};
+
 PhotometricFile readSharedCommon(const std::string& name) {
   return toPhotometricFile(readShared(name), iesPath(name).string());
 }
@@ -463,6 +469,49 @@ TEST_SUITE("ies") {
     CHECK(*withBallast.lampLumens == 1000);
   }
 
+  TEST_CASE("LM-63-1986/1991 multiply the candela by the ballast-lamp photometric factor; later revisions do not") {
+    // LM-63-1986 and 1991: every candela value × the factor; LM-63-1995 made the field "future
+    // use" (1). The factor was read and shown but never applied, without a word.
+    const std::string body = "TILT=NONE\n1 1000 2 3 1 1 2 0 0 0\n0.9 0.5 10\n0 45 90\n0\n100 80 0\n";
+    for (const std::string& version : {std::string("IESNA91\n[TEST] t\n"), std::string("IESNA:LM-63-1991\n[TEST] t\n"),
+                                       std::string("Acme labels\n")}) {
+      INFO(version);
+      PhotometricFile file = commonFromText(version + body);
+      CHECK(file.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9 * 0.5));
+      CHECK(file.matrix.at(0, 1) == doctest::Approx(80 * 2 * 0.9 * 0.5));
+      REQUIRE(file.warnings.size() == 1);
+      const int line = version == "Acme labels\n" ? 4 : 5;
+      CHECK(file.warnings[0] == "line " + std::to_string(line) +
+                                    ": ballast-lamp photometric factor 0.5 is applied, as " + file.version +
+                                    " says: every candela value is multiplied by it");
+    }
+    PhotometricFile unit = commonFromText("IESNA91\n[TEST] t\n" + body.substr(0, body.find("0.9 0.5")) + "1 1 10" +
+                                          body.substr(body.find(" 10\n") + 3));
+    CHECK(unit.matrix.at(0, 0) == doctest::Approx(200));
+    CHECK(unit.warnings.empty());
+    // LM-63-1995 (and IESNA95, read like it): reserved, not applied, said when it is not 1.
+    PhotometricFile later = commonFromText("IESNA:LM-63-1995\n[TEST] t\n" + body);
+    CHECK(later.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9));
+    REQUIRE(later.warnings.size() == 1);
+    CHECK(later.warnings[0] ==
+          "line 5: ballast-lamp photometric factor 0.5 is not applied: LM-63-1995 reserves the field (future use, 1)");
+    PhotometricFile ninetyFive = commonFromText("IESNA95\n[TEST] t\n" + body);
+    CHECK(ninetyFive.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9));
+    CHECK(ninetyFive.warnings.back() ==
+          "line 5: ballast-lamp photometric factor 0.5 is not applied: LM-63-1995 reserves the field (future use, 1), and this "
+          "IESNA95 file is read as LM-63-1995");
+    // LM-63-2002's future use: as written, no warning.
+    PhotometricFile modern = commonFromText("IESNA:LM-63-2002\n[TEST] t\n" + body);
+    CHECK(modern.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9));
+    CHECK(modern.warnings.empty());
+    // A factor that is not positive darkens nothing: not applied, said.
+    PhotometricFile zero = commonFromText("IESNA91\n[TEST] t\n" + body.substr(0, body.find("0.9 0.5")) + "0.9 0 10" +
+                                          body.substr(body.find(" 10\n") + 3));
+    CHECK(zero.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9));
+    REQUIRE(zero.warnings.size() == 1);
+    CHECK(zero.warnings[0] == "line 5: ballast-lamp photometric factor 0 is not applied: it must be positive");
+  }
+
   TEST_CASE(
       "numbers may be separated by commas and wrap across lines anywhere; LM-63-1986 has no first line") {
     IesFile wrapped = parseText(
@@ -654,15 +703,32 @@ TEST_SUITE("ies") {
       CHECK(mismatches == 0);
       for (const std::string& line : linesOf(text)) CHECK(line.size() <= 80);
       // Every keyword survives (repeated ones as often as they appear), long ones wrapped onto
-      // [MORE] lines and joined back.
+      // [MORE] lines and joined back, under its LM-63-2002 name: LM-63-1995's [DATE] as the
+      // [ISSUEDATE] (when the file has none), a keyword LM-63-2002 does not define as a user
+      // keyword ([FIXT] → [_FIXT]); an empty one ([BALL] of examp1) is no fact and not written.
+      const IesFile source = readShared(entry.name);
       std::vector<bool> matched(written.keywords.size(), false);
-      for (const auto& keyword : readShared(entry.name).keywords) {
+      for (const auto& keyword : source.keywords) {
         INFO(keyword.first);
+        if (keyword.second.empty()) {
+          for (const auto& [name, value] : written.keywords) CHECK((name != keyword.first && name != "_" + keyword.first));
+          continue;
+        }
+        std::pair<std::string, std::string> expected = keyword;
+        if (keyword.first == "DATE" && !source.keyword("ISSUEDATE")) expected.first = "ISSUEDATE";
+        else if (!kLm63_2002Keywords.contains(keyword.first) && keyword.first.front() != '_')
+          expected.first = "_" + keyword.first;
         bool found = false;
         for (std::size_t k = 0; k < written.keywords.size() && !found; ++k) {
-          if (!matched[k] && written.keywords[k] == keyword) found = matched[k] = true;
+          if (!matched[k] && written.keywords[k] == expected) found = matched[k] = true;
         }
         CHECK(found);
+      }
+      // A file labelled LM-63-2002 holds its keywords or user ones, never an empty one.
+      for (const auto& [name, value] : written.keywords) {
+        INFO(name);
+        CHECK((kLm63_2002Keywords.contains(name) || name.front() == '_'));
+        CHECK_FALSE(value.empty());
       }
     }
   }
@@ -813,8 +879,9 @@ TEST_SUITE("ies") {
     }
     CHECK(longLines == 2);  // the URL's line and the huge word's first
     const IesFile longRead = parseText(longText);
-    CHECK(longRead.keyword("URL") == "see " + url + " for the data");
-    std::string hugeRead = longRead.keyword("HUGE").value_or("");
+    // (LM-63-2002 defines neither keyword: they are written as user keywords.)
+    CHECK(longRead.keyword("_URL") == "see " + url + " for the data");
+    std::string hugeRead = longRead.keyword("_HUGE").value_or("");
     CHECK(hugeRead.size() == huge.size() + 1);  // cut once, read back with one space
     hugeRead.erase(std::remove(hugeRead.begin(), hugeRead.end(), ' '), hugeRead.end());
     CHECK(hugeRead == huge);
@@ -831,7 +898,7 @@ TEST_SUITE("ies") {
       std::size_t longest = 0;
       for (const std::string& line : linesOf(limitText)) longest = std::max(longest, line.size());
       CHECK(longest <= 256);
-      CHECK(parseText(limitText).keyword("URL") == "see " + readBack);
+      CHECK(parseText(limitText).keyword("_URL") == "see " + readBack);
     }
     CHECK(written.lampCount == 2);
     CHECK(written.lumensPerLamp == 2900);

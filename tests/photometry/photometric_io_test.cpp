@@ -92,6 +92,114 @@ TEST_CASE("conversion keeps the flux and the lamp lumens") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("absolute photometry stays absolute through .cgamma: candela with no lamp lumens get a negative EULUMDAT lamp count") {
+  // photometric-viewer_no_symmetry.ldt (2 lamps, absolute) -> .cgamma -> .ldt read back as one
+  // lamp of 3721 lm, relative; IES wrote the same matrix with lumens -1.
+  auto dir = test::freshTempDir("photometric-io");
+  const PhotometricFile original = readPhotometricFile(test::sharedData("photometry/ldt/photometric-viewer_no_symmetry.ldt"));
+  REQUIRE(original.absolutePhotometry);
+  writePhotometricFile(dir / "a.cgamma", original);
+  const PhotometricFile cgamma = readPhotometricFile(dir / "a.cgamma");
+  CHECK_FALSE(cgamma.lampLumens.has_value());
+  writePhotometricFile(dir / "b.ldt", cgamma);
+  const EulumdatFile ldt = parseEulumdat(readFile(dir / "b.ldt"), "b.ldt");
+  REQUIRE(ldt.lampSets.size() == 1);
+  CHECK(ldt.lampSets[0].lampCount == -1);
+  const PhotometricFile back = readPhotometricFile(dir / "b.ldt");
+  CHECK(back.absolutePhotometry);
+  CHECK_FALSE(back.lampLumens.has_value());
+  checkSameDistribution(original.matrix, back.matrix, "no_symmetry.ldt -> .cgamma -> .ldt");
+  writePhotometricFile(dir / "c.ies", cgamma);
+  CHECK(parseIes(readFile(dir / "c.ies"), "c.ies", dir).lumensPerLamp == -1.0);  // (as the IES writer had it)
+  // A file with a rated lamp (a design's result: its lamp's flux) stays relative.
+  PhotometricFile design = cgamma;
+  design.lampLumens = 1000.0;
+  design.lampCount = 1;
+  writePhotometricFile(dir / "d.ldt", design);
+  const EulumdatFile relative = parseEulumdat(readFile(dir / "d.ldt"), "d.ldt");
+  CHECK(relative.lampSets.at(0).lampCount == 1);
+  CHECK(relative.lampSets.at(0).totalFluxLm == 1000.0);
+  CHECK_FALSE(readPhotometricFile(dir / "d.ldt").absolutePhotometry);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a written IES file holds LM-63-2002 keywords: older and EULUMDAT ones mapped or as user keywords, none empty") {
+  auto dir = test::freshTempDir("photometric-io");
+  SUBCASE("IESNA95 examp1: [DATE] is the issue date, [FIXT] a user keyword, the empty [BALL] dropped") {
+    writePhotometricFile(dir / "a.ies", readPhotometricFile(test::sharedData("photometry/ies/radiance_examp1.ies")));
+    const std::string text = readFile(dir / "a.ies");
+    const IesFile ies = parseIes(text, "a.ies", dir);
+    CHECK(ies.keyword("ISSUEDATE") == "02/21/95");
+    CHECK_FALSE(ies.keyword("DATE"));
+    CHECK_FALSE(ies.keyword("_DATE"));  // (moved, not written twice)
+    CHECK(ies.keyword("_FIXT") == "Extruded aluminum housing");
+    CHECK(ies.keyword("_LUMINOUSGEOMETRY") == "examp1.mgf");
+    CHECK(ies.keyword("_WATT") == "63.7");
+    for (const char* bare : {"FIXT", "OPTC", "LUMINOUSGEOMETRY", "BALL", "_BALL", "PROJECT", "ALGN", "WATT"}) {
+      INFO(bare);
+      CHECK_FALSE(ies.keyword(bare));
+    }
+    CHECK(text.find("]\r\n") == std::string::npos);  // no keyword without a value
+    // Back to EULUMDAT the date is the date/user field.
+    writePhotometricFile(dir / "a.ldt", readPhotometricFile(test::sharedData("photometry/ies/radiance_examp1.ies")));
+    CHECK(parseEulumdat(readFile(dir / "a.ldt"), "a.ldt").dateUser == "02/21/95");
+  }
+  SUBCASE("an EULUMDAT company is the [MANUFAC], not a [COMPANY] beside it") {
+    writePhotometricFile(dir / "s.ies", readPhotometricFile(test::sharedData("photometry/ldt/eulumdat-luminance_sample_01.ldt")));
+    const IesFile ies = parseIes(readFile(dir / "s.ies"), "s.ies", dir);
+    CHECK(ies.keyword("MANUFAC") == "company");  // (sample_01's company field reads "company")
+    CHECK_FALSE(ies.keyword("COMPANY"));
+    CHECK_FALSE(ies.keyword("_COMPANY"));
+  }
+  SUBCASE("an IES [COMPANY] is the manufacturer when there is no [MANUFAC], else a user keyword") {
+    const std::string body = "TILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
+    std::ofstream(dir / "c.ies") << "IESNA:LM-63-1995\n[TEST] t\n[COMPANY] Acme\n[DATE] 1999-01-02\n[ISSUEDATE]\n" << body;
+    writePhotometricFile(dir / "c2.ies", readPhotometricFile(dir / "c.ies"));
+    IesFile ies = parseIes(readFile(dir / "c2.ies"), "c2.ies", dir);
+    CHECK(ies.keyword("MANUFAC") == "Acme");
+    CHECK(ies.keyword("ISSUEDATE") == "1999-01-02");  // (an empty [ISSUEDATE] is none)
+    CHECK_FALSE(ies.keyword("_COMPANY"));
+    std::ofstream(dir / "m.ies") << "IESNA:LM-63-1995\n[TEST] t\n[MANUFAC] Maker\n[COMPANY] Seller\n" << body;
+    writePhotometricFile(dir / "m2.ies", readPhotometricFile(dir / "m.ies"));
+    ies = parseIes(readFile(dir / "m2.ies"), "m2.ies", dir);
+    CHECK(ies.keyword("MANUFAC") == "Maker");
+    CHECK(ies.keyword("_COMPANY") == "Seller");
+    CHECK(ies.keyword("ISSUEDATE") == todayUtc());  // (no date at all: today's)
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("EULUMDAT grid fields an IES file keeps as user keywords are dropped when the written grid differs") {
+  // sample_02 (24 C x 37 gamma, Dc 15, Dg 5) resampled to 12 C x 19 gamma said [_C_PLANES_MC] 24,
+  // [_C_PLANE_STEP_DC_DEG] 15, [_GAMMA_ANGLES_NG] 37, [_GAMMA_STEP_DG_DEG] 5.
+  auto dir = test::freshTempDir("photometric-io");
+  PhotometricFile file = readPhotometricFile(test::sharedData("photometry/ldt/eulumdat-luminance_sample_02.ldt"));
+  writePhotometricFile(dir / "same.ies", file);
+  const IesFile same = parseIes(readFile(dir / "same.ies"), "same.ies", dir);
+  CHECK(same.keyword("_C_PLANES_MC") == "24");  // the grid as it is: kept
+  CHECK(same.keyword("_C_PLANE_STEP_DC_DEG") == "15");
+  CHECK(same.keyword("_GAMMA_ANGLES_NG") == "37");
+  CHECK(same.keyword("_GAMMA_STEP_DG_DEG") == "5");
+  std::vector<double> cAngles, gammaAngles;
+  for (int k = 0; k < 12; ++k) cAngles.push_back(30.0 * k);
+  for (int k = 0; k <= 18; ++k) gammaAngles.push_back(10.0 * k);
+  file.matrix = resampleByCells(file.matrix, cAngles, gammaAngles, file.matrix.horizonBounded);
+  writePhotometricFile(dir / "coarse.ies", file);
+  const IesFile coarse = parseIes(readFile(dir / "coarse.ies"), "coarse.ies", dir);
+  for (const char* stale : {"_C_PLANES_MC", "_C_PLANE_STEP_DC_DEG", "_GAMMA_ANGLES_NG", "_GAMMA_STEP_DG_DEG"}) {
+    INFO(stale);
+    CHECK_FALSE(coarse.keyword(stale));
+  }
+  // Back to EULUMDAT the grid is the matrix's.
+  writePhotometricFile(dir / "coarse.ldt", readPhotometricFile(dir / "coarse.ies"));
+  const EulumdatFile ldt = parseEulumdat(readFile(dir / "coarse.ldt"), "coarse.ldt");
+  CHECK(ldt.cPlaneCount == 12);
+  CHECK(ldt.cPlaneStep == 30);
+  CHECK(ldt.gammaCount == 19);
+  CHECK(ldt.gammaStep == 10);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("conversion carries the luminaire's dimensions, wattage and names to the other format") {
   auto dir = test::freshTempDir("photometric-io");
   SUBCASE("IES -> EULUMDAT") {
@@ -121,8 +229,9 @@ TEST_CASE("conversion carries the luminaire's dimensions, wattage and names to t
     CHECK(ldt.luminousWidth == 0.0);
     CHECK(ldt.luminaireLength == doctest::Approx(262.0));
     CHECK(ldt.luminaireWidth == 0.0);
-    // The IES has no [ISSUEDATE]: the LDT's date field is today's (it read "reflector").
-    CHECK(ldt.dateUser == todayUtc());
+    // The IES has no [ISSUEDATE] but LM-63-1995's [DATE], its issue date: the LDT's date field
+    // (it read "reflector", then today's date).
+    CHECK(ldt.dateUser == "02.12.2004");
     // Nor a [LAMP]: the lamp type is its [LAMPCAT], and fields it lacks are unknown, never the
     // tool's name (its file name, report and number read "reflector").
     REQUIRE(ldt.lampSets.size() == 1);
