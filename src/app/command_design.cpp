@@ -420,6 +420,9 @@ void runDesign(const DesignOptions& options) {
                        {"max_rays", limit(requested.maxRays, requested.maxRays == 0)},
                        {"max_seconds", limit(requested.maxSeconds, requested.maxSeconds <= 0.0)}};
   report["lattice"] = {{"nx", lattice.nx()}, {"ny", lattice.ny()}};
+  // Which design was handed out: a kept pass is in the history; work the clock cut is not (a
+  // resumed run redoes it), nor is it in levels, so this is where a cut conic start's design shows.
+  report["design_source"] = measurement.source;
   report["levels"] = nlohmann::json::array();
   for (const auto& level : snapshot.levels) {
     report["levels"].push_back({{"nx", level.nx}, {"ny", level.ny}, {"passes", level.passes},
@@ -479,6 +482,7 @@ void runDesign(const DesignOptions& options) {
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
               << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
               << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
+    std::cout << "design     " << lattice.nx() << "x" << lattice.ny() << ", " << measurement.source << "\n";
     std::cout << "surface    slopes up to " << number(shape["slope_deg"]["max"].get<double>(), "%.3g") << " deg (area mean "
               << number(shape["slope_deg"]["area_mean"].get<double>(), "%.3g") << "), "
               << number(100.0 * shape["steep_area_share"]["over_80_deg"].get<double>(), "%.3g")

@@ -118,6 +118,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
                     evaluatorOptionsFor(problem, settings.method, settings.threads));
   const std::uint64_t finalSeed = spec.seed + 1000003;
   bool keptStart = false, tracedMoved = true;
+  std::string source = designer.designSource();
   if (settings.startLattice && settings.startHeights.size() == settings.startLattice->pointCount()) {
     // A two-stage run: its traced stage searched with simulation.rays per evaluation and can
     // drift below that noise away from the fast stage's design. The better of the two at the
@@ -136,6 +137,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       lattice = *settings.startLattice;
       heights = settings.startHeights;
       keptStart = true;
+      source = "the fast stage's design";
     }
     const ReflectorSurface shape = measuredStartSurface(problem);
     measure.setLattice(shape.lattice());
@@ -143,6 +145,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       lattice = shape.lattice();
       heights = shape.heights();
       keptStart = false;
+      source = "the start";
     }
   }
   measure.setLattice(lattice);
@@ -155,7 +158,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
     const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
     heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg, map.equalHeightGroups());
   }
-  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved};
+  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved, std::move(source)};
 }
 
 std::uint64_t correctionSeed(std::uint64_t runSeed, int round, CorrectionSeed kind) {
@@ -173,6 +176,12 @@ CGammaMatrix correctedTarget(const CGammaMatrix& target, const CGammaMatrix& tra
 }
 
 namespace {
+
+// What a run's evaluation budget leaves after `used` of them, and at least one: the stage that
+// follows measures its start.
+std::uint64_t evaluationsLeft(std::uint64_t budget, std::uint64_t used) {
+  return budget > used ? std::max<std::uint64_t>(budget - used, 1) : 1;
+}
 
 double secondsSince(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
@@ -232,12 +241,23 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
         break;
       }
     }
+    std::uint64_t roundEvaluations = kUnlimitedEvaluations;
+    if (spec.maxEvaluations < kUnlimitedEvaluations) {
+      // An equal share of what the fast stage and the rounds before left of the run's budget.
+      const std::uint64_t left = evaluationsLeft(spec.maxEvaluations, stage.evaluations());
+      roundEvaluations = left / static_cast<std::uint64_t>(rounds - round + 1);
+      if (roundEvaluations == 0) {
+        why = "evaluation budget spent";
+        break;
+      }
+    }
     // The corrected target: T − (F_trace(x) − F_fast(x)).
     model.setLattice(bestLattice);
     const Evaluation modelled = model.evaluateHeights(bestHeights, 0, 0);
     CGammaMatrix corrected = correctedTarget(target, best.farField, modelled.farField);
     DesignSettings roundSettings = fast;
     roundSettings.optimizer.maxSeconds = slice;
+    roundSettings.optimizer.maxEvaluations = roundEvaluations;
     roundSettings.optimizer.seed = roundSeed(round, CorrectionSeed::Search);
     roundSettings.startLattice = bestLattice;
     roundSettings.startHeights = bestHeights;
@@ -299,6 +319,15 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
   fast.checkpointPath.clear();
   fast.optimizer.maxSeconds = settings.optimizer.maxSeconds * fastShare;
   fast.optimizer.maxRays = 0;  // the fast method traces none
+  // The evaluation budget is the run's, split as the clock is: the fast stage its share, the
+  // rounds and the traced stage what it leaves (each stage had the whole budget until
+  // 2026-12-24, so a two-stage run spent twice what it was given).
+  const std::uint64_t budget = settings.optimizer.maxEvaluations;
+  const bool limited = budget < kUnlimitedEvaluations;
+  if (limited) {
+    fast.optimizer.maxEvaluations =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(budget) * fastShare));
+  }
   CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
   Designer designer(problem, std::move(target), fast);
   if (activity) designer.setActivityListener(activity);
@@ -327,6 +356,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     // What is left, and at least a moment for the traced stage to measure its start.
     settings.optimizer.maxSeconds = std::max(settings.optimizer.maxSeconds - stage.record.wallSeconds, 1e-3);
   }
+  if (limited) settings.optimizer.maxEvaluations = evaluationsLeft(budget, stage.evaluations());
   return stage;
 }
 
@@ -337,6 +367,9 @@ FastStage resumeFastStage(const Problem& problem, DesignSettings& settings, cons
   settings.startPlain = true;
   if (settings.optimizer.maxSeconds > 0) {
     settings.optimizer.maxSeconds = std::max(settings.optimizer.maxSeconds - record.wallSeconds, 1e-3);
+  }
+  if (settings.optimizer.maxEvaluations < kUnlimitedEvaluations) {
+    settings.optimizer.maxEvaluations = evaluationsLeft(settings.optimizer.maxEvaluations, record.evaluations);
   }
   FastStage stage;
   stage.record = record;

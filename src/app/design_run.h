@@ -61,6 +61,9 @@ struct DesignMeasurement {
   Evaluation final;             // the best design
   bool keptStart = false;       // settings' start design (a two-stage run's fast design) was better
   bool tracedMoved = true;      // the design searched differs from that start (false: kept as they measure alike)
+  // Where the design comes from (Designer::designSource, or "the fast stage's design", or "the
+  // start" when a two-stage run's start shape measured better than both stages' designs).
+  std::string source;
 };
 // The problem's start shape as a design measures its initial error: sampled at the start
 // lattice, symmetrized within the case and, under max_slope_deg, slope-limited. The shape's

@@ -1368,6 +1368,11 @@ bool Designer::cutBestBetter() const {
 
 double Designer::bestErrorUsed() const { return cutBestBetter() ? cutBestError_ : bestErrorUsed_; }
 
+std::string Designer::designSource() const {
+  if (cutBestBetter()) return conicPending_ ? "the conic start the clock cut" : "a pass the clock cut";
+  return bestHeights_.empty() ? "the start" : "the best entry of the history";
+}
+
 Lattice Designer::lattice() const {
   if (cutBestBetter()) return problem_.lattice(cutBestNx_, cutBestNy_);
   if (!bestHeights_.empty()) return problem_.lattice(bestNx_, bestNy_);

@@ -227,6 +227,10 @@ class Designer {
   Lattice lattice() const;
   std::vector<double> heights() const;
   double bestErrorUsed() const;
+  // Where that design comes from: "the best entry of the history", "a pass the clock
+  // cut" or "the conic start the clock cut" (work the history and the checkpoint leave out, as
+  // a resumed run redoes it), or "the start" (nothing evaluated beat it).
+  std::string designSource() const;
 
  private:
   struct Level;

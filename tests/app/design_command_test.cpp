@@ -277,6 +277,12 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   REQUIRE(!history.empty());
   CHECK(report["evaluations"].get<std::uint64_t>() ==
         report["fast_stage"]["evaluations"].get<std::uint64_t>() + history.back()["evaluations"].get<std::uint64_t>());
+  // The evaluation budget is the run's, shared as the clock is: the fast stage a quarter, the
+  // traced stage what it left (each stage had all 6000 until 2026-12-24: 12 001 in all).
+  CHECK(report["fast_stage"]["evaluations"].get<std::uint64_t>() <= 1500 + 1);
+  CHECK(report["evaluations"].get<std::uint64_t>() <= 6000 + 2);
+  CHECK(report["budgets"]["max_evaluations"] == 6000);
+  CHECK(report["design_source"].get<std::string>().size() > 0);
   CHECK(report["wall_seconds"].get<double>() > report["fast_stage"]["wall_seconds"].get<double>());
   CHECK(report["fast_stage"]["final_fast_error"].get<double>() < report["fast_stage"]["initial_fast_error"].get<double>());
   CHECK(report["method"] == "trace");
@@ -339,6 +345,9 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(report["evaluations"].get<std::uint64_t>() ==
         stage["evaluations"].get<std::uint64_t>() + roundEvaluations + report["history"].back()["evaluations"].get<std::uint64_t>());
   CHECK(report["rays_traced"].get<std::uint64_t>() >= 3 * 100000);
+  // The rounds share what the fast stage (three quarters here) left of the run's 3000.
+  CHECK(stage["evaluations"].get<std::uint64_t>() <= 2250 + 1);
+  CHECK(report["evaluations"].get<std::uint64_t>() <= 3000 + 3);
   // … and rays_traced_all has the target's trace and the two final measurements on top.
   CHECK(report["rays_traced_all"].get<std::uint64_t>() >= report["rays_traced"].get<std::uint64_t>() + 2 * report["final_rays"].get<std::uint64_t>());
   CHECK(report["passes"].get<int>() == 0);
@@ -406,6 +415,14 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   CHECK(report.at("history").at(0).at("event") == "initial");
   const std::string reason = report.at("finish_reason");
   CHECK((reason.rfind("time budget spent", 0) == 0 || reason == "tolerance reached"));
+  // The design a cut conic start hands out is in no history entry: the report says where it is from.
+  const std::string source = report.at("design_source");
+  if (reason == "time budget spent (in the conic start: its best so far is the design)") {
+    CHECK(source == "the conic start the clock cut");
+  } else {
+    CHECK((source == "the best entry of the history" || source == "a pass the clock cut" || source == "the start"));
+  }
+  CHECK(result.output.find(", " + source + "\n") != std::string::npos);
   // A bad option: exit 2 and nothing written.
   CommandResult bad = runReflector("demo --method bogus --out " + quoted(dir / "bad"));
   CHECK(bad.exitCode == 2);
