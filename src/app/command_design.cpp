@@ -182,6 +182,14 @@ void runDesign(const DesignOptions& options) {
     settings.optimizer.traceCorrections = options.traceCorrections;
     if (options.traceCorrections > 0) settings.optimizer.twoStage = true;
   }
+  // The problem's two-stage keys under the fast method: a note, as the command line's refusal
+  // would stop a script looping over both methods with one problem (they were ignored unsaid).
+  if (settings.method == SimulationMethod::Fast && !options.quiet &&
+      ((settings.optimizer.twoStageGiven && settings.optimizer.twoStage) || settings.optimizer.traceCorrections > 0)) {
+    std::cerr << "note: " << options.problem << ": key 'optimizer."
+              << (settings.optimizer.traceCorrections > 0 ? "trace_corrections" : "two_stage")
+              << "' acts with the tracer only: this fast run has one stage\n";
+  }
   if (options.resume && settings.optimizer.traceCorrections > 0) {
     throw errorAtKey("design", "--resume",
                      "a run with correction rounds (optimizer.trace_corrections) leaves no checkpoint to resume: "

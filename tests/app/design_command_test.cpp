@@ -316,6 +316,29 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design under the fast method notes that the problem's two-stage keys act with the tracer only") {
+  auto dir = freshTempDir("design");
+  for (const char* block : {R"({"algorithm": "continuation", "two_stage": true, "max_evaluations": 200})",
+                            R"({"algorithm": "continuation", "trace_corrections": 2, "max_evaluations": 200})"}) {
+    CAPTURE(block);
+    auto problem = writeProblem(dir, block);
+    CommandResult result = runReflector("design " + quoted(problem) + " --method fast --threads 1 --out " + quoted(dir / "out"));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    // (Ignored unsaid until 2026-12-24, where --two-stage and --trace-corrections are refused.)
+    const std::string key = std::string(block).find("trace_corrections") != std::string::npos ? "trace_corrections" : "two_stage";
+    CHECK(result.output.find("note: " + problem.string() + ": key 'optimizer." + key +
+                             "' acts with the tracer only: this fast run has one stage") != std::string::npos);
+    CHECK(nlohmann::json::parse(slurp(dir / "out" / "report.json")).count("fast_stage") == 0);
+  }
+  // Continuation's own default (two stages when traced) is no key of the problem's: no note.
+  auto plain = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 200})");
+  CommandResult quiet = runReflector("design " + quoted(plain) + " --method fast --threads 1 --out " + quoted(dir / "out"));
+  CHECK(quiet.exitCode == 0);
+  CHECK(quiet.output.find("acts with the tracer only") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --trace-corrections runs its rounds after the fast stage and reports each") {
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000, "rays": {"start": 2000, "max": 100000}})");
