@@ -126,9 +126,10 @@ PassResult bruteForcePass(const Objective& objective, const std::vector<double>&
     Candidate candidate;
     candidate.parameters = base;
     for (std::size_t j = 0; j < base.size(); ++j) candidate.parameters[j] += members[m][j] * options.stepMm;
-    Evaluation evaluation = objective(candidate.parameters, rays, roundSeed(options, 0, m));
-    candidate.errorUsed = evaluation.errorUsed;
-    candidate.bar = evaluation.bar;
+    candidate.evaluation = objective(candidate.parameters, rays, roundSeed(options, 0, m));
+    candidate.errorUsed = candidate.evaluation.errorUsed;
+    candidate.bar = candidate.evaluation.bar;
+    candidate.rays = rays;
     candidates.push_back(std::move(candidate));
     ++pass.evaluated;
     ++pass.evaluations;
@@ -146,9 +147,10 @@ PassResult bruteForcePass(const Objective& objective, const std::vector<double>&
         pass.stopped = true;
         break;
       }
-      Evaluation evaluation = objective(survivors[i].parameters, rays, roundSeed(options, pass.rounds, i));
-      survivors[i].errorUsed = evaluation.errorUsed;
-      survivors[i].bar = evaluation.bar;
+      survivors[i].evaluation = objective(survivors[i].parameters, rays, roundSeed(options, pass.rounds, i));
+      survivors[i].errorUsed = survivors[i].evaluation.errorUsed;
+      survivors[i].bar = survivors[i].evaluation.bar;
+      survivors[i].rays = rays;
       ++pass.evaluations;
     }
     if (pass.stopped) break;
@@ -158,12 +160,21 @@ PassResult bruteForcePass(const Objective& objective, const std::vector<double>&
     ++pass.rounds;
   }
   if (pass.stopped) {
-    // Keep the best evaluated so far.
-    std::size_t best = 0;
-    for (std::size_t i = 1; i < survivors.size(); ++i) {
-      if (survivors[i].errorUsed < survivors[best].errorUsed) best = i;
+    // The best evaluated so far, as it was evaluated (the first round's candidates when it was
+    // cut there; a stopped pass is dropped, its best kept only as a cut run's design).
+    const std::vector<Candidate>& pool = survivors.empty() ? candidates : survivors;
+    if (pool.empty()) {
+      pass.parameters = base;
+      return pass;
     }
-    survivors = {survivors[best]};
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < pool.size(); ++i) {
+      if (pool[i].errorUsed < pool[best].errorUsed) best = i;
+    }
+    pass.parameters = pool[best].parameters;
+    pass.evaluation = pool[best].evaluation;
+    pass.raysFinal = pool[best].rays;
+    return pass;
   }
 
   // The next base: the survivors' mean, measured at the last accuracy.

@@ -36,6 +36,8 @@ struct BruteForceOptions {
 struct Candidate {
   std::vector<double> parameters;  // η (mm)
   double errorUsed = 0, bar = 0;
+  Evaluation evaluation;           // its latest (what a stopped pass hands out without another call)
+  std::uint64_t rays = 0;          // … and its rays
 };
 
 // k_max per parameter: rank r (0 = worst Status) of n gets max(1, ceil(maxSteps·(n − r)/n)).
@@ -63,7 +65,8 @@ struct PassResult {
 };
 
 // One pass around base. stop() is polled between evaluations; when it returns true the pass
-// ends with the best evaluated so far.
+// ends with the best evaluated so far, as it was evaluated (no further call: the new base's
+// measurement at the last accuracy, up to rays.max, took a traced run 0.4–0.9 s past its clock).
 PassResult bruteForcePass(const Objective& objective, const std::vector<double>& base, const std::vector<int>& kMax,
                           const BruteForceOptions& options, const std::function<bool()>& stop = {});
 

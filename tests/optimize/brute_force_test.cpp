@@ -110,6 +110,19 @@ TEST_CASE("a stop request ends the pass with the best so far") {
   PassResult pass = bruteForcePass(counted, {0.0}, {2}, options, [&] { return calls >= 3; });
   CHECK(pass.stopped);
   CHECK(pass.evaluated == 3);
+  // No call after the stop: the best candidate comes with its own evaluation (the new base was
+  // measured again at the last accuracy, which took a traced run up to 9 % past its clock).
+  CHECK(calls == 3);
+  double lowest = 1e300;
+  std::vector<double> at;
+  for (double k : {0.0, -2.0, -1.0}) {  // the first three members of k ∈ [−2, 2]: the base first
+    const double x = k * options.stepMm;
+    const double e = bowl({1.0})({x}, 0, 0).errorUsed;
+    if (e < lowest) lowest = e, at = {x};
+  }
+  CHECK(pass.evaluation.errorUsed == doctest::Approx(lowest));
+  CHECK(pass.parameters == at);
+  CHECK(pass.raysFinal == options.raysStart);
 }
 
 // Common random numbers (the default): every candidate of a round is simulated with one seed, so
