@@ -201,10 +201,14 @@ TEST_CASE("a run that finishes at the conic start's entry evaluates nothing afte
     const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
     CHECK(report["finish_reason"] == "evaluation budget spent");
     CHECK(report["evaluations"] == report["history"].back()["evaluations"]);
-    CHECK(report["evaluations"].get<int>() == 11);
+    // (The paper's search's budget-cut pass hands out its best candidate as evaluated since
+    // 2026-12-24: it measured the new base once more, 11.)
+    const int expected = std::string(algorithm) == "paper" ? 10 : 11;
+    CHECK(report["evaluations"].get<int>() == expected);
     // The terminal's line for the last entry gives its family, as the files do (it printed the
     // designer's current family, 0 after a conic start, where the files said 9).
-    const std::string family = "family " + std::to_string(report["history"].back()["family_size"].get<std::uint64_t>()) + "  evals 11 ";
+    const std::string family = "family " + std::to_string(report["history"].back()["family_size"].get<std::uint64_t>()) +
+                               "  evals " + std::to_string(expected) + " ";
     CHECK(result.output.find(family) != std::string::npos);
   }
   std::filesystem::remove_all(dir);
