@@ -247,16 +247,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   auto inGroups = [&](std::size_t count, const std::function<Run(Evaluator&, std::size_t, std::uint64_t)>& job,
                       const std::function<void(const std::vector<Run>&)>& after) {
     std::vector<Run> runs;
-    // A finalist already at goodEnough (the designer's tolerance) ends them: the run would end
-    // there anyway (until 2026-12-24 the next group ran on until the clock cut it, and the run
-    // reported a spent time budget instead of its tolerance).
-    auto enough = [&] {
-      for (const Run& run : runs) {
-        if (!run.plain.farField.values.empty() && run.plain.errorUsed <= options.goodEnough) return true;
-      }
-      return false;
-    };
-    for (std::size_t first = 0; first < count && !result.stopped && !enough(); first += helpers.size() + 1) {
+    for (std::size_t first = 0; first < count && !result.stopped; first += helpers.size() + 1) {
       const std::size_t group = std::min(helpers.size() + 1, count - first);
       if (result.evaluations + 2 * group >= options.maxEvaluations) break;
       const std::uint64_t cap = (options.maxEvaluations - result.evaluations) / group;

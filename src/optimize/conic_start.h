@@ -24,8 +24,7 @@
 //      evaluationsPerStage (2500) each, σ0 10 in the scaled parameters (mm for z0, the sags and
 //      the offsets; 0.02 for k);
 //   3. finals: the `finalists` (2) heats with the lowest smoothed error run the rest of the
-//      schedule, 10°, 5°, 2.5°, plain, the same way (the next group of them is not run once one
-//      reaches goodEnough);
+//      schedule, 10°, 5°, 2.5°, plain, the same way;
 //   4. closed biconics (closedBiconic: the surface meets z = 0 exactly at the border's
 //      half-extents, as a reflector closing on its border does): a grid of their own under the
 //      grid smoothing (z0 ∈ {0.2, 0.3, …, 1} × case, 100 t ∈ {0, 25, 50, 100} per axis: 144
@@ -145,8 +144,7 @@ struct ConicStartResult {
 // Throws std::invalid_argument when stageLattices or stageEvaluations is neither empty nor one
 // per stage.
 // The result does not depend on parallel unless maxEvaluations cuts the runs (checked before
-// each group of parallel runs) or a finalist reaches goodEnough (the groups after it do not
-// run). Leaves the evaluator's smoothing at 0.
+// each group of parallel runs). Leaves the evaluator's smoothing at 0.
 // stop() is polled before every evaluation, from several threads at once when parallel > 1.
 ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const ConicStartOptions& options,
                             const std::function<bool()>& stop = {},

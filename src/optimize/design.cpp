@@ -424,7 +424,7 @@ void Designer::runConicStart() {
       // (Its best so far may be an earlier run's, restored, that this one did not beat.)
       // (A start left unchanged said only "time budget spent": under a slope limit no biconic
       // may beat the plane.)
-      finishReason_ = cutBestBetter() ? "time budget spent (in the conic start: its best so far is the design)"
+      finishReason_ = cutBestBetter() ? cutConicReason()
                                       : "time budget spent (in the conic start: nothing it tried beats the start)";
     }
     return;
@@ -953,7 +953,7 @@ bool Designer::stepInArena() {
     if (!cutBestBetter()) {
       finishReason_ = "time budget spent";
     } else {
-      finishReason_ = conicPending_ ? "time budget spent (in the conic start: its best so far is the design)"
+      finishReason_ = conicPending_ ? cutConicReason()
                                     : "time budget spent (in a pass: its best so far is the design)";
     }
   } else if (evaluator_->evaluations() >= settings_.optimizer.maxEvaluations ||
@@ -1367,6 +1367,15 @@ bool Designer::cutBestBetter() const {
 }
 
 double Designer::bestErrorUsed() const { return cutBestBetter() ? cutBestError_ : bestErrorUsed_; }
+
+std::string Designer::cutConicReason() const {
+  // (Its finals run whole whatever the tolerance, so that a fast run's result does not depend
+  // on how many run at once: one a thread. A best already within the tolerance is said.)
+  const OptimizerSpec& spec = settings_.optimizer;
+  const bool within = cutBestError_ <= std::max(spec.toleranceAbsolute, spec.toleranceRelative * initialError_);
+  return within ? "time budget spent (in the conic start: its best so far is the design, within the tolerance)"
+                : "time budget spent (in the conic start: its best so far is the design)";
+}
 
 std::string Designer::designSource() const {
   if (cutBestBetter()) return conicPending_ ? "the conic start the clock cut" : "a pass the clock cut";

@@ -227,9 +227,10 @@ class Designer {
   Lattice lattice() const;
   std::vector<double> heights() const;
   double bestErrorUsed() const;
-  // Where that design comes from: "the best entry of the history", "a pass the clock
-  // cut" or "the conic start the clock cut" (work the history and the checkpoint leave out, as
-  // a resumed run redoes it), or "the start" (nothing evaluated beat it).
+  // Where that design comes from: "the best entry of the history" (the initial entry when
+  // nothing beat the start), "a pass the clock cut" or "the conic start the clock cut" (work
+  // the history and the checkpoint leave out, as a resumed run redoes it), or "the start"
+  // (before the first evaluation).
   std::string designSource() const;
 
  private:
@@ -366,6 +367,7 @@ class Designer {
   // evaluated (plain Error_used), handed out as the design while it beats the best (not
   // checkpointed: a resumed run redoes the cut step).
   bool cutBestBetter() const;
+  std::string cutConicReason() const;  // the finish reason of a run the clock ended in its conic start
   std::vector<double> cutBestHeights_;
   int cutBestNx_ = 0, cutBestNy_ = 0;
   double cutBestError_ = 0;

@@ -230,34 +230,6 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(none.gridSize == 0u);
 }
 
-TEST_CASE("a finalist at the tolerance ends the finals and skips the closed runs") {
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
-  ConicStartOptions options;
-  options.caseHeightMm = kCase;
-  options.starts = 2;
-  options.evaluationsPerStage = 200;
-  std::vector<ConicProgress> reported;
-  options.progress = [&](const ConicProgress& progress) { reported.push_back(progress); };
-  Fixture whole(paraboloid), early(paraboloid);
-  ConicStartResult all = conicStart(whole.evaluator, whole.map, options);
-  // Both finals and both closed runs (one at a time: one evaluator).
-  CHECK(std::count_if(reported.begin(), reported.end(), [](const ConicProgress& p) { return std::string(p.phase) == "finals"; }) == 2);
-  reported.clear();
-  // Any plain error is good enough: the first finalist ends it (until 2026-12-24 the second ran
-  // on, and a run with a clock was cut there and reported a spent time budget).
-  options.goodEnough = 1e300;
-  ConicStartResult first = conicStart(early.evaluator, early.map, options);
-  CHECK(std::count_if(reported.begin(), reported.end(), [](const ConicProgress& p) { return std::string(p.phase) == "finals"; }) == 1);
-  CHECK(std::count_if(reported.begin(), reported.end(), [](const ConicProgress& p) { return std::string(p.phase) == "closed"; }) == 0);
-  CHECK(first.evaluations < all.evaluations);
-  CHECK_FALSE(first.stopped);
-  CHECK(first.evaluation.rawErrorUsed >= all.evaluation.rawErrorUsed);
-  CHECK(std::isfinite(first.evaluation.rawErrorUsed));
-}
-
 TEST_CASE("a conic start stopped during its heats hands out its lowest heat, not the grid's best point") {
   // The trough target, one heat of 5 stages × 2500 evaluations; the stop arrives after the grid
   // (900) and 1 500 evaluations of the heat's first stage (σ 20°).

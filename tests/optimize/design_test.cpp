@@ -1188,8 +1188,14 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   CHECK(cut.checkpoint().at("evaluations") == 1u);  // and the checkpoint does not
   // … but the best surface it had evaluated (here the grid's best so far) is the cut run's design
   // when it beats the start.
+  auto cutReason = [&](const Designer& run, const DesignSettings& settings) {
+    const double tolerance = std::max(settings.optimizer.toleranceAbsolute,
+                                      settings.optimizer.toleranceRelative * run.snapshot().initialError);
+    return std::string("time budget spent (in the conic start: its best so far is the design") +
+           (run.bestErrorUsed() <= tolerance ? ", within the tolerance)" : ")");
+  };
   if (cut.bestErrorUsed() < cutSnapshot.initialError) {
-    CHECK(cutSnapshot.finishReason == "time budget spent (in the conic start: its best so far is the design)");
+    CHECK(cutSnapshot.finishReason == cutReason(cut, hurried));
     CHECK(cut.lattice().nx() == 4);
     Evaluator check(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm, {});
     check.setLattice(cut.lattice());
@@ -1219,8 +1225,19 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   longer.restore(checkpoint, "checkpoint.json");
   longer.run();
   if (longer.snapshot().history.size() == 1 && cut.bestErrorUsed() < cutSnapshot.initialError) {
-    CHECK(longer.snapshot().finishReason == "time budget spent (in the conic start: its best so far is the design)");
+    CHECK(longer.snapshot().finishReason == cutReason(longer, little));
     CHECK(longer.bestErrorUsed() <= cut.bestErrorUsed());
+  }
+
+  // A best within the tolerance when the clock cut the conic start is said (its finals run
+  // whole whatever the tolerance: a fast result must not depend on how many run at once).
+  DesignSettings lax = hurried;
+  lax.optimizer.toleranceRelative = 0.999;
+  Designer laxRun(problem, target, lax);
+  laxRun.run();
+  if (laxRun.snapshot().history.size() == 1 && laxRun.bestErrorUsed() <= 0.999 * laxRun.snapshot().initialError) {
+    CHECK(laxRun.snapshot().finishReason ==
+          "time budget spent (in the conic start: its best so far is the design, within the tolerance)");
   }
 
   Designer resumed(problem, target, designSettingsFromProblem(problem));
