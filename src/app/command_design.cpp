@@ -190,7 +190,7 @@ void runDesign(const DesignOptions& options) {
               << (settings.optimizer.traceCorrections > 0 ? "trace_corrections" : "two_stage")
               << "' acts with the tracer only: this fast run has one stage\n";
   }
-  if (options.resume && settings.optimizer.traceCorrections > 0) {
+  if (options.resume && settings.method == SimulationMethod::Trace && settings.optimizer.traceCorrections > 0) {
     throw errorAtKey("design", "--resume",
                      "a run with correction rounds (optimizer.trace_corrections) leaves no checkpoint to resume: "
                      "its fast stage and rounds are not checkpointed");
@@ -495,7 +495,10 @@ void runDesign(const DesignOptions& options) {
               << number(shape["slope_deg"]["area_mean"].get<double>(), "%.3g") << "), "
               << number(100.0 * shape["steep_area_share"]["over_80_deg"].get<double>(), "%.3g")
               << " % of the area steeper than 80 deg\n";
-    if (measurement.keptStart) {
+    if (measurement.keptStart && corrected) {
+      // (It said "the fast stage's design: the traced stage did not move from it" of a kept round's.)
+      std::cout << "kept       the correction rounds' best (the traced stage only measures it)\n";
+    } else if (measurement.keptStart) {
       std::cout << (measurement.tracedMoved ? "kept       the fast stage's design: at the final accuracy it beats the traced stage's\n"
                                             : "kept       the fast stage's design: the traced stage did not move from it\n");
     }

@@ -137,7 +137,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       lattice = *settings.startLattice;
       heights = settings.startHeights;
       keptStart = true;
-      source = "the fast stage's design";
+      source = spec.traceCorrections > 0 ? "the correction rounds' best" : "the fast stage's design";
     }
     const ReflectorSurface shape = measuredStartSurface(problem);
     measure.setLattice(shape.lattice());
@@ -242,11 +242,13 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
       }
     }
     std::uint64_t roundEvaluations = kUnlimitedEvaluations;
-    if (spec.maxEvaluations < kUnlimitedEvaluations) {
-      // An equal share of what the fast stage and the rounds before left of the run's budget.
-      const std::uint64_t left = evaluationsLeft(spec.maxEvaluations, stage.evaluations());
+    if (spec.maxEvaluationsGiven && spec.maxEvaluations < kUnlimitedEvaluations) {
+      // An equal share of what the fast stage and the rounds before left of the run's budget
+      // (under two evaluations a round would only measure its start, at a trace's cost).
+      const std::uint64_t used = stage.evaluations();
+      const std::uint64_t left = spec.maxEvaluations > used ? spec.maxEvaluations - used : 0;
       roundEvaluations = left / static_cast<std::uint64_t>(rounds - round + 1);
-      if (roundEvaluations == 0) {
+      if (roundEvaluations < 2) {
         why = "evaluation budget spent";
         break;
       }
@@ -322,8 +324,10 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
   // The evaluation budget is the run's, split as the clock is: the fast stage its share, the
   // rounds and the traced stage what it leaves (each stage had the whole budget until
   // 2026-12-24, so a two-stage run spent twice what it was given).
+  // (Only a budget the user gave: the default 100 000 is one stage's, and a quarter of it
+  // starved a 4 × 8 conic start, 280.6 where it had reached 3.5.)
   const std::uint64_t budget = settings.optimizer.maxEvaluations;
-  const bool limited = budget < kUnlimitedEvaluations;
+  const bool limited = settings.optimizer.maxEvaluationsGiven && budget < kUnlimitedEvaluations;
   if (limited) {
     fast.optimizer.maxEvaluations =
         std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(budget) * fastShare));
@@ -368,7 +372,7 @@ FastStage resumeFastStage(const Problem& problem, DesignSettings& settings, cons
   if (settings.optimizer.maxSeconds > 0) {
     settings.optimizer.maxSeconds = std::max(settings.optimizer.maxSeconds - record.wallSeconds, 1e-3);
   }
-  if (settings.optimizer.maxEvaluations < kUnlimitedEvaluations) {
+  if (settings.optimizer.maxEvaluationsGiven && settings.optimizer.maxEvaluations < kUnlimitedEvaluations) {
     settings.optimizer.maxEvaluations = evaluationsLeft(settings.optimizer.maxEvaluations, record.evaluations);
   }
   FastStage stage;

@@ -320,6 +320,25 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("correction rounds are not run on what the budget leaves when that is under two evaluations a round") {
+  // 10 evaluations: the fast stage has 7 (1 − 2/8 of them), the rounds 3 between two: none runs
+  // (each traced its start and its design for 1 evaluation of search; one "gained" 573.1 → 570.1
+  // on the noise alone).
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "rays": {"start": 2000, "max": 8000}})");
+  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --max-evaluations 10 "
+                                      "--threads 1 --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  CHECK(report["finish_reason"] == "evaluation budget spent after 0 of 2 correction rounds");
+  CHECK(report["fast_stage"]["evaluations"].get<std::uint64_t>() <= 7 + 1);
+  CHECK(report["evaluations"].get<std::uint64_t>() <= 10 + 1);
+  // (The rounds' start, the fast design, or the problem's start shape when it measures better.)
+  CHECK((report["design_source"] == "the correction rounds' best" || report["design_source"] == "the start"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design under the fast method notes that the problem's two-stage keys act with the tracer only") {
   auto dir = freshTempDir("design");
   for (const char* block : {R"({"algorithm": "continuation", "two_stage": true, "max_evaluations": 200})",
@@ -334,6 +353,10 @@ TEST_CASE("design under the fast method notes that the problem's two-stage keys 
     CHECK(result.output.find("note: " + problem.string() + ": key 'optimizer." + key +
                              "' acts with the tracer only: this fast run has one stage") != std::string::npos);
     CHECK(nlohmann::json::parse(slurp(dir / "out" / "report.json")).count("fast_stage") == 0);
+    // … and it resumes as any fast run (a resume was refused as if it had correction rounds).
+    CommandResult resumed = runReflector("design " + quoted(problem) + " --method fast --threads 1 --resume --out " + quoted(dir / "out"));
+    INFO(resumed.output);
+    CHECK(resumed.exitCode == 0);
   }
   // Continuation's own default (two stages when traced) is no key of the problem's: no note.
   auto plain = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 200})");
@@ -357,6 +380,9 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(result.output.find("correction 1/2: traced ") != std::string::npos);
   CHECK(result.output.find("correction 2/2: traced ") != std::string::npos);
   CHECK(result.output.find("2 correction rounds: traced ") != std::string::npos);
+  // The summary names the rounds' design, not the fast stage's (which it said the traced stage
+  // "did not move from").
+  CHECK(result.output.find("the traced stage did not move from it") == std::string::npos);
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   const auto& stage = report["fast_stage"];
   REQUIRE(stage["corrections"].size() == 2);
@@ -444,7 +470,7 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   CHECK((reason.rfind("time budget spent", 0) == 0 || reason == "tolerance reached"));
   // The design a cut conic start hands out is in no history entry: the report says where it is from.
   const std::string source = report.at("design_source");
-  if (reason == "time budget spent (in the conic start: its best so far is the design)") {
+  if (reason.rfind("time budget spent (in the conic start: its best so far is the design", 0) == 0) {
     CHECK(source == "the conic start the clock cut");
   } else {
     CHECK((source == "the best entry of the history" || source == "a pass the clock cut" || source == "the start"));
