@@ -86,7 +86,7 @@ void addConvertCommand(CLI::App& app) {
     // What the input's reader noticed, and what the output cannot carry.
     // (An EULUMDAT reader's warnings name the file and line already: the path was printed twice.)
     for (const auto& warning : file.warnings)
-      std::cerr << "warning: " << (warning.rfind(options->input, 0) == 0 ? warning : options->input + ": " + warning) << "\n";
+      std::cerr << "warning: " << (warning.rfind(options->input + ":", 0) == 0 ? warning : options->input + ": " + warning) << "\n";
     for (const auto& [key, value] : file.metadata) {
       if (key == "tilt" && value != "NONE") {
         std::cerr << "warning: " << options->output << ": the input's TILT=" << value

@@ -98,7 +98,9 @@ PeakIntensity rawPeak(const IesFile& ies) {
   PeakIntensity peak;
   const std::size_t nV = ies.verticalAngles.size();
   for (std::size_t k = 0; k < ies.candela.size() && nV > 0; ++k) {
-    double value = ies.candela[k] * ies.candelaMultiplier * ies.ballastFactor;
+    // (As toPhotometricFile scales the candela: LM-63-1986/1991's ballast-lamp factor too.)
+    const double lampFactor = appliesBallastLampFactor(ies) && ies.futureUse > 0.0 ? ies.futureUse : 1.0;
+    double value = ies.candela[k] * ies.candelaMultiplier * ies.ballastFactor * lampFactor;
     if (k == 0 || value > peak.value) {
       peak.value = value;
       peak.cDeg = ies.horizontalAngles[k / nV];

@@ -142,7 +142,9 @@ std::optional<VersionLine> versionOfFirstLine(std::string_view line) {
       std::string_view year = rest.substr(6);
       if (year.size() == 2)
         result.version = "LM-63-" + std::string(year < "86" ? "20" : "19") + std::string(year);
-      if (result.version != "LM-63-1991" && result.version != "LM-63-1995" &&
+      // (LM-63-1986 files have no first line; one that names it is read as it says, its
+      // ballast-lamp photometric factor applied.)
+      if (result.version != "LM-63-1986" && result.version != "LM-63-1991" && result.version != "LM-63-1995" &&
           result.version != "LM-63-2002" && result.version != "LM-63-2019")
         result.warning = "first line " + quoteForMessage(trim(line)) +
                          " names an LM-63 revision this reader does not "

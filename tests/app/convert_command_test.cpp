@@ -178,5 +178,19 @@ TEST_CASE("convert names the input once in an EULUMDAT reader's warning") {
   CHECK(result.exitCode == 0);
   CHECK(result.output.find("warning: " + input + ":5: Dc = 90") != std::string::npos);
   CHECK(result.output.find(input + ": " + input) == std::string::npos);
+  // An input whose name begins a warning's own text is still named: a file called "line" whose
+  // reader says "line 11: …" (the check was for the bare path, without its colon).
+  {
+    std::string text = slurp(sharedData("photometry/ies/photon-v2_9.IES"));
+    text.replace(text.find("1  1  94"), 8, "1  0.5  94");
+    std::ofstream(dir / "line", std::ios::binary) << text;
+  }
+  const std::filesystem::path here = std::filesystem::current_path();
+  std::filesystem::current_path(dir);
+  CommandResult bare = runReflector("convert line x2.ies");
+  std::filesystem::current_path(here);
+  INFO(bare.output);
+  CHECK(bare.exitCode == 0);
+  CHECK(bare.output.find("warning: line: line 11: ballast-lamp photometric factor 0.5 is applied") != std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -130,6 +130,13 @@ TEST_CASE("a type B file is summarized as stored: raw angles, the peak with mult
   CHECK(text.find("symmetry      none\n") != std::string::npos);  // as the JSON says (it had no line)
   CHECK(text.find("lamps         1 x 500 lm, multiplier 2\n") != std::string::npos);
   CHECK(text.find("max intensity 40 cd at horizontal -90, vertical 0 deg\n") != std::string::npos);
+  // An IESNA91 file's ballast-lamp photometric factor scales the peak as it scales a type C
+  // file's candela (the type B peak left it out: 40 cd where type C said 20).
+  std::string older = iesText("500", "10 40 20", 2, "-90 90", "-90 0 90");
+  older.replace(0, older.find('\n'), "IESNA91");
+  older.replace(older.find("0.5 1 20"), 8, "0.5 0.5 20");
+  const auto halved = iesTypeABSummaryJson(parseIes(older, "b91.ies", "."), "b91.ies");
+  CHECK(halved["max_intensity_cd"]["value"].get<double>() == doctest::Approx(20.0));
 }
 
 TEST_CASE("a .cgamma file in candela is absolute photometry in the summary") {

@@ -500,6 +500,12 @@ TEST_SUITE("ies") {
     CHECK(ninetyFive.warnings.back() ==
           "line 5: ballast-lamp photometric factor 0.5 is not applied: LM-63-1995 reserves the field (future use, 1), and this "
           "IESNA95 file is read as LM-63-1995");
+    // A first line naming LM-63-1986 (whose files have none) is read as it says: applied, no
+    // "read as LM-63-2002" beside it.
+    PhotometricFile named86 = commonFromText("IESNA:LM-63-1986\n[TEST] t\n" + body);
+    CHECK(named86.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9 * 0.5));
+    REQUIRE(named86.warnings.size() == 1);
+    CHECK(named86.warnings[0].find("is applied, as LM-63-1986 says") != std::string::npos);
     // LM-63-2002's future use: as written, no warning.
     PhotometricFile modern = commonFromText("IESNA:LM-63-2002\n[TEST] t\n" + body);
     CHECK(modern.matrix.at(0, 0) == doctest::Approx(100 * 2 * 0.9));
