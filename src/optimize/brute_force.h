@@ -36,7 +36,7 @@ struct BruteForceOptions {
 struct Candidate {
   std::vector<double> parameters;  // η (mm)
   double errorUsed = 0, bar = 0;
-  Evaluation evaluation;           // its latest (what a stopped pass hands out without another call)
+  Evaluation evaluation{};         // its latest (what a stopped pass hands out without another call)
   std::uint64_t rays = 0;          // … and its rays
 };
 

@@ -731,10 +731,11 @@ TEST_SUITE("ies") {
         CHECK(found);
       }
       // A file labelled LM-63-2002 holds its keywords or user ones, never an empty one.
-      for (const auto& [name, value] : written.keywords) {
-        INFO(name);
-        CHECK((kLm63_2002Keywords.contains(name) || name.front() == '_'));
-        CHECK_FALSE(value.empty());
+      for (const auto& writtenKeyword : written.keywords) {
+        const std::string& writtenName = writtenKeyword.first;  // (clang-14: INFO captures no structured binding)
+        INFO(writtenName);
+        CHECK((kLm63_2002Keywords.contains(writtenName) || writtenName.front() == '_'));
+        CHECK_FALSE(writtenKeyword.second.empty());
       }
     }
   }
