@@ -383,11 +383,13 @@ class Parser {
     spec.familyBudget = reader.integer("family_budget", 243, 1, 100000000);
     spec.verticesAdded = reader.smallInteger("vertices_added", 2, 1, 100000);
     spec.neighbours = reader.smallInteger("neighbours", 2, 1, 8);
-    spec.toleranceRelative = reader.inRange("tolerance_relative", 0.02, 0.0, 1.0);
-    if (spec.toleranceRelative >= 1.0) {
-      // (Error_used at most this × the initial one: 1 or more ends the run at its start.)
-      throw reader.error("tolerance_relative", "must be below 1 (the run ends when Error_used falls to this share of the "
-                                               "initial one: 1 ends it at its start), got 1");
+    spec.toleranceRelative = reader.number("tolerance_relative", 0.02);
+    if (!(spec.toleranceRelative >= 0.0 && spec.toleranceRelative < 1.0)) {
+      // (Error_used at most this × the initial one: 1 or more ends the run at its start; the
+      // message said [0, 1] of a value below 0 and refused 1.)
+      throw reader.error("tolerance_relative", "must be in [0, 1) (the run ends when Error_used falls to this share of "
+                                               "the initial one: 1 ends it at its start), got " +
+                                                   formatGot(spec.toleranceRelative));
     }
     spec.toleranceAbsolute = reader.inRange("tolerance_absolute", 0.0, 0.0, 1e300);
     spec.maxEvaluations = reader.integer("max_evaluations", kDefaultEvaluations, 1, kUnlimitedEvaluations);

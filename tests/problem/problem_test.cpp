@@ -202,8 +202,10 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"optimizer\": {\"step_mm\": 1e9}"), "key 'optimizer.step_mm'", "at most 10000 mm, got 1e+09"},
       {problemText("\"optimizer\": {\"epsilon_mm\": 0}"), "key 'optimizer.epsilon_mm'", "> 0"},
       // 1 or more ended the run at its start ("tolerance reached" after one evaluation).
-      {problemText("\"optimizer\": {\"tolerance_relative\": 1}"), "key 'optimizer.tolerance_relative'", "must be below 1"},
-      {problemText("\"optimizer\": {\"tolerance_relative\": 2}"), "key 'optimizer.tolerance_relative'", "in [0, 1]"},
+      {problemText("\"optimizer\": {\"tolerance_relative\": 1}"), "key 'optimizer.tolerance_relative'", "must be in [0, 1) (the run ends"},
+      {problemText("\"optimizer\": {\"tolerance_relative\": 2}"), "key 'optimizer.tolerance_relative'", "must be in [0, 1)"},
+      // (A value below 0 was told [0, 1], which 1 is not in.)
+      {problemText("\"optimizer\": {\"tolerance_relative\": -0.1}"), "key 'optimizer.tolerance_relative'", "must be in [0, 1) (the run ends when Error_used falls to this share of the initial one: 1 ends it at its start), got -0.1"},
       // Every length within a kilometre (a plane at 1e300 mm was accepted and clamped).
       {problemText("\"start\": {\"shape\": \"plane\", \"height_mm\": 1e300}"), "key 'start.height_mm'",
        "must lie within 10000 mm of 0, got 1e+300"},
