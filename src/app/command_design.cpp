@@ -190,11 +190,6 @@ void runDesign(const DesignOptions& options) {
               << (settings.optimizer.traceCorrections > 0 ? "trace_corrections" : "two_stage")
               << "' acts with the tracer only: this fast run has one stage\n";
   }
-  if (options.resume && settings.method == SimulationMethod::Trace && settings.optimizer.traceCorrections > 0) {
-    throw errorAtKey("design", "--resume",
-                     "a run with correction rounds (optimizer.trace_corrections) leaves no checkpoint to resume: "
-                     "its fast stage and rounds are not checkpointed");
-  }
   settings.threads = options.threads;
   const OptimizerSpec requested = settings.optimizer;  // the budgets as given (a fast stage spends some)
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
@@ -202,10 +197,9 @@ void runDesign(const DesignOptions& options) {
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
   refuseOutputsInTheWay(dir, options.log, "design");
   const DirectoryLock lock(dir, "design", "--out");  // (held to the end: one run a directory)
-  // A run with correction rounds leaves no checkpoint (its traced stage only measures the best
-  // round's design, and --resume refuses it; the traced stage's one pass left a checkpoint
-  // whose finish reason disagreed with the report's): one an earlier run left there goes once
-  // this run's outputs are in place.
+  // With correction rounds the rounds' checkpoint is the run's last (the traced stage only
+  // measures the best round's design; its one pass left a checkpoint whose finish reason
+  // disagreed with the report's).
   const bool corrected = settings.method == SimulationMethod::Trace && settings.optimizer.traceCorrections > 0;
   if (!corrected) settings.checkpointPath = checkpointPath;
   for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
@@ -256,6 +250,7 @@ void runDesign(const DesignOptions& options) {
   // start and budget, and is compared with its best at the end as in the run it continues.
   nlohmann::json resumed;
   bool resumedWithoutFastStage = false;  // said once the checkpoint is known to be this run's
+  bool resumedStage = false;             // the checkpoint is the fast stage's or the rounds' (isStageCheckpoint)
   if (options.resume) {
     if (!std::filesystem::exists(checkpointPath)) {
       throw errorAtKey("design", "--resume", "no checkpoint in '" + options.out + "' to resume from");
@@ -268,14 +263,26 @@ void runDesign(const DesignOptions& options) {
     } catch (const nlohmann::json::exception& e) {
       throw errorInFile(checkpointPath.string(), std::string("invalid JSON: ") + e.what());
     }
-    if (std::optional<FastStageRecord> record = Designer::fastStageIn(resumed, problem, checkpointPath.string())) {
+    if (isStageCheckpoint(resumed)) {
+      checkStageCheckpoint(resumed, problem, settings, checkpointPath.string());
+      resumedStage = true;
+    } else if (std::optional<FastStageRecord> record = Designer::fastStageIn(resumed, problem, checkpointPath.string())) {
       fastStage = resumeFastStage(problem, settings, *record);
     } else {
       resumedWithoutFastStage = traced && settings.optimizer.twoStage;
     }
-  } else {
-    if (!options.quiet && traced && settings.optimizer.twoStage) std::cout << "fast stage " << problem.name << "\n" << std::flush;
-    fastStage = runFastStage(problem, settings, activity);
+  }
+  if (!options.resume || resumedStage) {
+    // (Resumed from the fast stage or the rounds: the fast designer or the rounds go on, and the
+    // traced stage starts afresh as in the run it continues.)
+    if (!options.quiet && traced && settings.optimizer.twoStage) {
+      std::cout << "fast stage " << problem.name << (resumedStage ? ", resumed" : "") << "\n" << std::flush;
+    }
+    const bool twoStage = traced && settings.optimizer.twoStage;
+    fastStage = runFastStage(problem, settings, activity,
+                             {twoStage || resumedStage ? checkpointPath : std::filesystem::path(), resumedStage ? &resumed : nullptr});
+    // Stopped there: the traced stage only measures, and the checkpoint stays the stage's.
+    if (fastStage && stopSignalReceived()) settings.checkpointPath.clear();
     if (fastStage && !options.quiet) {
       const FastStageRecord& s = fastStage->record;
       std::cout << "fast stage " << s.finishReason << " after " << s.passes << " passes, " << s.evaluations
@@ -298,7 +305,7 @@ void runDesign(const DesignOptions& options) {
   for (const auto& warning : targetWarnings) std::cerr << "warning: " << warning << "\n";
   runWarnings.insert(runWarnings.end(), targetWarnings.begin(), targetWarnings.end());
   Designer designer(problem, target, settings);
-  if (options.resume) {
+  if (options.resume && !resumedStage) {
     designer.restore(resumed, checkpointPath.string());
     if (resumedWithoutFastStage) {
       std::cerr << "warning: " << checkpointPath.string()
@@ -320,7 +327,7 @@ void runDesign(const DesignOptions& options) {
   }
   // One line per pass kept in the history (a pass dropped at the clock adds none).
   // (A resumed run's restored history is in the log already: only what follows is new.)
-  std::size_t reported = options.resume ? designer.snapshot().history.size() : 0;
+  std::size_t reported = options.resume && !resumedStage ? designer.snapshot().history.size() : 0;
   designer.setPassListener([&](const DesignSnapshot& snapshot) {
     if (snapshot.history.size() <= reported) return;
     // Every entry new since the last call (a conic start adds the initial one and its own).
@@ -473,7 +480,6 @@ void runDesign(const DesignOptions& options) {
       const ForcedExitHold hold;  // (a second Ctrl-C now would leave old and new outputs mixed)
       staged.commit();
       std::error_code error;
-      if (corrected) std::filesystem::remove(checkpointPath, error);
       // An earlier rotational design's profile would describe another reflector than these files.
       if (!rotational && std::filesystem::is_regular_file(dir / "profile.csv", error)) {
         std::filesystem::remove(dir / "profile.csv", error);
@@ -527,7 +533,8 @@ void addDesignCommand(CLI::App& app) {
       "(143); a second Ctrl-C ends it at once. A checkpoint\n"
       "(DIR/checkpoint.json) is written after every pass; --resume continues from it to the same end.\n"
       "--two-stage (optimizer.two_stage): a traced run first designs with the fast method for a quarter\n"
-      "of --max-seconds, then traces from that design; --resume continues the traced stage.\n"
+      "of --max-seconds, then traces from that design; --resume continues the stage (or correction\n"
+      "round) the checkpoint was written in.\n"
       "--trace-corrections K (optimizer.trace_corrections; implies --two-stage): the traced stage is K\n"
       "rounds of the fast search against the target corrected by the tracer's measure of the fast\n"
       "method's error at the current design: the fast stage has 1 - K/8 of --max-seconds (at least a\n"

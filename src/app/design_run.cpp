@@ -13,6 +13,8 @@
 #include <thread>
 #include <unistd.h>
 
+#include "core/error.h"
+#include "core/file_io.h"
 #include "core/rng.h"
 #include "geometry/slope_limit.h"
 #include "simulation/optical_set.h"
@@ -187,11 +189,62 @@ double secondsSince(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
 }
 
+// A stage checkpoint's reading: nlohmann's errors as the file's "malformed checkpoint", a
+// value out of its range naming its key.
+template <typename F>
+auto readStageCheckpoint(const std::string& source, F&& read) {
+  try {
+    return read();
+  } catch (const nlohmann::json::exception& e) {
+    throw errorInFile(source, std::string("malformed checkpoint: ") + e.what());
+  }
+}
+
+nlohmann::json correctionRoundJson(const CorrectionRound& round) {
+  return {{"traced_before", round.tracedBefore}, {"bar_before", round.barBefore}, {"fast_after", round.fastAfter},
+          {"traced_after", round.tracedAfter},   {"bar_after", round.barAfter},   {"kept", round.kept},
+          {"evaluations", round.evaluations},    {"seconds", round.seconds}};
+}
+
+CorrectionRound correctionRoundFrom(const nlohmann::json& j) {
+  CorrectionRound round;
+  round.tracedBefore = j.at("traced_before").get<double>();
+  round.barBefore = j.at("bar_before").get<double>();
+  round.fastAfter = j.at("fast_after").get<double>();
+  round.tracedAfter = j.at("traced_after").get<double>();
+  round.barAfter = j.at("bar_after").get<double>();
+  round.kept = j.at("kept").get<bool>();
+  round.evaluations = j.at("evaluations").get<std::uint64_t>();
+  round.seconds = j.at("seconds").get<double>();
+  return round;
+}
+
+// Heights of a stage checkpoint on the problem's border at nx × ny, checked (InputError naming key).
+Lattice checkedStageLattice(const Problem& problem, const nlohmann::json& j, const std::string& key,
+                            const std::string& source, std::vector<double>& heights) {
+  const long long nx = j.at("nx").get<long long>(), ny = j.at("ny").get<long long>();
+  if (nx < 1 || ny < 1 || nx > 4096 || ny > 4096) throw errorAtKey(source, key + ".nx", "is not a lattice size of 1 to 4096");
+  Lattice lattice = problem.lattice(static_cast<int>(nx), static_cast<int>(ny));
+  heights = j.at("heights").get<std::vector<double>>();
+  if (heights.size() != lattice.pointCount()) {
+    throw errorAtKey(source, key + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " +
+                                                   std::to_string(nx) + " x " + std::to_string(ny) + " lattice");
+  }
+  for (double h : heights) {
+    if (!(h >= 0.0 && h <= problem.caseHeightMm)) throw errorAtKey(source, key + ".heights", "holds a height outside the case");
+  }
+  return lattice;
+}
+
 // The correction rounds of a two-stage run (FastStage in design_run.h), from the fast stage's
-// design in settings.startLattice/Heights, which they replace by the best traced design.
+// design in settings.startLattice/Heights, which they replace by the best traced design; or,
+// resumed (state: a "corrections" stage checkpoint's key corrections, already checked), from the
+// rounds that checkpoint holds. write: called with the rounds' state after the start's trace
+// and after each round no stop signal cut.
 void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const DesignSettings& fast,
-                         std::chrono::steady_clock::time_point begin, FastStage& stage,
-                         const std::function<void(const std::string&)>& activity) {
+                         const std::function<double()>& elapsed, FastStage& stage,
+                         const std::function<void(const std::string&)>& activity, const nlohmann::json* state,
+                         const std::string& source, const std::function<void(const nlohmann::json&)>& write) {
   const OptimizerSpec& spec = settings.optimizer;
   const int rounds = spec.traceCorrections;
   const CGammaMatrix grid = targetGridFromProblem(problem);
@@ -211,18 +264,56 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   // Under optimizer.max_rays every trace of the rounds (the start's and each round's closing
   // one, spec.raysMax rays each) must fit in what is left of it.
   auto raysLeft = [&] { return spec.maxRays == 0 || stage.correctionRays + spec.raysMax <= spec.maxRays; };
-  if (!raysLeft()) {
-    stage.correctionsFinish = "ray budget spent after 0 of " + std::to_string(rounds) + " correction rounds";
-    return;
-  }
-  traced.setLattice(bestLattice);
-  const auto traceBegin = std::chrono::steady_clock::now();
-  Evaluation best = traced.evaluateHeights(bestHeights, spec.raysMax, roundSeed(0, CorrectionSeed::Trace));
-  const double traceSeconds = secondsSince(traceBegin);  // what each round's closing trace takes
-  stage.correctionRays += best.rays;
+  Evaluation best;
+  double traceSeconds = 0;  // what each round's closing trace takes
   int done = 0;
+  if (state) {
+    readStageCheckpoint(source, [&] {
+      done = state->at("done").get<int>();
+      if (done < 0 || done > rounds) {
+        throw errorAtKey(source, "corrections.done", std::to_string(done) + " rounds done is not within the run's " +
+                                                         std::to_string(rounds) + " (optimizer.trace_corrections)");
+      }
+      for (const nlohmann::json& round : state->at("rounds")) stage.corrections.push_back(correctionRoundFrom(round));
+      stage.correctionRays = state->at("rays").get<std::uint64_t>();
+      traceSeconds = state->at("trace_seconds").get<double>();
+      const nlohmann::json& b = state->at("best");
+      bestLattice = checkedStageLattice(problem, b, "corrections.best", source, bestHeights);
+      best.errorUsed = b.at("error_used").get<double>();
+      best.bar = b.at("bar").get<double>();
+      best.farField = target;
+      best.farField.values = b.at("far_field").get<std::vector<double>>();
+      if (best.farField.values.size() != target.values.size()) {
+        throw errorAtKey(source, "corrections.best.far_field", "is not on the problem's target_grid");
+      }
+      return 0;
+    });
+  } else {
+    if (!raysLeft()) {
+      stage.correctionsFinish = "ray budget spent after 0 of " + std::to_string(rounds) + " correction rounds";
+      return;
+    }
+    traced.setLattice(bestLattice);
+    const auto traceBegin = std::chrono::steady_clock::now();
+    best = traced.evaluateHeights(bestHeights, spec.raysMax, roundSeed(0, CorrectionSeed::Trace));
+    traceSeconds = secondsSince(traceBegin);
+    stage.correctionRays += best.rays;
+  }
+  auto checkpoint = [&] {
+    if (!write || stopSignalReceived()) return;  // (a round a stop cut is redone by a resumed run)
+    nlohmann::json j;
+    j["done"] = done;
+    j["rounds"] = nlohmann::json::array();
+    for (const CorrectionRound& round : stage.corrections) j["rounds"].push_back(correctionRoundJson(round));
+    j["rays"] = stage.correctionRays;
+    j["trace_seconds"] = traceSeconds;
+    j["best"] = {{"nx", bestLattice.nx()},     {"ny", bestLattice.ny()}, {"heights", bestHeights},
+                 {"error_used", best.errorUsed}, {"bar", best.bar},       {"far_field", best.farField.values}};
+    write(j);
+  };
+  if (!state) checkpoint();
   std::string why;
-  for (int round = 1; round <= rounds; ++round) {
+  for (int round = done + 1; round <= rounds; ++round) {
     if (stopSignalReceived()) {
       why = "stopped";
       break;
@@ -235,7 +326,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     double slice = 0;  // unlimited: each round's search ends by itself
     if (spec.maxSeconds > 0) {
       // An equal share of what is left, less the round's closing trace.
-      slice = (spec.maxSeconds - secondsSince(begin)) / (rounds - round + 1) - traceSeconds;
+      slice = (spec.maxSeconds - elapsed()) / (rounds - round + 1) - traceSeconds;
       if (slice <= 0) {
         why = "time budget spent";
         break;
@@ -297,6 +388,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
       bestHeights = std::move(heights);
     }
     ++done;
+    checkpoint();
   }
   stage.correctionsFinish = why.empty() ? std::to_string(done) + " correction rounds done"
                                         : why + " after " + std::to_string(done) + " of " + std::to_string(rounds) +
@@ -307,18 +399,73 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
 
 }  // namespace
 
+bool isStageCheckpoint(const nlohmann::json& checkpoint) {
+  return checkpoint.is_object() && checkpoint.contains("stage");
+}
+
+void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& problem, const DesignSettings& settings,
+                          const std::string& source) {
+  const bool twoStage = settings.optimizer.twoStage && settings.method == SimulationMethod::Trace;
+  const bool corrections = settings.optimizer.traceCorrections > 0;
+  checkCheckpointProblem(checkpoint, problem, source);
+  std::string stage;
+  double wallBefore = 0;
+  readStageCheckpoint(source, [&] {
+    stage = checkpoint.at("stage").get<std::string>();
+    wallBefore = checkpoint.at("wall_seconds").get<double>();
+    return 0;
+  });
+  if (stage != "fast" && stage != "corrections") {
+    throw errorAtKey(source, "stage", "'" + stage + "' is not a stage of a design run (fast, corrections)");
+  }
+  const std::string what = stage == "fast" ? "fast stage" : "correction rounds";
+  if (!twoStage) {
+    throw errorAtKey(source, "stage", "was written in a two-stage traced run's " + what +
+                                          ": resume it with the tracer and two stages (--method trace, optimizer.two_stage)");
+  }
+  if (stage == "corrections" && !corrections) {
+    throw errorAtKey(source, "stage", "was written in a run's correction rounds: resume it with optimizer.trace_corrections");
+  }
+  if (!(wallBefore >= 0.0)) throw errorAtKey(source, "wall_seconds", "must be a number of seconds, at least 0");
+}
+
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
-                                      const std::function<void(const std::string&)>& activity) {
-  if (!settings.optimizer.twoStage || settings.method != SimulationMethod::Trace) return std::nullopt;
-  // Without corrections the fast stage gets a quarter of the clock; with them each round an
-  // eighth and the fast stage the rest, at least a quarter.
+                                      const std::function<void(const std::string&)>& activity,
+                                      const StageCheckpointing& checkpointing) {
+  const bool twoStage = settings.optimizer.twoStage && settings.method == SimulationMethod::Trace;
   const int rounds = settings.optimizer.traceCorrections;
   const bool corrections = rounds > 0;
+  const std::string source = checkpointing.path.string();
+  const nlohmann::json* resume = checkpointing.resume;
+  std::string resumedStage;
+  double wallBefore = 0;  // the stage's wall time in the runs it continues
+  if (resume) {
+    checkStageCheckpoint(*resume, problem, settings, source);
+    resumedStage = (*resume)["stage"].get<std::string>();
+    wallBefore = (*resume)["wall_seconds"].get<double>();
+  }
+  if (!twoStage) return std::nullopt;
+  // Without corrections the fast stage gets a quarter of the clock; with them each round an
+  // eighth and the fast stage the rest, at least a quarter.
   const double fastShare = corrections ? std::max(0.25, 1.0 - 0.125 * rounds) : 0.25;
   const auto begin = std::chrono::steady_clock::now();
+  const std::function<double()> elapsed = [&] { return wallBefore + secondsSince(begin); };
+  // The run's checkpoint until the traced stage writes its own.
+  auto writeStage = [&](const char* stageName, const nlohmann::json& fields) {
+    nlohmann::json j;
+    j["format"] = "reflector design checkpoint 2";
+    j["problem"] = problem.name;
+    j["problem_digest"] = problem.digest;
+    j["method"] = "trace";
+    j["stage"] = stageName;
+    j["wall_seconds"] = elapsed();
+    j.update(fields);
+    writeFileAtomic(checkpointing.path, j.dump(1));
+  };
   DesignSettings fast = settings;
   fast.method = SimulationMethod::Fast;
   fast.checkpointPath.clear();
+  fast.checkpointWriter = nullptr;
   fast.optimizer.maxSeconds = settings.optimizer.maxSeconds * fastShare;
   fast.optimizer.maxRays = 0;  // the fast method traces none
   // The evaluation budget is the run's, split as the clock is: the fast stage its share, the
@@ -332,24 +479,59 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     fast.optimizer.maxEvaluations =
         std::max<std::uint64_t>(1, static_cast<std::uint64_t>(static_cast<double>(budget) * fastShare));
   }
-  CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
-  Designer designer(problem, std::move(target), fast);
-  if (activity) designer.setActivityListener(activity);
-  runDesignerToEnd(designer);
-  const DesignSnapshot snapshot = designer.snapshot();
   FastStage stage;
-  stage.record.finishReason = snapshot.finishReason;
-  stage.record.passes = snapshot.pass;
-  stage.record.evaluations = snapshot.evaluations;
-  stage.record.searchSeconds = snapshot.seconds;
-  stage.record.initialFastError = snapshot.history.empty() ? 0.0 : snapshot.history.front().errorUsed;
-  stage.record.finalFastError = designer.bestErrorUsed();
-  settings.startLattice = designer.lattice();
-  settings.startHeights = designer.heights();
-  for (double& h : settings.startHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);
+  if (resumedStage == "corrections") {
+    // The fast stage and the rounds the checkpoint holds are done: on from there.
+    std::optional<FastStageRecord> record = Designer::fastStageIn(*resume, problem, source);
+    if (!record) throw errorAtKey(source, "fast_stage", "is missing");
+    stage.record = *record;
+    settings.startLattice = problem.lattice(record->nx, record->ny);
+    settings.startHeights = record->heights;
+  } else {
+    CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), settings.threads, SimulationMethod::Fast);
+    DesignSettings fastDesigner = fast;
+    if (!checkpointing.path.empty()) {
+      fastDesigner.checkpointWriter = [&](const nlohmann::json& designer) { writeStage("fast", {{"fast_designer", designer}}); };
+    }
+    Designer designer(problem, std::move(target), fastDesigner);
+    if (activity) designer.setActivityListener(activity);
+    if (resumedStage == "fast") {
+      readStageCheckpoint(source, [&] {
+        designer.restore(resume->at("fast_designer"), source);
+        return 0;
+      });
+    }
+    runDesignerToEnd(designer);
+    const DesignSnapshot snapshot = designer.snapshot();
+    stage.record.finishReason = snapshot.finishReason;
+    stage.record.passes = snapshot.pass;
+    stage.record.evaluations = snapshot.evaluations;
+    stage.record.searchSeconds = snapshot.seconds;
+    stage.record.initialFastError = snapshot.history.empty() ? 0.0 : snapshot.history.front().errorUsed;
+    stage.record.finalFastError = designer.bestErrorUsed();
+    settings.startLattice = designer.lattice();
+    settings.startHeights = designer.heights();
+    for (double& h : settings.startHeights) h = std::clamp(h, 0.0, problem.caseHeightMm);
+    stage.record.nx = settings.startLattice->nx();
+    stage.record.ny = settings.startLattice->ny();
+    stage.record.heights = settings.startHeights;
+  }
   settings.startPlain = true;
-  if (corrections && !stopSignalReceived()) runCorrectionRounds(problem, settings, fast, begin, stage, activity);
-  stage.record.wallSeconds = secondsSince(begin);
+  if (corrections && !stopSignalReceived()) {
+    const FastStageRecord fastRecord = stage.record;  // (the rounds' checkpoints carry the fast stage's design)
+    const nlohmann::json* state = nullptr;
+    if (resumedStage == "corrections") {
+      state = readStageCheckpoint(source, [&] { return &resume->at("corrections"); });
+    }
+    std::function<void(const nlohmann::json&)> write;
+    if (!checkpointing.path.empty()) {
+      write = [&](const nlohmann::json& roundsState) {
+        writeStage("corrections", {{"corrections", roundsState}, {"fast_stage", fastStageRecordJson(fastRecord)}});
+      };
+    }
+    runCorrectionRounds(problem, settings, fast, elapsed, stage, activity, state, source, write);
+  }
+  stage.record.wallSeconds = elapsed();
   stage.record.nx = settings.startLattice->nx();
   stage.record.ny = settings.startLattice->ny();
   stage.record.heights = settings.startHeights;
@@ -365,7 +547,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
 }
 
 FastStage resumeFastStage(const Problem& problem, DesignSettings& settings, const FastStageRecord& record) {
-  // (Correction rounds leave no checkpoint: a resumed fast stage had none.)
+  // (A run with correction rounds resumes from the rounds' checkpoint instead: its traced stage writes none.)
   settings.startLattice = problem.lattice(record.nx, record.ny);
   settings.startHeights = record.heights;
   settings.startPlain = true;

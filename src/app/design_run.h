@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -79,8 +80,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 
 // Two-stage runs (optimizer.two_stage with the tracer; the paper's section-11 idea): the fast
 // method designs first, against the fast far field of the same target, with a quarter of
-// max_seconds (unlimited when max_seconds is 0: it runs until it ends by itself) and no
-// checkpoint; the traced stage then starts from that design (settings.startLattice/Heights),
+// max_seconds (unlimited when max_seconds is 0: it runs until it ends by itself) and the run's
+// checkpoint (StageCheckpointing); the traced stage then starts from that design (settings.startLattice/Heights),
 // its first level on the plain Error_2, with what is left of max_seconds. The initial error is
 // still the problem's start shape's. A stop signal during the fast stage skips the traced one.
 //
@@ -95,8 +96,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
 // simulation.fast_rotational_average its C average), so the fast search's gains are gains in
 // what the tracer sees as far as the fast method's own error changes slowly with the shape. The
 // round's design is traced in turn (the next round's measure) and kept when it traces better;
-// the best traced design is the traced stage's start, which then only measures it (no
-// checkpoint: such a run cannot be resumed).
+// the best traced design is the traced stage's start, which then only measures it.
 //
 // A correction round's seeds: its trace's (round 0: the start's) and its fast search's, hashed
 // from the run's seed (optimizer.seed) and the round, so that runs with neighbouring seeds share
@@ -131,11 +131,38 @@ struct FastStage {
     return total;
   }
 };
-// Runs the fast stage when settings ask for two stages and trace, and points settings at its
-// design (start, and max_seconds reduced by the stage's wall time). Otherwise returns nothing.
-// activity: the fast designer's activity lines (Designer::setActivityListener), if any.
+// The run's checkpoint before its traced stage (DIR/checkpoint.json of a two-stage traced run),
+// told apart by its key "stage" (with format, problem, problem_digest, method "trace" and
+// wall_seconds, the stage's wall time so far):
+// - "fast" while the fast stage runs: its designer's own checkpoint (key fast_designer), written
+//   after each of its passes;
+// - "corrections" once the correction rounds traced their start, and after each round no stop
+//   signal cut: the fast stage (key fast_stage, its design) and the rounds' state (key
+//   corrections: done, rounds, rays, trace_seconds, and best: the best traced design's lattice,
+//   heights, error_used, bar and far_field).
+// Without correction rounds the traced stage's checkpoint (the designer's, with fast_stage)
+// replaces it after its first step; with them the traced stage only measures and writes none.
+// A resumed run continues the fast designer or the rounds from there (a round a stop cut is
+// redone; a round its share of the clock ended is not); under an evaluation budget it ends
+// where the uninterrupted run ends.
+struct StageCheckpointing {
+  std::filesystem::path path;              // empty: none written
+  const nlohmann::json* resume = nullptr;  // a stage checkpoint (isStageCheckpoint) read from path
+};
+bool isStageCheckpoint(const nlohmann::json& checkpoint);
+// Throws InputError naming source and the key unless checkpoint is a stage checkpoint of problem
+// that settings continue (two stages with the tracer; correction rounds for a "corrections" one).
+void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& problem, const DesignSettings& settings,
+                          const std::string& source);
+
+// Runs the fast stage (and correction rounds) when settings ask for two stages and trace, and
+// points settings at its design (start, and max_seconds reduced by the stage's wall time).
+// Otherwise returns nothing. activity: the fast designer's activity lines
+// (Designer::setActivityListener), if any. checkpointing.resume: InputError naming the file and
+// key when it is malformed, of another problem, or of a stage these settings do not run.
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
-                                      const std::function<void(const std::string&)>& activity = {});
+                                      const std::function<void(const std::string&)>& activity = {},
+                                      const StageCheckpointing& checkpointing = {});
 // A resumed two-stage run: points settings at the fast stage its checkpoint recorded, as
 // runFastStage did for the run it continues (start, and max_seconds reduced by the stage's time).
 FastStage resumeFastStage(const Problem& problem, DesignSettings& settings, const FastStageRecord& record);

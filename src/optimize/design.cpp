@@ -1620,20 +1620,30 @@ nlohmann::json Designer::checkpoint() const {
     j["levels"].push_back({{"nx", level.nx}, {"ny", level.ny}, {"exposed", level.exposedVertices}, {"passes", level.passes},
                            {"error_used", level.errorUsed}, {"bar", level.bar}});
   }
-  if (fastStage_) {
-    const FastStageRecord& f = *fastStage_;
-    j["fast_stage"] = {{"nx", f.nx},
-                       {"ny", f.ny},
-                       {"heights", f.heights},
-                       {"finish_reason", f.finishReason},
-                       {"passes", f.passes},
-                       {"evaluations", f.evaluations},
-                       {"wall_seconds", f.wallSeconds},
-                       {"initial_fast_error", f.initialFastError},
-                       {"final_fast_error", f.finalFastError},
-                       {"search_seconds", f.searchSeconds}};
-  }
+  if (fastStage_) j["fast_stage"] = fastStageRecordJson(*fastStage_);
   return j;
+}
+
+nlohmann::json fastStageRecordJson(const FastStageRecord& f) {
+  return {{"nx", f.nx},
+          {"ny", f.ny},
+          {"heights", f.heights},
+          {"finish_reason", f.finishReason},
+          {"passes", f.passes},
+          {"evaluations", f.evaluations},
+          {"wall_seconds", f.wallSeconds},
+          {"initial_fast_error", f.initialFastError},
+          {"final_fast_error", f.finalFastError},
+          {"search_seconds", f.searchSeconds}};
+}
+
+void checkCheckpointProblem(const nlohmann::json& checkpoint, const Problem& problem, const std::string& source) {
+  const CheckpointReader read(source);
+  try {
+    checkCheckpointOf(checkpoint, problem, read, source);
+  } catch (const nlohmann::json::exception& e) {
+    throw errorInFile(source, std::string("malformed checkpoint: ") + e.what());
+  }
 }
 
 std::optional<FastStageRecord> Designer::fastStageIn(const nlohmann::json& j, const Problem& problem, const std::string& source) {
@@ -1848,6 +1858,10 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
 }
 
 void Designer::writeCheckpoint() const {
+  if (settings_.checkpointWriter) {
+    settings_.checkpointWriter(checkpoint());
+    return;
+  }
   if (settings_.checkpointPath.empty()) return;
   writeFileAtomic(settings_.checkpointPath, checkpoint().dump(1));
 }

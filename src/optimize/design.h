@@ -103,16 +103,25 @@ struct FastStageRecord {
   std::vector<double> heights;    // its heights, pointCount() of that lattice
   std::string finishReason;
   int passes = 0;
-  std::uint64_t evaluations = 0;  // the fast stage's own (correction rounds leave no checkpoint)
+  std::uint64_t evaluations = 0;  // the fast stage's own (not its correction rounds')
   double wallSeconds = 0, initialFastError = 0, finalFastError = 0;
   double searchSeconds = 0;       // the fast designer's own clock (no target simulation, no rounds)
 };
+
+// The fast_stage object of a checkpoint (Designer::fastStageIn reads it back).
+nlohmann::json fastStageRecordJson(const FastStageRecord& record);
+// Throws InputError naming source and the key unless checkpoint is a design checkpoint of
+// problem (its format, problem name and digest), as Designer::restore checks it.
+void checkCheckpointProblem(const nlohmann::json& checkpoint, const Problem& problem, const std::string& source);
 
 struct DesignSettings {
   OptimizerSpec optimizer;                            // the problem's, possibly overridden
   SimulationMethod method = SimulationMethod::Fast;
   int threads = 0;
   std::filesystem::path checkpointPath;               // empty: no checkpoint
+  // When set, each checkpoint goes to it instead of checkpointPath (a two-stage run's fast
+  // stage wraps its designer's checkpoint into the run's: design_run.h).
+  std::function<void(const nlohmann::json&)> checkpointWriter;
   // A start that replaces the problem's start shape and lattice (a two-stage run's traced stage
   // starts from the fast stage's design): lattice heights, pointCount() of startLattice.
   // startPlain: the first level searches the plain Error_2 (no smoothing schedule there).

@@ -320,6 +320,60 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds resumes there and ends where the uninterrupted run ends") {
+  // (Neither stage was checkpointed: a stop in the fast stage left the traced stage's checkpoint,
+  // which a resume continued from the cut fast design, and a run with rounds could not resume.)
+  auto dir = freshTempDir("design-stages");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "conic_start": false, "max_evaluations": 60000, "tolerance_relative": 0,
+    "rays": {"start": 2000, "max": 8000}})", 8, 16);
+  const std::string run = quoted(reflectorBinary()) + " design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --quiet --out ";
+  REQUIRE(runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --quiet --out " +
+                       quoted(dir / "whole")).exitCode == 0);
+  const auto whole = nlohmann::json::parse(slurp(dir / "whole" / "report.json"));
+  REQUIRE(whole["fast_stage"]["corrections"].size() == 4);
+  auto tracedAfter = [](const nlohmann::json& report) {
+    std::vector<double> errors;
+    for (const auto& round : report["fast_stage"]["corrections"]) errors.push_back(round["traced_after"].get<double>());
+    return errors;
+  };
+  // Stopped once the checkpoint shows the stage (in the fast stage: in its conic start; in the
+  // rounds: after the start's trace or a round), whatever the machine's speed.
+  for (const char* stage : {"fast", "corrections"}) {
+    CAPTURE(stage);
+    const auto out = dir / stage;
+    const std::string checkpoint = quoted(out / "checkpoint.json");
+    std::ofstream(dir / "stop.sh") << run << quoted(out) << " > /dev/null 2>&1 &\npid=$!\n"
+                                   << "for i in $(seq 1 3000); do grep -q '\"stage\": \"" << stage << "\"' " << checkpoint
+                                   << " 2>/dev/null && break; sleep 0.01; done\nkill -INT $pid\nwait $pid\n";
+    const int status = std::system(("bash " + quoted(dir / "stop.sh")).c_str());
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    const auto cut = nlohmann::json::parse(slurp(out / "report.json"));
+    CHECK(cut["finish_reason"].get<std::string>().rfind("stopped", 0) == 0);
+    const auto saved = nlohmann::json::parse(slurp(out / "checkpoint.json"));
+    REQUIRE(saved["stage"] == stage);  // the stop came in that stage
+    // A stage checkpoint is the tracer's two-stage run's.
+    CommandResult fast = runReflector("design " + quoted(problem) + " --method fast --threads 2 --quiet --resume --out " + quoted(out));
+    CHECK(fast.exitCode == 2);
+    CHECK(fast.output.find("checkpoint.json: key 'stage': was written in a two-stage traced run's") != std::string::npos);
+    CommandResult resumed = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --resume --out " +
+                                         quoted(out));
+    INFO(resumed.output);
+    REQUIRE(resumed.exitCode == 0);
+    CHECK(resumed.output.find("fast stage small, resumed") != std::string::npos);
+    const auto again = nlohmann::json::parse(slurp(out / "report.json"));
+    CHECK(again["finish_reason"] == whole["finish_reason"]);
+    CHECK(again["evaluations"] == whole["evaluations"]);
+    CHECK(again["fast_stage"]["evaluations"] == whole["fast_stage"]["evaluations"]);
+    CHECK(again["fast_stage"]["passes"] == whole["fast_stage"]["passes"]);
+    CHECK(again["fast_stage"]["correction_rays"] == whole["fast_stage"]["correction_rays"]);
+    CHECK(tracedAfter(again) == tracedAfter(whole));
+    CHECK(again["final_error"]["error_used"].get<double>() == whole["final_error"]["error_used"].get<double>());
+    CHECK(slurp(out / "heights.csv") == slurp(dir / "whole" / "heights.csv"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("correction rounds are not run on what the budget leaves when that is under two evaluations a round") {
   // 10 evaluations: the fast stage has 7 (1 − 2/8 of them), the rounds 3 between two: none runs
   // (each traced its start and its design for 1 evaluation of search; one "gained" 573.1 → 570.1
@@ -412,7 +466,10 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(result.output.find("finished   2 correction rounds done after 0 passes, " +
                            std::to_string(report["evaluations"].get<std::uint64_t>()) + " evaluations") != std::string::npos);
   CHECK(report["budgets"]["max_seconds"].is_null());  // as given, not what the traced stage was left
-  CHECK_FALSE(std::filesystem::exists(dir / "out" / "checkpoint.json"));
+  // The run's checkpoint is the rounds' last (there was none: such a run could not be resumed).
+  auto checkpoint = nlohmann::json::parse(slurp(dir / "out" / "checkpoint.json"));
+  CHECK(checkpoint["stage"] == "corrections");
+  CHECK(checkpoint["corrections"]["done"] == 2);
   std::filesystem::remove_all(dir);
 }
 
@@ -436,7 +493,7 @@ TEST_CASE("design refuses a bad optimizer block or option with exit 2 naming the
                          Bad{"{}", "--trace-corrections 2", "--trace-corrections"},
                          Bad{"{}", "--method trace --trace-corrections -1", "--trace-corrections"},
                          Bad{R"({"trace_corrections": 1.5})", "", "optimizer.trace_corrections"},
-                         Bad{R"({"trace_corrections": 1})", "--method trace --resume", "leaves no checkpoint"},
+                         Bad{R"({"trace_corrections": 1})", "--method trace --resume", "no checkpoint in"},
                          // (The report used to overwrite it at the end.)
                          Bad{"{}", "--log " + quoted(dir / "out" / "report.json"), "is the design's own report.json"}}) {
     CAPTURE(bad.optimizer);
