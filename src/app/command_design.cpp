@@ -104,15 +104,21 @@ nlohmann::json historyJson(const DesignHistoryEntry& e) {
           {"evaluations", e.evaluations}, {"rays", e.rays}, {"seconds", e.seconds}, {"event", e.event}};
 }
 
-std::string progressCsv(const std::vector<DesignHistoryEntry>& history) {
+// A two-stage run's fast stage rows first (stage "fast"), then the run's own stage's (its method).
+std::string progressCsv(const std::vector<DesignHistoryEntry>& fastStage, const std::vector<DesignHistoryEntry>& history,
+                        const std::string& stage) {
   std::ostringstream csv;
-  csv << "pass,nx,ny,exposed,error_used,bar,step_mm,smoothing_deg,family_size,evaluations,rays,seconds,event\n";
+  csv << "pass,nx,ny,exposed,error_used,bar,step_mm,smoothing_deg,family_size,evaluations,rays,seconds,event,stage\n";
   csv.precision(10);
-  for (const auto& e : history) {
-    csv << e.pass << "," << e.nx << "," << e.ny << "," << e.exposed << "," << e.errorUsed << "," << e.bar << ","
-        << e.stepMm << "," << e.smoothingDeg << "," << (e.familySize == kFamilyBeyondCount ? std::string() : std::to_string(e.familySize)) << "," << e.evaluations << "," << e.rays << "," << e.seconds << ","
-        << csvField(e.event) << "\n";
-  }
+  auto rows = [&](const std::vector<DesignHistoryEntry>& entries, const std::string& name) {
+    for (const auto& e : entries) {
+      csv << e.pass << "," << e.nx << "," << e.ny << "," << e.exposed << "," << e.errorUsed << "," << e.bar << ","
+          << e.stepMm << "," << e.smoothingDeg << "," << (e.familySize == kFamilyBeyondCount ? std::string() : std::to_string(e.familySize)) << "," << e.evaluations << "," << e.rays << "," << e.seconds << ","
+          << csvField(e.event) << "," << name << "\n";
+    }
+  };
+  rows(fastStage, "fast");
+  rows(history, stage);
   return csv.str();
 }
 
@@ -244,6 +250,29 @@ void runDesign(const DesignOptions& options) {
   // Long phases inside a step (the conic start) report on the terminal as they go.
   std::function<void(const std::string&)> activity;
   if (!options.quiet) activity = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
+  // One line per pass kept in a stage's history (a pass dropped at the clock adds none), on the
+  // terminal (prefix: a two-stage run's fast stage says so) and in the log (with its stage).
+  auto reportPasses = [&](const char* stage, const char* prefix, std::size_t& reported, const DesignSnapshot& snapshot,
+                          const OptimizerSpec& budgets, bool tracedStage) {
+    if (snapshot.history.size() <= reported) return;
+    // Every entry new since the last call (a conic start adds the initial one and its own).
+    if (log) {
+      for (std::size_t k = reported; k < snapshot.history.size(); ++k) {
+        nlohmann::json line = historyJson(snapshot.history[k]);
+        line["stage"] = stage;
+        *log << line.dump() << "\n";
+      }
+      *log << std::flush;
+    }
+    if (!options.quiet) {
+      // The entries before the newest (the initial one under a conic start): a line each.
+      for (std::size_t k = reported; k + 1 < snapshot.history.size(); ++k) {
+        std::cout << prefix << entryLine(snapshot.history[k], snapshot.initialError) << "\n";
+      }
+      std::cout << prefix << progressLine(snapshot, budgets, tracedStage) << "\n" << std::flush;
+    }
+    reported = snapshot.history.size();
+  };
   // Two-stage: the fast stage first (a resumed run continues its traced stage from the checkpoint).
   std::optional<FastStage> fastStage;
   // A resumed run reads its checkpoint first: the fast stage it records is the traced stage's
@@ -279,8 +308,17 @@ void runDesign(const DesignOptions& options) {
       std::cout << "fast stage " << problem.name << (resumedStage ? ", resumed" : "") << "\n" << std::flush;
     }
     const bool twoStage = traced && settings.optimizer.twoStage;
+    // (A resumed fast stage's restored history is in the log already.)
+    std::size_t fastReported = 0;
+    if (resumedStage && resumed.at("stage") == "fast" && resumed.contains("fast_designer") &&
+        resumed.at("fast_designer").is_object() && resumed.at("fast_designer").contains("history")) {
+      fastReported = resumed.at("fast_designer").at("history").size();
+    }
     fastStage = runFastStage(problem, settings, activity,
-                             {twoStage || resumedStage ? checkpointPath : std::filesystem::path(), resumedStage ? &resumed : nullptr});
+                             {twoStage || resumedStage ? checkpointPath : std::filesystem::path(), resumedStage ? &resumed : nullptr},
+                             [&](const DesignSnapshot& snapshot, const OptimizerSpec& budgets) {
+                               reportPasses("fast", "fast ", fastReported, snapshot, budgets, false);
+                             });
     // Stopped there: the traced stage only measures, and the checkpoint stays the stage's.
     if (fastStage && stopSignalReceived()) settings.checkpointPath.clear();
     if (fastStage && !options.quiet) {
@@ -325,21 +363,10 @@ void runDesign(const DesignOptions& options) {
               << "\n"
               << std::flush;
   }
-  // One line per pass kept in the history (a pass dropped at the clock adds none).
   // (A resumed run's restored history is in the log already: only what follows is new.)
   std::size_t reported = options.resume && !resumedStage ? designer.snapshot().history.size() : 0;
   designer.setPassListener([&](const DesignSnapshot& snapshot) {
-    if (snapshot.history.size() <= reported) return;
-    // Every entry new since the last call (a conic start adds the initial one and its own).
-    if (log)
-      for (std::size_t k = reported; k < snapshot.history.size(); ++k) *log << historyJson(snapshot.history[k]).dump() << "\n";
-    if (log) *log << std::flush;
-    if (!options.quiet) {
-      // The entries before the newest (the initial one under a conic start): a line each.
-      for (std::size_t k = reported; k + 1 < snapshot.history.size(); ++k) std::cout << entryLine(snapshot.history[k], snapshot.initialError) << "\n";
-      std::cout << progressLine(snapshot, spec, traced) << "\n" << std::flush;
-    }
-    reported = snapshot.history.size();
+    reportPasses(traced ? "trace" : "fast", "", reported, snapshot, spec, traced);
   });
 
   if (activity) designer.setActivityListener(activity);
@@ -453,6 +480,8 @@ void runDesign(const DesignOptions& options) {
                             {"initial_fast_error", s.initialFastError},
                             {"final_fast_error", s.finalFastError},
                             {"kept", measurement.keptStart}};
+    report["fast_stage"]["history"] = nlohmann::json::array();
+    for (const auto& entry : s.history) report["fast_stage"]["history"].push_back(historyJson(entry));
     if (!fastStage->corrections.empty()) {
       nlohmann::json rounds = nlohmann::json::array();
       for (const CorrectionRound& round : fastStage->corrections) {
@@ -475,7 +504,9 @@ void runDesign(const DesignOptions& options) {
   for (const auto& entry : snapshot.history) report["history"].push_back(historyJson(entry));
   staged.write([&] {
     writeFileAtomic(staged.stagedPath("report.json"), report.dump(2) + "\n");
-    writeFileAtomic(staged.stagedPath("progress.csv"), progressCsv(snapshot.history));
+    writeFileAtomic(staged.stagedPath("progress.csv"),
+                    progressCsv(fastStage ? fastStage->record.history : std::vector<DesignHistoryEntry>{}, snapshot.history,
+                                traced ? "trace" : "fast"));
     {
       const ForcedExitHold hold;  // (a second Ctrl-C now would leave old and new outputs mixed)
       staged.commit();

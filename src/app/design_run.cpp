@@ -431,7 +431,8 @@ void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& probl
 
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
                                       const std::function<void(const std::string&)>& activity,
-                                      const StageCheckpointing& checkpointing) {
+                                      const StageCheckpointing& checkpointing,
+                                      const std::function<void(const DesignSnapshot&, const OptimizerSpec&)>& onPass) {
   const bool twoStage = settings.optimizer.twoStage && settings.method == SimulationMethod::Trace;
   const int rounds = settings.optimizer.traceCorrections;
   const bool corrections = rounds > 0;
@@ -495,6 +496,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     }
     Designer designer(problem, std::move(target), fastDesigner);
     if (activity) designer.setActivityListener(activity);
+    if (onPass) designer.setPassListener([&](const DesignSnapshot& snapshot) { onPass(snapshot, fast.optimizer); });
     if (resumedStage == "fast") {
       readStageCheckpoint(source, [&] {
         designer.restore(resume->at("fast_designer"), source);
@@ -507,6 +509,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     stage.record.passes = snapshot.pass;
     stage.record.evaluations = snapshot.evaluations;
     stage.record.searchSeconds = snapshot.seconds;
+    stage.record.history = snapshot.history;
     stage.record.initialFastError = snapshot.history.empty() ? 0.0 : snapshot.history.front().errorUsed;
     stage.record.finalFastError = designer.bestErrorUsed();
     settings.startLattice = designer.lattice();

@@ -158,11 +158,14 @@ void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& probl
 // Runs the fast stage (and correction rounds) when settings ask for two stages and trace, and
 // points settings at its design (start, and max_seconds reduced by the stage's wall time).
 // Otherwise returns nothing. activity: the fast designer's activity lines
-// (Designer::setActivityListener), if any. checkpointing.resume: InputError naming the file and
-// key when it is malformed, of another problem, or of a stage these settings do not run.
+// (Designer::setActivityListener), if any; onPass: called after each of its steps with its
+// snapshot and its own budgets (the fast stage's share), as Designer::setPassListener.
+// checkpointing.resume: InputError naming the file and key when it is malformed, of another
+// problem, or of a stage these settings do not run.
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
                                       const std::function<void(const std::string&)>& activity = {},
-                                      const StageCheckpointing& checkpointing = {});
+                                      const StageCheckpointing& checkpointing = {},
+                                      const std::function<void(const DesignSnapshot&, const OptimizerSpec&)>& onPass = {});
 // A resumed two-stage run: points settings at the fast stage its checkpoint recorded, as
 // runFastStage did for the run it continues (start, and max_seconds reduced by the stage's time).
 FastStage resumeFastStage(const Problem& problem, DesignSettings& settings, const FastStageRecord& record);

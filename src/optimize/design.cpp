@@ -1634,7 +1634,12 @@ nlohmann::json fastStageRecordJson(const FastStageRecord& f) {
           {"wall_seconds", f.wallSeconds},
           {"initial_fast_error", f.initialFastError},
           {"final_fast_error", f.finalFastError},
-          {"search_seconds", f.searchSeconds}};
+          {"search_seconds", f.searchSeconds},
+          {"history", [&] {
+             nlohmann::json history = nlohmann::json::array();
+             for (const auto& entry : f.history) history.push_back(historyJson(entry));
+             return history;
+           }()}};
 }
 
 void checkCheckpointProblem(const nlohmann::json& checkpoint, const Problem& problem, const std::string& source) {
@@ -1674,6 +1679,13 @@ std::optional<FastStageRecord> Designer::fastStageIn(const nlohmann::json& j, co
     record.initialFastError = read.number(f, "fast_stage.initial_fast_error", 0.0);
     record.finalFastError = read.number(f, "fast_stage.final_fast_error", 0.0);
     record.searchSeconds = read.number(f, "fast_stage.search_seconds", 0.0);
+    if (read.has(f, "history")) {
+      const nlohmann::json& history = read.at(f, "fast_stage.history");
+      if (!history.is_array()) throw read.error("fast_stage.history", "must be an array");
+      for (std::size_t k = 0; k < history.size(); ++k) {
+        record.history.push_back(historyFromJson(read, history[k], "fast_stage.history[" + std::to_string(k) + "]"));
+      }
+    }
     return record;
   } catch (const nlohmann::json::exception& e) {
     throw errorInFile(source, std::string("malformed checkpoint: ") + e.what());

@@ -95,6 +95,19 @@ namespace reflector {
 
 struct ConicStartResult;  // optimize/conic_start.h
 
+struct DesignHistoryEntry {
+  int pass = 0;          // 1-based; 0 is the initial evaluation
+  int nx = 0, ny = 0;
+  std::size_t exposed = 0;
+  double errorUsed = 0, bar = 0;  // of the base after the pass (cd·sr^½), plain Error_used
+  double stepMm = 0;
+  double smoothingDeg = 0;        // σ the pass minimized under
+  std::uint64_t familySize = 0, evaluations = 0, rays = 0;
+  double seconds = 0;
+  std::string event;  // "initial", "conic start", "mapped start", "conic start rejected", "improved", "no improvement", "step halved",
+                      // "step doubled", "vertices added", "resolution doubled", "smoothing halved", "schedule restarted"
+};
+
 // What a two-stage run's fast stage left (its design, the traced stage's start, and its
 // figures): kept in the traced stage's checkpoint, so that a resumed run compares that design
 // with the traced stage's best and reports the stage as the run it continues did.
@@ -106,6 +119,7 @@ struct FastStageRecord {
   std::uint64_t evaluations = 0;  // the fast stage's own (not its correction rounds')
   double wallSeconds = 0, initialFastError = 0, finalFastError = 0;
   double searchSeconds = 0;       // the fast designer's own clock (no target simulation, no rounds)
+  std::vector<DesignHistoryEntry> history;  // the fast designer's (none in a checkpoint written before 2026-12-24)
 };
 
 // The fast_stage object of a checkpoint (Designer::fastStageIn reads it back).
@@ -142,19 +156,6 @@ DesignSettings designSettingsFromProblem(const Problem& problem);
 // averages (FastOptions::rotationalSymmetry; throws InputError for a lamp that is not the same
 // in every C plane).
 EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp);
-
-struct DesignHistoryEntry {
-  int pass = 0;          // 1-based; 0 is the initial evaluation
-  int nx = 0, ny = 0;
-  std::size_t exposed = 0;
-  double errorUsed = 0, bar = 0;  // of the base after the pass (cd·sr^½), plain Error_used
-  double stepMm = 0;
-  double smoothingDeg = 0;        // σ the pass minimized under
-  std::uint64_t familySize = 0, evaluations = 0, rays = 0;
-  double seconds = 0;
-  std::string event;  // "initial", "conic start", "mapped start", "conic start rejected", "improved", "no improvement", "step halved",
-                      // "step doubled", "vertices added", "resolution doubled", "smoothing halved", "schedule restarted"
-};
 
 struct DesignLevel {
   int nx = 0, ny = 0;

@@ -268,7 +268,7 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 6000, "max_rays": 2000000, "rays": {"start": 2000, "max": 8000}})");
   CommandResult result = runReflector("design " + quoted(problem) + " --method trace --two-stage --max-seconds 0 --threads 2 --out " +
-                                      quoted(dir / "out"));
+                                      quoted(dir / "out") + " --log " + quoted(dir / "log.jsonl"));
   INFO(result.output);
   REQUIRE(result.exitCode == 0);
   CHECK(result.output.find("fast stage ") != std::string::npos);
@@ -276,6 +276,28 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   REQUIRE(report.contains("fast_stage"));
   CHECK(report["fast_stage"]["evaluations"].get<int>() > 0);
+  // The fast stage's passes show as they go, in the log and in progress.csv too (only its
+  // summary line did: the terminal was silent for a quarter of the run).
+  const auto& fastHistory = report["fast_stage"]["history"];
+  REQUIRE(fastHistory.size() >= 2);
+  CHECK(fastHistory.back()["pass"] == report["fast_stage"]["passes"]);
+  CHECK(result.output.find("fast pass 0  2x4  exposed 4  evals 1  ") != std::string::npos);
+  CHECK(result.output.find("fast pass " + std::to_string(report["fast_stage"]["passes"].get<int>()) + "  ") != std::string::npos);
+  const std::string log = slurp(dir / "log.jsonl");
+  std::size_t fastLines = 0, tracedLines = 0;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    const auto entry = nlohmann::json::parse(line);
+    CHECK((entry["stage"] == "fast" || entry["stage"] == "trace"));
+    (entry["stage"] == "fast" ? fastLines : tracedLines) += 1;
+  }
+  CHECK(fastLines == fastHistory.size());
+  CHECK(tracedLines == report["history"].size());
+  const std::string csv = slurp(dir / "out" / "progress.csv");
+  CHECK(csv.rfind("pass,nx,ny,exposed,error_used,bar,step_mm,smoothing_deg,family_size,evaluations,rays,seconds,event,stage\n", 0) == 0);
+  CHECK(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) == 1 + fastHistory.size() + report["history"].size());
+  CHECK(csv.find(",initial,fast\n") != std::string::npos);
+  CHECK(csv.find(",initial,trace\n") != std::string::npos);
   // The top-level counts are both stages' (the traced stage's last pass: its own count).
   const auto& history = report["history"];
   REQUIRE(!history.empty());
@@ -342,7 +364,8 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     CAPTURE(stage);
     const auto out = dir / stage;
     const std::string checkpoint = quoted(out / "checkpoint.json");
-    std::ofstream(dir / "stop.sh") << run << quoted(out) << " > /dev/null 2>&1 &\npid=$!\n"
+    const std::string logged = " --log " + quoted(dir / (std::string(stage) + ".jsonl"));
+    std::ofstream(dir / "stop.sh") << run << quoted(out) << logged << " > /dev/null 2>&1 &\npid=$!\n"
                                    << "for i in $(seq 1 3000); do grep -q '\"stage\": \"" << stage << "\"' " << checkpoint
                                    << " 2>/dev/null && break; sleep 0.01; done\nkill -INT $pid\nwait $pid\n";
     const int status = std::system(("bash " + quoted(dir / "stop.sh")).c_str());
@@ -357,7 +380,7 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     CHECK(fast.exitCode == 2);
     CHECK(fast.output.find("checkpoint.json: key 'stage': was written in a two-stage traced run's") != std::string::npos);
     CommandResult resumed = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --resume --out " +
-                                         quoted(out));
+                                         quoted(out) + logged);
     INFO(resumed.output);
     REQUIRE(resumed.exitCode == 0);
     CHECK(resumed.output.find("fast stage small, resumed") != std::string::npos);
@@ -370,6 +393,25 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     CHECK(tracedAfter(again) == tracedAfter(whole));
     CHECK(again["final_error"]["error_used"].get<double>() == whole["final_error"]["error_used"].get<double>());
     CHECK(slurp(out / "heights.csv") == slurp(dir / "whole" / "heights.csv"));
+    // The log holds each of the fast stage's passes once (the resumed run adds what follows its
+    // checkpoint), the stopped run's traced measurement besides the resumed one's.
+    const std::string log = slurp(dir / (std::string(stage) + ".jsonl"));
+    std::size_t fastLines = 0;
+    std::istringstream lines(log);
+    for (std::string line; std::getline(lines, line);) fastLines += nlohmann::json::parse(line)["stage"] == "fast";
+    CHECK(fastLines == again["fast_stage"]["history"].size());
+    // (the same passes; their seconds differ)
+    auto passes = [](const nlohmann::json& report) {
+      std::vector<std::string> entries;
+      for (auto entry : report["fast_stage"]["history"]) {
+        entry.erase("seconds");
+        entries.push_back(entry.dump());
+      }
+      return entries;
+    };
+    const std::vector<std::string> wholePasses = passes(whole), againPasses = passes(again);
+    CHECK(againPasses.size() == wholePasses.size());
+    CHECK((againPasses == wholePasses));
   }
   std::filesystem::remove_all(dir);
 }
