@@ -9,6 +9,7 @@
 #include "core/file_io.h"
 #include "core/text_encoding.h"
 #include "core/text_scanner.h"
+#include "photometry/eulumdat.h"
 
 namespace reflector {
 
@@ -643,6 +644,24 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   file.version = ies.version;
   file.source = source;
   file.warnings = ies.warnings;
+  // Ranges LM-63 does not name are read as given, and said (they were accepted unsaid).
+  const double firstV = ies.verticalAngles.front(), lastV = ies.verticalAngles.back();
+  if (!(near(firstV, 0.0) || near(firstV, 90.0)) || !(near(lastV, 90.0) || near(lastV, 180.0))) {
+    file.warnings.push_back("line " + std::to_string(ies.verticalAnglesLine) + ": vertical angles " + formatNumber(firstV) +
+                            ".." + formatNumber(lastV) +
+                            " are not an LM-63 type C range (0..90, 90..180 or 0..180): read as given, each row's "
+                            "cell reaching halfway to its neighbours and the end rows' half a step beyond (within 0..180)");
+  }
+  // (0..355 in steps of 5 is a whole circle without its repeated 360: only a gap to 360 wider
+  // than every step between the stored planes leaves part of the circle unmeasured.)
+  double widestStep = 0.0;
+  for (std::size_t k = 1; k < nH; ++k) widestStep = std::max(widestStep, ies.horizontalAngles[k] - ies.horizontalAngles[k - 1]);
+  if (*symmetry == CSymmetry::None && nH > 1 && 360.0 - ies.horizontalAngles.back() > widestStep + kAngleTolerance) {
+    file.warnings.push_back("line " + std::to_string(ies.horizontalAnglesLine) + ": horizontal angles " +
+                            formatNumber(ies.horizontalAngles.front()) + ".." + formatNumber(ies.horizontalAngles.back()) +
+                            " end short of 360 (LM-63 type C without symmetry: 0..360): read as given, the last "
+                            "plane's cell and the first's reaching halfway across the gap to 360");
+  }
 
   // Candela = raw × multiplier × ballast factor (× the ballast-lamp photometric factor of
   // LM-63-1986/1991, which those revisions apply to every value; other readers often ignore
@@ -694,7 +713,9 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   if (!file.absolutePhotometry) file.lampLumens = ies.lumensPerLamp * ies.lampCount;
   file.lampCount = ies.lampCount;
   file.multiplier = ies.candelaMultiplier;
-  file.manufacturer = toUtf8(ies.keyword("MANUFAC").value_or(""));
+  // ([COMPANY], not an LM-63 keyword, is what some writers call the manufacturer: the EULUMDAT
+  // company field took "unknown" where a file had it.)
+  file.manufacturer = toUtf8(ies.keyword("MANUFAC").value_or(ies.keyword("COMPANY").value_or("")));
   file.luminaireName = toUtf8(ies.keyword("LUMINAIRE").value_or(ies.keyword("LUMCAT").value_or("")));
 
   // Metadata: the free header lines, every keyword, then the facts of the numeric block.
@@ -873,7 +894,13 @@ std::string formatIes(const PhotometricFile& file) {
     }
     writeKeyword(lines, entry.keyword, value);
   }
-  if (!hasLuminaire && !file.luminaireName.empty()) writeKeyword(lines, "LUMINAIRE", file.luminaireName);
+  if (!hasLuminaire && !file.luminaireName.empty()) {
+    writeKeyword(lines, "LUMINAIRE", file.luminaireName);
+    // (An EULUMDAT luminaire name is that [LUMINAIRE]: not again as [_LUMINAIRE_NAME].)
+    for (std::size_t k = 0; k < file.metadata.size(); ++k) {
+      if (file.metadata[k].first == eulumdat_key::kLuminaireName && trim(file.metadata[k].second) == trim(file.luminaireName)) written[k] = true;
+    }
+  }
   for (std::size_t k = 0; k < file.metadata.size(); ++k) {
     if (!written[k]) writeKeyword(lines, keywordFor(file.metadata[k].first), file.metadata[k].second);
   }

@@ -440,6 +440,22 @@ TEST_SUITE("ies") {
         commonFromText(header + "1 -1 1 2 3 1 2 0 0 0\n1 1 0\n0 90\n0 120 240\n1 1\n2 2\n3 3\n");
     CHECK(open.symmetry == CSymmetry::None);
     CHECK(open.matrix.cAngles == std::vector<double>{0, 120, 240});
+    CHECK(open.warnings.empty());  // (0, 120, 240: the circle in steps of 120, its 360 left out)
+
+    // Ranges LM-63 does not name are read as given, with a warning naming the line (unsaid before).
+    PhotometricFile shortCircle =
+        commonFromText(header + "1 -1 1 2 3 1 2 0 0 0\n1 1 0\n0 90\n0 100 200\n1 1\n2 2\n3 3\n");
+    CHECK(shortCircle.matrix.cAngles == std::vector<double>{0, 100, 200});
+    REQUIRE(shortCircle.warnings.size() == 1);
+    CHECK(shortCircle.warnings[0].find("line 7: horizontal angles 0..200 end short of 360") != std::string::npos);
+    PhotometricFile oddGamma = commonFromText(header + "1 -1 1 3 1 1 2 0 0 0\n1 1 0\n10 55 100\n0\n1 1 1\n");
+    REQUIRE(oddGamma.warnings.size() == 1);
+    CHECK(oddGamma.warnings[0].find("line 6: vertical angles 10..100 are not an LM-63 type C range (0..90, 90..180 or 0..180)") !=
+          std::string::npos);
+    for (const char* gamma : {"0 45 90", "90 135 180", "0 90 180"}) {
+      CAPTURE(gamma);
+      CHECK(commonFromText(header + "1 -1 1 3 1 1 2 0 0 0\n1 1 0\n" + gamma + "\n0\n1 1 1\n").warnings.empty());
+    }
 
     PhotometricFile differing360 =
         commonFromText(header + "1 -1 1 2 3 1 2 0 0 0\n1 1 0\n0 90\n0 180 360\n1 1\n2 2\n3 3\n");

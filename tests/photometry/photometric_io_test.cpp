@@ -150,6 +150,18 @@ TEST_CASE("a written IES file holds LM-63-2002 keywords: older and EULUMDAT ones
     CHECK(ies.keyword("MANUFAC") == "company");  // (sample_01's company field reads "company")
     CHECK_FALSE(ies.keyword("COMPANY"));
     CHECK_FALSE(ies.keyword("_COMPANY"));
+    // Its luminaire name is the [LUMINAIRE], once (it came again as [_LUMINAIRE_NAME]).
+    CHECK(ies.keyword("LUMINAIRE") == "sample_01");
+    CHECK_FALSE(ies.keyword("_LUMINAIRE_NAME"));
+    // … and back in EULUMDAT it is the name again.
+    writePhotometricFile(dir / "s.ldt", readPhotometricFile(dir / "s.ies"));
+    CHECK(parseEulumdat(readFile(dir / "s.ldt"), "s.ldt").luminaireName == "sample_01");
+  }
+  SUBCASE("an IES [COMPANY] without [MANUFAC] is the EULUMDAT company") {
+    // (It wrote "unknown" there.)
+    std::ofstream(dir / "c.ies") << "IESNA:LM-63-1995\n[TEST] t\n[COMPANY] Acme\nTILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
+    writePhotometricFile(dir / "c.ldt", readPhotometricFile(dir / "c.ies"));
+    CHECK(parseEulumdat(readFile(dir / "c.ldt"), "c.ldt").company == "Acme");
   }
   SUBCASE("an IES [COMPANY] is the manufacturer when there is no [MANUFAC], else a user keyword") {
     const std::string body = "TILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
