@@ -579,7 +579,7 @@ void addDesignCommand(CLI::App& app) {
       ->check(finiteRange(0.0, 1e9));
   command->add_option("--max-evaluations", options->maxEvaluations,
                       "Evaluation budget (default: optimizer.max_evaluations; else 100000, unlimited with a time budget)")
-      ->transform(wholeNumber(1, 1000000000000000000ull));
+      ->transform(wholeNumber(1, kUnlimitedEvaluations));  // (optimizer.max_evaluations's range: its largest is "unlimited")
   command->add_flag("--resume", options->resume, "Continue from DIR/checkpoint.json");
   command->add_flag("--two-stage", options->twoStage,
                     "Traced runs: design with the fast method first (a quarter of the time), then trace from it");

@@ -515,6 +515,21 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("--max-evaluations takes what optimizer.max_evaluations takes, its largest being unlimited") {
+  // (It stopped at 1e18, below the file's 2^63 - 1.)
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"max_evaluations": 200})");
+  CommandResult top = runReflector("design " + quoted(problem) + " --quiet --threads 1 --max-seconds 0.5 --max-evaluations 9223372036854775807 --out " +
+                                   quoted(dir / "top"));
+  INFO(top.output);
+  REQUIRE(top.exitCode == 0);
+  CHECK(nlohmann::json::parse(slurp(dir / "top" / "report.json"))["budgets"]["max_evaluations"].is_null());
+  CommandResult over = runReflector("design " + quoted(problem) + " --quiet --max-evaluations 9223372036854775808 --out " + quoted(dir / "over"));
+  CHECK(over.exitCode == 2);
+  CHECK(over.output.find("--max-evaluations: must be a whole number in [1, 9223372036854775807]") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --help has an example") {
   CommandResult result = runReflector("design --help");
   CHECK(result.exitCode == 0);
