@@ -295,11 +295,23 @@ void runDesign(const DesignOptions& options) {
     if (isStageCheckpoint(resumed)) {
       checkStageCheckpoint(resumed, problem, settings, checkpointPath.string());
       resumedStage = true;
+    } else if (corrected) {
+      // (Resumed as a traced stage it searched with the whole budget and called that the rounds.)
+      checkCheckpointProblem(resumed, problem, checkpointPath.string());
+      throw errorAtKey(checkpointPath.string(), "stage",
+                       "is missing: this checkpoint was written by a traced stage or a run without correction rounds, "
+                       "which a run with optimizer.trace_corrections does not continue (resume it without them)");
     } else if (std::optional<FastStageRecord> record = Designer::fastStageIn(resumed, problem, checkpointPath.string())) {
       fastStage = resumeFastStage(problem, settings, *record);
     } else {
       resumedWithoutFastStage = traced && settings.optimizer.twoStage;
     }
+  }
+  if (!options.resume) {
+    // An earlier run's checkpoint goes now: stopped before it wrote its own, this run would leave
+    // that one for a --resume to continue.
+    std::error_code error;
+    std::filesystem::remove(checkpointPath, error);
   }
   if (!options.resume || resumedStage) {
     // (Resumed from the fast stage or the rounds: the fast designer or the rounds go on, and the

@@ -189,16 +189,65 @@ double secondsSince(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
 }
 
-// A stage checkpoint's reading: nlohmann's errors as the file's "malformed checkpoint", a
-// value out of its range naming its key.
-template <typename F>
-auto readStageCheckpoint(const std::string& source, F&& read) {
-  try {
-    return read();
-  } catch (const nlohmann::json::exception& e) {
-    throw errorInFile(source, std::string("malformed checkpoint: ") + e.what());
+// Reads a stage checkpoint's values, each error naming the file and the key's path
+// ("corrections.rounds[0].evaluations"), as the designer's own checkpoint reader does.
+class StageReader {
+ public:
+  explicit StageReader(std::string source) : source_(std::move(source)) {}
+  const std::string& source() const { return source_; }
+  InputError error(const std::string& path, const std::string& what) const { return errorAtKey(source_, path, what); }
+  static std::string pathOf(const std::string& prefix, const std::string& key) { return prefix.empty() ? key : prefix + "." + key; }
+
+  const nlohmann::json& member(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
+    if (!object.is_object()) throw error(prefix.empty() ? key : prefix, "must be an object");
+    const auto found = object.find(key);
+    if (found == object.end()) throw error(pathOf(prefix, key), "is missing");
+    return *found;
   }
-}
+  double number(const nlohmann::json& object, const std::string& prefix, const std::string& key, double min) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw error(pathOf(prefix, key), "must be a finite number");
+    if (v.get<double>() < min) throw error(pathOf(prefix, key), "must be at least " + std::to_string(min));
+    return v.get<double>();
+  }
+  std::uint64_t count(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_number_unsigned()) throw error(pathOf(prefix, key), "must be a whole number >= 0");
+    return v.get<std::uint64_t>();
+  }
+  long long integer(const nlohmann::json& object, const std::string& prefix, const std::string& key, long long low,
+                    long long high) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_number_integer() || v.get<long long>() < low || v.get<long long>() > high) {
+      throw error(pathOf(prefix, key), "must be a whole number in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
+    }
+    return v.get<long long>();
+  }
+  bool flag(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_boolean()) throw error(pathOf(prefix, key), "must be true or false");
+    return v.get<bool>();
+  }
+  std::string text(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_string()) throw error(pathOf(prefix, key), "must be a string");
+    return v.get<std::string>();
+  }
+  std::vector<double> numbers(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
+    const nlohmann::json& v = member(object, prefix, key);
+    if (!v.is_array()) throw error(pathOf(prefix, key), "must be an array of numbers");
+    std::vector<double> values;
+    values.reserve(v.size());
+    for (const nlohmann::json& x : v) {
+      if (!x.is_number() || !std::isfinite(x.get<double>())) throw error(pathOf(prefix, key), "must be an array of finite numbers");
+      values.push_back(x.get<double>());
+    }
+    return values;
+  }
+
+ private:
+  std::string source_;
+};
 
 nlohmann::json correctionRoundJson(const CorrectionRound& round) {
   return {{"traced_before", round.tracedBefore}, {"bar_before", round.barBefore}, {"fast_after", round.fastAfter},
@@ -206,32 +255,35 @@ nlohmann::json correctionRoundJson(const CorrectionRound& round) {
           {"evaluations", round.evaluations},    {"seconds", round.seconds}};
 }
 
-CorrectionRound correctionRoundFrom(const nlohmann::json& j) {
+CorrectionRound correctionRoundFrom(const StageReader& read, const nlohmann::json& j, const std::string& prefix) {
   CorrectionRound round;
-  round.tracedBefore = j.at("traced_before").get<double>();
-  round.barBefore = j.at("bar_before").get<double>();
-  round.fastAfter = j.at("fast_after").get<double>();
-  round.tracedAfter = j.at("traced_after").get<double>();
-  round.barAfter = j.at("bar_after").get<double>();
-  round.kept = j.at("kept").get<bool>();
-  round.evaluations = j.at("evaluations").get<std::uint64_t>();
-  round.seconds = j.at("seconds").get<double>();
+  round.tracedBefore = read.number(j, prefix, "traced_before", 0.0);
+  round.barBefore = read.number(j, prefix, "bar_before", 0.0);
+  round.fastAfter = read.number(j, prefix, "fast_after", -1e300);  // (against a corrected target: may be negative)
+  round.tracedAfter = read.number(j, prefix, "traced_after", 0.0);
+  round.barAfter = read.number(j, prefix, "bar_after", 0.0);
+  round.kept = read.flag(j, prefix, "kept");
+  round.evaluations = read.count(j, prefix, "evaluations");
+  round.seconds = read.number(j, prefix, "seconds", 0.0);
   return round;
 }
 
 // Heights of a stage checkpoint on the problem's border at nx × ny, checked (InputError naming key).
-Lattice checkedStageLattice(const Problem& problem, const nlohmann::json& j, const std::string& key,
-                            const std::string& source, std::vector<double>& heights) {
-  const long long nx = j.at("nx").get<long long>(), ny = j.at("ny").get<long long>();
-  if (nx < 1 || ny < 1 || nx > 4096 || ny > 4096) throw errorAtKey(source, key + ".nx", "is not a lattice size of 1 to 4096");
-  Lattice lattice = problem.lattice(static_cast<int>(nx), static_cast<int>(ny));
-  heights = j.at("heights").get<std::vector<double>>();
+Lattice checkedStageLattice(const Problem& problem, const StageReader& read, const nlohmann::json& j, const std::string& prefix,
+                            std::vector<double>& heights) {
+  const int nx = static_cast<int>(read.integer(j, prefix, "nx", 1, 1024));
+  const int ny = static_cast<int>(read.integer(j, prefix, "ny", 1, 1024));
+  Lattice lattice = problem.lattice(nx, ny);
+  heights = read.numbers(j, prefix, "heights");
   if (heights.size() != lattice.pointCount()) {
-    throw errorAtKey(source, key + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " +
-                                                   std::to_string(nx) + " x " + std::to_string(ny) + " lattice");
+    throw read.error(prefix + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " + std::to_string(nx) +
+                                              " x " + std::to_string(ny) + " lattice of " +
+                                              std::to_string(lattice.pointCount()) + " point(s)");
   }
   for (double h : heights) {
-    if (!(h >= 0.0 && h <= problem.caseHeightMm)) throw errorAtKey(source, key + ".heights", "holds a height outside the case");
+    if (!(h >= 0.0 && h <= problem.caseHeightMm)) {
+      throw read.error(prefix + ".heights", "holds a height outside the case [0, " + std::to_string(problem.caseHeightMm) + "] mm");
+    }
   }
   return lattice;
 }
@@ -268,26 +320,29 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   double traceSeconds = 0;  // what each round's closing trace takes
   int done = 0;
   if (state) {
-    readStageCheckpoint(source, [&] {
-      done = state->at("done").get<int>();
-      if (done < 0 || done > rounds) {
-        throw errorAtKey(source, "corrections.done", std::to_string(done) + " rounds done is not within the run's " +
-                                                         std::to_string(rounds) + " (optimizer.trace_corrections)");
-      }
-      for (const nlohmann::json& round : state->at("rounds")) stage.corrections.push_back(correctionRoundFrom(round));
-      stage.correctionRays = state->at("rays").get<std::uint64_t>();
-      traceSeconds = state->at("trace_seconds").get<double>();
-      const nlohmann::json& b = state->at("best");
-      bestLattice = checkedStageLattice(problem, b, "corrections.best", source, bestHeights);
-      best.errorUsed = b.at("error_used").get<double>();
-      best.bar = b.at("bar").get<double>();
-      best.farField = target;
-      best.farField.values = b.at("far_field").get<std::vector<double>>();
-      if (best.farField.values.size() != target.values.size()) {
-        throw errorAtKey(source, "corrections.best.far_field", "is not on the problem's target_grid");
-      }
-      return 0;
-    });
+    const StageReader read(source);
+    const std::string prefix = "corrections";
+    done = static_cast<int>(read.integer(*state, prefix, "done", 0, rounds));  // (more than this run's rounds: refused)
+    const nlohmann::json& recorded = read.member(*state, prefix, "rounds");
+    if (!recorded.is_array() || recorded.size() != static_cast<std::size_t>(done)) {
+      throw read.error("corrections.rounds", "must list the " + std::to_string(done) + " round(s) done");
+    }
+    for (std::size_t k = 0; k < recorded.size(); ++k) {
+      stage.corrections.push_back(correctionRoundFrom(read, recorded[k], "corrections.rounds[" + std::to_string(k) + "]"));
+    }
+    stage.correctionRays = read.count(*state, prefix, "rays");
+    traceSeconds = read.number(*state, prefix, "trace_seconds", 0.0);
+    const nlohmann::json& b = read.member(*state, prefix, "best");
+    bestLattice = checkedStageLattice(problem, read, b, "corrections.best", bestHeights);
+    best.errorUsed = read.number(b, "corrections.best", "error_used", 0.0);
+    best.bar = read.number(b, "corrections.best", "bar", 0.0);
+    best.farField = target;
+    best.farField.values = read.numbers(b, "corrections.best", "far_field");
+    if (best.farField.values.size() != target.values.size()) {
+      throw read.error("corrections.best.far_field", "holds " + std::to_string(best.farField.values.size()) +
+                                                         " values, not the " + std::to_string(target.values.size()) +
+                                                         " of the problem's target_grid");
+    }
   } else {
     if (!raysLeft()) {
       stage.correctionsFinish = "ray budget spent after 0 of " + std::to_string(rounds) + " correction rounds";
@@ -300,7 +355,8 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     stage.correctionRays += best.rays;
   }
   auto checkpoint = [&] {
-    if (!write || stopSignalReceived()) return;  // (a round a stop cut is redone by a resumed run)
+    // (Every round that gets here is whole: a round whose search a stop cut ends the loop before.)
+    if (!write) return;
     nlohmann::json j;
     j["done"] = done;
     j["rounds"] = nlohmann::json::array();
@@ -357,6 +413,11 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     roundSettings.startPlain = true;
     Designer designer(problem, std::move(corrected), roundSettings);
     runDesignerToEnd(designer);
+    if (stopSignalReceived()) {
+      // A round the stop cut is neither traced nor counted: a resumed run redoes it.
+      why = "stopped";
+      break;
+    }
     std::vector<double> heights = designer.heights();
     for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
     const Lattice lattice = designer.lattice();
@@ -406,27 +467,27 @@ bool isStageCheckpoint(const nlohmann::json& checkpoint) {
 void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& problem, const DesignSettings& settings,
                           const std::string& source) {
   const bool twoStage = settings.optimizer.twoStage && settings.method == SimulationMethod::Trace;
-  const bool corrections = settings.optimizer.traceCorrections > 0;
+  const int rounds = settings.optimizer.traceCorrections;
   checkCheckpointProblem(checkpoint, problem, source);
-  std::string stage;
-  double wallBefore = 0;
-  readStageCheckpoint(source, [&] {
-    stage = checkpoint.at("stage").get<std::string>();
-    wallBefore = checkpoint.at("wall_seconds").get<double>();
-    return 0;
-  });
+  const StageReader read(source);
+  const std::string stage = read.text(checkpoint, "", "stage");
   if (stage != "fast" && stage != "corrections") {
-    throw errorAtKey(source, "stage", "'" + stage + "' is not a stage of a design run (fast, corrections)");
+    throw read.error("stage", "'" + stage + "' is not a stage of a design run (fast, corrections)");
   }
   const std::string what = stage == "fast" ? "fast stage" : "correction rounds";
+  if (read.text(checkpoint, "", "method") != "trace") throw read.error("method", "must be 'trace' in a stage checkpoint");
   if (!twoStage) {
-    throw errorAtKey(source, "stage", "was written in a two-stage traced run's " + what +
-                                          ": resume it with the tracer and two stages (--method trace, optimizer.two_stage)");
+    throw read.error("stage", "was written in a two-stage traced run's " + what +
+                                  ": resume it with the tracer and two stages (--method trace, optimizer.two_stage)");
   }
-  if (stage == "corrections" && !corrections) {
-    throw errorAtKey(source, "stage", "was written in a run's correction rounds: resume it with optimizer.trace_corrections");
+  // Its share of the budgets and what follows it depend on the rounds: the same ones, or refused.
+  const long long written = read.integer(checkpoint, "", "trace_corrections", 0, 1000000);
+  if (written != rounds) {
+    throw read.error("trace_corrections", "is " + std::to_string(written) + " in the run this checkpoint continues, " +
+                                              std::to_string(rounds) + " here: resume it with --trace-corrections " +
+                                              std::to_string(written) + (written == 0 ? " (or --two-stage)" : ""));
   }
-  if (!(wallBefore >= 0.0)) throw errorAtKey(source, "wall_seconds", "must be a number of seconds, at least 0");
+  read.number(checkpoint, "", "wall_seconds", 0.0);
 }
 
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
@@ -441,9 +502,9 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
   std::string resumedStage;
   double wallBefore = 0;  // the stage's wall time in the runs it continues
   if (resume) {
-    checkStageCheckpoint(*resume, problem, settings, source);
-    resumedStage = (*resume)["stage"].get<std::string>();
-    wallBefore = (*resume)["wall_seconds"].get<double>();
+    checkStageCheckpoint(*resume, problem, settings, source);  // (so these two are there)
+    resumedStage = resume->at("stage").get<std::string>();
+    wallBefore = resume->at("wall_seconds").get<double>();
   }
   if (!twoStage) return std::nullopt;
   // Without corrections the fast stage gets a quarter of the clock; with them each round an
@@ -459,6 +520,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     j["problem_digest"] = problem.digest;
     j["method"] = "trace";
     j["stage"] = stageName;
+    j["trace_corrections"] = rounds;
     j["wall_seconds"] = elapsed();
     j.update(fields);
     writeFileAtomic(checkpointing.path, j.dump(1));
@@ -498,10 +560,18 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     if (activity) designer.setActivityListener(activity);
     if (onPass) designer.setPassListener([&](const DesignSnapshot& snapshot) { onPass(snapshot, fast.optimizer); });
     if (resumedStage == "fast") {
-      readStageCheckpoint(source, [&] {
-        designer.restore(resume->at("fast_designer"), source);
-        return 0;
-      });
+      const StageReader read(source);
+      const nlohmann::json& saved = read.member(*resume, "", "fast_designer");
+      if (!saved.is_object()) throw read.error("fast_designer", "must be an object (the fast designer's checkpoint)");
+      try {
+        designer.restore(saved, source);
+      } catch (const InputError& error) {
+        // Its keys are the fast designer's: named from the file's top ("fast_designer.method").
+        std::string message = error.what();
+        const std::string at = source + ": key '";
+        if (message.rfind(at, 0) == 0) message.insert(at.size(), "fast_designer.");
+        throw InputError(message);
+      }
     }
     runDesignerToEnd(designer);
     const DesignSnapshot snapshot = designer.snapshot();
@@ -518,13 +588,14 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     stage.record.nx = settings.startLattice->nx();
     stage.record.ny = settings.startLattice->ny();
     stage.record.heights = settings.startHeights;
+    stage.record.wallSeconds = elapsed();  // (the fast stage's own, in the rounds' checkpoints)
   }
   settings.startPlain = true;
   if (corrections && !stopSignalReceived()) {
     const FastStageRecord fastRecord = stage.record;  // (the rounds' checkpoints carry the fast stage's design)
     const nlohmann::json* state = nullptr;
     if (resumedStage == "corrections") {
-      state = readStageCheckpoint(source, [&] { return &resume->at("corrections"); });
+      state = &StageReader(source).member(*resume, "", "corrections");
     }
     std::function<void(const nlohmann::json&)> write;
     if (!checkpointing.path.empty()) {

@@ -339,6 +339,12 @@ TEST_CASE("design --two-stage traces from the fast stage's design and reports bo
   CHECK(old.exitCode == 0);
   CHECK(old.output.find("holds no fast stage (written before checkpoints carried it, 2026-12-24, or by a run that was not "
                         "two-stage)") != std::string::npos);
+  // A traced stage's checkpoint is not continued by a run with correction rounds (it searched on
+  // with the whole budget and called that the rounds).
+  CommandResult rounds = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --threads 2 --resume --out " +
+                                      quoted(dir / "out"));
+  CHECK(rounds.exitCode == 2);
+  CHECK(rounds.output.find("checkpoint.json: key 'stage': is missing") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
@@ -358,8 +364,8 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     for (const auto& round : report["fast_stage"]["corrections"]) errors.push_back(round["traced_after"].get<double>());
     return errors;
   };
-  // Stopped once the checkpoint shows the stage (in the fast stage: in its conic start; in the
-  // rounds: after the start's trace or a round), whatever the machine's speed.
+  // Stopped once the checkpoint shows the stage (in the fast stage: after a pass; in the rounds:
+  // after the start's trace or a round), whatever the machine's speed.
   for (const char* stage : {"fast", "corrections"}) {
     CAPTURE(stage);
     const auto out = dir / stage;
@@ -373,12 +379,36 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     CHECK(WEXITSTATUS(status) == 130);
     const auto cut = nlohmann::json::parse(slurp(out / "report.json"));
     CHECK(cut["finish_reason"].get<std::string>().rfind("stopped", 0) == 0);
-    const auto saved = nlohmann::json::parse(slurp(out / "checkpoint.json"));
+    const std::string savedText = slurp(out / "checkpoint.json");
+    const auto saved = nlohmann::json::parse(savedText);
     REQUIRE(saved["stage"] == stage);  // the stop came in that stage
-    // A stage checkpoint is the tracer's two-stage run's.
+    CHECK(saved["trace_corrections"] == 4);
+    if (saved["stage"] == "corrections") {
+      // The round the stop cut is not counted (a stop in the last one said "4 correction rounds done").
+      CHECK(cut["finish_reason"] == "stopped after " + std::to_string(saved["corrections"]["done"].get<int>()) + " of 4 correction rounds");
+      const std::size_t reported = cut["fast_stage"].contains("corrections") ? cut["fast_stage"]["corrections"].size() : 0;
+      CHECK(reported == saved["corrections"]["done"].get<std::size_t>());
+    }
+    // A stage checkpoint is the tracer's two-stage run's, with its own rounds.
     CommandResult fast = runReflector("design " + quoted(problem) + " --method fast --threads 2 --quiet --resume --out " + quoted(out));
     CHECK(fast.exitCode == 2);
     CHECK(fast.output.find("checkpoint.json: key 'stage': was written in a two-stage traced run's") != std::string::npos);
+    CommandResult fewer = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --threads 2 --quiet --resume --out " + quoted(out));
+    CHECK(fewer.exitCode == 2);
+    CHECK(fewer.output.find("key 'trace_corrections': is 4 in the run this checkpoint continues, 2 here") != std::string::npos);
+    // A damaged one is refused naming the key from the file's top.
+    nlohmann::json damaged = saved;
+    if (saved["stage"] == "fast") {
+      damaged["fast_designer"]["method"] = "trace";
+    } else {
+      damaged["corrections"]["rays"] = -5;
+    }
+    std::ofstream(out / "checkpoint.json") << damaged.dump(1);
+    CommandResult bad = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --quiet --resume --out " + quoted(out));
+    CHECK(bad.exitCode == 2);
+    CHECK(bad.output.find(saved["stage"] == "fast" ? "key 'fast_designer.method'" : "key 'corrections.rays': must be a whole number >= 0") !=
+          std::string::npos);
+    std::ofstream(out / "checkpoint.json") << savedText;
     CommandResult resumed = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --resume --out " +
                                          quoted(out) + logged);
     INFO(resumed.output);
