@@ -307,11 +307,14 @@ void runDesign(const DesignOptions& options) {
       resumedWithoutFastStage = traced && settings.optimizer.twoStage;
     }
   }
+  // An earlier run's checkpoint, which this run replaces with its own as it goes; if it wrote
+  // none (stopped at once), that one goes with the outputs, or a --resume would continue the
+  // earlier run. (Removed here, a run refused later would have lost it.)
+  std::optional<std::filesystem::file_time_type> earlierCheckpoint;
   if (!options.resume) {
-    // An earlier run's checkpoint goes now: stopped before it wrote its own, this run would leave
-    // that one for a --resume to continue.
     std::error_code error;
-    std::filesystem::remove(checkpointPath, error);
+    const auto written = std::filesystem::last_write_time(checkpointPath, error);
+    if (!error) earlierCheckpoint = written;
   }
   if (!options.resume || resumedStage) {
     // (Resumed from the fast stage or the rounds: the fast designer or the rounds go on, and the
@@ -523,6 +526,9 @@ void runDesign(const DesignOptions& options) {
       const ForcedExitHold hold;  // (a second Ctrl-C now would leave old and new outputs mixed)
       staged.commit();
       std::error_code error;
+      if (earlierCheckpoint && std::filesystem::last_write_time(checkpointPath, error) == *earlierCheckpoint && !error) {
+        std::filesystem::remove(checkpointPath, error);
+      }
       // An earlier rotational design's profile would describe another reflector than these files.
       if (!rotational && std::filesystem::is_regular_file(dir / "profile.csv", error)) {
         std::filesystem::remove(dir / "profile.csv", error);

@@ -212,7 +212,11 @@ class StageReader {
   }
   std::uint64_t count(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
     const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_number_unsigned()) throw error(pathOf(prefix, key), "must be a whole number >= 0");
+    // (At most 2^53: sums of a few such counts stay far from wrapping round.)
+    constexpr std::uint64_t kLargest = std::uint64_t{1} << 53;
+    if (!v.is_number_unsigned() || v.get<std::uint64_t>() > kLargest) {
+      throw error(pathOf(prefix, key), "must be a whole number in [0, 2^53]");
+    }
     return v.get<std::uint64_t>();
   }
   long long integer(const nlohmann::json& object, const std::string& prefix, const std::string& key, long long low,
@@ -451,6 +455,8 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     ++done;
     checkpoint();
   }
+  // (A stop in the last round's closing trace: that round is whole, and the run was still stopped.)
+  if (why.empty() && stopSignalReceived()) why = "stopped";
   stage.correctionsFinish = why.empty() ? std::to_string(done) + " correction rounds done"
                                         : why + " after " + std::to_string(done) + " of " + std::to_string(rounds) +
                                               " correction rounds";
@@ -485,7 +491,7 @@ void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& probl
   if (written != rounds) {
     throw read.error("trace_corrections", "is " + std::to_string(written) + " in the run this checkpoint continues, " +
                                               std::to_string(rounds) + " here: resume it with --trace-corrections " +
-                                              std::to_string(written) + (written == 0 ? " (or --two-stage)" : ""));
+                                              std::to_string(written));
   }
   read.number(checkpoint, "", "wall_seconds", 0.0);
 }

@@ -646,11 +646,12 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   file.warnings = ies.warnings;
   // Ranges LM-63 does not name are read as given, and said (they were accepted unsaid).
   const double firstV = ies.verticalAngles.front(), lastV = ies.verticalAngles.back();
-  if (!(near(firstV, 0.0) || near(firstV, 90.0)) || !(near(lastV, 90.0) || near(lastV, 180.0))) {
+  if (!(near(firstV, 0.0) || near(firstV, 90.0)) || !(near(lastV, 90.0) || near(lastV, 180.0)) || nV == 1) {
     file.warnings.push_back("line " + std::to_string(ies.verticalAnglesLine) + ": vertical angles " + formatNumber(firstV) +
                             ".." + formatNumber(lastV) +
                             " are not an LM-63 type C range (0..90, 90..180 or 0..180): read as given, each row's "
-                            "cell reaching halfway to its neighbours and the end rows' half a step beyond (within 0..180)");
+                            "cell reaching halfway to its neighbours, an end row's half a step beyond unless that end is "
+                            "0, 90 or 180 (within 0..180)");
   }
   // (0..355 in steps of 5 is a whole circle without its repeated 360: only a gap to 360 wider
   // than every step between the stored planes leaves part of the circle unmeasured.)
@@ -715,7 +716,8 @@ PhotometricFile toPhotometricFile(const IesFile& ies, const std::string& source)
   file.multiplier = ies.candelaMultiplier;
   // ([COMPANY], not an LM-63 keyword, is what some writers call the manufacturer: the EULUMDAT
   // company field took "unknown" where a file had it.)
-  file.manufacturer = toUtf8(ies.keyword("MANUFAC").value_or(ies.keyword("COMPANY").value_or("")));
+  file.manufacturer = toUtf8(ies.keyword("MANUFAC").value_or(""));
+  if (trim(file.manufacturer).empty()) file.manufacturer = toUtf8(ies.keyword("COMPANY").value_or(""));  // (an empty [MANUFAC] says nothing)
   file.luminaireName = toUtf8(ies.keyword("LUMINAIRE").value_or(ies.keyword("LUMCAT").value_or("")));
 
   // Metadata: the free header lines, every keyword, then the facts of the numeric block.

@@ -452,6 +452,9 @@ TEST_SUITE("ies") {
     REQUIRE(oddGamma.warnings.size() == 1);
     CHECK(oddGamma.warnings[0].find("line 6: vertical angles 10..100 are not an LM-63 type C range (0..90, 90..180 or 0..180)") !=
           std::string::npos);
+    PhotometricFile oneRow = commonFromText(header + "1 -1 1 1 1 1 2 0 0 0\n1 1 0\n90\n0\n1\n");
+    REQUIRE(oneRow.warnings.size() == 1);  // (a single row at the horizon is no LM-63 range either)
+    CHECK(oneRow.warnings[0].find("vertical angles 90..90 are not an LM-63 type C range") != std::string::npos);
     for (const char* gamma : {"0 45 90", "90 135 180", "0 90 180"}) {
       CAPTURE(gamma);
       CHECK(commonFromText(header + "1 -1 1 3 1 1 2 0 0 0\n1 1 0\n" + gamma + "\n0\n1 1 1\n").warnings.empty());

@@ -162,6 +162,10 @@ TEST_CASE("a written IES file holds LM-63-2002 keywords: older and EULUMDAT ones
     std::ofstream(dir / "c.ies") << "IESNA:LM-63-1995\n[TEST] t\n[COMPANY] Acme\nTILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
     writePhotometricFile(dir / "c.ldt", readPhotometricFile(dir / "c.ies"));
     CHECK(parseEulumdat(readFile(dir / "c.ldt"), "c.ldt").company == "Acme");
+    // … also beside an empty [MANUFAC], as the IES writer takes it.
+    std::ofstream(dir / "e.ies") << "IESNA:LM-63-1995\n[TEST] t\n[MANUFAC]\n[COMPANY] Acme\nTILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
+    writePhotometricFile(dir / "e.ldt", readPhotometricFile(dir / "e.ies"));
+    CHECK(parseEulumdat(readFile(dir / "e.ldt"), "e.ldt").company == "Acme");
   }
   SUBCASE("an IES [COMPANY] is the manufacturer when there is no [MANUFAC], else a user keyword") {
     const std::string body = "TILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 90\n0\n100 0\n";
