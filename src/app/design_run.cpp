@@ -597,6 +597,11 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     stage.record.wallSeconds = elapsed();  // (the fast stage's own, in the rounds' checkpoints)
   }
   settings.startPlain = true;
+  if (corrections && stopSignalReceived()) {
+    // (Said here: the traced stage, on its moment of clock, ended by the clock or the stop,
+    // whichever it saw first.)
+    stage.correctionsFinish = "stopped in the fast stage, before the " + std::to_string(rounds) + " correction rounds";
+  }
   if (corrections && !stopSignalReceived()) {
     const FastStageRecord fastRecord = stage.record;  // (the rounds' checkpoints carry the fast stage's design)
     const nlohmann::json* state = nullptr;

@@ -379,6 +379,8 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     CHECK(WEXITSTATUS(status) == 130);
     const auto cut = nlohmann::json::parse(slurp(out / "report.json"));
     CHECK(cut["finish_reason"].get<std::string>().rfind("stopped", 0) == 0);
+    // (In the fast stage it said "time budget spent" when the traced stage, on its moment of
+    // clock, saw the clock before the stop.)
     const std::string savedText = slurp(out / "checkpoint.json");
     const auto saved = nlohmann::json::parse(savedText);
     REQUIRE(saved["stage"] == stage);  // the stop came in that stage
