@@ -17,6 +17,7 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "geometry/slope_limit.h"
+#include "optimize/checkpoint_reader.h"
 #include "simulation/optical_set.h"
 
 namespace reflector {
@@ -189,69 +190,9 @@ double secondsSince(std::chrono::steady_clock::time_point begin) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
 }
 
-// Reads a stage checkpoint's values, each error naming the file and the key's path
-// ("corrections.rounds[0].evaluations"), as the designer's own checkpoint reader does.
-class StageReader {
- public:
-  explicit StageReader(std::string source) : source_(std::move(source)) {}
-  const std::string& source() const { return source_; }
-  InputError error(const std::string& path, const std::string& what) const { return errorAtKey(source_, path, what); }
-  static std::string pathOf(const std::string& prefix, const std::string& key) { return prefix.empty() ? key : prefix + "." + key; }
-
-  const nlohmann::json& member(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
-    if (!object.is_object()) throw error(prefix.empty() ? key : prefix, "must be an object");
-    const auto found = object.find(key);
-    if (found == object.end()) throw error(pathOf(prefix, key), "is missing");
-    return *found;
-  }
-  double number(const nlohmann::json& object, const std::string& prefix, const std::string& key, double min) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) throw error(pathOf(prefix, key), "must be a finite number");
-    if (v.get<double>() < min) throw error(pathOf(prefix, key), "must be at least " + std::to_string(min));
-    return v.get<double>();
-  }
-  std::uint64_t count(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    // (At most 2^53: sums of a few such counts stay far from wrapping round.)
-    constexpr std::uint64_t kLargest = std::uint64_t{1} << 53;
-    if (!v.is_number_unsigned() || v.get<std::uint64_t>() > kLargest) {
-      throw error(pathOf(prefix, key), "must be a whole number in [0, 2^53]");
-    }
-    return v.get<std::uint64_t>();
-  }
-  long long integer(const nlohmann::json& object, const std::string& prefix, const std::string& key, long long low,
-                    long long high) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_number_integer() || v.get<long long>() < low || v.get<long long>() > high) {
-      throw error(pathOf(prefix, key), "must be a whole number in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
-    }
-    return v.get<long long>();
-  }
-  bool flag(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_boolean()) throw error(pathOf(prefix, key), "must be true or false");
-    return v.get<bool>();
-  }
-  std::string text(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_string()) throw error(pathOf(prefix, key), "must be a string");
-    return v.get<std::string>();
-  }
-  std::vector<double> numbers(const nlohmann::json& object, const std::string& prefix, const std::string& key) const {
-    const nlohmann::json& v = member(object, prefix, key);
-    if (!v.is_array()) throw error(pathOf(prefix, key), "must be an array of numbers");
-    std::vector<double> values;
-    values.reserve(v.size());
-    for (const nlohmann::json& x : v) {
-      if (!x.is_number() || !std::isfinite(x.get<double>())) throw error(pathOf(prefix, key), "must be an array of finite numbers");
-      values.push_back(x.get<double>());
-    }
-    return values;
-  }
-
- private:
-  std::string source_;
-};
+// Counts in a stage checkpoint: at most 2^53, so that sums of a few stay far from wrapping round
+// (a hand-edited 2^64 − 5 rays let the rounds trace past max_rays).
+constexpr long long kLargestStageCount = 1LL << 53;
 
 nlohmann::json correctionRoundJson(const CorrectionRound& round) {
   return {{"traced_before", round.tracedBefore}, {"bar_before", round.barBefore}, {"fast_after", round.fastAfter},
@@ -259,26 +200,26 @@ nlohmann::json correctionRoundJson(const CorrectionRound& round) {
           {"evaluations", round.evaluations},    {"seconds", round.seconds}};
 }
 
-CorrectionRound correctionRoundFrom(const StageReader& read, const nlohmann::json& j, const std::string& prefix) {
+CorrectionRound correctionRoundFrom(const CheckpointReader& read, const nlohmann::json& j, const std::string& prefix) {
   CorrectionRound round;
-  round.tracedBefore = read.number(j, prefix, "traced_before", 0.0);
-  round.barBefore = read.number(j, prefix, "bar_before", 0.0);
-  round.fastAfter = read.number(j, prefix, "fast_after", -1e300);  // (against a corrected target: may be negative)
-  round.tracedAfter = read.number(j, prefix, "traced_after", 0.0);
-  round.barAfter = read.number(j, prefix, "bar_after", 0.0);
-  round.kept = read.flag(j, prefix, "kept");
-  round.evaluations = read.count(j, prefix, "evaluations");
-  round.seconds = read.number(j, prefix, "seconds", 0.0);
+  round.tracedBefore = read.number(j, prefix + ".traced_before", 0.0);
+  round.barBefore = read.number(j, prefix + ".bar_before", 0.0);
+  round.fastAfter = read.number(j, prefix + ".fast_after", -1e300);  // (against a corrected target: may be negative)
+  round.tracedAfter = read.number(j, prefix + ".traced_after", 0.0);
+  round.barAfter = read.number(j, prefix + ".bar_after", 0.0);
+  round.kept = read.flag(j, prefix + ".kept");
+  round.evaluations = static_cast<std::uint64_t>(read.integer(j, prefix + ".evaluations", 0, kLargestStageCount));
+  round.seconds = read.number(j, prefix + ".seconds", 0.0);
   return round;
 }
 
 // Heights of a stage checkpoint on the problem's border at nx × ny, checked (InputError naming key).
-Lattice checkedStageLattice(const Problem& problem, const StageReader& read, const nlohmann::json& j, const std::string& prefix,
+Lattice checkedStageLattice(const Problem& problem, const CheckpointReader& read, const nlohmann::json& j, const std::string& prefix,
                             std::vector<double>& heights) {
-  const int nx = static_cast<int>(read.integer(j, prefix, "nx", 1, 1024));
-  const int ny = static_cast<int>(read.integer(j, prefix, "ny", 1, 1024));
+  const int nx = static_cast<int>(read.integer(j, prefix + ".nx", 1, 1024));
+  const int ny = static_cast<int>(read.integer(j, prefix + ".ny", 1, 1024));
   Lattice lattice = problem.lattice(nx, ny);
-  heights = read.numbers(j, prefix, "heights");
+  heights = read.numbers(j, prefix + ".heights");
   if (heights.size() != lattice.pointCount()) {
     throw read.error(prefix + ".heights", "holds " + std::to_string(heights.size()) + " heights for a " + std::to_string(nx) +
                                               " x " + std::to_string(ny) + " lattice of " +
@@ -324,24 +265,24 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   double traceSeconds = 0;  // what each round's closing trace takes
   int done = 0;
   if (state) {
-    const StageReader read(source);
+    const CheckpointReader read(source);
     const std::string prefix = "corrections";
-    done = static_cast<int>(read.integer(*state, prefix, "done", 0, rounds));  // (more than this run's rounds: refused)
-    const nlohmann::json& recorded = read.member(*state, prefix, "rounds");
+    done = static_cast<int>(read.integer(*state, prefix + ".done", 0, rounds));  // (more than this run's rounds: refused)
+    const nlohmann::json& recorded = read.at(*state, prefix + ".rounds");
     if (!recorded.is_array() || recorded.size() != static_cast<std::size_t>(done)) {
       throw read.error("corrections.rounds", "must list the " + std::to_string(done) + " round(s) done");
     }
     for (std::size_t k = 0; k < recorded.size(); ++k) {
       stage.corrections.push_back(correctionRoundFrom(read, recorded[k], "corrections.rounds[" + std::to_string(k) + "]"));
     }
-    stage.correctionRays = read.count(*state, prefix, "rays");
-    traceSeconds = read.number(*state, prefix, "trace_seconds", 0.0);
-    const nlohmann::json& b = read.member(*state, prefix, "best");
+    stage.correctionRays = static_cast<std::uint64_t>(read.integer(*state, prefix + ".rays", 0, kLargestStageCount));
+    traceSeconds = read.number(*state, prefix + ".trace_seconds", 0.0);
+    const nlohmann::json& b = read.at(*state, prefix + ".best");
     bestLattice = checkedStageLattice(problem, read, b, "corrections.best", bestHeights);
-    best.errorUsed = read.number(b, "corrections.best", "error_used", 0.0);
-    best.bar = read.number(b, "corrections.best", "bar", 0.0);
+    best.errorUsed = read.number(b, "corrections.best.error_used", 0.0);
+    best.bar = read.number(b, "corrections.best.bar", 0.0);
     best.farField = target;
-    best.farField.values = read.numbers(b, "corrections.best", "far_field");
+    best.farField.values = read.numbers(b, "corrections.best.far_field");
     if (best.farField.values.size() != target.values.size()) {
       throw read.error("corrections.best.far_field", "holds " + std::to_string(best.farField.values.size()) +
                                                          " values, not the " + std::to_string(target.values.size()) +
@@ -475,25 +416,25 @@ void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& probl
   const bool twoStage = settings.optimizer.twoStage && settings.method == SimulationMethod::Trace;
   const int rounds = settings.optimizer.traceCorrections;
   checkCheckpointProblem(checkpoint, problem, source);
-  const StageReader read(source);
-  const std::string stage = read.text(checkpoint, "", "stage");
+  const CheckpointReader read(source);
+  const std::string stage = read.text(checkpoint, "stage");
   if (stage != "fast" && stage != "corrections") {
     throw read.error("stage", "'" + stage + "' is not a stage of a design run (fast, corrections)");
   }
   const std::string what = stage == "fast" ? "fast stage" : "correction rounds";
-  if (read.text(checkpoint, "", "method") != "trace") throw read.error("method", "must be 'trace' in a stage checkpoint");
+  if (read.text(checkpoint, "method") != "trace") throw read.error("method", "must be 'trace' in a stage checkpoint");
   if (!twoStage) {
     throw read.error("stage", "was written in a two-stage traced run's " + what +
                                   ": resume it with the tracer and two stages (--method trace, optimizer.two_stage)");
   }
   // Its share of the budgets and what follows it depend on the rounds: the same ones, or refused.
-  const long long written = read.integer(checkpoint, "", "trace_corrections", 0, 1000000);
+  const long long written = read.integer(checkpoint, "trace_corrections", 0, 1000000);
   if (written != rounds) {
     throw read.error("trace_corrections", "is " + std::to_string(written) + " in the run this checkpoint continues, " +
                                               std::to_string(rounds) + " here: resume it with --trace-corrections " +
                                               std::to_string(written));
   }
-  read.number(checkpoint, "", "wall_seconds", 0.0);
+  read.number(checkpoint, "wall_seconds", 0.0);
 }
 
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,
@@ -566,8 +507,8 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     if (activity) designer.setActivityListener(activity);
     if (onPass) designer.setPassListener([&](const DesignSnapshot& snapshot) { onPass(snapshot, fast.optimizer); });
     if (resumedStage == "fast") {
-      const StageReader read(source);
-      const nlohmann::json& saved = read.member(*resume, "", "fast_designer");
+      const CheckpointReader read(source);
+      const nlohmann::json& saved = read.at(*resume, "fast_designer");
       if (!saved.is_object()) throw read.error("fast_designer", "must be an object (the fast designer's checkpoint)");
       try {
         designer.restore(saved, source);
@@ -606,7 +547,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     const FastStageRecord fastRecord = stage.record;  // (the rounds' checkpoints carry the fast stage's design)
     const nlohmann::json* state = nullptr;
     if (resumedStage == "corrections") {
-      state = &StageReader(source).member(*resume, "", "corrections");
+      state = &CheckpointReader(source).at(*resume, "corrections");
     }
     std::function<void(const nlohmann::json&)> write;
     if (!checkpointing.path.empty()) {

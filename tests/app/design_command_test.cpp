@@ -408,7 +408,7 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
     std::ofstream(out / "checkpoint.json") << damaged.dump(1);
     CommandResult bad = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --quiet --resume --out " + quoted(out));
     CHECK(bad.exitCode == 2);
-    CHECK(bad.output.find(saved["stage"] == "fast" ? "key 'fast_designer.method'" : "key 'corrections.rays': must be a whole number in [0, 2^53]") !=
+    CHECK(bad.output.find(saved["stage"] == "fast" ? "key 'fast_designer.method'" : "key 'corrections.rays': must be in [0, 9007199254740992]") !=
           std::string::npos);
     std::ofstream(out / "checkpoint.json") << savedText;
     CommandResult resumed = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 4 --threads 2 --resume --out " +
