@@ -8,7 +8,8 @@
 
 namespace reflector {
 
-Lattice::Lattice(Border border, int nx, int ny) : border_(std::move(border)), nx_(nx), ny_(ny) {
+Lattice::Lattice(Border border, int nx, int ny, CellSplit split)
+    : border_(std::move(border)), nx_(nx), ny_(ny), split_(split) {
   if (nx < 1 || ny < 1) throw InputError("lattice needs nx, ny >= 1, got " + std::to_string(nx) + " x " + std::to_string(ny));
   cellWidth_ = bounds().width() / nx;
   cellDepth_ = bounds().depth() / ny;

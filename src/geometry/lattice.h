@@ -22,6 +22,13 @@
 
 namespace reflector {
 
+// How the tessellation (tessellation.h) splits the cells between the lattice points: all along
+// one diagonal, as the paper's Fig. 10 (Paper), or mirrored about the border frame's x axis
+// (MirroredY: the triangles at y > 0 are the mirror images of those at y < 0) or about both
+// axes (MirroredXY), so that heights that are mirror images (symmetry bilateral, biaxial) give a
+// mesh, and a far field, that are mirror images too.
+enum class CellSplit { Paper, MirroredY, MirroredXY };
+
 // Fraction of the smaller cell side under which lattice points, border crossings and border
 // corners closer than that are merged into one vertex.
 inline constexpr double kSnapFraction = 1e-3;
@@ -29,7 +36,7 @@ inline constexpr double kSnapFraction = 1e-3;
 class Lattice {
  public:
   // Throws InputError when nx or ny is < 1.
-  Lattice(Border border, int nx, int ny);
+  Lattice(Border border, int nx, int ny, CellSplit split = CellSplit::Paper);
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }
@@ -43,6 +50,7 @@ class Lattice {
   double cellWidth() const { return cellWidth_; }  // W / nx (mm)
   double cellDepth() const { return cellDepth_; }  // D / ny (mm)
   double snapTolerance() const { return snapTolerance_; }  // mm
+  CellSplit cellSplit() const { return split_; }
 
   double x(int k) const { return bounds().min.x + (k + 0.5) * cellWidth_; }
   double y(int l) const { return bounds().min.y + (l + 0.5) * cellDepth_; }
@@ -60,14 +68,15 @@ class Lattice {
   // The lattice index whose point is within 1e-9 of a cell of p, or -1.
   long indexAt(Vec2 p) const;
 
-  // The same border with a different resolution.
-  Lattice withResolution(int nx, int ny) const { return Lattice(border_, nx, ny); }
+  // The same border and cell split with a different resolution.
+  Lattice withResolution(int nx, int ny) const { return Lattice(border_, nx, ny, split_); }
 
   std::string toString() const;
 
  private:
   Border border_;
   int nx_, ny_;
+  CellSplit split_ = CellSplit::Paper;
   double cellWidth_, cellDepth_, snapTolerance_;
   std::vector<unsigned char> free_;
   std::vector<std::size_t> freeIndices_;

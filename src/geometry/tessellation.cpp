@@ -605,6 +605,100 @@ class Builder {
 
 }  // namespace
 
-Tessellation tessellate(const Lattice& lattice) { return Builder(lattice).build(); }
+namespace {
+
+// Replaces the triangles on the upper side of the border frame's axis (y > 0 when mirrorY, else
+// x > 0) by the mirror images of those on the lower side, keeping the row of cells the axis
+// runs through (an even lattice's middle row: its inner cells are planar under mirrored
+// heights, so their diagonal does not matter). False, with the tessellation unchanged, when the
+// region is not symmetric: a vertex without a mirror image of the same kind (a free lattice
+// point's image is the mirror lattice point, a fixed vertex's a fixed vertex), or areas that
+// differ.
+bool mirrorHalf(Tessellation& tessellation, const Lattice& lattice, bool mirrorY) {
+  const auto& vertices = tessellation.vertices;
+  const int n = mirrorY ? lattice.ny() : lattice.nx();
+  auto along = [&](Vec2 p) { return mirrorY ? p.y : p.x; };
+  auto image = [&](Vec2 p) { return mirrorY ? Vec2(p.x, -p.y) : Vec2(-p.x, p.y); };
+  auto line = [&](int i) { return mirrorY ? lattice.y(i) : lattice.x(i); };
+  const Bounds2& bounds = lattice.bounds();
+  const double scale = std::max({std::abs(bounds.min.x), std::abs(bounds.max.x), std::abs(bounds.min.y), std::abs(bounds.max.y)});
+  const double tolerance = 1e-9 * scale;
+  // Each vertex's mirror image, found on a grid of the tolerance (and its neighbouring cells).
+  auto cellKey = [&](long a, long b) { return (static_cast<std::uint64_t>(a) << 32) ^ static_cast<std::uint64_t>(b & 0xffffffff); };
+  std::unordered_map<std::uint64_t, std::vector<unsigned>> byCell;
+  auto quantize = [&](double v) { return std::lround(v / (4.0 * tolerance)); };
+  for (unsigned v = 0; v < vertices.size(); ++v) {
+    byCell[cellKey(quantize(vertices[v].position.x), quantize(vertices[v].position.y))].push_back(v);
+  }
+  std::vector<unsigned> mirror(vertices.size());
+  for (unsigned v = 0; v < vertices.size(); ++v) {
+    const Vec2 target = image(vertices[v].position);
+    const long qx = quantize(target.x), qy = quantize(target.y);
+    long found = -1;
+    for (long dx = -1; dx <= 1 && found < 0; ++dx) {
+      for (long dy = -1; dy <= 1 && found < 0; ++dy) {
+        auto it = byCell.find(cellKey(qx + dx, qy + dy));
+        if (it == byCell.end()) continue;
+        for (unsigned w : it->second) {
+          const Vec2 d = vertices[w].position - target;
+          if (std::abs(d.x) <= tolerance && std::abs(d.y) <= tolerance) found = w;
+        }
+      }
+    }
+    if (found < 0) return false;
+    const long index = vertices[v].latticeIndex, other = vertices[static_cast<std::size_t>(found)].latticeIndex;
+    if (index < 0 || other < 0) {
+      if (index != other) return false;
+    } else {
+      const auto point = static_cast<std::size_t>(index);
+      const int k = lattice.column(point), l = lattice.row(point);
+      const std::size_t expected = mirrorY ? lattice.index(k, lattice.ny() - 1 - l) : lattice.index(lattice.nx() - 1 - k, l);
+      if (static_cast<std::size_t>(other) != expected) return false;
+    }
+    mirror[v] = static_cast<unsigned>(found);
+  }
+  // Sides by the triangles' centroids: −1 below the axis, +1 above, 0 in the middle row.
+  const bool middleRow = n % 2 == 0;
+  const double middleLow = middleRow ? line(n / 2 - 1) : 0.0, middleHigh = middleRow ? line(n / 2) : 0.0;
+  auto side = [&](const std::array<unsigned, 3>& t) {
+    const double c = (along(vertices[t[0]].position) + along(vertices[t[1]].position) + along(vertices[t[2]].position)) / 3.0;
+    if (middleRow && c > middleLow && c < middleHigh) return 0;
+    return c < 0.0 ? -1 : 1;
+  };
+  auto area = [&](const std::array<unsigned, 3>& t) {
+    return std::abs(triangleArea(vertices[t[0]].position, vertices[t[1]].position, vertices[t[2]].position));
+  };
+  std::vector<std::array<unsigned, 3>> result;
+  double lowerArea = 0.0, upperArea = 0.0;
+  for (const auto& t : tessellation.triangles) {
+    const int s = side(t);
+    if (s > 0) {
+      upperArea += area(t);
+      continue;
+    }
+    result.push_back(t);
+    if (s < 0) {
+      lowerArea += area(t);
+      // A mirror reverses the orientation: two corners swap to keep it counter-clockwise.
+      result.push_back({mirror[t[0]], mirror[t[2]], mirror[t[1]]});
+    }
+  }
+  if (std::abs(lowerArea - upperArea) > 1e-9 * std::max(lowerArea, upperArea)) return false;
+  tessellation.triangles = std::move(result);
+  return true;
+}
+
+}  // namespace
+
+Tessellation tessellate(const Lattice& lattice) {
+  Tessellation tessellation = Builder(lattice).build();
+  if (lattice.cellSplit() == CellSplit::Paper) return tessellation;
+  Tessellation mirrored = tessellation;
+  bool symmetric = mirrorHalf(mirrored, lattice, true);
+  if (symmetric && lattice.cellSplit() == CellSplit::MirroredXY) symmetric = mirrorHalf(mirrored, lattice, false);
+  if (!symmetric) return tessellation;
+  mirrored.mirrored = true;
+  return mirrored;
+}
 
 }  // namespace reflector

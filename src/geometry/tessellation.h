@@ -34,8 +34,20 @@ struct Tessellation {
   std::vector<TessellationVertex> vertices;
   std::vector<std::array<unsigned, 3>> triangles;  // counter-clockwise seen from +z
   std::size_t mergedVertices = 0;                  // vertices removed by snapping
+  // The lattice asked for mirrored cells (Lattice::cellSplit) and the region is symmetric, so
+  // the triangles on the upper side of each axis are the lower side's mirror images.
+  bool mirrored = false;
 };
 
+// With a mirrored cell split (Lattice::cellSplit) and a border region that is symmetric about
+// the border frame's axis (x axis: y -> −y; with MirroredXY the y axis too), the triangles
+// on the upper side are then replaced by the mirror images of the lower side's, so mirrored
+// heights give a mirrored mesh: the inner cells are split along mirrored diagonals and the
+// border cells' ear clipping is mirrored. The row of cells the axis runs through (the middle
+// row of an even lattice) keeps its triangles: its inner cells are planar under mirrored
+// heights, whichever diagonal splits them (its border cells are not, the one asymmetry left). A
+// region that is not symmetric keeps the paper's split (mirrored stays false).
+//
 // Tessellates the lattice's border region. Throws std::logic_error if the construction fails
 // (a bug, never a user error: every validated border works).
 Tessellation tessellate(const Lattice& lattice);

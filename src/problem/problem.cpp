@@ -346,13 +346,13 @@ class Parser {
     problem_.caseHeightMm = reader.length("case_height_mm", std::nullopt, "the case height in mm");
     if (reader.has("max_slope_deg")) problem_.maxSlopeDeg = reader.inRange("max_slope_deg", 0.0, 1.0, 89.0);
     parseBorder(requireObject(reader.required("border", "the border polygon"), "border", sourceName_));
-    if (reader.has("grid")) parseGrid(reader.object("grid"));
-    else parseGrid(Json::object());
     std::string symmetry = reader.choice("symmetry", "none", {"none", "bilateral", "biaxial", "rotational"});
     problem_.symmetry = symmetry == "bilateral"    ? SymmetryKind::Bilateral
                         : symmetry == "biaxial"    ? SymmetryKind::Biaxial
                         : symmetry == "rotational" ? SymmetryKind::Rotational
                                                    : SymmetryKind::None;
+    if (reader.has("grid")) parseGrid(reader.object("grid"));
+    else parseGrid(Json::object());
     parseLamp(requireObject(reader.required("lamp", "the lamp"), "lamp", sourceName_));
     if (reader.has("material")) parseMaterial(reader.object("material"));
     if (reader.has("start")) {
@@ -552,6 +552,12 @@ class Parser {
     }
     grid.maxNx = grid.nx << k;
     grid.maxNy = grid.ny << k;
+    grid.mirroredCells = reader.choice("tessellation", "paper", {"paper", "mirrored"}) == "mirrored";
+    if (grid.mirroredCells && problem_.symmetry != SymmetryKind::Bilateral && problem_.symmetry != SymmetryKind::Biaxial) {
+      throw reader.error("tessellation", std::string("\"mirrored\" mirrors the cells about the symmetry's axes, so it needs symmetry "
+                                                     "\"bilateral\" or \"biaxial\", not \"") +
+                                             symmetryKindName(problem_.symmetry) + "\"");
+    }
     reader.finish();
   }
 

@@ -35,6 +35,9 @@ struct BorderSpec {
 struct GridSpec {
   int nx = 2, ny = 4;
   int maxNx = 32, maxNy = 64;
+  // grid.tessellation "mirrored": the cells split mirrored about the symmetry's axes
+  // (CellSplit, lattice.h); "paper" (false, the default): along one diagonal.
+  bool mirroredCells = false;
 };
 
 struct LampSpec {
@@ -170,8 +173,14 @@ struct Problem {
   std::vector<std::string> warnings;  // accepted but doubtful (e.g. lamp outside the border)
 
   // The lattice at the grid's start resolution, or another one.
-  Lattice lattice() const { return Lattice(*border, grid.nx, grid.ny); }
-  Lattice lattice(int nx, int ny) const { return Lattice(*border, nx, ny); }
+  Lattice lattice() const { return Lattice(*border, grid.nx, grid.ny, cellSplit()); }
+  Lattice lattice(int nx, int ny) const { return Lattice(*border, nx, ny, cellSplit()); }
+  // How the lattices' cells are split: mirrored about the symmetry's axes when grid.tessellation
+  // asks (bilateral: the x axis; biaxial: both), else the paper's one diagonal.
+  CellSplit cellSplit() const {
+    if (!grid.mirroredCells) return CellSplit::Paper;
+    return symmetry == SymmetryKind::Biaxial ? CellSplit::MirroredXY : CellSplit::MirroredY;
+  }
 };
 
 // Whether the problem's surfaces are round about the lamp's vertical: rotational symmetry and a

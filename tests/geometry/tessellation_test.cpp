@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <optional>
 #include <random>
+#include <set>
 
 #include "core/error.h"
 
@@ -207,4 +208,87 @@ TEST_CASE("an inner cell is split along its lower-left to upper-right diagonal")
   CHECK(surface.heightAt({-12.5 + 0.25 * 25, -12.5 + 0.25 * 25}) == doctest::Approx(10.0));
   CHECK(surface.heightAt({-12.5 + 0.75 * 25, -12.5 + 0.75 * 25}) == doctest::Approx(10.0));
   CHECK(surface.heightAt({-12.5 + 0.75 * 25, -12.5 + 0.25 * 25}) == doctest::Approx(5.0));
+}
+
+namespace {
+
+// Whether every triangle's mirror image (y -> −y, or x -> −x) is a triangle of the tessellation,
+// the middle row of cells (between the two lattice lines nearest the axis) left out.
+bool mirrorInvariant(const Tessellation& t, const Lattice& lattice, bool mirrorY) {
+  auto key = [](Vec2 p) { return std::pair{std::lround(p.x * 1e6), std::lround(p.y * 1e6)}; };
+  std::set<std::array<std::pair<long, long>, 3>> triangles;
+  auto sorted = [&](Vec2 a, Vec2 b, Vec2 c) {
+    std::array<std::pair<long, long>, 3> k{key(a), key(b), key(c)};
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  for (const auto& tri : t.triangles) {
+    triangles.insert(sorted(t.vertices[tri[0]].position, t.vertices[tri[1]].position, t.vertices[tri[2]].position));
+  }
+  const int n = mirrorY ? lattice.ny() : lattice.nx();
+  const double low = mirrorY ? lattice.y(n / 2 - 1) : lattice.x(n / 2 - 1), high = mirrorY ? lattice.y(n / 2) : lattice.x(n / 2);
+  auto image = [&](Vec2 p) { return mirrorY ? Vec2(p.x, -p.y) : Vec2(-p.x, p.y); };
+  for (const auto& tri : t.triangles) {
+    Vec2 a = t.vertices[tri[0]].position, b = t.vertices[tri[1]].position, c = t.vertices[tri[2]].position;
+    const double centre = mirrorY ? (a.y + b.y + c.y) / 3 : (a.x + b.x + c.x) / 3;
+    if (n % 2 == 0 && centre > low && centre < high) continue;
+    if (triangles.count(sorted(image(a), image(b), image(c))) == 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("a mirrored cell split makes the tessellation of a symmetric border its own mirror image") {
+  const std::vector<std::pair<std::string, Border>> borders = {
+      {"rectangle", Border::rectangle(200, 100)},
+      {"circle", Border::circle(100, 64)},
+      {"ellipse", Border::ellipse(120, 60, 72)},
+      {"T", Border::polygon({{-100, 20}, {-20, 20}, {-20, -50}, {20, -50}, {20, 20}, {100, 20}, {100, 50}, {-100, 50}})},
+  };
+  for (const auto& [name, border] : borders) {
+    for (auto [nx, ny] : {std::pair{2, 4}, {4, 8}, {8, 8}, {16, 32}, {7, 5}}) {
+      CAPTURE(name);
+      const int cells = nx * 1000 + ny;  // (clang 14 cannot capture structured bindings)
+      CAPTURE(cells);
+      const bool aboutX = name != "T";  // the T is symmetric about the y axis only
+      Lattice paper(border, nx, ny);
+      Tessellation plain = tessellate(paper);
+      CHECK_FALSE(plain.mirrored);
+      Lattice mirroredY(border, nx, ny, aboutX ? CellSplit::MirroredY : CellSplit::MirroredXY);
+      Tessellation t = tessellate(mirroredY);
+      // The same vertices and area, the triangles mirrored.
+      CHECK(t.vertices.size() == plain.vertices.size());
+      CHECK(tessellatedArea(t) == doctest::Approx(tessellatedArea(plain)).epsilon(1e-12));
+      if (aboutX) {
+        CHECK(t.mirrored);
+        CHECK(mirrorInvariant(t, mirroredY, true));
+        // The paper's one diagonal is not (a test that could not fail would prove nothing).
+        if (nx > 1 && ny > 2) CHECK_FALSE(mirrorInvariant(plain, paper, true));
+        ReflectorSurface surface(mirroredY);
+        surface.setHeights(std::vector<double>(mirroredY.pointCount(), 20.0));
+        test::checkReflectorMesh(surface.mesh(), border, mirroredY.snapTolerance(), name + " mirrored");
+      } else {
+        // Not symmetric about the x axis: the whole mirrored split is refused, the paper's kept.
+        CHECK_FALSE(t.mirrored);
+        CHECK(t.triangles == plain.triangles);
+      }
+      Lattice biaxial(border, nx, ny, CellSplit::MirroredXY);
+      Tessellation both = tessellate(biaxial);
+      if (aboutX) {
+        CHECK(both.mirrored);
+        CHECK(mirrorInvariant(both, biaxial, true));
+        CHECK(mirrorInvariant(both, biaxial, false));
+        ReflectorSurface surface(biaxial);
+        surface.setHeights(std::vector<double>(biaxial.pointCount(), 20.0));
+        test::checkReflectorMesh(surface.mesh(), border, biaxial.snapTolerance(), name + " biaxial");
+      }
+    }
+  }
+  // An asymmetric border keeps the paper's split.
+  Lattice l(lShape(), 8, 8, CellSplit::MirroredY);
+  CHECK_FALSE(tessellate(l).mirrored);
+  CHECK(tessellate(l).triangles == tessellate(Lattice(lShape(), 8, 8)).triangles);
+  // Doubling keeps the split.
+  CHECK(Lattice(Border::rectangle(200, 100), 2, 4, CellSplit::MirroredY).withResolution(4, 8).cellSplit() == CellSplit::MirroredY);
 }

@@ -107,6 +107,15 @@ TEST_CASE("defaults") {
   CHECK(oneGiven.grid.maxNy == 16);
   CHECK(parse(problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_ny\": 4}")).grid.maxNx == 2);
   CHECK(parse(problemText("\"grid\": {\"nx\": 1024, \"ny\": 3}")).grid.maxNy == 3);
+  // The cells split along one diagonal unless grid.tessellation mirrors them about the symmetry's axes.
+  CHECK_FALSE(problem.grid.mirroredCells);
+  CHECK(problem.cellSplit() == CellSplit::Paper);
+  CHECK(problem.lattice().cellSplit() == CellSplit::Paper);
+  const Problem bilateral = parse(problemText("\"symmetry\": \"bilateral\", \"grid\": {\"tessellation\": \"mirrored\"}"));
+  CHECK(bilateral.lattice(8, 16).cellSplit() == CellSplit::MirroredY);
+  CHECK(parse(problemText("\"symmetry\": \"biaxial\", \"grid\": {\"tessellation\": \"mirrored\"}")).lattice().cellSplit() ==
+        CellSplit::MirroredXY);
+  CHECK(parse(problemText("\"symmetry\": \"bilateral\", \"grid\": {\"tessellation\": \"paper\"}")).cellSplit() == CellSplit::Paper);
 }
 
 TEST_CASE("every bad key is refused with an InputError naming it") {
@@ -128,6 +137,9 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
       {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
+      {problemText("\"grid\": {\"tessellation\": \"mirrored\"}"), "key 'grid.tessellation'", "needs symmetry \"bilateral\" or \"biaxial\", not \"none\""},
+      {problemText("\"symmetry\": \"rotational\", \"grid\": {\"tessellation\": \"mirrored\"}"), "key 'grid.tessellation'", "not \"rotational\""},
+      {problemText("\"grid\": {\"tessellation\": \"diamond\"}"), "key 'grid.tessellation'", "paper"},
       {"{" + kBorder + ", " + kLamp + ", " + kTarget + ", \"case_height_mm\": 1e300}", "key 'case_height_mm'",
        "must be in [0.001, 10000] mm, got 1e+300"},
       {"{\"case_height_mm\": 60, \"border\": {\"type\": \"rectangle\", \"width_mm\": 1e-300, \"depth_mm\": 100}, " + kLamp +

@@ -415,3 +415,48 @@ TEST_CASE("a target file with light outside target_grid, or more light than the 
   CHECK(warningsOn(2000, test::sharedData("photometry/ies/photon-v2_1.ies").string(), lower).empty());
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+// The RMS of I(C, γ) − I(−C, γ) over a matrix whose C angles are symmetric, over its peak.
+double mirrorAsymmetry(const CGammaMatrix& m) {
+  double peak = 0.0, sum = 0.0;
+  for (double v : m.values) peak = std::max(peak, v);
+  for (std::size_t i = 0; i < m.cCount(); ++i) {
+    const std::size_t mirror = (m.cCount() - i) % m.cCount();
+    REQUIRE(m.cAngles[mirror] == doctest::Approx(std::fmod(360.0 - m.cAngles[i], 360.0)));
+    for (std::size_t j = 0; j < m.gammaCount(); ++j) sum += std::pow(m.at(i, j) - m.at(mirror, j), 2);
+  }
+  return std::sqrt(sum / static_cast<double>(m.values.size())) / peak;
+}
+
+}  // namespace
+
+TEST_CASE("grid.tessellation mirrored: a bilateral reflector's far field is mirror-symmetric, as the paper's diagonal's is not") {
+  auto dir = test::freshTempDir("optical-set-mirrored");
+  // Paper-C's ellipsoid batwing on 8 x 16: each cell's one diagonal tilts its facets one way.
+  auto problemWith = [&](const std::string& tessellation) {
+    return parseProblem(R"({"name": "t", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
+      "case_height_mm": 60, "symmetry": "bilateral",
+      "grid": {"nx": 2, "ny": 4, "max_nx": 8, "max_ny": 16, "tessellation": ")" + tessellation + R"("},
+      "lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000},
+      "material": {"type": "mirror", "reflectance": 0.95},
+      "target": {"shape": {"shape": "ellipsoid", "centre_mm": [0, 0, 0], "semi_axes_mm": [100, 50, 58]}, "rays": 400000, "seed": 7}})",
+                        dir / "t.json", dir);
+  };
+  const CGammaMatrix grid = makeGridMatrix(72, 37, 0, 180);
+  const double paperFast = mirrorAsymmetry(targetDistribution(problemWith("paper"), grid, 1, SimulationMethod::Fast));
+  const double mirroredFast = mirrorAsymmetry(targetDistribution(problemWith("mirrored"), grid, 1, SimulationMethod::Fast));
+  MESSAGE("fast: paper " << paperFast << ", mirrored " << mirroredFast);
+  // (Measured: 0.074 and 0.0097; what is left is the fast method's sampling of the middle row's
+  // planar cells, whose diagonal is not mirrored, near the nadir.)
+  CHECK(paperFast > 0.05);
+  CHECK(mirroredFast < 0.015);
+  // Traced (400 000 rays): the paper's split is asymmetric far beyond the noise (0.069 against
+  // 0.019; 0.012 at a million rays, the paper's 0.071).
+  const double paperTraced = mirrorAsymmetry(targetDistribution(problemWith("paper"), grid, 1));
+  const double mirroredTraced = mirrorAsymmetry(targetDistribution(problemWith("mirrored"), grid, 1));
+  MESSAGE("traced: paper " << paperTraced << ", mirrored " << mirroredTraced);
+  CHECK(paperTraced > 3 * mirroredTraced);
+  std::filesystem::remove_all(dir);
+}
