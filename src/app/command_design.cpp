@@ -476,7 +476,8 @@ void runDesign(const DesignOptions& options) {
   report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},
                        {"max_rays", limit(requested.maxRays, requested.maxRays == 0)},
                        {"max_seconds", limit(requested.maxSeconds, requested.maxSeconds <= 0.0)}};
-  report["lattice"] = {{"nx", lattice.nx()}, {"ny", lattice.ny()}};
+  // How its cells were split: "mirrored" only where grid.tessellation asked and the border is symmetric.
+  report["lattice"] = {{"nx", lattice.nx()}, {"ny", lattice.ny()}, {"tessellation", surface.mirrored() ? "mirrored" : "paper"}};
   // Which design was handed out: a kept pass is in the history; work the clock cut is not (a
   // resumed run redoes it), nor is it in levels, so this is where a cut conic start's design shows.
   report["design_source"] = measurement.source;

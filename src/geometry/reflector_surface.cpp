@@ -9,6 +9,7 @@ namespace reflector {
 
 ReflectorSurface::ReflectorSurface(Lattice lattice) : lattice_(std::move(lattice)) {
   Tessellation tessellation = tessellate(lattice_);
+  mirrored_ = tessellation.mirrored;
   std::vector<Vec3> positions;
   positions.reserve(tessellation.vertices.size());
   vertexOfLattice_.assign(lattice_.pointCount(), -1);

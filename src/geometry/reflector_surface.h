@@ -44,6 +44,10 @@ class ReflectorSurface {
   std::vector<float> vertexPositions() const { return mesh_.vertexPositions(); }
   std::vector<unsigned> triangleIndices() const { return mesh_.triangleIndices(); }
 
+  // Whether the cells are split mirrored (the lattice asked for it and the border is symmetric;
+  // Tessellation::mirrored).
+  bool mirrored() const { return mirrored_; }
+
   // Height of the piecewise-linear surface above p (mm); 0 outside the tessellated region.
   double heightAt(Vec2 p) const;
 
@@ -54,6 +58,7 @@ class ReflectorSurface {
   TriangleMesh mesh_;
   std::vector<double> heights_;
   std::uint64_t version_ = 0;
+  bool mirrored_ = false;
   std::vector<long> latticeOfVertex_;
   std::vector<long> vertexOfLattice_;
   std::vector<Vec2> planPositions_;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/file_io.h"
+#include "photometry/photometric_io.h"
 #include "test_support.h"
 
 using namespace reflector::test;
@@ -53,6 +54,7 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   CHECK(report["evaluations"].get<int>() >= 1500);
   CHECK(report["final_error"]["bar"].get<double>() == 0.0);  // the fast method
   CHECK(report["levels"].size() >= 1);
+  CHECK(report["lattice"]["tessellation"].get<std::string>() == "paper");
   // The problem as given, so the outputs place the lamp (they named only the problem's name).
   CHECK(report["problem_file"].get<std::string>() == std::filesystem::absolute(problem).lexically_normal().string());
   CHECK(report["problem_input"]["lamp"]["position_mm"][2].get<double>() == 10.0);
@@ -120,6 +122,48 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
   CHECK(steepest["free"] > 20.0);  // the limit binds
   CHECK(steepest["bounded"] <= 15.0 + 1e-9);
   CHECK(steepest["bounded"] > 14.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("design with grid.tessellation mirrored writes a mirror-symmetric reflector and far field, and says so") {
+  auto dir = freshTempDir("design-mirrored");
+  const auto paper = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
+  std::string text = slurp(paper);
+  const std::string grid = "\"max_ny\": 8}";
+  text.replace(text.find(grid), grid.size(), "\"max_ny\": 8, \"tessellation\": \"mirrored\"}");
+  const auto mirrored = dir / "mirrored.json";
+  std::ofstream(mirrored) << text;
+  std::map<std::string, double> asymmetry;
+  for (const auto& run : {std::pair{std::string("paper"), paper}, {std::string("mirrored"), mirrored}}) {
+    const std::string& name = run.first;
+    const std::filesystem::path& problem = run.second;
+    CAPTURE(name);
+    CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / name) + " --quiet");
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    auto report = nlohmann::json::parse(slurp(dir / name / "report.json"));
+    CHECK(report["lattice"]["tessellation"].get<std::string>() == name);
+    // The written OBJ is the mesh the design measured: simulated, it gives the report's final error.
+    CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name / "reflector.obj") +
+                                       " --method fast --out " + quoted(dir / (name + ".cgamma")));
+    REQUIRE(check.exitCode == 0);
+    const std::size_t at = check.output.find("Error_2");
+    REQUIRE(at != std::string::npos);
+    const double simulated = std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+    CHECK(simulated == doctest::Approx(report["final_error"]["error_used"].get<double>()).epsilon(1e-4));
+    // result.cgamma: the RMS of I(C) − I(−C) over its peak.
+    const reflector::CGammaMatrix far = reflector::readPhotometricFile(dir / name / "result.cgamma").matrix;
+    double peak = 0.0, sum = 0.0;
+    for (double v : far.values) peak = std::max(peak, v);
+    for (std::size_t i = 0; i < far.cCount(); ++i) {
+      for (std::size_t j = 0; j < far.gammaCount(); ++j) sum += std::pow(far.at(i, j) - far.at((far.cCount() - i) % far.cCount(), j), 2);
+    }
+    asymmetry[name] = std::sqrt(sum / static_cast<double>(far.values.size())) / peak;
+  }
+  MESSAGE("C against -C, RMS over the peak: paper " << asymmetry["paper"] << ", mirrored " << asymmetry["mirrored"]);
+  // (Measured: 0.092 and 0.021; what is left is the fast method's samples of the middle row's
+  // planar cells right above the lamp, whose diagonal is not mirrored.)
+  CHECK(asymmetry["paper"] > 3 * asymmetry["mirrored"]);
   std::filesystem::remove_all(dir);
 }
 

@@ -246,10 +246,13 @@ TEST_CASE("a mirrored cell split makes the tessellation of a symmetric border it
       {"ellipse", Border::ellipse(120, 60, 72)},
       {"T", Border::polygon({{-100, 20}, {-20, 20}, {-20, -50}, {20, -50}, {20, 20}, {100, 20}, {100, 50}, {-100, 50}})},
   };
-  for (const auto& [name, border] : borders) {
+  for (const auto& entry : borders) {
+    // (Plain names, not structured bindings: clang 14 cannot capture those in CAPTURE's lambda.)
+    const std::string& name = entry.first;
+    const Border& border = entry.second;
     for (auto [nx, ny] : {std::pair{2, 4}, {4, 8}, {8, 8}, {16, 32}, {7, 5}}) {
       CAPTURE(name);
-      const int cells = nx * 1000 + ny;  // (clang 14 cannot capture structured bindings)
+      const int cells = nx * 1000 + ny;
       CAPTURE(cells);
       const bool aboutX = name != "T";  // the T is symmetric about the y axis only
       Lattice paper(border, nx, ny);
