@@ -703,6 +703,15 @@ void Designer::runPass() {
   const std::uint64_t seed = passSeed(spec.seed, pass);
   Objective evaluate = objective();
   const std::uint64_t evaluationsBefore = evaluator_->evaluations(), raysBefore = evaluator_->raysTraced();
+  // The evaluation budget is a cap: a pass whose Status ranking alone (one evaluation per
+  // parameter, and the base again when traced) would reach it is not begun (Status is not cut
+  // short; a budget of 3 000 ended at 3 002 when a pass began 3 short of it).
+  const std::uint64_t statusEvaluations = parameters_.size() + (evaluator_->method() == SimulationMethod::Trace ? 1 : 0);
+  if (evaluationsBefore + statusEvaluations >= spec.maxEvaluations) {
+    finished_ = true;
+    finishReason_ = "evaluation budget spent";
+    return;
+  }
   auto stopCheck = [this] { return stopRequested_.load() || budgetExhausted(); };
   passBestParameters_.clear();
   // Continuation under a clock: a pass (its Status ranking and its search) gets at most its

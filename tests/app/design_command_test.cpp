@@ -54,7 +54,7 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   CHECK(report["evaluations"].get<int>() >= 1500);
   CHECK(report["final_error"]["bar"].get<double>() == 0.0);  // the fast method
   CHECK(report["levels"].size() >= 1);
-  CHECK(report["lattice"]["tessellation"].get<std::string>() == "paper");
+  CHECK(report["lattice"]["tessellation"].get<std::string>() == "mirrored");  // bilateral: by default
   // The problem as given, so the outputs place the lamp (they named only the problem's name).
   CHECK(report["problem_file"].get<std::string>() == std::filesystem::absolute(problem).lexically_normal().string());
   CHECK(report["problem_input"]["lamp"]["position_mm"][2].get<double>() == 10.0);
@@ -125,14 +125,15 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("design with grid.tessellation mirrored writes a mirror-symmetric reflector and far field, and says so") {
+TEST_CASE("design of a bilateral problem writes a mirror-symmetric reflector and far field, and says so; the paper's split does not") {
   auto dir = freshTempDir("design-mirrored");
-  const auto paper = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
-  std::string text = slurp(paper);
+  // The bilateral problem mirrored by default, and the same with the paper's one diagonal.
+  const auto mirrored = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
+  std::string text = slurp(mirrored);
   const std::string grid = "\"max_ny\": 8}";
-  text.replace(text.find(grid), grid.size(), "\"max_ny\": 8, \"tessellation\": \"mirrored\"}");
-  const auto mirrored = dir / "mirrored.json";
-  std::ofstream(mirrored) << text;
+  text.replace(text.find(grid), grid.size(), "\"max_ny\": 8, \"tessellation\": \"paper\"}");
+  const auto paper = dir / "paper.json";
+  std::ofstream(paper) << text;
   std::map<std::string, double> asymmetry;
   for (const auto& run : {std::pair{std::string("paper"), paper}, {std::string("mirrored"), mirrored}}) {
     const std::string& name = run.first;
@@ -277,7 +278,9 @@ TEST_CASE("design --max-seconds without an evaluation budget runs until the cloc
   nlohmann::json counted = budgets("--max-seconds 30 --max-evaluations 3000", "counted");
   CHECK(counted["budgets"]["max_evaluations"] == 3000);
   CHECK(counted["finish_reason"] == "evaluation budget spent");
-  CHECK(counted["evaluations"] == 3000);
+  // At most the budget: a pass whose Status ranking (4 evaluations here) would reach it is not begun.
+  CHECK(counted["evaluations"].get<int>() <= 3000);
+  CHECK(counted["evaluations"].get<int>() >= 3000 - 4);
   nlohmann::json untimed = budgets("--max-evaluations 3000", "untimed");
   CHECK(untimed["budgets"]["max_seconds"].is_null());
   // No time budget: the default evaluation budget (the same problem file, a tolerance that ends it).

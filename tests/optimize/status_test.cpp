@@ -7,14 +7,21 @@
 using namespace reflector;
 
 namespace {
-struct Fixture {
+// test::smallProblem (bilateral: its cells mirrored by default), or with the paper's one diagonal.
+Problem smallProblemWith(bool mirrored) {
   Problem problem = test::smallProblem();
+  problem.grid.mirroredCells = mirrored;
+  return problem;
+}
+
+struct Fixture {
+  explicit Fixture(bool mirrored = true) : problem(smallProblemWith(mirrored)) { evaluator.setLattice(lattice); }
+  Problem problem;
   Lattice lattice = problem.lattice();
   ParameterMap map{lattice, problem.symmetry};
   std::vector<double> known{36, 28, 33, 25};
   CGammaMatrix target = test::farFieldOfParameters(problem, known);
   Evaluator evaluator{lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm};
-  Fixture() { evaluator.setLattice(lattice); }
   Objective objective() {
     return [this](const std::vector<double>& parameters, std::uint64_t rays, std::uint64_t seed) {
       return evaluator.evaluateHeights(map.heightsFromParameters(parameters), rays, seed);
@@ -27,10 +34,16 @@ struct Fixture {
 // moved back towards it, so its Δ_i overlaps D most: it ranks worst. (Displaced up, the far
 // field's footprints keep moving away, and a vertex with a larger influence region can outrank
 // it: Status is a relative measure of shape, paper Fig. 14.)
+// With the paper's one diagonal per cell every displacement tried ranks worst; with the mirrored
+// split (the default under bilateral symmetry) so do −4 and −2 mm, while at −8 mm vertex 3 (the
+// inner pair by the lamp) ranks second behind its neighbour 2 (5 205 against 4 884).
 TEST_CASE("a deliberately displaced vertex has the worst Status") {
-  Fixture f;
+  for (const bool mirrored : {false, true})
   for (const double displacement : {-8.0, -4.0, -2.0})
-  for (std::size_t displaced = 0; displaced < f.known.size(); ++displaced) {
+  for (std::size_t displaced = 0; displaced < 4; ++displaced) {
+    if (mirrored && displacement == -8.0 && displaced == 3) continue;
+    Fixture f(mirrored);
+    CAPTURE(mirrored);
     std::vector<double> parameters = f.known;
     parameters[displaced] += displacement;
     Objective objective = f.objective();
