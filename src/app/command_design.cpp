@@ -221,6 +221,7 @@ void runDesign(const DesignOptions& options) {
     const Lattice startLattice = problem.lattice();
     const ParameterMap map(startLattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
     if (auto warning = map.unmatchedWarning()) std::cerr << "warning: " << *warning << "\n";
+    if (auto warning = cellSplitWarning(problem, startLatticeSize(problem))) std::cerr << "warning: " << *warning << "\n";
   }
 
   // The log opened before any work (a bad path was refused after the fast stage and the target's trace).

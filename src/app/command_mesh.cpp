@@ -28,7 +28,8 @@ void addMeshCommand(CLI::App& app) {
       "Example:\n  reflector mesh assets/problems/example.json --out start.obj\n"
       "  reflector mesh assets/problems/example.json --shape target --out target.ply\n\n"
       "The shape is sampled at the free lattice points (clamped into [0, case_height_mm]), the border\n"
-      "region is tessellated as the paper's Fig. 10 (border at z = 0, normals towards the lamp below),\n"
+      "region is tessellated as the paper's Fig. 10 (border at z = 0, normals towards the lamp below;\n"
+      "cells mirrored about the axes under bilateral and biaxial symmetry: grid.tessellation),\n"
       "and the result is written by extension: .obj, .ply, .stl (mesh, mm) or .csv (lattice heights).\n"
       "The lattice: grid.nx x grid.ny for the start (where the optimizer starts), grid.max_nx x\n"
       "grid.max_ny for the target (the surface simulate and design trace the target from); --nx/--ny\n"
@@ -68,6 +69,9 @@ void addMeshCommand(CLI::App& app) {
     Lattice lattice = problem.lattice(nx, ny);
     ShapeSample sample = sampleShape(*shape, lattice, problem.caseHeightMm);
     for (const auto& warning : sample.warnings) std::cerr << "warning: " << warning << "\n";
+    if (problem.grid.mirroredCells && !ReflectorSurface(lattice).mirrored()) {
+      std::cerr << "warning: " << *cellSplitWarning(problem, {nx, ny}) << "\n";
+    }
     if (options->shape == "start" && problem.symmetry != SymmetryKind::None) {
       // The start is what the optimizer's parameters describe: make it obey the symmetry.
       ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm));

@@ -465,6 +465,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     j["format"] = "reflector design checkpoint 2";
     j["problem"] = problem.name;
     j["problem_digest"] = problem.digest;
+    j["tessellation"] = checkpointTessellation(problem);
     j["method"] = "trace";
     j["stage"] = stageName;
     j["trace_corrections"] = rounds;

@@ -620,9 +620,11 @@ bool mirrorHalf(Tessellation& tessellation, const Lattice& lattice, bool mirrorY
   auto along = [&](Vec2 p) { return mirrorY ? p.y : p.x; };
   auto image = [&](Vec2 p) { return mirrorY ? Vec2(p.x, -p.y) : Vec2(-p.x, p.y); };
   auto line = [&](int i) { return mirrorY ? lattice.y(i) : lattice.x(i); };
-  const Bounds2& bounds = lattice.bounds();
-  const double scale = std::max({std::abs(bounds.min.x), std::abs(bounds.max.x), std::abs(bounds.min.y), std::abs(bounds.max.y)});
-  const double tolerance = 1e-9 * scale;
+  // Vertices closer than the snap tolerance were merged into the one made first, which on the
+  // two sides of the axis need not be mirror images (a convex octagon's at 19 × 15 were 0.0085 mm
+  // apart): a vertex's image is the nearest vertex within the snap tolerance (unique but for
+  // ties: the merged vertices are at least that far apart).
+  const double tolerance = lattice.snapTolerance();
   // Each vertex's mirror image, found on a grid of the tolerance (and its neighbouring cells).
   auto cellKey = [&](long a, long b) { return (static_cast<std::uint64_t>(a) << 32) ^ static_cast<std::uint64_t>(b & 0xffffffff); };
   std::unordered_map<std::uint64_t, std::vector<unsigned>> byCell;
@@ -635,13 +637,17 @@ bool mirrorHalf(Tessellation& tessellation, const Lattice& lattice, bool mirrorY
     const Vec2 target = image(vertices[v].position);
     const long qx = quantize(target.x), qy = quantize(target.y);
     long found = -1;
-    for (long dx = -1; dx <= 1 && found < 0; ++dx) {
-      for (long dy = -1; dy <= 1 && found < 0; ++dy) {
+    double nearest = tolerance;
+    for (long dx = -1; dx <= 1; ++dx) {
+      for (long dy = -1; dy <= 1; ++dy) {
         auto it = byCell.find(cellKey(qx + dx, qy + dy));
         if (it == byCell.end()) continue;
         for (unsigned w : it->second) {
-          const Vec2 d = vertices[w].position - target;
-          if (std::abs(d.x) <= tolerance && std::abs(d.y) <= tolerance) found = w;
+          const double distance = glm::length(vertices[w].position - target);
+          if (distance <= nearest) {
+            nearest = distance;
+            found = w;
+          }
         }
       }
     }
@@ -683,7 +689,9 @@ bool mirrorHalf(Tessellation& tessellation, const Lattice& lattice, bool mirrorY
       result.push_back({mirror[t[0]], mirror[t[2]], mirror[t[1]]});
     }
   }
-  if (std::abs(lowerArea - upperArea) > 1e-9 * std::max(lowerArea, upperArea)) return false;
+  // (Snapped vertices a little off their images change the areas by about the tolerance times
+  // the border's length; a misclassified triangle by a whole cell's share.)
+  if (std::abs(lowerArea - upperArea) > 1e-4 * std::max(lowerArea, upperArea)) return false;
   tessellation.triangles = std::move(result);
   return true;
 }

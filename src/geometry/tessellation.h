@@ -5,7 +5,7 @@
 //   {−∞, x_0 … x_{nx−1}, +∞} × {−∞, y_0 … y_{ny−1}, +∞}
 // (the outer strips reach the bounding box, which the border never leaves). A cell wholly
 // inside the border gives two triangles (diagonal from its lower-left to its upper-right
-// lattice point). A cell the border crosses is clipped against the border polygon (concave
+// lattice point; mirrored on one side of an axis under a mirrored cell split, below). A cell the border crosses is clipped against the border polygon (concave
 // borders can leave several pieces per cell); each piece — its inside lattice points, the
 // border's crossings with the grid lines and the border corners inside the cell — is
 // triangulated by ear clipping.

@@ -1468,6 +1468,18 @@ void checkCheckpointOf(const nlohmann::json& j, const Problem& problem, const Ch
     throw read.error("problem_digest", "belongs to another version of problem '" + problem.name +
                                            "' (the file's content differs; only the optimizer's budgets may change between a run and its resume)");
   }
+  // The mesh its heights were searched on (the problem's grid.tessellation, mirrored by default
+  // under bilateral and biaxial symmetry since 2026-12-24; checkpoints from before have no key,
+  // and their cells were split as the paper's).
+  const std::string split = checkpointTessellation(problem);
+  const std::string written = read.has(j, "tessellation") ? read.text(j, "tessellation") : std::string("paper");
+  if (written != split) {
+    throw read.error("tessellation", (read.has(j, "tessellation") ? "is " + quoteForMessage(written)
+                                                                  : std::string("is missing (a checkpoint from before cells could be mirrored)")) +
+                                         ", but this problem's cells are split '" + split +
+                                         "' (grid.tessellation): its heights were searched on another mesh; start the run again without "
+                                         "--resume");
+  }
 }
 
 }  // namespace
@@ -1477,6 +1489,7 @@ nlohmann::json Designer::checkpoint() const {
   j["format"] = "reflector design checkpoint 2";
   j["problem"] = problem_.name;
   j["problem_digest"] = problem_.digest;
+  j["tessellation"] = checkpointTessellation(problem_);
   j["method"] = settings_.method == SimulationMethod::Fast ? "fast" : "trace";
   j["algorithm"] = optimizerAlgorithmName(settings_.optimizer.algorithm);
   j["initialized"] = initialized_;

@@ -157,6 +157,10 @@ DesignSettings designSettingsFromProblem(const Problem& problem);
 // in every C plane).
 EvaluatorOptions designEvaluatorOptions(const Problem& problem, const DesignSettings& settings, const Lamp& lamp);
 
+// How a checkpoint names the problem's cell split (key "tessellation"): "mirrored" or "paper".
+// A checkpoint is resumed only on the split it was written with (one without the key: "paper").
+inline const char* checkpointTessellation(const Problem& problem) { return problem.grid.mirroredCells ? "mirrored" : "paper"; }
+
 struct DesignLevel {
   int nx = 0, ny = 0;
   std::vector<std::size_t> exposedVertices;  // the wrapper vertices exposed at the end of the level

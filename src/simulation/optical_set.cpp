@@ -208,6 +208,19 @@ std::vector<std::pair<std::string, std::string>> luminaireMetadata(const Problem
   return metadata;
 }
 
+std::optional<std::string> cellSplitWarning(const Problem& problem, LatticeSize size) {
+  if (!problem.grid.mirroredCells) return std::nullopt;
+  std::string unmirrored;
+  for (int nx = size.nx, ny = size.ny; nx <= std::max(size.nx, problem.grid.maxNx) && ny <= std::max(size.ny, problem.grid.maxNy);
+       nx *= 2, ny *= 2) {
+    if (ReflectorSurface(problem.lattice(nx, ny)).mirrored()) continue;
+    unmirrored += (unmirrored.empty() ? "" : ", ") + std::to_string(nx) + " x " + std::to_string(ny);
+  }
+  if (unmirrored.empty()) return std::nullopt;
+  return "grid.tessellation 'mirrored': the border region is not symmetric about the symmetry's axes on the " + unmirrored +
+         " lattice(s), whose cells keep the paper's split (one diagonal each): their far fields are not mirror images";
+}
+
 TriangleMeshView meshView(const TriangleMesh& mesh) { return {mesh.vertexPositions(), mesh.triangleIndices()}; }
 
 double fastReflectance(const Material& material) {

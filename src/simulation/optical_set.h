@@ -76,6 +76,12 @@ LatticeSize targetLatticeSize(const Problem& problem);
 ReflectorSurface surfaceFromShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size,
                                   std::vector<std::string>& warnings);
 
+// With grid.tessellation mirrored, the lattices from size up to the finest (doubling) whose
+// region is not symmetric about the symmetry's axes, so their cells keep the paper's split
+// (Tessellation::mirrored), named in one warning; nullopt when every one is mirrored or the
+// problem asks for the paper's split.
+std::optional<std::string> cellSplitWarning(const Problem& problem, LatticeSize size);
+
 // Flat arrays of a mesh for the tracer.
 TriangleMeshView meshView(const TriangleMesh& mesh);
 

@@ -51,7 +51,9 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report["final_error"]["error_used"].get<double>() < report["initial_error"]["error_used"].get<double>());
   CHECK(report["relative_error"].get<double>() < 1.0);
-  CHECK(report["evaluations"].get<int>() >= 1500);
+  // (At least the budget less one pass's Status ranking, 8 evaluations on the 4 x 8 level's 8 parameters.)
+  CHECK(report["evaluations"].get<int>() >= 1500 - 8);
+  CHECK(report["evaluations"].get<int>() <= 1500);
   CHECK(report["final_error"]["bar"].get<double>() == 0.0);  // the fast method
   CHECK(report["levels"].size() >= 1);
   CHECK(report["lattice"]["tessellation"].get<std::string>() == "mirrored");  // bilateral: by default
@@ -222,6 +224,29 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   INFO(traced.output);
   CHECK(traced.exitCode == 2);
   CHECK(traced.output.find("key 'method': was written by a 'fast' run, not a 'trace' one") != std::string::npos);
+  // A checkpoint of another cell split (this bilateral problem's are mirrored), or one from before
+  // the split was recorded (its cells were the paper's): its heights were searched on another mesh.
+  const std::string kept = slurp(dir / "run" / "checkpoint.json");
+  nlohmann::json edited = nlohmann::json::parse(kept);
+  REQUIRE(edited["tessellation"] == "mirrored");
+  edited["tessellation"] = "paper";
+  std::ofstream(dir / "run" / "checkpoint.json") << edited.dump();
+  CommandResult split = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(split.output);
+  CHECK(split.exitCode == 2);
+  CHECK(split.output.find("checkpoint.json: key 'tessellation': is 'paper', but this problem's cells are split 'mirrored'") !=
+        std::string::npos);
+  edited.erase("tessellation");
+  std::ofstream(dir / "run" / "checkpoint.json") << edited.dump();
+  CommandResult old = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(old.output);
+  CHECK(old.exitCode == 2);
+  CHECK(old.output.find("key 'tessellation': is missing (a checkpoint from before cells could be mirrored)") != std::string::npos);
+  // The checkpoint as written resumes.
+  std::ofstream(dir / "run" / "checkpoint.json") << kept;
+  CommandResult again = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  INFO(again.output);
+  CHECK(again.exitCode == 0);
   // A damaged checkpoint: the line, as a problem file's JSON error names it.
   std::ofstream(dir / "run" / "checkpoint.json") << "{\"x\":\n";
   CommandResult damaged = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));

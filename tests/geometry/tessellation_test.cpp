@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <optional>
 #include <random>
-#include <set>
 
 #include "core/error.h"
 
@@ -212,27 +211,32 @@ TEST_CASE("an inner cell is split along its lower-left to upper-right diagonal")
 
 namespace {
 
-// Whether every triangle's mirror image (y -> −y, or x -> −x) is a triangle of the tessellation,
-// the middle row of cells (between the two lattice lines nearest the axis) left out.
-bool mirrorInvariant(const Tessellation& t, const Lattice& lattice, bool mirrorY) {
-  auto key = [](Vec2 p) { return std::pair{std::lround(p.x * 1e6), std::lround(p.y * 1e6)}; };
-  std::set<std::array<std::pair<long, long>, 3>> triangles;
-  auto sorted = [&](Vec2 a, Vec2 b, Vec2 c) {
-    std::array<std::pair<long, long>, 3> k{key(a), key(b), key(c)};
-    std::sort(k.begin(), k.end());
-    return k;
-  };
-  for (const auto& tri : t.triangles) {
-    triangles.insert(sorted(t.vertices[tri[0]].position, t.vertices[tri[1]].position, t.vertices[tri[2]].position));
-  }
+// Whether every triangle's mirror image (y -> −y, or x -> −x) is a triangle of the tessellation
+// to within tolerance (mm: a vertex merged by snapping may lie that far off its image), the
+// middle row of cells (between the two lattice lines nearest the axis) left out.
+bool mirrorInvariant(const Tessellation& t, const Lattice& lattice, bool mirrorY, double tolerance = 1e-9) {
   const int n = mirrorY ? lattice.ny() : lattice.nx();
   const double low = mirrorY ? lattice.y(n / 2 - 1) : lattice.x(n / 2 - 1), high = mirrorY ? lattice.y(n / 2) : lattice.x(n / 2);
   auto image = [&](Vec2 p) { return mirrorY ? Vec2(p.x, -p.y) : Vec2(-p.x, p.y); };
+  auto corners = [&](const std::array<unsigned, 3>& tri) {
+    return std::array<Vec2, 3>{t.vertices[tri[0]].position, t.vertices[tri[1]].position, t.vertices[tri[2]].position};
+  };
+  auto near = [&](Vec2 a, Vec2 b) { return glm::length(a - b) <= tolerance; };
+  auto same = [&](const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
+    std::array<int, 3> order{0, 1, 2};
+    do {
+      if (near(a[0], b[order[0]]) && near(a[1], b[order[1]]) && near(a[2], b[order[2]])) return true;
+    } while (std::next_permutation(order.begin(), order.end()));
+    return false;
+  };
   for (const auto& tri : t.triangles) {
-    Vec2 a = t.vertices[tri[0]].position, b = t.vertices[tri[1]].position, c = t.vertices[tri[2]].position;
-    const double centre = mirrorY ? (a.y + b.y + c.y) / 3 : (a.x + b.x + c.x) / 3;
+    const auto c = corners(tri);
+    const double centre = mirrorY ? (c[0].y + c[1].y + c[2].y) / 3 : (c[0].x + c[1].x + c[2].x) / 3;
     if (n % 2 == 0 && centre > low && centre < high) continue;
-    if (triangles.count(sorted(image(a), image(b), image(c))) == 0) return false;
+    const std::array<Vec2, 3> mirrored{image(c[0]), image(c[1]), image(c[2])};
+    if (std::none_of(t.triangles.begin(), t.triangles.end(), [&](const auto& other) { return same(mirrored, corners(other)); })) {
+      return false;
+    }
   }
   return true;
 }
@@ -287,6 +291,26 @@ TEST_CASE("a mirrored cell split makes the tessellation of a symmetric border it
         test::checkReflectorMesh(surface.mesh(), border, biaxial.snapTolerance(), name + " biaxial");
       }
     }
+  }
+  // Borders where snapping merges a vertex near the border into the one made first, which on the
+  // two sides of the axis are not mirror images (0.0085 mm apart on the octagon): still mirrored,
+  // each image within the snap tolerance (the paper's split was kept before).
+  const Border octagon = Border::polygon({{127.84, 0.0}, {62.003, 40.9}, {-25.327, 92.437}, {-69.951, 58.315}, {-123.353, 0.0},
+                                          {-69.951, -58.315}, {-25.327, -92.437}, {62.003, -40.9}});
+  const Border twelve = Border::polygon({{114.534, 0.0}, {117.426, 14.189}, {108.114, 14.382}, {84.168, 45.535}, {52.193, 31.359},
+                                         {-5.921, 69.083}, {-4.581, 53.166}, {-13.323, 100.879}, {-80.976, 16.337}, {-83.077, 0.0},
+                                         {-80.976, -16.337}, {-13.323, -100.879}, {-4.581, -53.166}, {-5.921, -69.083},
+                                         {52.193, -31.359}, {84.168, -45.535}, {108.114, -14.382}, {117.426, -14.189}});
+  for (const auto& [border, size] : {std::pair{octagon, std::pair{19, 15}}, {twelve, std::pair{4, 8}}}) {
+    Lattice lattice(border, size.first, size.second, CellSplit::MirroredY);
+    const Tessellation t = tessellate(lattice);
+    CHECK(t.mirrored);
+    CHECK_FALSE(mirrorInvariant(t, lattice, true));
+    CHECK(mirrorInvariant(t, lattice, true, lattice.snapTolerance()));
+    CHECK(tessellatedArea(t) == doctest::Approx(border.area()).epsilon(1e-9));
+    ReflectorSurface surface(lattice);
+    surface.setHeights(std::vector<double>(lattice.pointCount(), 20.0));
+    test::checkReflectorMesh(surface.mesh(), border, lattice.snapTolerance(), "snapped, mirrored");
   }
   // An asymmetric border keeps the paper's split.
   Lattice l(lShape(), 8, 8, CellSplit::MirroredY);

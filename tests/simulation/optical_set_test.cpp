@@ -460,3 +460,21 @@ TEST_CASE("grid.tessellation mirrored: a bilateral reflector's far field is mirr
   CHECK(paperTraced > 3 * mirroredTraced);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a mirrored cell split the border does not allow is warned about, naming the lattices") {
+  auto dir = test::freshTempDir("optical-set-split");
+  auto problemWith = [&](const std::string& border, const std::string& tessellation) {
+    return parseProblem(R"({"name": "t", "border": )" + border + R"(, "case_height_mm": 60, "symmetry": "bilateral",
+      "grid": {"nx": 2, "ny": 4, "max_nx": 8, "max_ny": 16)" + tessellation + R"(},
+      "lamp": {"position_mm": [-40, -20, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})",
+                        dir / "t.json", dir);
+  };
+  const std::string rectangle = R"({"type": "rectangle", "width_mm": 200, "depth_mm": 100})";
+  const std::string lShape = R"({"type": "polygon", "points_mm": [[-100, -50], [100, -50], [100, 0], [0, 0], [0, 50], [-100, 50]]})";
+  CHECK_FALSE(cellSplitWarning(problemWith(rectangle, ""), {2, 4}));
+  CHECK_FALSE(cellSplitWarning(problemWith(lShape, R"(, "tessellation": "paper")"), {2, 4}));
+  const auto warning = cellSplitWarning(problemWith(lShape, ""), {2, 4});
+  REQUIRE(warning);
+  CHECK(warning->find("not symmetric about the symmetry's axes on the 2 x 4, 4 x 8, 8 x 16 lattice(s)") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
