@@ -335,12 +335,15 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     }
     std::uint64_t roundEvaluations = kUnlimitedEvaluations;
     if (spec.maxEvaluationsGiven && spec.maxEvaluations < kUnlimitedEvaluations) {
-      // An equal share of what the fast stage and the rounds before left of the run's budget
-      // (under two evaluations a round would only measure its start, at a trace's cost).
+      // An equal share of what the fast stage and the rounds before left of the run's budget.
+      // A round needs its start's measurement, a pass's Status ranking (one evaluation per
+      // parameter) and one more: with less it would run no pass, at a trace's cost.
       const std::uint64_t used = stage.evaluations();
       const std::uint64_t left = spec.maxEvaluations > used ? spec.maxEvaluations - used : 0;
       roundEvaluations = left / static_cast<std::uint64_t>(rounds - round + 1);
-      if (roundEvaluations < 2) {
+      const std::uint64_t parameters =
+          ParameterMap(bestLattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y)).parameterCount();
+      if (roundEvaluations < parameters + 2) {
         why = "evaluation budget spent";
         break;
       }

@@ -520,22 +520,28 @@ TEST_CASE("a two-stage run stopped in its fast stage or its correction rounds re
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("correction rounds are not run on what the budget leaves when that is under two evaluations a round") {
+TEST_CASE("correction rounds are not run on what the budget leaves when that does not cover a pass a round") {
   // 10 evaluations: the fast stage has 7 (1 − 2/8 of them), the rounds 3 between two: none runs
   // (each traced its start and its design for 1 evaluation of search; one "gained" 573.1 → 570.1
-  // on the noise alone).
+  // on the noise alone). 40: the rounds 10, 5 each, under the 18 a pass on the 4 x 8 level's 16
+  // parameters needs (its start, its Status ranking, one more): none runs either (each ran no
+  // pass and paid its traces).
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"algorithm": "continuation", "rays": {"start": 2000, "max": 8000}})");
-  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --max-evaluations 10 "
-                                      "--threads 1 --out " + quoted(dir / "out"));
-  INFO(result.output);
-  REQUIRE(result.exitCode == 0);
-  auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
-  CHECK(report["finish_reason"] == "evaluation budget spent after 0 of 2 correction rounds");
-  CHECK(report["fast_stage"]["evaluations"].get<std::uint64_t>() <= 7 + 1);
-  CHECK(report["evaluations"].get<std::uint64_t>() <= 10 + 1);
-  // (The rounds' start, the fast design, or the problem's start shape when it measures better.)
-  CHECK((report["design_source"] == "the correction rounds' best" || report["design_source"] == "the start"));
+  for (const int budget : {10, 40}) {
+    CAPTURE(budget);
+    const std::filesystem::path out = dir / ("out" + std::to_string(budget));
+    CommandResult result = runReflector("design " + quoted(problem) + " --method trace --trace-corrections 2 --max-evaluations " +
+                                        std::to_string(budget) + " --threads 1 --out " + quoted(out));
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    auto report = nlohmann::json::parse(slurp(out / "report.json"));
+    CHECK(report["finish_reason"] == "evaluation budget spent after 0 of 2 correction rounds");
+    CHECK(report["fast_stage"]["evaluations"].get<std::uint64_t>() <= static_cast<std::uint64_t>(budget) * 3 / 4 + 1);
+    CHECK(report["evaluations"].get<std::uint64_t>() <= static_cast<std::uint64_t>(budget) + 1);
+    // (The rounds' start, the fast design, or the problem's start shape when it measures better.)
+    CHECK((report["design_source"] == "the correction rounds' best" || report["design_source"] == "the start"));
+  }
   std::filesystem::remove_all(dir);
 }
 
