@@ -29,7 +29,7 @@ void addMeshCommand(CLI::App& app) {
       "  reflector mesh assets/problems/example.json --shape target --out target.ply\n\n"
       "The shape is sampled at the free lattice points (clamped into [0, case_height_mm]), the border\n"
       "region is tessellated as the paper's Fig. 10 (border at z = 0, normals towards the lamp below;\n"
-      "cells mirrored about the axes under bilateral and biaxial symmetry: grid.tessellation),\n"
+      "or, with grid.tessellation mirrored, its cells mirrored about the symmetry's axes),\n"
       "and the result is written by extension: .obj, .ply, .stl (mesh, mm) or .csv (lattice heights).\n"
       "The lattice: grid.nx x grid.ny for the start (where the optimizer starts), grid.max_nx x\n"
       "grid.max_ny for the target (the surface simulate and design trace the target from); --nx/--ny\n"

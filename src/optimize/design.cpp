@@ -1468,9 +1468,8 @@ void checkCheckpointOf(const nlohmann::json& j, const Problem& problem, const Ch
     throw read.error("problem_digest", "belongs to another version of problem '" + problem.name +
                                            "' (the file's content differs; only the optimizer's budgets may change between a run and its resume)");
   }
-  // The mesh its heights were searched on (the problem's grid.tessellation, mirrored by default
-  // under bilateral and biaxial symmetry since 2026-12-24; checkpoints from before have no key,
-  // and their cells were split as the paper's).
+  // The mesh its heights were searched on (the problem's grid.tessellation; checkpoints from
+  // before it existed have no key, and their cells were split as the paper's).
   const std::string split = checkpointTessellation(problem);
   const std::string written = read.has(j, "tessellation") ? read.text(j, "tessellation") : std::string("paper");
   if (written != split) {

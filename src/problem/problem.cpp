@@ -552,9 +552,9 @@ class Parser {
     }
     grid.maxNx = grid.nx << k;
     grid.maxNy = grid.ny << k;
-    // Mirrored by default where the heights are mirror images (bilateral, biaxial), so the far field is too.
-    const bool mirrorSymmetric = problem_.symmetry == SymmetryKind::Bilateral || problem_.symmetry == SymmetryKind::Biaxial;
-    grid.mirroredCells = reader.choice("tessellation", mirrorSymmetric ? "mirrored" : "paper", {"paper", "mirrored"}) == "mirrored";
+    // The paper's split by default: mirrored cells made coarse paper-A's unseen targets harder to
+    // find (README "grid and symmetry").
+    grid.mirroredCells = reader.choice("tessellation", "paper", {"paper", "mirrored"}) == "mirrored";
     if (grid.mirroredCells && problem_.symmetry != SymmetryKind::Bilateral && problem_.symmetry != SymmetryKind::Biaxial) {
       throw reader.error("tessellation", std::string("\"mirrored\" mirrors the cells about the symmetry's axes, so it needs symmetry "
                                                      "\"bilateral\" or \"biaxial\", not \"") +

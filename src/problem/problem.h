@@ -35,9 +35,9 @@ struct BorderSpec {
 struct GridSpec {
   int nx = 2, ny = 4;
   int maxNx = 32, maxNy = 64;
-  // grid.tessellation "mirrored" (the default under bilateral and biaxial symmetry): the cells
-  // split mirrored about the symmetry's axes (CellSplit, lattice.h); "paper" (false, the default
-  // otherwise): each along one diagonal, as the paper's Fig. 10.
+  // grid.tessellation "mirrored" (bilateral and biaxial symmetry only): the cells split mirrored
+  // about the symmetry's axes (CellSplit, lattice.h); "paper" (false, the default): each along
+  // one diagonal, as the paper's Fig. 10.
   bool mirroredCells = false;
 };
 

@@ -56,7 +56,7 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   CHECK(report["evaluations"].get<int>() <= 1500);
   CHECK(report["final_error"]["bar"].get<double>() == 0.0);  // the fast method
   CHECK(report["levels"].size() >= 1);
-  CHECK(report["lattice"]["tessellation"].get<std::string>() == "mirrored");  // bilateral: by default
+  CHECK(report["lattice"]["tessellation"].get<std::string>() == "paper");  // the default, bilateral or not
   // The problem as given, so the outputs place the lamp (they named only the problem's name).
   CHECK(report["problem_file"].get<std::string>() == std::filesystem::absolute(problem).lexically_normal().string());
   CHECK(report["problem_input"]["lamp"]["position_mm"][2].get<double>() == 10.0);
@@ -127,15 +127,22 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("design of a bilateral problem writes a mirror-symmetric reflector and far field, and says so; the paper's split does not") {
-  auto dir = freshTempDir("design-mirrored");
-  // The bilateral problem mirrored by default, and the same with the paper's one diagonal.
-  const auto mirrored = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
-  std::string text = slurp(mirrored);
+namespace {
+// A bilateral problem as given (the paper's split) and with grid.tessellation mirrored.
+std::filesystem::path mirroredVariant(const std::filesystem::path& problem) {
+  std::string text = slurp(problem);
   const std::string grid = "\"max_ny\": 8}";
-  text.replace(text.find(grid), grid.size(), "\"max_ny\": 8, \"tessellation\": \"paper\"}");
-  const auto paper = dir / "paper.json";
-  std::ofstream(paper) << text;
+  text.replace(text.find(grid), grid.size(), "\"max_ny\": 8, \"tessellation\": \"mirrored\"}");
+  const auto mirrored = problem.parent_path() / "mirrored.json";
+  std::ofstream(mirrored) << text;
+  return mirrored;
+}
+}  // namespace
+
+TEST_CASE("design with grid.tessellation mirrored writes a mirror-symmetric reflector and far field, and says so") {
+  auto dir = freshTempDir("design-mirrored");
+  const auto paper = writeProblem(dir, R"({"max_evaluations": 300, "family_budget": 27})");
+  const auto mirrored = mirroredVariant(paper);
   std::map<std::string, double> asymmetry;
   for (const auto& run : {std::pair{std::string("paper"), paper}, {std::string("mirrored"), mirrored}}) {
     const std::string& name = run.first;
@@ -224,27 +231,30 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   INFO(traced.output);
   CHECK(traced.exitCode == 2);
   CHECK(traced.output.find("key 'method': was written by a 'fast' run, not a 'trace' one") != std::string::npos);
-  // A checkpoint of another cell split (this bilateral problem's are mirrored), or one from before
-  // the split was recorded (its cells were the paper's): its heights were searched on another mesh.
-  const std::string kept = slurp(dir / "run" / "checkpoint.json");
+  // A checkpoint of another cell split, or one from before the split was recorded (its cells were
+  // the paper's) resumed by a mirrored run: its heights were searched on another mesh.
+  const auto mirrored = mirroredVariant(problem);
+  REQUIRE(runReflector("design " + quoted(mirrored) + " --quiet --out " + quoted(dir / "mirrored")).exitCode == 0);
+  const std::string kept = slurp(dir / "mirrored" / "checkpoint.json");
   nlohmann::json edited = nlohmann::json::parse(kept);
   REQUIRE(edited["tessellation"] == "mirrored");
+  REQUIRE(nlohmann::json::parse(slurp(dir / "run" / "checkpoint.json"))["tessellation"] == "paper");
   edited["tessellation"] = "paper";
-  std::ofstream(dir / "run" / "checkpoint.json") << edited.dump();
-  CommandResult split = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  std::ofstream(dir / "mirrored" / "checkpoint.json") << edited.dump();
+  CommandResult split = runReflector("design " + quoted(mirrored) + " --quiet --resume --out " + quoted(dir / "mirrored"));
   INFO(split.output);
   CHECK(split.exitCode == 2);
   CHECK(split.output.find("checkpoint.json: key 'tessellation': is 'paper', but this problem's cells are split 'mirrored'") !=
         std::string::npos);
   edited.erase("tessellation");
-  std::ofstream(dir / "run" / "checkpoint.json") << edited.dump();
-  CommandResult old = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  std::ofstream(dir / "mirrored" / "checkpoint.json") << edited.dump();
+  CommandResult old = runReflector("design " + quoted(mirrored) + " --quiet --resume --out " + quoted(dir / "mirrored"));
   INFO(old.output);
   CHECK(old.exitCode == 2);
   CHECK(old.output.find("key 'tessellation': is missing (a checkpoint from before cells could be mirrored)") != std::string::npos);
   // The checkpoint as written resumes.
-  std::ofstream(dir / "run" / "checkpoint.json") << kept;
-  CommandResult again = runReflector("design " + quoted(problem) + " --quiet --resume --out " + quoted(dir / "run"));
+  std::ofstream(dir / "mirrored" / "checkpoint.json") << kept;
+  CommandResult again = runReflector("design " + quoted(mirrored) + " --quiet --resume --out " + quoted(dir / "mirrored"));
   INFO(again.output);
   CHECK(again.exitCode == 0);
   // A damaged checkpoint: the line, as a problem file's JSON error names it.

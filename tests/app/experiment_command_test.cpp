@@ -350,8 +350,7 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
     // start (the noise floor against the ceiling), and no design beats the floor beyond the
     // noise. (A design this short is not always better than the start re-traced: the fast
     // method has no interreflections, visibility or Phong lobes.)
-    // (Measured: 0.21 and 0.26 of the start; 0.21 and 0.24 with the paper's one diagonal per cell.)
-    CHECK(csv.number(row, "traced_target") < 0.3 * csv.number(row, "traced_start"));
+    CHECK(csv.number(row, "traced_target") < 0.25 * csv.number(row, "traced_start"));
     CHECK(csv.number(row, "traced_design") >=
           csv.number(row, "traced_target") - 3 * (csv.number(row, "traced_target_bar") + csv.number(row, "traced_design_bar")));
     CHECK(csv.number(row, "traced_relative") ==

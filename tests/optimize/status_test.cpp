@@ -7,7 +7,7 @@
 using namespace reflector;
 
 namespace {
-// test::smallProblem (bilateral: its cells mirrored by default), or with the paper's one diagonal.
+// test::smallProblem (bilateral, the paper's one diagonal per cell), or with its cells mirrored.
 Problem smallProblemWith(bool mirrored) {
   Problem problem = test::smallProblem();
   problem.grid.mirroredCells = mirrored;
@@ -15,7 +15,7 @@ Problem smallProblemWith(bool mirrored) {
 }
 
 struct Fixture {
-  explicit Fixture(bool mirrored = true) : problem(smallProblemWith(mirrored)) { evaluator.setLattice(lattice); }
+  explicit Fixture(bool mirrored = false) : problem(smallProblemWith(mirrored)) { evaluator.setLattice(lattice); }
   Problem problem;
   Lattice lattice = problem.lattice();
   ParameterMap map{lattice, problem.symmetry};
@@ -34,9 +34,9 @@ struct Fixture {
 // moved back towards it, so its Δ_i overlaps D most: it ranks worst. (Displaced up, the far
 // field's footprints keep moving away, and a vertex with a larger influence region can outrank
 // it: Status is a relative measure of shape, paper Fig. 14.)
-// With the paper's one diagonal per cell every displacement tried ranks worst; with the mirrored
-// split (the default under bilateral symmetry) so do −4 and −2 mm, while at −8 mm vertex 3 (the
-// inner pair by the lamp) ranks second behind its neighbour 2 (5 205 against 4 884).
+// With the paper's one diagonal per cell (the default) every displacement tried ranks worst; with
+// the mirrored split (grid.tessellation) so do −4 and −2 mm, while at −8 mm vertex 3 (the inner
+// pair by the lamp) ranks second behind its neighbour 2 (5 205 against 4 884).
 TEST_CASE("a deliberately displaced vertex has the worst Status") {
   for (const bool mirrored : {false, true})
   for (const double displacement : {-8.0, -4.0, -2.0})

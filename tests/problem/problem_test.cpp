@@ -107,8 +107,7 @@ TEST_CASE("defaults") {
   CHECK(oneGiven.grid.maxNy == 16);
   CHECK(parse(problemText("\"grid\": {\"nx\": 2, \"ny\": 4, \"max_ny\": 4}")).grid.maxNx == 2);
   CHECK(parse(problemText("\"grid\": {\"nx\": 1024, \"ny\": 3}")).grid.maxNy == 3);
-  // The cells split along one diagonal unless grid.tessellation mirrors them about the symmetry's
-  // axes, which it does by default under bilateral and biaxial symmetry.
+  // The cells split along one diagonal unless grid.tessellation mirrors them about the symmetry's axes.
   CHECK_FALSE(problem.grid.mirroredCells);
   CHECK(problem.cellSplit() == CellSplit::Paper);
   CHECK(problem.lattice().cellSplit() == CellSplit::Paper);
@@ -117,9 +116,8 @@ TEST_CASE("defaults") {
   CHECK(parse(problemText("\"symmetry\": \"biaxial\", \"grid\": {\"tessellation\": \"mirrored\"}")).lattice().cellSplit() ==
         CellSplit::MirroredXY);
   CHECK(parse(problemText("\"symmetry\": \"bilateral\", \"grid\": {\"tessellation\": \"paper\"}")).cellSplit() == CellSplit::Paper);
-  CHECK(parse(problemText("\"symmetry\": \"bilateral\"")).cellSplit() == CellSplit::MirroredY);
-  CHECK(parse(problemText("\"symmetry\": \"biaxial\"")).cellSplit() == CellSplit::MirroredXY);
-  CHECK(parse(problemText("\"symmetry\": \"rotational\"")).cellSplit() == CellSplit::Paper);
+  CHECK(parse(problemText("\"symmetry\": \"bilateral\"")).cellSplit() == CellSplit::Paper);
+  CHECK(parse(problemText("\"symmetry\": \"biaxial\"")).cellSplit() == CellSplit::Paper);
 }
 
 TEST_CASE("every bad key is refused with an InputError naming it") {

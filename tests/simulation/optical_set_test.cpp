@@ -471,9 +471,10 @@ TEST_CASE("a mirrored cell split the border does not allow is warned about, nami
   };
   const std::string rectangle = R"({"type": "rectangle", "width_mm": 200, "depth_mm": 100})";
   const std::string lShape = R"({"type": "polygon", "points_mm": [[-100, -50], [100, -50], [100, 0], [0, 0], [0, 50], [-100, 50]]})";
-  CHECK_FALSE(cellSplitWarning(problemWith(rectangle, ""), {2, 4}));
-  CHECK_FALSE(cellSplitWarning(problemWith(lShape, R"(, "tessellation": "paper")"), {2, 4}));
-  const auto warning = cellSplitWarning(problemWith(lShape, ""), {2, 4});
+  const std::string mirrored = R"(, "tessellation": "mirrored")";
+  CHECK_FALSE(cellSplitWarning(problemWith(rectangle, mirrored), {2, 4}));
+  CHECK_FALSE(cellSplitWarning(problemWith(lShape, ""), {2, 4}));  // the paper's split asked for
+  const auto warning = cellSplitWarning(problemWith(lShape, mirrored), {2, 4});
   REQUIRE(warning);
   CHECK(warning->find("not symmetric about the symmetry's axes on the 2 x 4, 4 x 8, 8 x 16 lattice(s)") != std::string::npos);
   std::filesystem::remove_all(dir);
