@@ -32,6 +32,26 @@ std::filesystem::path writeProblem(const std::filesystem::path& dir, const std::
 }
 
 
+// report.json of `design PROBLEM --out OUT --quiet`, which must succeed.
+nlohmann::json designReport(const std::filesystem::path& problem, const std::filesystem::path& out) {
+  CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(out) + " --quiet");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  return nlohmann::json::parse(slurp(out / "report.json"));
+}
+
+// Error_2 that `simulate PROBLEM --reflector REFLECTOR --method fast` prints (it writes OUT).
+double fastSimulatedError(const std::filesystem::path& problem, const std::filesystem::path& reflector,
+                          const std::filesystem::path& out) {
+  CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(reflector) + " --method fast --out " +
+                                     quoted(out));
+  INFO(check.output);
+  REQUIRE(check.exitCode == 0);
+  const std::size_t at = check.output.find("Error_2");
+  REQUIRE(at != std::string::npos);
+  return std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+}
+
 }  // namespace
 
 TEST_CASE("design runs a fast problem to its budget and writes every output") {
@@ -103,22 +123,14 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
     const std::string& name = run.first;
     const std::filesystem::path& problem = run.second;
     CAPTURE(name);
-    CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / name) + " --quiet");
-    INFO(result.output);
-    REQUIRE(result.exitCode == 0);
-    auto report = nlohmann::json::parse(slurp(dir / name / "report.json"));
+    const nlohmann::json report = designReport(problem, dir / name);
     steepest[name] = report["surface"]["slope_deg"]["max"].get<double>();
     // The written mesh (floats) reads back the same.
     auto mesh = nlohmann::json::parse(runReflector("info --json " + quoted(dir / name / "reflector.obj")).output);
     CHECK(mesh["slope_deg"]["max"].get<double>() == doctest::Approx(steepest[name]).epsilon(1e-4));
     // What simulate measures of the written heights is what the design measured (fast method):
     // the heights written are the limited ones.
-    CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name / "heights.csv") +
-                                       " --method fast --out " + quoted(dir / (name + ".cgamma")));
-    REQUIRE(check.exitCode == 0);
-    const std::size_t at = check.output.find("Error_2");
-    REQUIRE(at != std::string::npos);
-    const double simulated = std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+    const double simulated = fastSimulatedError(problem, dir / name / "heights.csv", dir / (name + ".cgamma"));
     CHECK(simulated == doctest::Approx(report["final_error"]["error_used"].get<double>()).epsilon(1e-5));
   }
   CHECK(steepest["free"] > 20.0);  // the limit binds
@@ -148,18 +160,10 @@ TEST_CASE("design with grid.tessellation mirrored writes a mirror-symmetric refl
     const std::string& name = run.first;
     const std::filesystem::path& problem = run.second;
     CAPTURE(name);
-    CommandResult result = runReflector("design " + quoted(problem) + " --out " + quoted(dir / name) + " --quiet");
-    INFO(result.output);
-    REQUIRE(result.exitCode == 0);
-    auto report = nlohmann::json::parse(slurp(dir / name / "report.json"));
+    const nlohmann::json report = designReport(problem, dir / name);
     CHECK(report["lattice"]["tessellation"].get<std::string>() == name);
     // The written OBJ is the mesh the design measured: simulated, it gives the report's final error.
-    CommandResult check = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name / "reflector.obj") +
-                                       " --method fast --out " + quoted(dir / (name + ".cgamma")));
-    REQUIRE(check.exitCode == 0);
-    const std::size_t at = check.output.find("Error_2");
-    REQUIRE(at != std::string::npos);
-    const double simulated = std::stod(check.output.substr(check.output.find_first_of("0123456789", at + 7)));
+    const double simulated = fastSimulatedError(problem, dir / name / "reflector.obj", dir / (name + ".cgamma"));
     CHECK(simulated == doctest::Approx(report["final_error"]["error_used"].get<double>()).epsilon(1e-4));
     // result.cgamma: the RMS of I(C) − I(−C) over its peak.
     const reflector::CGammaMatrix far = reflector::readPhotometricFile(dir / name / "result.cgamma").matrix;
