@@ -7,15 +7,51 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <mutex>
 #include <random>
+#include <system_error>
+#include <vector>
 
 namespace reflector::test {
+
+namespace {
+
+// The directories freshTempDir made, removed when the test program exits (a test that ends
+// early on a failed REQUIRE, or forgets to, leaves none behind); REFLECTOR_KEEP_TEST_DIRS set
+// keeps them for a look.
+class TempDirRegistry {
+ public:
+  ~TempDirRegistry() {
+    if (std::getenv("REFLECTOR_KEEP_TEST_DIRS")) return;
+    for (const auto& dir : dirs_) {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  }
+  void add(const std::filesystem::path& dir) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dirs_.push_back(dir);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+TempDirRegistry& tempDirRegistry() {
+  static TempDirRegistry registry;
+  return registry;
+}
+
+}  // namespace
 
 std::filesystem::path freshTempDir(const std::string& name) {
   std::random_device entropy;
   auto dir = std::filesystem::temp_directory_path() / ("reflector-test-" + name + "-" + std::to_string(entropy()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  tempDirRegistry().add(dir);
   return dir;
 }
 

@@ -12,7 +12,8 @@ inline std::filesystem::path sharedData(const std::string& relative) {
 inline std::filesystem::path sourceDir() { return REFLECTOR_SOURCE_DIR; }
 inline std::filesystem::path reflectorBinary() { return REFLECTOR_BINARY; }
 
-// A fresh, empty directory under the system temp dir for one test.
+// A fresh, empty directory under the system temp dir for one test, removed when the test program
+// exits (kept when REFLECTOR_KEEP_TEST_DIRS is set).
 std::filesystem::path freshTempDir(const std::string& name);
 
 struct CommandResult {
