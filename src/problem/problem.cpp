@@ -416,6 +416,10 @@ class Parser {
     spec.seed = reader.integer("seed", problem_.simulation.seed, 0, ~0ull >> 1);
     spec.maxPassesPerLevel = reader.smallInteger("max_passes_per_level", 50, 1, 1000000);
     spec.smoothingDeg = reader.inRange("smoothing_deg", spec.smoothingDeg, 0.0, 90.0);
+    if (spec.smoothingDeg > 0.0 && spec.smoothingDeg < 1.0) {
+      // The schedule halves σ and ends below 1° (optimize/design.cpp): such a σ would be no smoothing.
+      throw reader.error("smoothing_deg", "must be 0 (off; continuation: 20) or at least 1 (the schedule halves it and ends below 1 deg)");
+    }
     spec.hopMm = reader.inRange("hop_mm", spec.hopMm, 0.0, 1e3);
     spec.scanMm = reader.inRange("scan_mm", spec.scanMm, 0.0, 1e3);
     spec.restartHops = reader.smallInteger("restart_hops", spec.restartHops, 0, 1000000);

@@ -361,6 +361,10 @@ TEST_CASE("an optimizer block is parsed with defaults and refused with the key n
   CHECK_FALSE(parse(problemText("\"optimizer\": {\"fast_search\": \"cmaes\"}")).optimizerSpec.fastLeastSquares);
   CHECK(refusal(problemText("\"optimizer\": {\"fast_search\": \"newton\"}")).find("key 'optimizer.fast_search'") != std::string::npos);
   CHECK(refusal(problemText("\"optimizer\": {\"hop_mm\": -1}")).find("key 'optimizer.hop_mm'") != std::string::npos);
+  // A σ under 1° is below where the halving schedule ends: refused rather than silently off.
+  CHECK(refusal(problemText("\"optimizer\": {\"smoothing_deg\": 0.5}")).find("key 'optimizer.smoothing_deg'") != std::string::npos);
+  CHECK(parse(problemText("\"optimizer\": {\"smoothing_deg\": 1}")).optimizerSpec.smoothingDeg == 1.0);
+  CHECK(parse(problemText("\"optimizer\": {\"smoothing_deg\": 0}")).optimizerSpec.smoothingDeg == 0.0);
   CHECK(defaults.optimizerSpec.scanMm == 12.0);
   // A time budget without an evaluation budget: the clock ends the run.
   CHECK(defaults.optimizerSpec.maxEvaluations == 100000u);
