@@ -97,6 +97,9 @@ std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surfac
 ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const ConicStartOptions& options,
                             const std::function<bool()>& stop, const std::function<std::unique_ptr<Evaluator>()>& makeEvaluator) {
   const Lattice lattice = evaluator.lattice();  // a copy: the stages may set other lattices
+  // The budget less one: a search the budget cuts before its heats ends with one plain
+  // evaluation of the grid's best (below), which must fit in options.maxEvaluations too.
+  const std::uint64_t budget = options.maxEvaluations > 0 ? options.maxEvaluations - 1 : 0;
   const ParameterMap gridMap(lattice, map.kind(), map.axis());  // on the copy (map may refer to the evaluator's lattice)
   const SymmetryKind kind = map.kind();
   const double h = options.caseHeightMm;
@@ -154,7 +157,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   const std::vector<double> sags{-0.5 * h, 0.0, 0.5 * h, h, 1.5 * h};
   const std::vector<double> conics{-2.0, 0.0, 2.0};
   auto consider = [&](const Biconic& surface) {
-    if (result.stopped || result.evaluations >= options.maxEvaluations) return;
+    if (result.stopped || result.evaluations >= budget) return;
     if (stopped()) {
       result.stopped = true;
       return;
@@ -249,8 +252,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     std::vector<Run> runs;
     for (std::size_t first = 0; first < count && !result.stopped; first += helpers.size() + 1) {
       const std::size_t group = std::min(helpers.size() + 1, count - first);
-      if (result.evaluations + 2 * group >= options.maxEvaluations) break;
-      const std::uint64_t cap = (options.maxEvaluations - result.evaluations) / group;
+      if (result.evaluations + 2 * group >= budget) break;
+      const std::uint64_t cap = (budget - result.evaluations) / group;
       std::vector<Run> batch(group);
       tbb::task_group tasks;
       for (std::size_t k = 1; k < group; ++k) tasks.run([&, k, cap] { batch[k] = job(*helpers[k - 1], first + k, cap); });
@@ -319,7 +322,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
         const double z0 = 0.1 * step * h;
         for (double tX : closings) {
           for (double tY : kind == SymmetryKind::Rotational ? std::vector<double>{0.0} : closings) {
-            if (result.evaluations >= options.maxEvaluations) break;
+            if (result.evaluations >= budget) break;
             if (stopped()) {
               result.stopped = true;
               break;

@@ -286,8 +286,9 @@ TEST_CASE("a run that finishes at the conic start's entry evaluates nothing afte
     CHECK(report["finish_reason"] == "evaluation budget spent");
     CHECK(report["evaluations"] == report["history"].back()["evaluations"]);
     // (The paper's search's budget-cut pass hands out its best candidate as evaluated since
-    // 2026-12-24: it measured the new base once more, 11.)
-    const int expected = std::string(algorithm) == "paper" ? 10 : 11;
+    // 2026-12-24: it measured the new base once more, 11; continuation's conic start keeps one
+    // of its share for the plain evaluation of its grid's best: it came on top, 11.)
+    const int expected = 10;
     CHECK(report["evaluations"].get<int>() == expected);
     // The terminal's line for the last entry gives its family, as the files do (it printed the
     // designer's current family, 0 after a conic start, where the files said 9).

@@ -215,13 +215,16 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(parallel.evaluator.evaluations() == serial.evaluator.evaluations());  // the helper's are added
   CHECK(a.startsRun == 2u);
 
-  // A budget: the grid is cut there and no run starts.
+  // A budget: the grid is cut there and no run starts; the plain evaluation of its best fits in
+  // the budget too (it came on top: 301 of 300).
   Fixture budgeted(paraboloid);
   options.maxEvaluations = 300;
+  const std::uint64_t before = budgeted.evaluator.evaluations();
   ConicStartResult cut = conicStart(budgeted.evaluator, budgeted.map, options, {}, [&] { return budgeted.another(); });
-  CHECK(cut.gridSize == 300u);
+  CHECK(cut.gridSize == 299u);
   CHECK(cut.startsRun == 0u);
-  CHECK(cut.evaluations <= 301u);
+  CHECK(cut.evaluations == 300u);
+  CHECK(budgeted.evaluator.evaluations() - before == 300u);
   CHECK_FALSE(cut.stopped);
   // A stop request is honoured at once.
   Fixture stopped(paraboloid);
