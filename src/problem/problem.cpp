@@ -16,6 +16,9 @@ namespace reflector {
 
 namespace {
 
+constexpr int kMaxProblemDepth = 64;  // levels of objects and arrays a problem file may nest
+
+
 using Json = nlohmann::json;
 
 std::string typeName(const Json& value) {
@@ -256,7 +259,13 @@ class Parser {
     std::vector<std::vector<std::string>> keysOfOpen;
     std::vector<std::string> pathOfOpen;
     std::string lastKey;
-    auto callback = [&](int, Json::parse_event_t event, Json& parsed) {
+    auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
+      // A problem file is a few levels deep; a value nested thousands deep is no problem file,
+      // and the recursive walks after the parse (the digest's dump) would overflow the stack.
+      if (depth > kMaxProblemDepth) {
+        throw errorInFile(sourceName_, "is nested deeper than " + std::to_string(kMaxProblemDepth) +
+                                           " levels of objects and arrays: not a problem file (see the README's 'The problem file')");
+      }
       if (event == Json::parse_event_t::object_start) {
         pathOfOpen.push_back(keysOfOpen.empty() ? std::string() : lastKey);
         keysOfOpen.emplace_back();

@@ -138,6 +138,8 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"optimizer\": {\"rays\": {\"start\": 2000, \"start\": 4000}}"), "key 'optimizer.rays.start'", "appears twice"},
       {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
+      // Nested 100 000 deep it crashed (the stack, in the digest's walk after the parse).
+      {problemText("\"name\": " + std::string(100000, '[') + std::string(100000, ']')), "p.json", "nested deeper than 64 levels"},
       {problemText("\"max_slope_deg\": 90"), "key 'max_slope_deg'", "must be in [1, 89]"},
       {problemText("\"grid\": {\"tessellation\": \"mirrored\"}"), "key 'grid.tessellation'", "needs symmetry \"bilateral\" or \"biaxial\", not \"none\""},
       {problemText("\"symmetry\": \"rotational\", \"grid\": {\"tessellation\": \"mirrored\"}"), "key 'grid.tessellation'", "not \"rotational\""},
