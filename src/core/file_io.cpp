@@ -228,11 +228,21 @@ void StagedOutputs::commit() {
   for (const std::string& name : names_) {
     const std::filesystem::path from = staging_ / name;
     if (!std::filesystem::is_regular_file(from, error)) continue;
-    const std::filesystem::path to = directory_ / name;
+    // An output that is a symbolic link stays one: its file gets the content (as writeFileAtomic).
+    const std::filesystem::path to = writeTarget(directory_ / name);
     struct stat existing {};
     if (::stat(to.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) (void)::chmod(from.c_str(), existing.st_mode & 07777);
     if (std::rename(from.c_str(), to.c_str()) != 0) {
-      throw errorInFile(to.string(), std::string("cannot write: ") + std::strerror(errno));
+      if (errno != EXDEV) throw errorInFile(to.string(), std::string("cannot write: ") + std::strerror(errno));
+      // The link leads to another file system: copied beside its file, then renamed there.
+      const std::filesystem::path beside =
+          to.parent_path() / ("." + to.filename().string() + ".reflector-" + std::to_string(::getpid()));
+      std::filesystem::copy_file(from, beside, std::filesystem::copy_options::overwrite_existing, error);
+      if (error || std::rename(beside.c_str(), to.c_str()) != 0) {
+        const std::string why = error ? error.message() : std::strerror(errno);
+        std::filesystem::remove(beside, error);
+        throw errorInFile(to.string(), "cannot write: " + why);
+      }
     }
   }
   std::filesystem::remove_all(staging_, error);

@@ -78,7 +78,8 @@ class StagedOutputs {
   StagedOutputs& operator=(const StagedOutputs&) = delete;
   // Where to write the output called name (a plain file name) before commit().
   std::filesystem::path stagedPath(const std::string& name);
-  // Moves every named output that was written into directory; throws InputError naming the
+  // Moves every named output that was written into directory (one that is a symbolic link
+  // there: into the file it names, so the link stays); throws InputError naming the
   // one that could not be moved (those before it are in place). Named outputs not written
   // are skipped.
   void commit();

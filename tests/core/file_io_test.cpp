@@ -188,6 +188,16 @@ TEST_CASE("a file replaced keeps its permissions, and a symbolic link stays one 
   writeFileAtomic(dir / "link.ldt", "after");
   CHECK(std::filesystem::is_symlink(dir / "link.ldt"));
   CHECK(readFile(dir / "shared" / "real.ldt") == "after");
+  // Through StagedOutputs too (design's outputs: its rename replaced the link by a plain file and
+  // left the link's file as it was).
+  {
+    StagedOutputs staged(dir);
+    writeFileAtomic(staged.stagedPath("link.ldt"), "staged through the link");
+    staged.commit();
+  }
+  CHECK(std::filesystem::is_symlink(dir / "link.ldt"));
+  CHECK(readFile(dir / "shared" / "real.ldt") == "staged through the link");
+  CHECK(std::distance(std::filesystem::directory_iterator(dir / "shared"), std::filesystem::directory_iterator()) == 1);
   std::filesystem::remove_all(dir);
 }
 
