@@ -49,14 +49,24 @@ std::string number(double value, const char* format = "%.4g") {
   return buffer;
 }
 
-// What remains by the tightest budget, in seconds, or a negative value when unbounded.
-double remainingSeconds(const DesignSnapshot& s, const OptimizerSpec& spec) {
-  double used = 0;
-  used = std::max(used, static_cast<double>(s.evaluations) / static_cast<double>(spec.maxEvaluations));
-  if (spec.maxRays > 0) used = std::max(used, static_cast<double>(s.rays) / static_cast<double>(spec.maxRays));
-  if (spec.maxSeconds > 0) used = std::max(used, s.seconds / spec.maxSeconds);
-  if (used <= 0 || used >= 1) return used >= 1 ? 0.0 : -1.0;
-  return s.seconds * (1 - used) / used;
+// What the terminal says is left: the clock's budget is a bound; an evaluation or ray budget is
+// only extrapolated at the pace so far (a traced run's evaluations grow dearer as their rays
+// grow: "at most ~8 s left" became 33 s).
+std::string remainingText(const DesignSnapshot& s, const OptimizerSpec& spec) {
+  const double clock = spec.maxSeconds > 0 ? std::max(0.0, spec.maxSeconds - s.seconds) : -1.0;
+  double used = static_cast<double>(s.evaluations) / static_cast<double>(spec.maxEvaluations);
+  const char* by = "evaluation";
+  if (spec.maxRays > 0 && static_cast<double>(s.rays) / static_cast<double>(spec.maxRays) > used) {
+    used = static_cast<double>(s.rays) / static_cast<double>(spec.maxRays);
+    by = "ray";
+  }
+  const double paced = used >= 1 ? 0.0 : used > 0 ? s.seconds * (1 - used) / used : -1.0;
+  if (paced >= 0 && (clock < 0 || paced < clock)) {
+    return "  ~" + number(paced, "%.0f") + " s left at this pace (" + by + " budget" +
+           (clock >= 0 ? ", at most " + number(clock, "%.0f") + " s" : std::string()) + ")";
+  }
+  if (clock >= 0) return "  at most " + number(clock, "%.0f") + " s left";
+  return "  no budget bound";
 }
 
 // Π (2 k_max + 1) saturates at 2^64 − 1 (33 or more exposed vertices at max_steps 2): a bound,
@@ -82,8 +92,7 @@ std::string progressLine(const DesignSnapshot& s, const OptimizerSpec& spec, boo
     line << number(s.seconds > 0 ? static_cast<double>(s.evaluations) / s.seconds : 0.0, "%.3g") << " evals/s  ";
   }
   line << number(s.seconds, "%.1f") << " s";
-  double remaining = remainingSeconds(s, spec);
-  line << (remaining >= 0 ? "  at most ~" + number(remaining, "%.0f") + " s left" : std::string("  no budget bound"));
+  line << remainingText(s, spec);
   line << "  [" << last.event << "]";
   return line.str();
 }
@@ -125,7 +134,63 @@ std::string progressCsv(const std::vector<DesignHistoryEntry>& fastStage, const 
 // Before the run: an output's place taken by something that is no file (a directory) would
 // fail its write after the whole optimization, with the outputs before it written; so would a
 // directory this process cannot write (a read-only one ran its 30 s budget, then failed).
-void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command) {
+// Runs a function when the scope ends (also when an exception leaves it).
+class ScopeExit {
+ public:
+  explicit ScopeExit(std::function<void()> atExit) : atExit_(std::move(atExit)) {}
+  ~ScopeExit() { atExit_(); }
+  ScopeExit(const ScopeExit&) = delete;
+  ScopeExit& operator=(const ScopeExit&) = delete;
+
+ private:
+  std::function<void()> atExit_;
+};
+
+// Where a path leads: a symbolic link's target (a dangling one's too), the rest made canonical
+// as far as it exists.
+std::filesystem::path resolvedPath(const std::filesystem::path& path) {
+  std::error_code error;
+  std::filesystem::path target = path;
+  if (std::filesystem::is_symlink(path, error)) {
+    const std::filesystem::path link = std::filesystem::read_symlink(path, error);
+    if (!error) target = link.is_absolute() ? link : path.parent_path() / link;
+  }
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(target, error);
+  return error ? std::filesystem::absolute(target, error) : canonical;
+}
+
+// The files a problem reads: the problem file and the files it names (a lamp's distribution, a
+// target file, heights or meshes as start or target shapes).
+std::vector<std::pair<std::filesystem::path, std::string>> problemInputs(const Problem& problem) {
+  std::vector<std::pair<std::filesystem::path, std::string>> inputs{{problem.source, "the problem file"}};
+  if (!problem.lamp.distributionFile.empty()) inputs.emplace_back(problem.lamp.distributionFile, "the problem's lamp distribution");
+  if (problem.target.fromFile) inputs.emplace_back(problem.target.file, "the problem's target file");
+  if (!problem.target.fromFile && !problem.target.shape.file.empty()) inputs.emplace_back(problem.target.shape.file, "the problem's target shape file");
+  if (!problem.start.file.empty()) inputs.emplace_back(problem.start.file, "the problem's start shape file");
+  return inputs;
+}
+
+void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command,
+                           const Problem* problem = nullptr) {
+  // An output or the log that is one of the problem's inputs would overwrite it (a problem file
+  // called report.json in --out, a target result.ies there; the log appended JSON lines to the
+  // problem file, which then no longer parsed).
+  std::vector<std::pair<std::filesystem::path, std::string>> inputs;
+  if (problem) {
+    for (const auto& [path, what] : problemInputs(*problem)) inputs.emplace_back(resolvedPath(path), what);
+  }
+  auto inputAt = [&inputs](const std::filesystem::path& path) -> const std::string* {
+    const std::filesystem::path resolved = resolvedPath(path);
+    for (const auto& [input, what] : inputs) {
+      if (input == resolved) return &what;
+    }
+    return nullptr;
+  };
+  if (!log.empty() && log != "-") {
+    if (const std::string* what = inputAt(log)) {
+      throw errorAtKey(command, "--log", "'" + log + "' is " + *what + ": the log would append to it; log elsewhere");
+    }
+  }
   try {
     checkWritable(dir / "report.json");
   } catch (const InputError& error) {
@@ -138,8 +203,12 @@ void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& 
     if (std::filesystem::exists(output, error) && !std::filesystem::is_regular_file(output, error)) {
       throw errorAtKey(command, "--out", "'" + output.string() + "' is in the way: it is no file, and the design writes one there");
     }
+    if (const std::string* what = inputAt(output)) {
+      throw errorAtKey(command, "--out", "'" + output.string() + "' is " + *what +
+                                             ", and the design writes its " + name + " there: write the design elsewhere");
+    }
     // A log there would be overwritten by the output at the end (the report replaced it silently).
-    if (!log.empty() && log != "-" && std::filesystem::weakly_canonical(log, error) == std::filesystem::weakly_canonical(output, error)) {
+    if (!log.empty() && log != "-" && resolvedPath(log) == resolvedPath(output)) {
       throw errorAtKey(command, "--log", "'" + log + "' is the design's own " + name + ": log elsewhere");
     }
   }
@@ -201,27 +270,34 @@ void runDesign(const DesignOptions& options) {
   const OutputDirectory out(options.out, "design", "--out");  // removed again if still empty at the end
   const std::filesystem::path& dir = out.path();
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
-  refuseOutputsInTheWay(dir, options.log, "design");
+  refuseOutputsInTheWay(dir, options.log, "design", &problem);
   const DirectoryLock lock(dir, "design", "--out");  // (held to the end: one run a directory)
   // With correction rounds the rounds' checkpoint is the run's last (the traced stage only
   // measures the best round's design; its one pass left a checkpoint whose finish reason
   // disagreed with the report's).
   const bool corrected = settings.method == SimulationMethod::Trace && settings.optimizer.traceCorrections > 0;
   if (!corrected) settings.checkpointPath = checkpointPath;
-  for (const auto& warning : problem.warnings) std::cerr << "warning: " << warning << "\n";
+  // Every warning on the terminal goes into report.json's warnings too (the problem's, its lamp
+  // file's, the start's and the symmetry's were left out).
+  std::vector<std::string> runWarnings;
+  auto warn = [&runWarnings](const std::string& warning) {
+    std::cerr << "warning: " << warning << "\n";
+    runWarnings.push_back(warning);
+  };
+  for (const auto& warning : problem.warnings) warn(warning);
   std::vector<std::string> startWarnings;  // (a heights CSV on other bounds: resampled)
   const ReflectorSurface start = measuredStartSurface(problem, &startWarnings);
-  for (const auto& warning : startWarnings) std::cerr << "warning: " << warning << "\n";
+  for (const auto& warning : startWarnings) warn(warning);
   if (auto warning = lampAboveReflectorWarning(meshView(start.mesh()), lampFromProblem(problem),
                                                "the start shape")) {
-    std::cerr << "warning: " << *warning << "\n";
+    warn(*warning);
   }
   {
     // A symmetry the border does not have applies to part of the lattice only.
     const Lattice startLattice = problem.lattice();
     const ParameterMap map(startLattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
-    if (auto warning = map.unmatchedWarning()) std::cerr << "warning: " << *warning << "\n";
-    if (auto warning = cellSplitWarning(problem, startLatticeSize(problem))) std::cerr << "warning: " << *warning << "\n";
+    if (auto warning = map.unmatchedWarning()) warn(*warning);
+    if (auto warning = cellSplitWarning(problem, startLatticeSize(problem))) warn(*warning);
   }
 
   // The log opened before any work (a bad path was refused after the fast stage and the target's trace).
@@ -229,12 +305,23 @@ void runDesign(const DesignOptions& options) {
   // it made a file called "-").
   std::ofstream logFile;
   std::ostream* log = nullptr;
+  // A log this run made and never wrote to (it was refused after the log was opened: a checkpoint
+  // of another method, a key the run cannot honour) is removed again, not left empty.
+  bool logMadeHere = false;
+  const ScopeExit removeEmptyLog([&] {
+    if (!logMadeHere) return;
+    logFile.close();
+    std::error_code error;
+    if (std::filesystem::file_size(options.log, error) == 0 && !error) std::filesystem::remove(options.log, error);
+  });
   if (options.log == "-") {
     if (!options.quiet) {
       throw errorAtKey("design", "--log", "'-' writes the JSON lines to stdout: add --quiet, so the progress lines do not mix with them");
     }
     log = &std::cout;
   } else if (!options.log.empty()) {
+    std::error_code error;
+    logMadeHere = !std::filesystem::exists(options.log, error);
     logFile.open(options.log, std::ios::app);
     if (!logFile) throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
     log = &logFile;
@@ -243,10 +330,10 @@ void runDesign(const DesignOptions& options) {
   const bool traced = settings.method == SimulationMethod::Trace;
   // A target file's warnings (light outside target_grid, more than the lamp sends) before any
   // work: a two-stage run would say them only after its fast stage.
-  std::vector<std::string> runWarnings;
   if (problem.target.fromFile) {
-    targetDistribution(problem, targetGridFromProblem(problem), options.threads, settings.method, &runWarnings);
-    for (const auto& warning : runWarnings) std::cerr << "warning: " << warning << "\n";
+    std::vector<std::string> fileWarnings;
+    targetDistribution(problem, targetGridFromProblem(problem), options.threads, settings.method, &fileWarnings);
+    for (const auto& warning : fileWarnings) warn(warning);
   }
   // Long phases inside a step (the conic start) report on the terminal as they go.
   std::function<void(const std::string&)> activity;
@@ -356,16 +443,15 @@ void runDesign(const DesignOptions& options) {
   std::vector<std::string> targetWarnings;
   CGammaMatrix target = targetDistribution(problem, grid, options.threads, settings.method,
                                            problem.target.fromFile ? nullptr : &targetWarnings);
-  for (const auto& warning : targetWarnings) std::cerr << "warning: " << warning << "\n";
-  runWarnings.insert(runWarnings.end(), targetWarnings.begin(), targetWarnings.end());
+  for (const auto& warning : targetWarnings) warn(warning);
   Designer designer(problem, target, settings);
   if (options.resume && !resumedStage) {
     designer.restore(resumed, checkpointPath.string());
     if (resumedWithoutFastStage) {
-      std::cerr << "warning: " << checkpointPath.string()
-                << " holds no fast stage (written before checkpoints carried it, 2026-12-24, or by a run that was not "
-                   "two-stage): the resumed run traces on without comparing a fast stage's design, and its report has "
-                   "no fast_stage\n";
+      warn(checkpointPath.string() +
+           " holds no fast stage (written before checkpoints carried it, 2026-12-24, or by a run that was not "
+           "two-stage): the resumed run traces on without comparing a fast stage's design, and its report has "
+           "no fast_stage");
     }
   } else if (fastStage) {
     designer.setFastStageRecord(fastStage->record);
@@ -404,8 +490,7 @@ void runDesign(const DesignOptions& options) {
   surface.setHeights(heights);
   // A design the lamp is not under (an uplight's target cut to a 0–90° grid lay flat at z = 0).
   if (auto warning = lampAboveReflectorWarning(meshView(surface.mesh()), lampFromProblem(problem), "the design")) {
-    std::cerr << "warning: " << *warning << "\n";
-    runWarnings.push_back(*warning);
+    warn(*warning);
   }
   staged.write([&] {
     for (const char* name : {"reflector.obj", "reflector.ply", "reflector.stl"}) writeMesh(staged.stagedPath(name), surface.mesh());
@@ -471,7 +556,7 @@ void runDesign(const DesignOptions& options) {
   } catch (const std::exception&) {
     report["problem_input"] = nullptr;  // (an embedded problem, or one rewritten since it was read)
   }
-  report["warnings"] = runWarnings;  // the target's (file or shape) and the design's
+  report["warnings"] = runWarnings;  // every warning the run printed
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
   report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},

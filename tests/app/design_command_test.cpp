@@ -927,9 +927,10 @@ TEST_CASE("design warns, on the terminal and in report.json, of a target cut by 
   CHECK(result.output.find("outside target_grid") != std::string::npos);
   CHECK(result.output.find("not under the design") != std::string::npos);
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
-  REQUIRE(report["warnings"].size() == 2);
-  CHECK(report["warnings"][0].get<std::string>().find("outside target_grid") != std::string::npos);
-  CHECK(report["warnings"][1].get<std::string>().find("not under the design") != std::string::npos);
+  REQUIRE(report["warnings"].size() == 3);  // (the start's too: the lamp is not under it either)
+  CHECK(report["warnings"][0].get<std::string>().find("not under the start shape") != std::string::npos);
+  CHECK(report["warnings"][1].get<std::string>().find("outside target_grid") != std::string::npos);
+  CHECK(report["warnings"][2].get<std::string>().find("not under the design") != std::string::npos);
   // An ordinary run has none.
   auto plain = writeProblem(dir, R"({"max_evaluations": 50})");
   REQUIRE(runReflector("design " + quoted(plain) + " --quiet --out " + quoted(dir / "plain")).exitCode == 0);
@@ -1051,4 +1052,72 @@ TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused 
   CHECK(loud.exitCode == 2);
   CHECK(loud.output.find("key '--log': '-' writes the JSON lines to stdout: add --quiet") != std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("design refuses outputs and a log that are the problem's own input files, and writes nothing") {
+  // A problem file called report.json in --out became the report; a target result.ies there
+  // became the design's far field; --log naming the problem file appended JSON lines to it.
+  auto dir = freshTempDir("design-inputs");
+  const std::string paperA = slurp(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json");
+  std::ofstream(dir / "report.json") << paperA;
+  CommandResult asReport = runReflector("design " + quoted(dir / "report.json") + " --method fast --max-seconds 1 --quiet --out " + quoted(dir));
+  INFO(asReport.output);
+  CHECK(asReport.exitCode == 2);
+  CHECK(asReport.output.find("key '--out'") != std::string::npos);
+  CHECK(asReport.output.find("is the problem file") != std::string::npos);
+  CHECK(slurp(dir / "report.json") == paperA);
+  // A target file where the design writes result.ies.
+  auto problem = nlohmann::json::parse(paperA);
+  problem["target"] = {{"file", "result.ies"}};
+  std::filesystem::create_directory(dir / "own");
+  std::ofstream(dir / "own" / "p.json") << problem.dump();
+  std::filesystem::copy_file(sharedData("photometry/ies/photon-v2_1.ies"), dir / "own" / "result.ies");
+  const std::string target = slurp(dir / "own" / "result.ies");
+  CommandResult asTarget = runReflector("design " + quoted(dir / "own" / "p.json") + " --method fast --max-seconds 1 --quiet --out " + quoted(dir / "own"));
+  INFO(asTarget.output);
+  CHECK(asTarget.exitCode == 2);
+  CHECK(asTarget.output.find("is the problem's target file") != std::string::npos);
+  CHECK(slurp(dir / "own" / "result.ies") == target);
+  CHECK_FALSE(std::filesystem::exists(dir / "own" / "report.json"));
+  // The log: the problem file itself, and a link to it.
+  std::ofstream(dir / "mine.json") << paperA;
+  std::filesystem::create_symlink(dir / "mine.json", dir / "link.jsonl");
+  for (const char* logName : {"mine.json", "link.jsonl"}) {
+    CommandResult asLog = runReflector("design " + quoted(dir / "mine.json") + " --method fast --max-seconds 1 --quiet --log " +
+                                       quoted(dir / logName) + " --out " + quoted(dir / "logged"));
+    INFO(asLog.output);
+    CHECK(asLog.exitCode == 2);
+    CHECK(asLog.output.find("key '--log'") != std::string::npos);
+    CHECK(slurp(dir / "mine.json") == paperA);
+    CHECK_FALSE(std::filesystem::exists(dir / "logged"));
+  }
+}
+
+TEST_CASE("report.json's warnings hold every warning the run printed, and a refused run leaves no empty log") {
+  // The problem's own warnings (a lamp outside the border) and the start's (symmetrized) were
+  // printed but not in the report.
+  auto dir = freshTempDir("design-warnings");
+  auto problem = dir / "p.json";
+  std::ofstream(problem) << R"({"name": "warned", "border": {"type": "polygon", "points_mm": [[-100, -50], [100, -50], [100, 0], [0, 0], [0, 50], [-100, 50]]},
+    "case_height_mm": 60, "grid": {"nx": 4, "ny": 4, "max_nx": 4, "max_ny": 4}, "symmetry": "none",
+    "lamp": {"position_mm": [50, 30, 10]}, "material": {"type": "mirror", "reflectance": 0.9},
+    "start": {"shape": "plane", "height_mm": 30},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
+    "simulation": {"method": "fast"}, "optimizer": {"algorithm": "paper", "max_evaluations": 5}})";
+  CommandResult result = runReflector("design " + quoted(problem) + " --quiet --out " + quoted(dir / "out") + " --log " + quoted(dir / "log.jsonl"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("outside the border polygon") != std::string::npos);
+  const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  bool recorded = false;
+  for (const auto& warning : report["warnings"]) recorded |= warning.get<std::string>().find("outside the border polygon") != std::string::npos;
+  CHECK(recorded);
+  CHECK(std::filesystem::file_size(dir / "log.jsonl") > 0);  // a log written to stays
+  // Refused after the log was opened (a resume with another method): no empty log is left.
+  CommandResult refused = runReflector("design " + quoted(problem) + " --quiet --resume --method trace --out " + quoted(dir / "out") +
+                                       " --log " + quoted(dir / "new.jsonl"));
+  INFO(refused.output);
+  CHECK(refused.exitCode == 2);
+  CHECK_FALSE(std::filesystem::exists(dir / "new.jsonl"));
 }
