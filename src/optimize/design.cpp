@@ -72,6 +72,10 @@ constexpr std::uint64_t kConicRefineEvaluations = 1000;  // … evaluations of e
 // How a continuation run ends at its finest lattice when neither a hop, a scan nor another
 // round of its schedule is left to gain.
 constexpr const char* kConvergedReason = "converged at the finest lattice (its last schedule gained nothing)";
+// … when the clock's shares cut that schedule's passes short: more time may gain (a traced run
+// whose last passes had 1–31 evaluations each said "converged").
+constexpr const char* kCutShortReason =
+    "time budget spent (the last schedule gained nothing, its passes cut short by their share of the clock)";
 
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
@@ -273,6 +277,7 @@ void Designer::initialize() {
   initialError_ = current_.rawErrorUsed;
   initialBar_ = current_.rawBar;
   roundStartError_ = current_.rawErrorUsed;
+  roundCutShort_ = false;
   roundStartBar_ = current_.rawBar;
   initialized_ = true;
   levels_.push_back({lattice.nx(), lattice.ny(), level_->wrapper->exposedVertices(), 0, current_.rawErrorUsed, current_.rawBar});
@@ -470,6 +475,7 @@ void Designer::runConicStart() {
   evaluator_->setSmoothing(std::min(kConicWarmSmoothingDeg, initialSmoothingDeg()));
   current_ = objective()(parameters_, spec.raysStart, passSeed(spec.seed, 0) ^ 1);
   roundStartError_ = current_.rawErrorUsed;
+  roundCutShort_ = false;
   roundStartBar_ = current_.rawBar;
 }
 
@@ -831,6 +837,11 @@ void Designer::runPass() {
     evaluation = std::move(result.evaluation);
     family = result.evaluations;
     cut = result.stopped;
+    // Ended by its share of the clock (not by a stop, a budget or the run's clock, which drop or
+    // end it): the schedule it belongs to did not run its course.
+    if (cut && std::isfinite(deadline) && !stopCheck() && !timeExhausted() && elapsedSeconds() >= deadline) {
+      roundCutShort_ = true;
+    }
   }
   lastFamilySize_ = family;
   if (dropCutPass(cut, evaluationsBefore, raysBefore)) return;
@@ -911,13 +922,14 @@ void Designer::runPass() {
           finished_ = true;
           // (Continuation exposes every vertex: "no vertex left to add", the paper's words, said
           // nothing of why it ended.)
-          finishReason_ = continuation ? kConvergedReason : "no vertex left to add at the finest lattice";
+          finishReason_ = !continuation ? "no vertex left to add at the finest lattice" : roundCutShort_ ? kCutShortReason : kConvergedReason;
         }
       }
       if (changed) {
         // The wrapped surface changed as the data grew: measure the new base.
         current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
         roundStartError_ = current_.rawErrorUsed;
+        roundCutShort_ = false;
         roundStartBar_ = current_.rawBar;
         checkTermination(false);
       }
@@ -1267,6 +1279,7 @@ void Designer::runScan() {
       event += "; " + hopEvent_;
       current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
       roundStartError_ = current_.rawErrorUsed;
+      roundCutShort_ = false;
       roundStartBar_ = current_.rawBar;
     } else if (!cut && roundGained()) {
       // Hops off: as after a round without a scan, a round that still gained starts its
@@ -1275,10 +1288,11 @@ void Designer::runScan() {
       event += "; schedule restarted";
       current_ = evaluate(parameters_, spec.raysStart, passSeed(spec.seed, pass) ^ 1);
       roundStartError_ = current_.rawErrorUsed;
+      roundCutShort_ = false;
       roundStartBar_ = current_.rawBar;
     } else if (!cut) {
       finished_ = true;
-      finishReason_ = kConvergedReason;
+      finishReason_ = roundCutShort_ ? kCutShortReason : kConvergedReason;
     }
   }
   checkTermination(false);
@@ -1534,6 +1548,7 @@ nlohmann::json Designer::checkpoint() const {
   j["initial_error"] = initialError_;
   j["round_start_error"] = roundStartError_;
   j["round_start_bar"] = roundStartBar_;
+  j["round_cut_short"] = roundCutShort_;
   j["conic_pending"] = conicPending_;
   j["initial_bar"] = initialBar_;
   j["step_mm"] = stepMm_;
@@ -1753,6 +1768,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialError_ = read.number(j, "initial_error", 0.0);
     roundStartError_ = read.has(j, "round_start_error") ? read.number(j, "round_start_error", 0.0) : initialError_;
     roundStartBar_ = read.has(j, "round_start_bar") ? read.number(j, "round_start_bar", 0.0) : 0.0;
+    roundCutShort_ = read.has(j, "round_cut_short") && read.flag(j, "round_cut_short");
     conicPending_ = read.has(j, "conic_pending") && read.flag(j, "conic_pending");
     initialBar_ = read.number(j, "initial_bar", 0.0);
     stepMm_ = read.number(j, "step_mm");

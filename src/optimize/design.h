@@ -353,6 +353,7 @@ class Designer {
   double initialError_ = 0, initialBar_ = 0;
   bool conicPending_ = false;  // the conic start was cut by the clock or a stop: run it next
   double roundStartError_ = 0, roundStartBar_ = 0;  // plain Error_used when the level or the schedule (continuation) began
+  bool roundCutShort_ = false;  // a pass of this schedule ended at its share of the clock (continuation)
   double stepMm_ = 0;
   int pass_ = 0, passesAtLevel_ = 0;
   double secondsBefore_ = 0;  // elapsed in earlier runs (resumed)

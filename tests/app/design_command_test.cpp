@@ -1121,3 +1121,19 @@ TEST_CASE("report.json's warnings hold every warning the run printed, and a refu
   CHECK(refused.exitCode == 2);
   CHECK_FALSE(std::filesystem::exists(dir / "new.jsonl"));
 }
+
+TEST_CASE("a traced continuation whose last schedule's passes the clock's shares cut short does not say it converged") {
+  // 16 × 32 traced under 3 s: the pass's search gets a share of the clock too small for its
+  // 256 parameters, gains nothing, and the run said "converged at the finest lattice" — which
+  // tells the user more time would not help.
+  auto dir = freshTempDir("design-cut-short");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_seconds": 3})", 16, 32);
+  CommandResult result = runReflector("design " + quoted(problem) + " --method trace --quiet --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  const std::string reason = report["finish_reason"].get<std::string>();
+  INFO(reason);
+  CHECK(reason.rfind("time budget spent", 0) == 0);
+  CHECK(reason.find("converged") == std::string::npos);
+}
