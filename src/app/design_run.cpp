@@ -140,7 +140,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
       lattice = *settings.startLattice;
       heights = settings.startHeights;
       keptStart = true;
-      source = spec.traceCorrections > 0 ? "the correction rounds' best" : "the fast stage's design";
+      source = settings.startSource;
     }
     const ReflectorSurface shape = measuredStartSurface(problem);
     measure.setLattice(shape.lattice());
@@ -406,6 +406,10 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
                                               " correction rounds";
   settings.startLattice = bestLattice;
   settings.startHeights = bestHeights;
+  // (No round kept: the best is the fast stage's design, and the report says so.)
+  const bool roundKept = std::any_of(stage.corrections.begin(), stage.corrections.end(),
+                                     [](const CorrectionRound& round) { return round.kept; });
+  settings.startSource = roundKept ? "the correction rounds' best" : "the fast stage's design";
 }
 
 }  // namespace

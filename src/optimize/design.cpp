@@ -1402,7 +1402,11 @@ std::string Designer::cutConicReason() const {
 }
 
 std::string Designer::designSource() const {
-  if (cutBestBetter()) return conicPending_ ? "the conic start the clock cut" : "a pass the clock cut";
+  if (cutBestBetter()) {
+    // (A Ctrl-C's cut said "the clock cut" too.)
+    const std::string by = stopRequested_ ? "a stop" : "the clock";
+    return conicPending_ ? "the conic start " + by + " cut" : "a pass " + by + " cut";
+  }
   return bestHeights_.empty() ? "the start" : "the best entry of the history";
 }
 

@@ -142,6 +142,8 @@ struct DesignSettings {
   std::optional<Lattice> startLattice;
   std::vector<double> startHeights;
   bool startPlain = false;
+  // What startHeights is, as report.json's design_source names it when it is kept.
+  std::string startSource = "the fast stage's design";
 };
 // Whether a run starts with the conic search (optimizer.conic_start; default: continuation with
 // the fast method, which is also the first stage of a two-stage traced run; traced, it would

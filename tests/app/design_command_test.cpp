@@ -340,6 +340,8 @@ TEST_CASE("SIGINT stops design cleanly and writes the best so far") {
   CHECK(WEXITSTATUS(status) == 130);  // as shells report an interrupted program (it exited 0)
   auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   CHECK(report["finish_reason"] == "stopped");
+  // A pass the stop cut is named so ("a pass the clock cut" said the clock did it).
+  CHECK(report["design_source"].get<std::string>().find("the clock") == std::string::npos);
   CHECK(std::filesystem::exists(dir / "out" / "reflector.obj"));
   // SIGTERM: 143 (a second signal: design_run_test.cpp).
   const std::string binary = quoted(reflectorBinary()), out2 = quoted(dir / "out2");
@@ -554,8 +556,9 @@ TEST_CASE("correction rounds are not run on what the budget leaves when that doe
     CHECK(report["finish_reason"] == "evaluation budget spent after 0 of 2 correction rounds");
     CHECK(report["fast_stage"]["evaluations"].get<std::uint64_t>() <= static_cast<std::uint64_t>(budget) * 3 / 4 + 1);
     CHECK(report["evaluations"].get<std::uint64_t>() <= static_cast<std::uint64_t>(budget) + 1);
-    // (The rounds' start, the fast design, or the problem's start shape when it measures better.)
-    CHECK((report["design_source"] == "the correction rounds' best" || report["design_source"] == "the start"));
+    // (No round ran: the fast stage's design, or the problem's start shape when it measures
+    // better; it said "the correction rounds' best".)
+    CHECK((report["design_source"] == "the fast stage's design" || report["design_source"] == "the start"));
   }
   std::filesystem::remove_all(dir);
 }
