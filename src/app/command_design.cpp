@@ -436,7 +436,8 @@ void runDesign(const DesignOptions& options) {
         std::cout << "; " << fastStage->corrections.size() << " correction rounds: traced " << number(first.tracedBefore)
                   << " -> " << number(best);
       }
-      std::cout << "; tracing from its design\n" << std::flush;
+      // (Stopped: the traced stage only measures the design for the outputs.)
+      std::cout << (stopSignalReceived() ? "; stopped: measuring its design\n" : "; tracing from its design\n") << std::flush;
     }
   }
   CGammaMatrix grid = targetGridFromProblem(problem);
