@@ -529,6 +529,11 @@ void runDesign(const DesignOptions& options) {
   // After correction rounds the traced stage only measured their design: they say how it ended.
   report["finish_reason"] =
       fastStage && !fastStage->correctionsFinish.empty() ? fastStage->correctionsFinish : snapshot.finishReason;
+  // A stop that came after the search had ended (during the final measurement): the outputs are
+  // the whole run's, as finish_reason says; the exit status is still the signal's (130, 143).
+  const bool stoppedAfterSearch =
+      stopSignalReceived() && report["finish_reason"].get<std::string>().rfind("stopped", 0) != 0;
+  report["stopped_after_search"] = stoppedAfterSearch;
   report["final_rays"] = traced ? spec.raysMax : 0;
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
@@ -633,6 +638,10 @@ void runDesign(const DesignOptions& options) {
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
               << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
               << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
+    if (stoppedAfterSearch) {
+      std::cout << "note       the stop came after the search had ended: these outputs are the whole run's (exit status "
+                   "as for any stop)\n";
+    }
     std::cout << "design     " << lattice.nx() << "x" << lattice.ny() << ", " << measurement.source << "\n";
     std::cout << "surface    slopes up to " << number(shape["slope_deg"]["max"].get<double>(), "%.3g") << " deg (area mean "
               << number(shape["slope_deg"]["area_mean"].get<double>(), "%.3g") << "), "

@@ -1140,3 +1140,29 @@ TEST_CASE("a traced continuation whose last schedule's passes the clock's shares
   CHECK(reason.rfind("time budget spent", 0) == 0);
   CHECK(reason.find("converged") == std::string::npos);
 }
+
+TEST_CASE("a stop after the search has ended is said in report.json and on the terminal, the outputs whole") {
+  // Ctrl-C during the final measurement: the run wrote everything and reported its own finish
+  // ("evaluation budget spent") but exited 130 with nothing saying why.
+  auto dir = freshTempDir("design-late-stop");
+  const auto out = dir / "out";
+  // (One stage; the final measurements at 3 M rays take about a second, the search much less.)
+  const std::string problem = quoted(writeProblem(dir, R"({"max_evaluations": 30, "rays": {"start": 2000, "max": 3000000}})"));
+  const std::string checkpoint = quoted(out / "checkpoint.json");
+  std::ofstream(dir / "stop.sh") << quoted(reflectorBinary()) << " design " << problem
+                                 << " --method trace --threads 2 --out " << quoted(out)
+                                 << " > " << quoted(dir / "log.txt") << " 2>&1 &\npid=$!\n"
+                                 << "for i in $(seq 1 6000); do grep -q '\"finish_reason\": *\"evaluation budget spent\"' " << checkpoint
+                                 << " 2>/dev/null && break; sleep 0.01; done\nkill -INT $pid\nwait $pid\n";
+  const int status = std::system(("bash " + quoted(dir / "stop.sh")).c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  INFO(slurp(dir / "log.txt"));
+  CHECK(report["finish_reason"] == "evaluation budget spent");
+  CHECK(report["stopped_after_search"] == true);
+  CHECK(slurp(dir / "log.txt").find("the stop came after the search had ended") != std::string::npos);
+  CHECK(std::filesystem::exists(out / "reflector.obj"));
+  // An ordinary run says false.
+  CHECK(designReport(dir / "small.json", dir / "plain")["stopped_after_search"] == false);
+}
