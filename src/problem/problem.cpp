@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <set>
+#include <string_view>
 
 #include "core/error.h"
 #include "core/text_scanner.h"
@@ -51,6 +53,32 @@ std::string joinKeys(const std::vector<std::string>& keys) {
 constexpr double kMinLengthMm = 1e-3, kMaxLengthMm = 1e4;
 constexpr double kMaxFluxLm = 1e9;
 constexpr double kMaxPhongExponent = 1e6;
+
+// FNV-1a, 64 bits, and its 16 hex digits: the digests a design checkpoint names its problem by.
+constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t hash = kFnvOffset) {
+  for (const char c : bytes) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return hash;
+}
+std::string hexDigest(std::uint64_t hash) {
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+  return digest;
+}
+
+// A referenced file's bytes as a digest, read in pieces (a mesh may be large). One that cannot
+// be read is refused where it is used, not here (`mesh` needs no target): "unreadable" then.
+std::string fileDigest(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "unreadable";
+  std::uint64_t hash = kFnvOffset;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    hash = fnv1a(std::string_view(buffer, static_cast<std::size_t>(in.gcount())), hash);
+  }
+  if (in.bad()) return "unreadable";
+  return hexDigest(hash);
+}
 constexpr int kMaxTargetCells = 360 * 181;
 
 // Two keys alike enough that one is likely the other misspelt: the same word before the first
@@ -345,11 +373,7 @@ class Parser {
     if (content.contains("optimizer") && content["optimizer"].is_object()) {
       for (const char* budget : {"max_seconds", "max_evaluations", "max_rays"}) content["optimizer"].erase(budget);
     }
-    std::uint64_t hash = 14695981039346656037ull;  // FNV-1a, 64 bits
-    for (const char c : content.dump()) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-    char digest[17];
-    std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
-    problem_.digest = digest;
+    problem_.digest = hexDigest(fnv1a(content.dump()));
     ObjectReader reader(root, "", sourceName_);
     problem_.name = reader.string("name", problem_.source.stem().string());
     problem_.caseHeightMm = reader.length("case_height_mm", std::nullopt, "the case height in mm");
@@ -376,6 +400,15 @@ class Parser {
     if (reader.has("optimizer")) problem_.optimizer = reader.object("optimizer");
     parseOptimizer(problem_.optimizer);
     reader.finish();
+    // What the problem's own digest does not see: the files it names (existingFile listed them
+    // as it read their keys), each by its key, its path as written and its bytes' digest.
+    std::uint64_t inputs = kFnvOffset;
+    for (const ProblemInput& input : problem_.inputs) {
+      for (const std::string* part : {&input.key, &input.written, &input.digest}) {
+        inputs = fnv1a(std::string_view(part->c_str(), part->size() + 1), inputs);  // (its NUL ends it: "ab", "c" is not "a", "bc")
+      }
+    }
+    problem_.inputsDigest = hexDigest(inputs);
     return std::move(problem_);
   }
 
@@ -473,6 +506,8 @@ class Parser {
     const std::filesystem::file_status status = std::filesystem::status(path, ec);
     if (std::filesystem::is_directory(status)) throw reader.error(key, "is a directory, not a file: " + path.string());
     if (!std::filesystem::is_regular_file(status)) throw reader.error(key, "no such file: " + path.string());
+    // (Every file a problem refers to is named here: a design checkpoint records their digests.)
+    problem_.inputs.push_back({reader.keyPath(key), text, path, fileDigest(path)});
     return path;
   }
 

@@ -150,6 +150,15 @@ void chooseAlgorithm(OptimizerSpec& spec, OptimizerAlgorithm algorithm);
 // it follows: unlimited under a time budget, so that the clock ends the run, else the default.
 void setTimeBudget(OptimizerSpec& spec, double seconds);
 
+// A file the problem refers to: lamp.distribution, start.file, target.file or
+// target.shape.file.
+struct ProblemInput {
+  std::string key;             // its dotted key ("target.file")
+  std::string written;         // the path as the problem gives it
+  std::filesystem::path path;  // resolved
+  std::string digest;          // its bytes as a 16-hex-digit hash, "unreadable" when they cannot be read
+};
+
 struct Problem {
   std::filesystem::path source;     // the problem file
   std::filesystem::path directory;  // where its relative paths start
@@ -157,6 +166,12 @@ struct Problem {
   // The file's content as a 16-hex-digit hash (keys sorted; optimizer.max_seconds,
   // max_evaluations and max_rays left out): a design checkpoint names the problem it belongs to.
   std::string digest;
+  // The files it refers to, in the order it names them, and their keys, paths as written and
+  // digests as one 16-hex-digit hash (read when the problem is): a checkpoint is resumed only
+  // with the same files, which the digest above does not see (a target file replaced by
+  // another under its name mixed errors against two targets in one history).
+  std::vector<ProblemInput> inputs;
+  std::string inputsDigest;
   BorderSpec borderSpec;
   std::optional<Border> border;     // always set after parsing
   double caseHeightMm = 0.0;

@@ -453,6 +453,39 @@ TEST_CASE("the digest is FNV-1a 64 of the sorted compact JSON, the budgets left 
   CHECK(digest(problemText(R"("name": "other")")) != digest(problemText("")));
 }
 
+TEST_CASE("the files a problem refers to are listed by key; the inputs digest follows their bytes, the problem's digest does not") {
+  auto dir = test::freshTempDir("problem-inputs");
+  writeFileAtomic(dir / "lamp.ies", "one");
+  writeFileAtomic(dir / "start.csv", "two");
+  writeFileAtomic(dir / "t.cgamma", "three");
+  const std::string text = problemText(R"("lamp": {"position_mm": [0, 0, 10], "distribution": "lamp.ies"},
+    "start": {"shape": "heights", "file": "start.csv"}, "target": {"file": "t.cgamma"})", true, false, false);
+  const Problem problem = parse(text, dir);
+  REQUIRE(problem.inputs.size() == 3);
+  CHECK(problem.inputs[0].key == "lamp.distribution");
+  CHECK(problem.inputs[1].key == "start.file");
+  CHECK(problem.inputs[2].key == "target.file");
+  CHECK(problem.inputs[2].written == "t.cgamma");
+  CHECK(problem.inputs[2].path == dir / "t.cgamma");
+  CHECK(problem.inputsDigest.size() == 16);
+  // Each file's digest is FNV-1a 64 of its bytes ("a" -> af63dc4c8601ec8c).
+  writeFileAtomic(dir / "t.cgamma", "a");
+  const Problem changed = parse(text, dir);
+  CHECK(changed.inputs[2].digest == "af63dc4c8601ec8c");
+  CHECK(changed.inputs[0].digest == problem.inputs[0].digest);
+  CHECK(changed.inputsDigest != problem.inputsDigest);
+  CHECK(changed.digest == problem.digest);  // (the problem's own text is the same)
+  CHECK(parse(text, dir).inputsDigest == changed.inputsDigest);
+  // A target shape's file too; a problem that names none has none.
+  writeFileAtomic(dir / "far.csv", "four");
+  const Problem shaped = parse(problemText(R"("target": {"shape": {"shape": "heights", "file": "far.csv"}})", true, true, false), dir);
+  REQUIRE(shaped.inputs.size() == 1);
+  CHECK(shaped.inputs[0].key == "target.shape.file");
+  CHECK(parse(problemText("")).inputs.empty());
+  CHECK(parse(problemText("")).inputsDigest.size() == 16);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("the lamp must lie inside the case box along y too; range ends are inclusive") {
   // The 200 x 100 box spans y in [-50, 50]: y = ±60, or y = 45 with radius 6, is outside; radius 4
   // fits. max_slope_deg is documented as [1, 89], both ends allowed.
