@@ -472,6 +472,7 @@ std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& se
     j["format"] = "reflector design checkpoint 2";
     j["problem"] = problem.name;
     j["problem_digest"] = problem.digest;
+    writeCheckpointInputs(j, problem);
     j["tessellation"] = checkpointTessellation(problem);
     j["method"] = "trace";
     j["stage"] = stageName;

@@ -132,8 +132,8 @@ struct FastStage {
   }
 };
 // The run's checkpoint before its traced stage (DIR/checkpoint.json of a two-stage traced run),
-// told apart by its key "stage" (with format, problem, problem_digest, method "trace" and
-// wall_seconds, the stage's wall time so far):
+// told apart by its key "stage" (with format, problem, problem_digest, inputs_digest and
+// input_digests, method "trace" and wall_seconds, the stage's wall time so far):
 // - "fast" while the fast stage runs: its designer's own checkpoint (key fast_designer), written
 //   after each of its passes;
 // - "corrections" once the correction rounds traced their start, and after each round no stop

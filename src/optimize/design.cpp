@@ -1486,6 +1486,25 @@ void checkCheckpointOf(const nlohmann::json& j, const Problem& problem, const Ch
     throw read.error("problem_digest", "belongs to another version of problem '" + problem.name +
                                            "' (the file's content differs; only the optimizer's budgets may change between a run and its resume)");
   }
+  // The files it refers to (a target, a lamp's distribution, a start shape): their content may
+  // change under the same names. (Checkpoints written before the key existed are not checked.)
+  if (read.has(j, "inputs_digest") && read.text(j, "inputs_digest") != problem.inputsDigest) {
+    // Which ones, when the checkpoint has each file's digest (all of them when it cannot tell).
+    const nlohmann::json* each =
+        read.has(j, "input_digests") && j.at("input_digests").is_object() ? &j.at("input_digests") : nullptr;
+    std::string changed, all;
+    for (const ProblemInput& input : problem.inputs) {
+      const std::string named = input.key + " " + quoteForMessage(input.written);
+      all += (all.empty() ? "" : ", ") + named;
+      const bool same = each && each->contains(input.key) && each->at(input.key) == input.digest;
+      if (!same) changed += (changed.empty() ? "" : ", ") + named;
+    }
+    const std::string which = changed.empty() ? all : changed;
+    throw read.error("inputs_digest", "a file the problem refers to changed since the run this checkpoint continues" +
+                                          (which.empty() ? std::string() : " (" + which + ")") +
+                                          ": its history holds errors against the old content; put the file back or start "
+                                          "the run again without --resume");
+  }
   // The mesh its heights were searched on (the problem's grid.tessellation; checkpoints from
   // before it existed have no key, and their cells were split as the paper's).
   const std::string split = checkpointTessellation(problem);
@@ -1501,11 +1520,18 @@ void checkCheckpointOf(const nlohmann::json& j, const Problem& problem, const Ch
 
 }  // namespace
 
+void writeCheckpointInputs(nlohmann::json& j, const Problem& problem) {
+  j["inputs_digest"] = problem.inputsDigest;
+  j["input_digests"] = nlohmann::json::object();
+  for (const ProblemInput& input : problem.inputs) j["input_digests"][input.key] = input.digest;
+}
+
 nlohmann::json Designer::checkpoint() const {
   nlohmann::json j;
   j["format"] = "reflector design checkpoint 2";
   j["problem"] = problem_.name;
   j["problem_digest"] = problem_.digest;
+  writeCheckpointInputs(j, problem_);
   j["tessellation"] = checkpointTessellation(problem_);
   j["method"] = settings_.method == SimulationMethod::Fast ? "fast" : "trace";
   j["algorithm"] = optimizerAlgorithmName(settings_.optimizer.algorithm);

@@ -124,8 +124,13 @@ struct FastStageRecord {
 
 // The fast_stage object of a checkpoint (Designer::fastStageIn reads it back).
 nlohmann::json fastStageRecordJson(const FastStageRecord& record);
+// Records in a checkpoint the digests of the files the problem refers to (Problem::inputs):
+// key inputs_digest, all of them as one hash, and input_digests, each file's by its key
+// ({"target.file": ...}), which a refusal names the changed ones by.
+void writeCheckpointInputs(nlohmann::json& checkpoint, const Problem& problem);
 // Throws InputError naming source and the key unless checkpoint is a design checkpoint of
-// problem (its format, problem name and digest), as Designer::restore checks it.
+// problem (its format, problem name and digest, and the digest of the files it refers to when
+// the checkpoint has one), as Designer::restore checks it.
 void checkCheckpointProblem(const nlohmann::json& checkpoint, const Problem& problem, const std::string& source);
 
 struct DesignSettings {

@@ -270,6 +270,52 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("design --resume refuses a checkpoint whose target file changed, naming the file, and writes nothing") {
+  // (The problem's digest is of its own text: a target file replaced under its name was resumed,
+  // and the history mixed errors against two targets.)
+  auto dir = freshTempDir("design-inputs");
+  auto problem = writeProblem(dir, R"({"max_evaluations": 300})");
+  std::string text = slurp(problem);
+  const std::string shape = R"("target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 40}, "rays": 20000, "seed": 3})";
+  REQUIRE(text.find(shape) != std::string::npos);
+  text.replace(text.find(shape), shape.size(), R"("target": {"file": "t.ies"})");
+  std::ofstream(problem) << text;
+  const std::string original = slurp(sourceDir() / "assets" / "lamps" / "project-downlight.ies");
+  std::ofstream(dir / "t.ies") << original;
+  const std::string run = "design " + quoted(problem) + " --quiet --out " + quoted(dir / "run");
+  REQUIRE(runReflector(run).exitCode == 0);
+  // The same file: resumed (with a larger budget).
+  CommandResult same = runReflector(run + " --resume --max-evaluations 400");
+  INFO(same.output);
+  CHECK(same.exitCode == 0);
+  // Another target under the same name: its candela halved (the lamp line's multiplier).
+  std::string other = original;
+  const std::string lampLine = "\n1 1000 1 ";  // (after TILT=NONE)
+  REQUIRE(other.find(lampLine) != std::string::npos);
+  other.replace(other.find(lampLine), lampLine.size(), "\n1 1000 0.5 ");
+  std::ofstream(dir / "t.ies") << other;
+  const std::string checkpoint = slurp(dir / "run" / "checkpoint.json"), report = slurp(dir / "run" / "report.json");
+  CommandResult changed = runReflector(run + " --resume --max-evaluations 600");
+  INFO(changed.output);
+  CHECK(changed.exitCode == 2);
+  CHECK(changed.output.find((dir / "run" / "checkpoint.json").string() +
+                            ": key 'inputs_digest': a file the problem refers to changed since the run this checkpoint "
+                            "continues (target.file 't.ies')") != std::string::npos);
+  CHECK(slurp(dir / "run" / "checkpoint.json") == checkpoint);
+  CHECK(slurp(dir / "run" / "report.json") == report);
+  // A checkpoint written before the files were recorded resumes unchecked.
+  nlohmann::json older = nlohmann::json::parse(checkpoint);
+  REQUIRE(older.contains("inputs_digest"));
+  REQUIRE(older["input_digests"].contains("target.file"));
+  older.erase("inputs_digest");
+  older.erase("input_digests");
+  std::ofstream(dir / "run" / "checkpoint.json") << older.dump(1);
+  CommandResult old = runReflector(run + " --resume --max-evaluations 600");
+  INFO(old.output);
+  CHECK(old.exitCode == 0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a run that finishes at the conic start's entry evaluates nothing after it") {
   // report.json's evaluations are its last history entry's: it re-evaluated the design under the
   // lattice search's smoothing first, one more (10 gave 12 with continuation, 11 with paper).

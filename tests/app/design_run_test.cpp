@@ -7,11 +7,13 @@
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/file_io.h"
 #include "geometry/slope_limit.h"
 #include "geometry/symmetry_map.h"
 #include "photometry/photometric_io.h"
@@ -132,19 +134,21 @@ namespace {
 // The small problem with a glossy Phong material, whose diffuse part the fast method (a mirror
 // of the specular reflectance) leaves out, and a target distribution read from a file: the
 // traced far field of the paraboloid, as a measured or desired distribution would be given.
-Problem glossyFileProblem(const std::string& optimizer, const std::filesystem::path& dir) {
+Problem glossyFileProblem(const std::string& optimizer, const std::filesystem::path& dir, bool writeTarget = true) {
   const std::string material = R"({"type": "phong", "diffuse": 0.3, "specular": 0.6, "exponent": 100})";
   const std::string head = R"({"name": "glossy", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
     "case_height_mm": 60, "grid": {"nx": 2, "ny": 4, "max_nx": 4, "max_ny": 8}, "symmetry": "bilateral",
     "lamp": {"position_mm": [0, 0, 10]}, "material": )" + material + R"(, "start": {"shape": "plane", "height_mm": 30},
     "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90},
     "simulation": {"method": "trace", "rays": 2000, "batches": 4}, )";
-  const Problem shaped = parseProblem(head + R"("target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10],
-    "focal_length_mm": 48}, "rays": 400000, "seed": 3}})", "glossy.json", dir);
-  PhotometricFile file;
-  file.matrix = targetDistribution(shaped, targetGridFromProblem(shaped), 2, SimulationMethod::Trace);
-  file.format = PhotometricFormat::CGamma;
-  writePhotometricFile(dir / "glossy.cgamma", file);
+  if (writeTarget) {  // (false: the file as it is)
+    const Problem shaped = parseProblem(head + R"("target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10],
+      "focal_length_mm": 48}, "rays": 400000, "seed": 3}})", "glossy.json", dir);
+    PhotometricFile file;
+    file.matrix = targetDistribution(shaped, targetGridFromProblem(shaped), 2, SimulationMethod::Trace);
+    file.format = PhotometricFormat::CGamma;
+    writePhotometricFile(dir / "glossy.cgamma", file);
+  }
   return parseProblem(head + R"("target": {"file": "glossy.cgamma"}, "optimizer": )" + optimizer + "}", "glossy.json", dir);
 }
 }  // namespace
@@ -306,6 +310,28 @@ TEST_CASE("correction rounds stop where their next trace would pass max_rays") {
   CHECK(none->corrections.empty());
   CHECK(none->correctionRays == 0);
   CHECK(none->correctionsFinish == "ray budget spent after 0 of 3 correction rounds");
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a stage checkpoint records the files the problem refers to and is refused once one changed") {
+  const std::filesystem::path dir = test::freshTempDir("stage_inputs");
+  const std::string optimizer = R"({"algorithm": "paper", "two_stage": true, "max_evaluations": 200})";
+  const Problem problem = glossyFileProblem(optimizer, dir);
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.threads = 2;
+  StageCheckpointing checkpointing;
+  checkpointing.path = dir / "checkpoint.json";
+  REQUIRE(runFastStage(problem, settings, {}, checkpointing).has_value());
+  const nlohmann::json saved = nlohmann::json::parse(readFile(checkpointing.path));
+  REQUIRE(saved["stage"] == "fast");
+  const DesignSettings resumed = designSettingsFromProblem(problem);
+  CHECK_NOTHROW(checkStageCheckpoint(saved, problem, resumed, "checkpoint.json"));
+  // The target file changed under its name (the problem's text the same).
+  std::ofstream(dir / "glossy.cgamma", std::ios::app) << "\n";
+  const Problem changed = glossyFileProblem(optimizer, dir, false);
+  CHECK_THROWS_WITH(checkStageCheckpoint(saved, changed, resumed, "checkpoint.json"),
+                    doctest::Contains("checkpoint.json: key 'inputs_digest': a file the problem refers to changed since "
+                                      "the run this checkpoint continues (target.file 'glossy.cgamma')"));
   std::filesystem::remove_all(dir);
 }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <set>
 #include <thread>
 
@@ -441,6 +442,44 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
       CHECK(message.rfind(std::string("checkpoint.json: ") + damage.message, 0) == 0);
     }
   }
+}
+
+TEST_CASE("a checkpoint is resumed only with the files its problem refers to as they were, or from before it recorded them") {
+  const std::filesystem::path dir = test::freshTempDir("design-inputs");
+  std::filesystem::copy_file(test::sourceDir() / "assets" / "samples" / "downlight.cgamma", dir / "t.cgamma");
+  const std::string text = R"({"name": "filed", "border": {"type": "rectangle", "width_mm": 200, "depth_mm": 100},
+    "case_height_mm": 60, "grid": {"nx": 2, "ny": 4}, "symmetry": "bilateral", "lamp": {"position_mm": [0, 0, 10]},
+    "start": {"shape": "plane", "height_mm": 30}, "target": {"file": "t.cgamma"},
+    "target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90}, "simulation": {"method": "fast"},
+    "optimizer": {"algorithm": "paper", "max_evaluations": 100}})";
+  const Problem problem = parseProblem(text, dir / "filed.json", dir);
+  const CGammaMatrix target = targetDistribution(problem, targetGridFromProblem(problem), 1, SimulationMethod::Fast);
+  Designer first(problem, target, designSettingsFromProblem(problem));
+  REQUIRE(first.step());
+  const nlohmann::json saved = nlohmann::json::parse(first.checkpoint().dump());
+  {
+    // The same file, read again.
+    const Problem same = parseProblem(text, dir / "filed.json", dir);
+    Designer resumed(same, target, designSettingsFromProblem(same));
+    CHECK_NOTHROW(resumed.restore(saved, "checkpoint.json"));
+  }
+  // Another target under the same name: the problem's own text is as it was.
+  std::ofstream(dir / "t.cgamma", std::ios::app) << "\n";
+  const Problem changed = parseProblem(text, dir / "filed.json", dir);
+  {
+    Designer resumed(changed, target, designSettingsFromProblem(changed));
+    CHECK_THROWS_WITH(resumed.restore(saved, "checkpoint.json"),
+                      doctest::Contains("checkpoint.json: key 'inputs_digest': a file the problem refers to changed since "
+                                          "the run this checkpoint continues (target.file 't.cgamma')"));
+    CHECK_THROWS_WITH(Designer::fastStageIn(saved, changed, "checkpoint.json"), doctest::Contains("key 'inputs_digest'"));
+  }
+  // A checkpoint written before the digests were recorded: not checked.
+  nlohmann::json older = saved;
+  older.erase("inputs_digest");
+  older.erase("input_digests");
+  Designer resumed(changed, target, designSettingsFromProblem(changed));
+  CHECK_NOTHROW(resumed.restore(older, "checkpoint.json"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("a run on a worker thread pauses, publishes snapshots and stops on request") {
