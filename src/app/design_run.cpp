@@ -209,7 +209,7 @@ CorrectionRound correctionRoundFrom(const CheckpointReader& read, const nlohmann
   round.barAfter = read.number(j, prefix + ".bar_after", 0.0);
   round.kept = read.flag(j, prefix + ".kept");
   round.evaluations = static_cast<std::uint64_t>(read.integer(j, prefix + ".evaluations", 0, kLargestStageCount));
-  round.seconds = read.number(j, prefix + ".seconds", 0.0);
+  round.seconds = read.seconds(j, prefix + ".seconds");
   return round;
 }
 
@@ -276,7 +276,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
       stage.corrections.push_back(correctionRoundFrom(read, recorded[k], "corrections.rounds[" + std::to_string(k) + "]"));
     }
     stage.correctionRays = static_cast<std::uint64_t>(read.integer(*state, prefix + ".rays", 0, kLargestStageCount));
-    traceSeconds = read.number(*state, prefix + ".trace_seconds", 0.0);
+    traceSeconds = read.seconds(*state, prefix + ".trace_seconds");
     const nlohmann::json& b = read.at(*state, prefix + ".best");
     bestLattice = checkedStageLattice(problem, read, b, "corrections.best", bestHeights);
     best.errorUsed = read.number(b, "corrections.best.error_used", 0.0);
@@ -441,7 +441,7 @@ void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& probl
                                               std::to_string(rounds) + " here: resume it with --trace-corrections " +
                                               std::to_string(written));
   }
-  read.number(checkpoint, "wall_seconds", 0.0);
+  read.seconds(checkpoint, "wall_seconds");
 }
 
 std::optional<FastStage> runFastStage(const Problem& problem, DesignSettings& settings,

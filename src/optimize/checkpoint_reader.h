@@ -75,6 +75,38 @@ class CheckpointReader {
     for (std::size_t i = 0; i < v.size(); ++i) values.push_back(checkedNumber(v[i], key + "[" + std::to_string(i) + "]", min));
     return values;
   }
+  // The longest a checkpoint's durations may be (s): three years, longer than any run (a
+  // hand-edited 1e12 s was read as it stood, and the resumed run said its time budget was spent
+  // after 1000000000005.7 s).
+  static constexpr double kMaxSeconds = 1e8;
+  // A duration in seconds, in [0, kMaxSeconds].
+  double seconds(const nlohmann::json& object, const std::string& key) const {
+    const double value = number(object, key, 0.0);
+    if (value > kMaxSeconds) {
+      throw error(key, "must be at most " + formatNumber(kMaxSeconds) + " s (three years: no run takes longer), got " +
+                           formatNumber(value));
+    }
+    return value;
+  }
+  // Lattice heights or height parameters (mm) in a case caseHeightMm high: numbers within a
+  // case height of [0, caseHeightMm]. (Not within it exactly: the searches are held in the case
+  // by the constraint penalty, 10^6 per mm² outside, which lets a design stray a fraction of a mm
+  // past it, more at fluxes whose errors dwarf the penalty; 1e9 mm is no run's.)
+  std::vector<double> heights(const nlohmann::json& object, const std::string& key, double caseHeightMm) const {
+    std::vector<double> values = numbers(object, key);
+    checkInCase(values, key, caseHeightMm);
+    return values;
+  }
+  // The same check of values read otherwise (key[i] names the first outside).
+  void checkInCase(const std::vector<double>& values, const std::string& key, double caseHeightMm) const {
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (values[i] < -caseHeightMm || values[i] > 2.0 * caseHeightMm) {
+        throw error(key + "[" + std::to_string(i) + "]",
+                    "is " + formatNumber(values[i]) + " mm, more than the case height outside the case [0, " +
+                        formatNumber(caseHeightMm) + "] mm (no run's surface strays that far)");
+      }
+    }
+  }
   std::vector<std::size_t> indices(const nlohmann::json& object, const std::string& key) const {
     const nlohmann::json& v = at(object, key);
     if (!v.is_array()) throw error(key, "must be an array of whole numbers");

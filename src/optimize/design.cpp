@@ -1460,7 +1460,7 @@ DesignHistoryEntry historyFromJson(const CheckpointReader& read, const nlohmann:
   entry.familySize = read.count(j, key + ".family_size");
   entry.evaluations = read.count(j, key + ".evaluations");
   entry.rays = read.count(j, key + ".rays");
-  entry.seconds = read.number(j, key + ".seconds", 0.0);
+  entry.seconds = read.seconds(j, key + ".seconds");
   entry.event = read.text(j, key + ".event");
   return entry;
 }
@@ -1649,10 +1649,10 @@ std::optional<FastStageRecord> Designer::fastStageIn(const nlohmann::json& j, co
     record.finishReason = read.text(f, "fast_stage.finish_reason");
     record.passes = static_cast<int>(read.integer(f, "fast_stage.passes", 0, kMaxCheckpointPasses));
     record.evaluations = read.count(f, "fast_stage.evaluations");
-    record.wallSeconds = read.number(f, "fast_stage.wall_seconds", 0.0);
+    record.wallSeconds = read.seconds(f, "fast_stage.wall_seconds");
     record.initialFastError = read.number(f, "fast_stage.initial_fast_error", 0.0);
     record.finalFastError = read.number(f, "fast_stage.final_fast_error", 0.0);
-    record.searchSeconds = read.number(f, "fast_stage.search_seconds", 0.0);
+    record.searchSeconds = read.seconds(f, "fast_stage.search_seconds");
     if (read.has(f, "history")) {
       const nlohmann::json& history = read.at(f, "fast_stage.history");
       if (!history.is_array()) throw read.error("fast_stage.history", "must be an array");
@@ -1699,7 +1699,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     if (initialized_) {
       const int nx = side(j, "nx"), ny = side(j, "ny");
       Lattice lattice = problem_.lattice(nx, ny);
-      std::vector<double> surface = read.numbers(j, "surface_heights");
+      std::vector<double> surface = read.heights(j, "surface_heights", problem_.caseHeightMm);
       if (surface.size() != lattice.pointCount()) {
         throw read.error("surface_heights", "holds " + std::to_string(surface.size()) + " heights for a " + std::to_string(nx) +
                                                 " x " + std::to_string(ny) + " lattice of " +
@@ -1715,7 +1715,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
         }
       }
       buildLevel(lattice, surface, exposed);
-      parameters_ = read.numbers(j, "parameters");
+      parameters_ = read.heights(j, "parameters", problem_.caseHeightMm);
       if (parameters_.size() != level_->wrapper->exposedVertices().size()) {
         throw read.error("parameters", "holds " + std::to_string(parameters_.size()) + " values for " +
                                            std::to_string(level_->wrapper->exposedVertices().size()) + " exposed vertices");
@@ -1731,11 +1731,12 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
       }
     };
     const nlohmann::json& best = read.at(j, "best");
-    bestHeights_ = read.numbers(best, "best.heights");
+    bestHeights_ = read.heights(best, "best.heights", problem_.caseHeightMm);
     bestNx_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.nx", 0, 1024)) : side(best, "best.nx");
     bestNy_ = bestHeights_.empty() ? static_cast<int>(read.integer(best, "best.ny", 0, 1024)) : side(best, "best.ny");
     bestErrorUsed_ = read.number(best, "best.error_used", 0.0);
-    bestParameters_ = read.has(best, "parameters") ? read.numbers(best, "best.parameters") : std::vector<double>{};
+    bestParameters_ =
+        read.has(best, "parameters") ? read.heights(best, "best.parameters", problem_.caseHeightMm) : std::vector<double>{};
     checkHeights("best", bestNx_, bestNy_, bestHeights_);
     cutBestHeights_.clear();
     cutBestNx_ = cutBestNy_ = 0;
@@ -1743,7 +1744,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     cutConicEvaluations_ = cutConicRays_ = 0;
     if (read.has(j, "cut_best")) {
       const nlohmann::json& cut = read.at(j, "cut_best");
-      cutBestHeights_ = read.numbers(cut, "cut_best.heights");
+      cutBestHeights_ = read.heights(cut, "cut_best.heights", problem_.caseHeightMm);
       cutBestNx_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.nx", 0, 1024)) : side(cut, "cut_best.nx");
       cutBestNy_ = cutBestHeights_.empty() ? static_cast<int>(read.integer(cut, "cut_best.ny", 0, 1024)) : side(cut, "cut_best.ny");
       cutBestError_ = read.number(cut, "cut_best.error_used", 0.0);
@@ -1775,6 +1776,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
           const nlohmann::json holder = {{element.substr(element.rfind('.') + 1), parameters[c][i]}};
           chainBestParameters_[c].push_back(read.number(holder, element));
         }
+        read.checkInCase(chainBestParameters_[c], key, problem_.caseHeightMm);
       }
       hopsSinceBest_ = {0, 0};
       if (read.has(chains, "hops_since_best")) {
@@ -1806,8 +1808,14 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     // (At most 10^9 passes: a count a run could reach, with room to count on.)
     pass_ = static_cast<int>(read.integer(j, "pass", 0, kMaxCheckpointPasses));
     passesAtLevel_ = static_cast<int>(read.integer(j, "passes_at_level", 0, kMaxCheckpointPasses));
-    evaluator_->setCounters(read.count(j, "evaluations"), read.count(j, "rays"));
-    secondsBefore_ = read.number(j, "seconds", 0.0);
+    const std::uint64_t evaluations = read.count(j, "evaluations"), rays = read.count(j, "rays");
+    // Every traced evaluation traces at least 2 rays (the fast method none).
+    if (settings_.method == SimulationMethod::Trace && rays < evaluations) {
+      throw read.error("rays", "is " + std::to_string(rays) + ", fewer than the " + std::to_string(evaluations) +
+                                   " evaluations of a traced run (each traces at least 2)");
+    }
+    evaluator_->setCounters(evaluations, rays);
+    secondsBefore_ = read.seconds(j, "seconds");
     startTime_ = std::chrono::steady_clock::now();
     const nlohmann::json& history = read.at(j, "history");
     if (!history.is_array()) throw read.error("history", "must be an array");

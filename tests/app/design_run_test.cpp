@@ -313,7 +313,7 @@ TEST_CASE("correction rounds stop where their next trace would pass max_rays") {
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("a stage checkpoint records the files the problem refers to and is refused once one changed") {
+TEST_CASE("a stage checkpoint records the files the problem refers to and is refused once one changed, or with an absurd clock") {
   const std::filesystem::path dir = test::freshTempDir("stage_inputs");
   const std::string optimizer = R"({"algorithm": "paper", "two_stage": true, "max_evaluations": 200})";
   const Problem problem = glossyFileProblem(optimizer, dir);
@@ -326,6 +326,10 @@ TEST_CASE("a stage checkpoint records the files the problem refers to and is ref
   REQUIRE(saved["stage"] == "fast");
   const DesignSettings resumed = designSettingsFromProblem(problem);
   CHECK_NOTHROW(checkStageCheckpoint(saved, problem, resumed, "checkpoint.json"));
+  nlohmann::json slow = saved;
+  slow["wall_seconds"] = 1e12;
+  CHECK_THROWS_WITH(checkStageCheckpoint(slow, problem, resumed, "checkpoint.json"),
+                    doctest::Contains("checkpoint.json: key 'wall_seconds': must be at most 1e+08 s"));
   // The target file changed under its name (the problem's text the same).
   std::ofstream(dir / "glossy.cgamma", std::ios::app) << "\n";
   const Problem changed = glossyFileProblem(optimizer, dir, false);

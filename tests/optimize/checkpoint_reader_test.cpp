@@ -29,4 +29,18 @@ TEST_CASE("CheckpointReader reads values at dotted keys and names the key of a b
   CHECK_FALSE(read.has(c, "best"));
 }
 
+TEST_CASE("CheckpointReader refuses a duration no run lasts and heights far outside the case") {
+  const nlohmann::json j = nlohmann::json::parse(R"({"seconds": 1e12, "wall": 99999999, "heights": [-0.2, 30, 60.3, 119],
+    "far": [0, 1e9], "under": [-61]})");
+  const CheckpointReader read("cp.json");
+  CHECK(read.seconds(j, "wall") == 99999999.0);
+  CHECK_THROWS_WITH(read.seconds(j, "seconds"),
+                    "cp.json: key 'seconds': must be at most 1e+08 s (three years: no run takes longer), got 1e+12");
+  // (A search held in the case by the penalty strays a little past it.)
+  CHECK(read.heights(j, "heights", 60.0) == std::vector<double>{-0.2, 30, 60.3, 119});
+  CHECK_THROWS_WITH(read.heights(j, "far", 60.0), doctest::Contains("cp.json: key 'far[1]': is 1e+09 mm, more than the case height "
+                                                                    "outside the case [0, 60] mm"));
+  CHECK_THROWS_WITH(read.heights(j, "under", 60.0), doctest::Contains("key 'under[0]': is -61 mm"));
+}
+
 }  // namespace reflector

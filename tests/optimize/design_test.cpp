@@ -422,6 +422,16 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/fast_stage/nx", 0, "key 'fast_stage.nx': must be in [1, 1024]"},
            Damage{"/fast_stage/evaluations", -3, "key 'fast_stage.evaluations': must be a whole number"},
            Damage{"/fast_stage/final_fast_error", "x", "key 'fast_stage.final_fast_error': must be a number"},
+           // Values no run writes (a run's heights stay within a fraction of a mm of the case
+           // [0, 60], its clock below three years): once read as they stood.
+           Damage{"/parameters/0", 1e9, "key 'parameters[0]': is 1e+09 mm, more than the case height outside the case [0, 60] mm"},
+           Damage{"/surface_heights/2", -1e9, "key 'surface_heights[2]': is -1e+09 mm, more than the case height outside"},
+           Damage{"/best/heights/1", 121.0, "key 'best.heights[1]': is 121 mm, more than the case height outside"},
+           Damage{"/best/parameters/0", 1e9, "key 'best.parameters[0]': is 1e+09 mm"},
+           Damage{"/chains/best_parameters/1/0", -61.0, "key 'chains.best_parameters[1][0]': is -61 mm"},
+           Damage{"/seconds", 1e12, "key 'seconds': must be at most 1e+08 s"},
+           Damage{"/history/1/seconds", 1e12, "key 'history[1].seconds': must be at most 1e+08 s"},
+           Damage{"/fast_stage/wall_seconds", 1e9, "key 'fast_stage.wall_seconds': must be at most 1e+08 s"},
        }) {
     const std::string pointer = damage.pointer;
     CAPTURE(pointer);
@@ -442,6 +452,58 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
       CHECK(message.rfind(std::string("checkpoint.json: ") + damage.message, 0) == 0);
     }
   }
+}
+
+TEST_CASE("a checkpoint's heights may stray a little past the case, as the penalty lets a search, but not to 1e9") {
+  Problem problem = test::smallProblem(R"({"max_evaluations": 400, "family_budget": 30})", 4, 8);
+  const CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
+  Designer first(problem, target, designSettingsFromProblem(problem));
+  REQUIRE(first.step());
+  REQUIRE(first.step());
+  const nlohmann::json good = nlohmann::json::parse(first.checkpoint().dump());
+  // (The paper's searches are held in the case by the penalty, not by bounds: a kept pass can
+  // leave a parameter a little past it.)
+  nlohmann::json strayed = good;
+  strayed["parameters"][0] = 60.4;
+  strayed["parameters"][1] = -0.3;
+  Designer fine(problem, target, designSettingsFromProblem(problem));
+  CHECK_NOTHROW(fine.restore(nlohmann::json::parse(strayed.dump()), "checkpoint.json"));
+  // The reviewer's damage: every parameter 1e9.
+  nlohmann::json far = good;
+  for (auto& value : far["parameters"]) value = 1e9;
+  Designer resumed(problem, target, designSettingsFromProblem(problem));
+  CHECK_THROWS_WITH(resumed.restore(nlohmann::json::parse(far.dump()), "checkpoint.json"),
+                    doctest::Contains("checkpoint.json: key 'parameters[0]': is 1e+09 mm"));
+}
+
+TEST_CASE("a traced run's checkpoint with fewer rays than evaluations is refused naming 'rays'; a fast run's traces none") {
+  Problem problem = test::smallProblem(R"({"max_evaluations": 400, "family_budget": 8, "rays": {"start": 2000, "max": 8000}})");
+  const CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
+  DesignSettings traced = designSettingsFromProblem(problem);
+  traced.method = SimulationMethod::Trace;
+  traced.threads = 2;
+  Designer first(problem, target, traced);
+  REQUIRE(first.step());  // the initial evaluation: 2 000 rays
+  const nlohmann::json good = nlohmann::json::parse(first.checkpoint().dump());
+  REQUIRE(good["evaluations"] == 1);
+  REQUIRE(good["rays"] == 2000);
+  {
+    Designer fine(problem, target, traced);
+    CHECK_NOTHROW(fine.restore(good, "checkpoint.json"));
+  }
+  nlohmann::json none = good;
+  none["rays"] = 0;
+  Designer resumed(problem, target, traced);
+  CHECK_THROWS_WITH(resumed.restore(nlohmann::json::parse(none.dump()), "checkpoint.json"),
+                    "checkpoint.json: key 'rays': is 0, fewer than the 1 evaluations of a traced run (each traces at least 2)");
+  // The fast method's checkpoints hold 0 rays.
+  Designer fast(problem, target, designSettingsFromProblem(problem));
+  REQUIRE(fast.step());
+  const nlohmann::json fastCheckpoint = nlohmann::json::parse(fast.checkpoint().dump());
+  REQUIRE(fastCheckpoint["rays"] == 0);
+  REQUIRE(fastCheckpoint["evaluations"].get<int>() > 0);
+  Designer fastResumed(problem, target, designSettingsFromProblem(problem));
+  CHECK_NOTHROW(fastResumed.restore(fastCheckpoint, "checkpoint.json"));
 }
 
 TEST_CASE("a checkpoint is resumed only with the files its problem refers to as they were, or from before it recorded them") {
