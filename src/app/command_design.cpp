@@ -159,17 +159,6 @@ std::filesystem::path resolvedPath(const std::filesystem::path& path) {
   return error ? std::filesystem::absolute(target, error) : canonical;
 }
 
-// The files a problem reads: the problem file and the files it names (a lamp's distribution, a
-// target file, heights or meshes as start or target shapes).
-std::vector<std::pair<std::filesystem::path, std::string>> problemInputs(const Problem& problem) {
-  std::vector<std::pair<std::filesystem::path, std::string>> inputs{{problem.source, "the problem file"}};
-  if (!problem.lamp.distributionFile.empty()) inputs.emplace_back(problem.lamp.distributionFile, "the problem's lamp distribution");
-  if (problem.target.fromFile) inputs.emplace_back(problem.target.file, "the problem's target file");
-  if (!problem.target.fromFile && !problem.target.shape.file.empty()) inputs.emplace_back(problem.target.shape.file, "the problem's target shape file");
-  if (!problem.start.file.empty()) inputs.emplace_back(problem.start.file, "the problem's start shape file");
-  return inputs;
-}
-
 void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& log, const std::string& command,
                            const Problem* problem = nullptr) {
   // An output or the log that is one of the problem's inputs would overwrite it (a problem file
@@ -177,7 +166,8 @@ void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& 
   // problem file, which then no longer parsed).
   std::vector<std::pair<std::filesystem::path, std::string>> inputs;
   if (problem) {
-    for (const auto& [path, what] : problemInputs(*problem)) inputs.emplace_back(resolvedPath(path), what);
+    inputs.emplace_back(resolvedPath(problem->source), "the problem file");
+    for (const ProblemInput& input : problem->inputs) inputs.emplace_back(resolvedPath(input.path), "the problem's " + input.key);
   }
   auto inputAt = [&inputs](const std::filesystem::path& path) -> const std::string* {
     const std::filesystem::path resolved = resolvedPath(path);

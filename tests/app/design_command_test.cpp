@@ -1125,7 +1125,7 @@ TEST_CASE("design refuses outputs and a log that are the problem's own input fil
   CommandResult asTarget = runReflector("design " + quoted(dir / "own" / "p.json") + " --method fast --max-seconds 1 --quiet --out " + quoted(dir / "own"));
   INFO(asTarget.output);
   CHECK(asTarget.exitCode == 2);
-  CHECK(asTarget.output.find("is the problem's target file") != std::string::npos);
+  CHECK(asTarget.output.find("is the problem's target.file") != std::string::npos);
   CHECK(slurp(dir / "own" / "result.ies") == target);
   CHECK_FALSE(std::filesystem::exists(dir / "own" / "report.json"));
   // The log: the problem file itself, and a link to it.
