@@ -54,7 +54,9 @@ std::string number(double value, const char* format = "%.4g") {
 // grow: "at most ~8 s left" became 33 s).
 std::string remainingText(const DesignSnapshot& s, const OptimizerSpec& spec) {
   const double clock = spec.maxSeconds > 0 ? std::max(0.0, spec.maxSeconds - s.seconds) : -1.0;
-  double used = static_cast<double>(s.evaluations) / static_cast<double>(spec.maxEvaluations);
+  double used = spec.maxEvaluations >= kUnlimitedEvaluations
+                    ? 0.0
+                    : static_cast<double>(s.evaluations) / static_cast<double>(spec.maxEvaluations);
   const char* by = "evaluation";
   if (spec.maxRays > 0 && static_cast<double>(s.rays) / static_cast<double>(spec.maxRays) > used) {
     used = static_cast<double>(s.rays) / static_cast<double>(spec.maxRays);
@@ -197,6 +199,16 @@ void refuseOutputsInTheWay(const std::filesystem::path& dir, const std::string& 
       throw errorAtKey(command, "--out", "'" + output.string() + "' is " + *what +
                                              ", and the design writes its " + name + " there: write the design elsewhere");
     }
+    // An output that is a symbolic link is written into its file (StagedOutputs): a link into a
+    // missing or read-only directory failed after the run, with half the outputs written.
+    if (std::filesystem::is_symlink(output, error)) {
+      try {
+        checkWritable(output);
+      } catch (const InputError& failure) {
+        throw errorAtKey(command, "--out", std::string(failure.what()) + " (the link '" + output.string() +
+                                               "' leads there; before the run: its outputs go there)");
+      }
+    }
     // A log there would be overwritten by the output at the end (the report replaced it silently).
     if (!log.empty() && log != "-" && resolvedPath(log) == resolvedPath(output)) {
       throw errorAtKey(command, "--log", "'" + log + "' is the design's own " + name + ": log elsewhere");
@@ -311,7 +323,8 @@ void runDesign(const DesignOptions& options) {
     log = &std::cout;
   } else if (!options.log.empty()) {
     std::error_code error;
-    logMadeHere = !std::filesystem::exists(options.log, error);
+    // (A link, dangling or not, is the user's: never removed.)
+    logMadeHere = !std::filesystem::exists(std::filesystem::symlink_status(options.log, error));
     logFile.open(options.log, std::ios::app);
     if (!logFile) throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
     log = &logFile;
@@ -521,8 +534,12 @@ void runDesign(const DesignOptions& options) {
       fastStage && !fastStage->correctionsFinish.empty() ? fastStage->correctionsFinish : snapshot.finishReason;
   // A stop that came after the search had ended (during the final measurement): the outputs are
   // the whole run's, as finish_reason says; the exit status is still the signal's (130, 143).
-  const bool stoppedAfterSearch =
-      stopSignalReceived() && report["finish_reason"].get<std::string>().rfind("stopped", 0) != 0;
+  // (A stop in a two-stage run's fast stage stopped the search even when the traced stage, which
+  // then only measures, ends on the clock.)
+  auto stoppedReason = [](const std::string& reason) { return reason.rfind("stopped", 0) == 0; };
+  const bool stoppedInSearch = stoppedReason(report["finish_reason"].get<std::string>()) ||
+                               (fastStage && stoppedReason(fastStage->record.finishReason));
+  const bool stoppedAfterSearch = stopSignalReceived() && !stoppedInSearch;
   report["stopped_after_search"] = stoppedAfterSearch;
   report["final_rays"] = traced ? spec.raysMax : 0;
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};

@@ -238,6 +238,14 @@ void StagedOutputs::commit() {
       const std::filesystem::path beside =
           to.parent_path() / ("." + to.filename().string() + ".reflector-" + std::to_string(::getpid()));
       std::filesystem::copy_file(from, beside, std::filesystem::copy_options::overwrite_existing, error);
+      if (!error) {
+        // On disk before the rename, as writeFileAtomic's temporary file.
+        const int fd = ::open(beside.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd >= 0) {
+          (void)::fsync(fd);
+          ::close(fd);
+        }
+      }
       if (error || std::rename(beside.c_str(), to.c_str()) != 0) {
         const std::string why = error ? error.message() : std::strerror(errno);
         std::filesystem::remove(beside, error);

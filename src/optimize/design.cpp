@@ -75,7 +75,7 @@ constexpr const char* kConvergedReason = "converged at the finest lattice (its l
 // … when the clock's shares cut that schedule's passes short: more time may gain (a traced run
 // whose last passes had 1–31 evaluations each said "converged").
 constexpr const char* kCutShortReason =
-    "time budget spent (the last schedule gained nothing, its passes cut short by their share of the clock)";
+    "cut short by the clock (the last schedule gained nothing, its passes ended at their share of the time left)";
 
 std::uint64_t passSeed(std::uint64_t seed, int pass) {
   return (seed * 0x2545F4914F6CDD1Dull + static_cast<std::uint64_t>(pass) * 0x9E3779B97F4A7C15ull) >> 1;
@@ -1688,7 +1688,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialized_ = read.flag(j, "initialized");
     finished_ = read.flag(j, "finished");
     finishReason_ = read.text(j, "finish_reason");
-    if (finishReason_.rfind("time budget spent", 0) == 0 || finishReason_ == "stopped" ||
+    if (finishReason_.rfind("time budget spent", 0) == 0 || finishReason_ == kCutShortReason || finishReason_ == "stopped" ||
         finishReason_ == "evaluation budget spent" || finishReason_ == "ray budget spent") {
       // Continue: the budgets are checked again with this run's settings (a run that ended on
       // its evaluation budget, resumed with a larger one, read "evaluation budget spent" at

@@ -1128,6 +1128,16 @@ TEST_CASE("design refuses outputs and a log that are the problem's own input fil
   CHECK(asTarget.output.find("is the problem's target.file") != std::string::npos);
   CHECK(slurp(dir / "own" / "result.ies") == target);
   CHECK_FALSE(std::filesystem::exists(dir / "own" / "report.json"));
+  // An output that is a link into a missing directory: refused before the run (written through
+  // the link since outputs follow links, it failed after the run with half the outputs written).
+  std::filesystem::create_directory(dir / "linked");
+  std::filesystem::create_symlink(dir / "missing" / "x.ies", dir / "linked" / "result.ies");
+  CommandResult dangling = runReflector("design " + quoted(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json") +
+                                        " --method fast --max-seconds 1 --quiet --out " + quoted(dir / "linked"));
+  INFO(dangling.output);
+  CHECK(dangling.exitCode == 2);
+  CHECK(dangling.output.find("key '--out'") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "linked" / "reflector.obj"));
   // The log: the problem file itself, and a link to it.
   std::ofstream(dir / "mine.json") << paperA;
   std::filesystem::create_symlink(dir / "mine.json", dir / "link.jsonl");
@@ -1163,6 +1173,13 @@ TEST_CASE("report.json's warnings hold every warning the run printed, and a refu
   for (const auto& warning : report["warnings"]) recorded |= warning.get<std::string>().find("outside the border polygon") != std::string::npos;
   CHECK(recorded);
   CHECK(std::filesystem::file_size(dir / "log.jsonl") > 0);  // a log written to stays
+  // A log that is a dangling link is the user's: a refused run removed the link.
+  std::filesystem::create_directory(dir / "logs");
+  std::filesystem::create_symlink(dir / "logs" / "real.jsonl", dir / "linked.jsonl");
+  CommandResult linked = runReflector("design " + quoted(problem) + " --quiet --resume --method trace --out " + quoted(dir / "out") +
+                                      " --log " + quoted(dir / "linked.jsonl"));
+  CHECK(linked.exitCode == 2);
+  CHECK(std::filesystem::is_symlink(dir / "linked.jsonl"));
   // Refused after the log was opened (a resume with another method): no empty log is left.
   CommandResult refused = runReflector("design " + quoted(problem) + " --quiet --resume --method trace --out " + quoted(dir / "out") +
                                        " --log " + quoted(dir / "new.jsonl"));
@@ -1183,7 +1200,8 @@ TEST_CASE("a traced continuation whose last schedule's passes the clock's shares
   const auto report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
   const std::string reason = report["finish_reason"].get<std::string>();
   INFO(reason);
-  CHECK(reason.rfind("time budget spent", 0) == 0);
+  // (On a host slow enough for the run's own clock to end it first: "time budget spent".)
+  CHECK((reason.rfind("cut short by the clock", 0) == 0 || reason.rfind("time budget spent", 0) == 0));
   CHECK(reason.find("converged") == std::string::npos);
 }
 
