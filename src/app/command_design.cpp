@@ -148,15 +148,11 @@ class ScopeExit {
   std::function<void()> atExit_;
 };
 
-// Where a path leads: a symbolic link's target (a dangling one's too), the rest made canonical
-// as far as it exists.
+// Where a path leads: where a write to it lands (a symbolic link's file, a dangling one's too),
+// made canonical as far as it exists.
 std::filesystem::path resolvedPath(const std::filesystem::path& path) {
   std::error_code error;
-  std::filesystem::path target = path;
-  if (std::filesystem::is_symlink(path, error)) {
-    const std::filesystem::path link = std::filesystem::read_symlink(path, error);
-    if (!error) target = link.is_absolute() ? link : path.parent_path() / link;
-  }
+  const std::filesystem::path target = writeTarget(path);
   const std::filesystem::path canonical = std::filesystem::weakly_canonical(target, error);
   return error ? std::filesystem::absolute(target, error) : canonical;
 }

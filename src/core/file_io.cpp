@@ -36,9 +36,6 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes) {
   return content;
 }
 
-namespace {
-// Where a write to path lands: path, or the file its symbolic link (chain) names, so a link an
-// output replaced stays a link (and its file gets the content).
 std::filesystem::path writeTarget(const std::filesystem::path& path) {
   std::filesystem::path target = path;
   std::error_code error;
@@ -49,6 +46,8 @@ std::filesystem::path writeTarget(const std::filesystem::path& path) {
   }
   return target;
 }
+
+namespace {
 
 // The permission bits of an existing file at path (nullopt when there is none), and a refusal
 // when this process may not write it: a read-only file in a writable directory was replaced

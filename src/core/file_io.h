@@ -27,6 +27,10 @@ std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = k
 // minutes); writeFileAtomic checks the same but the last, which its own write finds.
 void checkWritable(const std::filesystem::path& path);
 
+// Where a write to path lands: path, or the file its symbolic link (chain) names, so a link an
+// output replaced stays a link (and its file gets the content). A dangling link's target too.
+std::filesystem::path writeTarget(const std::filesystem::path& path);
+
 // Writes content to path atomically. Throws InputError naming the path when the directory
 // does not exist or cannot be written; the target is then untouched.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content);

@@ -198,6 +198,12 @@ TEST_CASE("a file replaced keeps its permissions, and a symbolic link stays one 
   CHECK(std::filesystem::is_symlink(dir / "link.ldt"));
   CHECK(readFile(dir / "shared" / "real.ldt") == "staged through the link");
   CHECK(std::distance(std::filesystem::directory_iterator(dir / "shared"), std::filesystem::directory_iterator()) == 1);
+  // writeTarget follows a chain of links, and a dangling one to where its file would be.
+  std::filesystem::create_symlink("link.ldt", dir / "chain.ldt");
+  CHECK(writeTarget(dir / "chain.ldt") == dir / "shared/real.ldt");
+  std::filesystem::create_symlink("nowhere/missing.ldt", dir / "dangling.ldt");
+  CHECK(writeTarget(dir / "dangling.ldt") == dir / "nowhere/missing.ldt");
+  CHECK(writeTarget(dir / "private.ies") == dir / "private.ies");
   std::filesystem::remove_all(dir);
 }
 
