@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <vector>
@@ -63,6 +64,7 @@ TriangleMeshView startReflector(int n) {
 struct TracerFigures {
   double pathsPerSecond = 0, castsPerSecond = 0, rawPerSecond = 0;
   std::uint64_t raysCast = 0;
+  double shortestSeconds = 0;  // the shorter of the best tracer and raw Embree timings
 };
 
 // The tracer and raw Embree on the same rays: castRays() gives every ray the trace casts, in
@@ -71,6 +73,8 @@ struct TracerFigures {
 // paths). The two
 // are measured alternately `repeats` times after a warm-up and the best time of each kept,
 // so that load from other processes on a shared machine penalizes both alike.
+constexpr double kShortestTrustedSeconds = 0.01;
+
 TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std::uint64_t rays, int threads,
                             int repeats) {
   Material mirror;
@@ -95,6 +99,7 @@ TracerFigures measureTracer(const Scene& scene, const LampSampler& sampler, std:
   figures.pathsPerSecond = static_cast<double>(rays) / bestTrace;
   figures.castsPerSecond = static_cast<double>(figures.raysCast) / bestTrace;
   figures.rawPerSecond = static_cast<double>(figures.raysCast) / bestRaw;
+  figures.shortestSeconds = std::min(bestTrace, bestRaw);
   return figures;
 }
 
@@ -305,11 +310,13 @@ void addBenchCommand(CLI::App& app) {
       TriangleMeshView mesh;
       Lamp lamp;
     };
+    double shortest = std::numeric_limits<double>::infinity();
     for (const Case& c : {Case{"paraboloid_64x64", paraboloid(), focusLamp}, Case{"start_reflector", startReflector(17), startLamp}}) {
       Scene scene(c.mesh, SceneOptions{.dynamic = false});
       LampSampler sampler(c.lamp);
       TracerFigures one = measureTracer(scene, sampler, options->rays, 1, options->repeats);
       TracerFigures all = measureTracer(scene, sampler, options->rays, allThreads, options->repeats);
+      shortest = std::min({shortest, one.shortestSeconds, all.shortestSeconds});
       report[c.name] = {
           {"triangles", c.mesh.triangleCount()},
           {"rays_cast", one.raysCast},
@@ -347,10 +354,23 @@ void addBenchCommand(CLI::App& app) {
     const SlopeLimitFigures slopes = measureSlopeLimit(1.0, options->repeats);
     report["slope_limit_ms_64x64_circle_60_deg_within"] = slopes.withinMs;
     report["slope_limit_ms_64x64_circle_60_deg_hedgehog"] = slopes.hedgehogMs;
+    // A timing of a few milliseconds on a shared machine is noise (--rays 10000: the tracer at 176 %
+    // of raw Embree, raw Embree scaling 0.25 x on 2 threads, without a word).
+    nlohmann::json notes = nlohmann::json::array();
+    if (shortest < kShortestTrustedSeconds) {
+      char text[320];
+      std::snprintf(text, sizeof text,
+                    "the shortest tracer or raw Embree timing lasted %.2g ms: under %g ms a timing is noise (shares of raw "
+                    "Embree above 100 %%, scaling below 1); --rays 1000000 (the default) or more measures them",
+                    1e3 * shortest, 1e3 * kShortestTrustedSeconds);
+      notes.push_back(text);
+    }
+    report["notes"] = notes;
     if (options->json) {
       std::cout << report.dump(2) << "\n";
       return;
     }
+    for (const auto& note : notes) std::cerr << "note: " << note.get<std::string>() << "\n";
     std::printf("reflector bench: %llu paths per measurement, best of %d, 1 and %d threads (%d cores)\n",
                 static_cast<unsigned long long>(options->rays), options->repeats, allThreads, defaultThreadCount());
     for (const char* name : {"paraboloid_64x64", "start_reflector"}) {

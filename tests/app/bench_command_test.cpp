@@ -33,6 +33,10 @@ TEST_CASE("bench --json reports every throughput figure, each positive") {
   // Lowering a hedgehog's faces costs more than finding nothing to lower (measured 9×).
   CHECK(report["slope_limit_ms_64x64_circle_60_deg_hedgehog"].get<double>() >
         2.0 * report["slope_limit_ms_64x64_circle_60_deg_within"].get<double>());
+  // 10 000 paths take about a millisecond: too short a timing to trust, and said so.
+  REQUIRE(report.contains("notes"));
+  REQUIRE(report["notes"].size() == 1);
+  CHECK(report["notes"][0].get<std::string>().find("under 10 ms a timing is noise") != std::string::npos);
   for (const char* mesh : {"paraboloid_64x64", "start_reflector"}) {
     CAPTURE(mesh);
     REQUIRE(report.contains(mesh));
