@@ -586,8 +586,8 @@ void runUnseen(const ExperimentOptions& options) {
   }
   std::optional<LatticeSize> finest;
   if (!options.lattice.empty()) finest = parseLatticeOption(options.lattice, "experiment");
-  const nlohmann::json base = portableProblemJson(problemFile, finest);
-  const Problem baseProblem = [&] {
+  nlohmann::json base = portableProblemJson(problemFile, finest);
+  auto parseBase = [&] {
     std::filesystem::path directory = problemFile.parent_path();
     if (directory.empty()) directory = ".";
     try {
@@ -596,7 +596,20 @@ void runUnseen(const ExperimentOptions& options) {
       if (!finest) throw;
       throw errorAtKey("experiment", "--lattice", options.lattice + " does not fit the problem: " + error.what());
     }
-  }();
+  };
+  Problem baseProblem = parseBase();
+  if (options.rayScale != 1) {
+    // The targets' problem files carry the scaled ray counts, so that `reflector design` on one
+    // runs as its row did (they kept the unscaled ones: "rays": 4000000 where 40 000 were traced).
+    // (writeUnseenProblem writes the target's rays from baseProblem.)
+    scaleRays(baseProblem, options.rayScale);
+    base["simulation"]["rays"] = baseProblem.simulation.rays;
+    if (base.contains("optimizer")) {
+      const OptimizerSpec& spec = baseProblem.optimizerSpec;
+      base["optimizer"]["rays"] = {{"start", spec.raysStart}, {"growth", spec.raysGrowth}, {"max", spec.raysMax}};
+      if (spec.maxRays > 0) base["optimizer"]["max_rays"] = spec.maxRays;
+    }
+  }
   // The optimizer ends on the start lattice doubled while it fits the finest (geometry/resolution.h):
   // a target on any other lattice would not be reachable.
   {
@@ -666,8 +679,7 @@ void runUnseen(const ExperimentOptions& options) {
     const UnseenTarget target = makeUnseenTarget(baseProblem, index, recipe);
     const std::string name = baseProblem.name + "-unseen-" + std::to_string(index);
     const std::filesystem::path problemPath = writeUnseenProblem(base, baseProblem, target, dir, name);
-    Problem problem = loadProblem(problemPath);
-    scaleRays(problem, options.rayScale);
+    const Problem problem = loadProblem(problemPath);  // (its ray counts scaled by --ray-scale above)
 
     // The check: the tracer at the target's ray count with a seed neither the target nor any
     // design run used, against the traced target (the fast design's target is the fast far

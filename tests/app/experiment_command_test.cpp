@@ -9,6 +9,8 @@
 #include <tuple>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "app/design_run.h"
 #include "geometry/heights_csv.h"
 #include "geometry/slope_limit.h"
@@ -385,6 +387,14 @@ TEST_CASE("experiment unseen designs random reachable targets and re-traces ever
   }
   CHECK(csv.rows[0][csv.column("target")] != csv.rows[1][csv.column("target")]);
   CHECK(slurp(dir / "targets" / "paper-A-coarse-unseen-1.csv") != slurp(dir / "targets" / "paper-A-coarse-unseen-2.csv"));
+  // The targets' problem files carry the ray counts the rows ran with (--ray-scale 0.05 of coarse
+  // paper-A's 4 000 000, 10 000 and 2 560 000): a design of one runs as its row did.
+  const nlohmann::json written = nlohmann::json::parse(slurp(dir / "targets" / "paper-A-coarse-unseen-1.json"));
+  CHECK(written["target"]["rays"].get<std::uint64_t>() == 200000);
+  CHECK(written["simulation"]["rays"].get<std::uint64_t>() == 500);
+  CHECK(written["optimizer"]["rays"]["start"].get<std::uint64_t>() == 500);
+  CHECK(written["optimizer"]["rays"]["max"].get<std::uint64_t>() == 128000);
+  CHECK(written["optimizer"]["algorithm"] == "continuation");
   std::filesystem::remove_all(dir);
 }
 
