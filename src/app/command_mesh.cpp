@@ -101,6 +101,12 @@ void addMeshCommand(CLI::App& app) {
       }
       sample.heights = limited;
     }
+    if (options->shape == "target") {
+      // (Built as given: the limit binds the start and the designs.)
+      ReflectorSurface target(lattice);
+      target.setHeights(sample.heights);
+      if (auto steeper = targetSteeperWarning(problem, target)) std::cerr << "warning: " << *steeper << "\n";
+    }
     if (extension == ".csv") {
       writeHeightsCsv(out, lattice, sample.heights);
       std::cout << "wrote " << out.string() << ": " << nx << " x " << ny << " lattice heights, " << lattice.freeCount()

@@ -82,8 +82,8 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
   return std::string(text);
 }
 
-// A reflector of the user's with faces steeper than the problem's max_slope_deg, which every
-// surface the problem itself builds keeps (simulated as given: an 82° mesh against a 60° problem
+// A reflector of the user's with faces steeper than the problem's max_slope_deg, which the
+// start and every design keep (the target shape need not: targetSteeperWarning) (simulated as given: an 82° mesh against a 60° problem
 // went without a word). A hair of float rounding (1e-4°) is not reported.
 std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh, double maxSlopeDeg,
                                                    const std::string& description) {
@@ -103,7 +103,7 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
   char text[320];
   std::snprintf(text, sizeof text,
                 "%s: faces up to %.3g deg (%.3g %% of its area) are steeper than the problem's max_slope_deg %g, which "
-                "the problem's own surfaces keep: simulated as given",
+                "the start and every design keep: simulated as given",
                 description.c_str(), steepest, 100.0 * steepArea / total, maxSlopeDeg);
   return std::string(text);
 }
@@ -141,12 +141,19 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
                              ") mm is not under the problem's lamp (" + number(lampAxis.x) + ", " + number(lampAxis.y) +
                              "): simulated about its own axis");
         }
+        if (problem.symmetry != SymmetryKind::Rotational) {
+          // (A profile on a rectangle's problem ran without a word.)
+          warnings.push_back(path.string() + ":1: a rotational design's profile, and the problem's symmetry is " +
+                             symmetryKindName(problem.symmetry) + ", not rotational: spun about its axis onto the problem's lattice as given");
+        }
         // A profile that stops short of the lattice's outermost points by more than a cell of its own
         // lattice (another border's, or one cut short): its last height holds out to the border.
+        // (The cell's longer side: its diagonal let a profile of the 8 x 8 circle end 26 mm short
+        // without a word, its last height a 30 mm wall at the rim.)
         double farthest = 0.0;
         for (std::size_t i : lattice.freeIndices()) farthest = std::max(farthest, glm::length(lattice.point(i) - profile.axis));
         const Bounds2& box = lattice.border().bounds();
-        const double ownCell = std::hypot(box.width() / profile.nx, box.depth() / profile.ny);
+        const double ownCell = std::max(box.width() / profile.nx, box.depth() / profile.ny);
         if (profile.radiusMm.back() + ownCell < farthest) {
           warnings.push_back(path.string() + ":" + std::to_string(profile.lines.back()) + ": the profile ends at r = " +
                              number(profile.radiusMm.back()) + " mm, the lattice's points reach " + number(farthest) +
@@ -208,6 +215,9 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
   // steeper than max_slope_deg (a 67° start was simulated as given, 696.7 where design said 768.8).
   ReflectorSurface surface = target ? surfaceFromShape(problem, problem.target.shape, size, warnings)
                                     : measuredStartSurface(problem, &warnings);
+  if (target) {
+    if (auto steeper = targetSteeperWarning(problem, surface)) warnings.push_back(*steeper);
+  }
   description = std::string(target ? "target" : "start") + " shape " +
                 (target ? problem.target.shape : problem.start).toString() + " on a " + std::to_string(size.nx) +
                 " x " + std::to_string(size.ny) + " lattice";
@@ -267,6 +277,17 @@ void runSimulate(const SimulateOptions& options) {
     trace.batches = static_cast<int>(
         std::clamp<std::uint64_t>(static_cast<std::uint64_t>(trace.batches), 2, trace.rays));
     validateTraceOptions(trace, "simulate");
+  }
+
+  // Ray k of a trace draws from stream (seed, k): under the target's own seed the trace's paths
+  // are the first of the target's, and Error_2 reads low (the coarse paper-A target under its seed
+  // 7: 11.5 where seeds 5, 6, 8 and 9 gave 14.2-15.7). design's evaluations use seeds of their
+  // own; simulate takes the problem's or --seed's as given, and says so.
+  if (!fast && !problem.target.fromFile && trace.seed == problem.target.seed) {
+    warnings.push_back(std::string(options.seedSet ? "--seed " : "simulation.seed ") + std::to_string(trace.seed) +
+                       " is the target's own seed (target.seed): this trace's paths are the first of the target's, so "
+                       "Error_2 reads low (correlated noise, below its bar); give --seed another value");
+    std::cerr << "warning: " << warnings.back() << "\n";
   }
 
   // Error_2 against the problem's target on the output grid, a target shape simulated by the

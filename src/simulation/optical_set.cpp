@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/text_scanner.h"
+#include "geometry/slope_limit.h"
 #include "photometry/eulumdat.h"
 #include "photometry/ies.h"
 #include "photometry/photometric_io.h"
@@ -99,6 +100,18 @@ ReflectorSurface surfaceFromShape(const Problem& problem, const ShapeSpec& shape
   ReflectorSurface surface(std::move(lattice));
   surface.setHeights(sample.heights);
   return surface;
+}
+
+std::optional<std::string> targetSteeperWarning(const Problem& problem, const ReflectorSurface& target) {
+  if (!(problem.maxSlopeDeg > 0.0)) return std::nullopt;
+  const double steepest = steepestFaceDeg(target, target.heights());
+  if (!(steepest > problem.maxSlopeDeg + 1e-4)) return std::nullopt;
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the target shape has faces up to %.3g deg, steeper than max_slope_deg %g, which the start and every design "
+                "keep but the target does not: no design reproduces it exactly",
+                steepest, problem.maxSlopeDeg);
+  return std::string(text);
 }
 
 std::optional<std::string> lampAboveReflectorWarning(const TriangleMeshView& mesh, const Lamp& lamp, const std::string& what) {
@@ -270,6 +283,9 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   std::vector<std::string> ignored;
   ReflectorSurface surface =
       surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings ? *warnings : ignored);
+  if (warnings) {
+    if (auto steeper = targetSteeperWarning(problem, surface)) warnings->push_back(*steeper);
+  }
   if (method == SimulationMethod::Fast) {
     FastOptions fast = fastOptionsFromProblem(problem);
     if (threads > 0) fast.threads = threads;  // (0: the caller's arena)

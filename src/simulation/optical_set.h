@@ -76,6 +76,12 @@ LatticeSize targetLatticeSize(const Problem& problem);
 ReflectorSurface surfaceFromShape(const Problem& problem, const ShapeSpec& shape, LatticeSize size,
                                   std::vector<std::string>& warnings);
 
+// A target shape (surfaceFromShape at targetLatticeSize) with faces steeper than the problem's
+// max_slope_deg, which binds the start and every design but not the target: no design can
+// reproduce it exactly (mesh and simulate built such a target without a word). nullopt
+// without a limit or when the target keeps it (to 1e-4°).
+std::optional<std::string> targetSteeperWarning(const Problem& problem, const ReflectorSurface& target);
+
 // With grid.tessellation mirrored, the lattices from size up to the finest (doubling) whose
 // region is not symmetric about the symmetry's axes, so their cells keep the paper's split
 // (Tessellation::mirrored), named in one warning; nullopt when every one is mirrored or the

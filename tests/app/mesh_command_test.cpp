@@ -184,3 +184,39 @@ TEST_CASE("mesh and simulate give the start under max_slope_deg as design does, 
   CHECK(simulated.output.find("no face steeper than max_slope_deg 20") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("mesh and simulate say when the target shape is steeper than max_slope_deg, which binds the designs only") {
+  // A paraboloid of f = 20 mm on a 50 mm circle, clamped into a 40 mm case: faces up to 49.7°.
+  auto dir = freshTempDir("mesh-target-slope");
+  nlohmann::json problem = nlohmann::json::parse(R"({"name": "round", "border": {"type": "circle", "radius_mm": 50, "segments": 64},
+    "case_height_mm": 40, "grid": {"nx": 8, "ny": 8}, "symmetry": "rotational", "lamp": {"position_mm": [0, 0, 8]},
+    "material": {"type": "mirror", "reflectance": 0.9}, "start": {"shape": "plane", "height_mm": 20},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 8], "focal_length_mm": 20}}, "simulation": {"method": "fast"}})");
+  const std::string said = "the target shape has faces up to 49.7 deg, steeper than max_slope_deg 40";
+  for (const int limit : {40, 60}) {
+    CAPTURE(limit);
+    problem["max_slope_deg"] = limit;
+    std::ofstream(dir / "p.json") << problem.dump();
+    for (const char* out : {"t.obj", "t.csv"}) {
+      CommandResult meshed = runReflector("mesh " + quoted(dir / "p.json") + " --shape target --out " + quoted(dir / out));
+      INFO(meshed.output);
+      REQUIRE(meshed.exitCode == 0);
+      CHECK((meshed.output.find(said) != std::string::npos) == (limit == 40));
+    }
+    // Built as given: the written target is as steep as the warning says.
+    const auto summary = nlohmann::json::parse(runReflector("info " + quoted(dir / "t.obj") + " --json").output);
+    CHECK(summary["slope_deg"]["max"].get<double>() == doctest::Approx(49.7).epsilon(0.002));
+    // simulate says it once, simulating the target itself or a design against it.
+    for (const char* shape : {"target", "start"}) {
+      CAPTURE(shape);
+      CommandResult simulated =
+          runReflector("simulate " + quoted(dir / "p.json") + " --shape " + shape + " --out " + quoted(dir / "t.cgamma"));
+      INFO(simulated.output);
+      CHECK(simulated.exitCode == 0);
+      const std::size_t at = simulated.output.find(said);
+      CHECK((at != std::string::npos) == (limit == 40));
+      if (at != std::string::npos) CHECK(simulated.output.find(said, at + 1) == std::string::npos);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -316,6 +316,30 @@ TEST_CASE("simulate reads a profile CSV: one cut short is warned about, a CSV of
                                      quoted(dir / "w.ies"));
   CHECK(whole.exitCode == 0);
   CHECK(whole.output.find("the profile ends") == std::string::npos);
+  // More than a cell's side short (12.5 mm here; the lattice's points reach 47.6 mm): warned
+  // about, where the cell's diagonal (17.7 mm) let it pass.
+  for (const int end : {34, 36}) {
+    CAPTURE(end);
+    const std::string name = "end" + std::to_string(end) + ".csv";
+    std::ofstream(dir / name) << "# reflector profile axis_x=0 axis_y=0 nx=8 ny=8\n0,30\n" << end << ",25\n";
+    CommandResult ended = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name) + " --out " +
+                                       quoted(dir / "e.ies"));
+    INFO(ended.output);
+    CHECK(ended.exitCode == 0);
+    CHECK((ended.output.find(name + ":3: the profile ends at r = " + std::to_string(end) + " mm, the lattice's points reach ") !=
+           std::string::npos) == (end == 34));
+  }
+  // A profile on a problem that is not rotational: said, simulated as given.
+  CHECK(whole.output.find("not rotational") == std::string::npos);
+  std::string square = slurp(problem);
+  square.replace(square.find("\"rotational\""), 12, "\"none\"");
+  std::ofstream(dir / "square.json") << square;
+  CommandResult unround = runReflector("simulate " + quoted(dir / "square.json") + " --reflector " + quoted(dir / "whole.csv") +
+                                       " --out " + quoted(dir / "u.ies"));
+  INFO(unround.output);
+  CHECK(unround.exitCode == 0);
+  CHECK(unround.output.find("whole.csv:1: a rotational design's profile, and the problem's symmetry is none, not rotational") !=
+        std::string::npos);
   // Neither header: both kinds named, exit 2, nothing written.
   std::ofstream(dir / "plain.csv") << "radius_mm,height_mm\n0,30\n50,0\n";
   CommandResult plain = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "plain.csv") + " --out " +
@@ -379,5 +403,25 @@ TEST_CASE("simulate --json prints the same facts as one JSON object, for both me
   CommandResult bad = runReflector("simulate " + example() + " --json --grid 0x0 --out " + quoted(dir / "b.ies"));
   CHECK(bad.exitCode == 2);
   CHECK(bad.output.find("key '--grid'") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate warns when its trace runs under the target's own seed") {
+  // Ray k draws from stream (seed, k): under the target's seed 7 the trace's paths are the
+  // target's first ones, and Error_2 reads low.
+  const std::string problem = "'" + (sourceDir() / "assets/problems/coarse/paper-A.json").string() + "'";
+  auto dir = freshTempDir("simulate-seed");
+  const std::string said = "is the target's own seed (target.seed)";
+  for (const char* seed : {"7", "8"}) {
+    CAPTURE(seed);
+    CommandResult result = runReflector("simulate " + problem + " --rays 20000 --seed " + seed + " --out " + quoted(dir / "s.cgamma"));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    CHECK((result.output.find(std::string("--seed ") + seed + " " + said) != std::string::npos) == (std::string(seed) == "7"));
+  }
+  // The fast method draws no rays: nothing to say.
+  CommandResult fast = runReflector("simulate " + problem + " --method fast --seed 7 --out " + quoted(dir / "f.cgamma"));
+  CHECK(fast.exitCode == 0);
+  CHECK(fast.output.find(said) == std::string::npos);
   std::filesystem::remove_all(dir);
 }
