@@ -118,14 +118,7 @@ void addConvertCommand(CLI::App& app) {
                 << ": its gamma cells reach past 90 deg, where an IES or EULUMDAT file ending there holds one hemisphere: "
                 << options->output << " reads back " << *flux << ", the light past the horizon dropped\n";
     }
-    if (formatForExtension(options->output) == PhotometricFormat::Eulumdat) {
-      for (const std::string& field : eulumdatCutFields(carryMetadata(file, PhotometricFormat::Eulumdat)))
-        std::cerr << "warning: " << options->output << ": EULUMDAT holds 78 characters a text field: the " << field
-                  << " cut there\n";
-      for (const std::string& field : eulumdatReplacedCharacters(carryMetadata(file, PhotometricFormat::Eulumdat)))
-        std::cerr << "warning: " << options->output << ": EULUMDAT text is Latin-1: " << field << "\n";
-    }
-    std::vector<std::string> written;
+    std::vector<std::string> written;  // (IES text transliterated, EULUMDAT fields cut or given '?')
     writePhotometricFile(options->output, file, &written);
     for (const std::string& warning : written) std::cerr << "warning: " << options->output << ": " << warning << "\n";
     std::cout << "wrote " << options->output << " (" << file.matrix.cCount() << " C x " << gammaWritten << " gamma)\n";

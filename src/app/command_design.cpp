@@ -525,7 +525,9 @@ void runDesign(const DesignOptions& options) {
   output.matrix = final.farField;
   for (const char* name : {"result.cgamma", "result.ies", "result.ldt"}) {
     output.format = formatForExtension(dir / name);
-    staged.write([&] { writePhotometricFile(staged.stagedPath(name), output); });
+    std::vector<std::string> written;  // what the file's text could not hold as it was (a name beyond ASCII in result.ies)
+    staged.write([&] { writePhotometricFile(staged.stagedPath(name), output, &written); });
+    for (const std::string& warning : written) warn((dir / name).string() + ": " + warning);
   }
   nlohmann::json report;
   report["problem"] = problem.name;

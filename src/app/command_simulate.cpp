@@ -430,7 +430,12 @@ void runSimulate(const SimulateOptions& options) {
                        "output keeps it)");
     std::cerr << "warning: " << warnings.back() << "\n";
   }
-  writePhotometricFile(options.out, output);
+  std::vector<std::string> written;  // what the file's text could not hold as it was (a name beyond ASCII in an IES file)
+  writePhotometricFile(options.out, output, &written);
+  for (const std::string& warning : written) {
+    warnings.push_back(options.out + ": " + warning);
+    std::cerr << "warning: " << warnings.back() << "\n";
+  }
   report["grid"] = {{"c_count", grid.cCount()}, {"gamma_count", grid.gammaCount()}};
   report["out"] = options.out;
   nlohmann::ordered_json warningList = nlohmann::ordered_json::array();

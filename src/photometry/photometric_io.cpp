@@ -246,7 +246,16 @@ void writePhotometricFile(const std::filesystem::path& path, const PhotometricFi
   switch (format) {
     case PhotometricFormat::CGamma: text = formatCGamma(file.matrix, "from " + file.source); break;
     case PhotometricFormat::Ies: text = formatIes(carryMetadata(file, format), warnings); break;
-    case PhotometricFormat::Eulumdat: text = formatEulumdat(carryMetadata(file, format)); break;
+    case PhotometricFormat::Eulumdat: {
+      const PhotometricFile carried = carryMetadata(file, format);
+      if (warnings) {
+        for (const std::string& field : eulumdatCutFields(carried))
+          warnings->push_back("EULUMDAT holds 78 characters a text field: the " + field + " cut there");
+        for (const std::string& field : eulumdatReplacedCharacters(carried)) warnings->push_back("EULUMDAT text is Latin-1: " + field);
+      }
+      text = formatEulumdat(carried);
+      break;
+    }
   }
   writeFileAtomic(path, text);
 }

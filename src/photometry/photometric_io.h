@@ -43,7 +43,8 @@ PhotometricFile carryMetadata(PhotometricFile file, PhotometricFormat format);
 
 // Writes by extension (.cgamma, .ies, .ldt), atomically, after carryMetadata. Throws
 // InputError for an unknown extension or an unwritable path. warnings, when given, gets what
-// the written file could not hold as it was (formatIes: text transliterated to ASCII).
+// the written file could not hold as it was (formatIes: text transliterated to ASCII;
+// formatEulumdat: text fields cut at 78 characters, characters Latin-1 lacks given '?').
 void writePhotometricFile(const std::filesystem::path& path, const PhotometricFile& file,
                           std::vector<std::string>* warnings = nullptr);
 

@@ -1306,3 +1306,22 @@ TEST_CASE("a stop after the search has ended is said in report.json and on the t
   // An ordinary run says false.
   CHECK(designReport(dir / "small.json", dir / "plain")["stopped_after_search"] == false);
 }
+
+TEST_CASE("design's report names what result.ies and result.ldt could not hold of the problem's name") {
+  auto dir = freshTempDir("design-name");
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json"));
+  problem["name"] = "Leuchte für die Straße \u2014 gerichtet";
+  std::ofstream(dir / "p.json") << problem.dump();
+  CommandResult result =
+      runReflector("design " + quoted(dir / "p.json") + " --method fast --max-evaluations 10 --quiet --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  const std::string warnings = report["warnings"].dump();
+  CHECK(warnings.find("result.ies: [LUMINAIRE] written in ASCII, as LM-63 files are: 'Leuchte fur die Strasse - gerichtet'") !=
+        std::string::npos);
+  CHECK(warnings.find("result.ldt: EULUMDAT text is Latin-1: the luminaire name written with '?' for 1 character") != std::string::npos);
+  CHECK(warnings.find("result.cgamma") == std::string::npos);
+  CHECK(result.output.find("result.ies: [LUMINAIRE] written in ASCII") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}

@@ -425,3 +425,30 @@ TEST_CASE("simulate warns when its trace runs under the target's own seed") {
   CHECK(fast.output.find(said) == std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("simulate says what its IES and EULUMDAT outputs could not hold of the problem's name") {
+  // The name is the files' luminaire name: LM-63 text is ASCII, EULUMDAT's Latin-1 of 78
+  // characters a field (convert said so; simulate and design wrote them without a word).
+  auto dir = freshTempDir("simulate-name");
+  nlohmann::json problem = nlohmann::json::parse(slurp(sourceDir() / "assets/problems/example.json"));
+  problem["name"] = "Straßenleuchte — " + std::string(70, 'x');
+  std::ofstream(dir / "p.json") << problem.dump();
+  CommandResult ies = runReflector("simulate " + quoted(dir / "p.json") + " --method fast --out " + quoted(dir / "n.ies"));
+  INFO(ies.output);
+  CHECK(ies.exitCode == 0);
+  CHECK(ies.output.find((dir / "n.ies").string() + ": [LUMINAIRE] written in ASCII, as LM-63 files are: 'Strassenleuchte - xxx") !=
+        std::string::npos);
+  CommandResult ldt = runReflector("simulate " + quoted(dir / "p.json") + " --method fast --json --out " + quoted(dir / "n.ldt"));
+  INFO(ldt.output);
+  CHECK(ldt.exitCode == 0);
+  CHECK(ldt.output.find((dir / "n.ldt").string() + ": EULUMDAT holds 78 characters a text field: the luminaire name") !=
+        std::string::npos);
+  CHECK(ldt.output.find((dir / "n.ldt").string() + ": EULUMDAT text is Latin-1: the luminaire name written with '?' for 1 character") !=
+        std::string::npos);
+  // A plain name: nothing to say.
+  CommandResult plain = runReflector("simulate " + example() + " --method fast --out " + quoted(dir / "e.ldt"));
+  CHECK(plain.exitCode == 0);
+  CHECK(plain.output.find("EULUMDAT text") == std::string::npos);
+  CHECK(plain.output.find("written in ASCII") == std::string::npos);
+  std::filesystem::remove_all(dir);
+}

@@ -422,3 +422,28 @@ TEST_CASE("bad files are refused with the file named, and a failed write spoils 
   CHECK(readFile(dir / "keep.ies") == before);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("writePhotometricFile names what an EULUMDAT or IES file's text could not hold") {
+  auto dir = test::freshTempDir("photometric-io");
+  PhotometricFile file = readPhotometricFile(test::sharedData("photometry/ldt/photometric-viewer_no_symmetry.ldt"));
+  file.luminaireName = "Leuchte \u2014 " + std::string(80, 'x');  // a dash Latin-1 lacks; 91 characters
+  std::vector<std::string> warnings;
+  writePhotometricFile(dir / "a.ldt", file, &warnings);
+  REQUIRE(warnings.size() == 2);
+  CHECK(warnings[0].find("EULUMDAT holds 78 characters a text field: the luminaire name") == 0);
+  CHECK(warnings[1].find("EULUMDAT text is Latin-1: the luminaire name written with '?' for 1 character") == 0);
+  CHECK(readFile(dir / "a.ldt").find("Leuchte ? xxx") != std::string::npos);
+  warnings.clear();
+  writePhotometricFile(dir / "a.ies", file, &warnings);
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].find("[LUMINAIRE] written in ASCII, as LM-63 files are: 'Leuchte - xxx") == 0);
+  warnings.clear();
+  writePhotometricFile(dir / "a.cgamma", file, &warnings);
+  CHECK(warnings.empty());
+  // Text each format holds as it is: nothing said.
+  file.luminaireName = "Leuchte 1";
+  writePhotometricFile(dir / "b.ldt", file, &warnings);
+  writePhotometricFile(dir / "b.ies", file, &warnings);
+  CHECK(warnings.empty());
+  std::filesystem::remove_all(dir);
+}
