@@ -186,17 +186,27 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
           }
         }
       }
-      std::size_t outside = 0;
-      double lowest = 0.0, highest = 0.0;
+      // The heights outside the case, each side with its worst and where it is (the range of all
+      // the heights was given, the good ones' with the bad).
+      std::size_t below = 0, above = 0, lowest = 0, highest = 0;
       for (std::size_t i : lattice.freeIndices()) {
-        lowest = std::min(lowest, heights[i]);
-        highest = std::max(highest, heights[i]);
-        outside += heights[i] < -1e-6 || heights[i] > problem.caseHeightMm + 1e-6;  // (files to the nanometre)
+        if (heights[i] < -1e-6) {  // (files to the nanometre)
+          if (below++ == 0 || heights[i] < heights[lowest]) lowest = i;
+        } else if (heights[i] > problem.caseHeightMm + 1e-6) {
+          if (above++ == 0 || heights[i] > heights[highest]) highest = i;
+        }
       }
-      if (outside > 0) {
-        warnings.push_back(path.string() + ": " + std::to_string(outside) + " heights lie outside the case [0, " +
-                           number(problem.caseHeightMm) + "] mm (from " + number(lowest) + " to " + number(highest) +
-                           "): simulated as given");
+      if (below + above > 0) {
+        auto worst = [&](std::size_t count, const char* side, const char* which, std::size_t i) {
+          const Vec2 at = lattice.point(i);
+          return std::to_string(count) + " " + side + ", the " + which + " " + number(heights[i]) + " mm at (" + number(at.x) +
+                 ", " + number(at.y) + ") mm";
+        };
+        std::string sides;
+        if (below > 0) sides = worst(below, "below 0", "lowest", lowest);
+        if (above > 0) sides += (sides.empty() ? "" : "; ") + worst(above, ("above " + number(problem.caseHeightMm)).c_str(), "highest", highest);
+        warnings.push_back(path.string() + ": " + std::to_string(below + above) + (below + above == 1 ? " height lies" : " heights lie") +
+                           " outside the case [0, " + number(problem.caseHeightMm) + "] mm (" + sides + "): simulated as given");
       }
       ReflectorSurface surface(lattice);
       surface.setHeights(heights);

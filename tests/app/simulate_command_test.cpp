@@ -127,8 +127,14 @@ TEST_CASE("simulate warns of a heights CSV outside the case or the border's boun
   CommandResult low = run("low.csv", header + "30,30\n-500,30\n30,30\n30,30\n");
   INFO(low.output);
   CHECK(low.exitCode == 0);
-  CHECK(low.output.find("low.csv: 1 heights lie outside the case [0, 60] mm (from -500 to 30): simulated as given") !=
-        std::string::npos);
+  CHECK(low.output.find("low.csv: 1 height lies outside the case [0, 60] mm (1 below 0, the lowest -500 mm at (-50, -12.5) mm): "
+                        "simulated as given") != std::string::npos);
+  // Both sides, each with its worst (the range of all the heights was given, the good ones' with the bad).
+  CommandResult both = run("both.csv", header + "30,30\n-500,-2\n30,70\n30,65\n");
+  INFO(both.output);
+  CHECK(both.exitCode == 0);
+  CHECK(both.output.find("both.csv: 4 heights lie outside the case [0, 60] mm (2 below 0, the lowest -500 mm at (-50, -12.5) mm; "
+                         "2 above 60, the highest 70 mm at (50, 12.5) mm): simulated as given") != std::string::npos);
   CommandResult shifted = run("shifted.csv", "# reflector heights nx=2 ny=4 xmin=-50 xmax=100 ymin=-50 ymax=50\n30,30\n30,30\n30,30\n30,30\n");
   INFO(shifted.output);
   CHECK(shifted.exitCode == 0);
