@@ -92,7 +92,7 @@ void addMeshCommand(CLI::App& app) {
       // constraint on every surface it simulates and writes): so has the one written here.
       const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
       const std::vector<double> limited =
-          limitSlopes(ReflectorSurface(lattice), sample.heights, problem.maxSlopeDeg, map.equalHeightGroups());
+          limitSlopes(ReflectorSurface(lattice), sample.heights, problem.maxSlopeDeg, slopeSymmetry(map, lattice));
       double lowered = 0.0;
       for (std::size_t i = 0; i < limited.size(); ++i) lowered = std::max(lowered, sample.heights[i] - limited[i]);
       if (lowered > 0.0) {

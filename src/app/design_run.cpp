@@ -106,7 +106,7 @@ ReflectorSurface measuredStartSurface(const Problem& problem, std::vector<std::s
     for (std::size_t i = 0; i < heights.size(); ++i) moved = std::max(moved, std::abs(heights[i] - start.heights()[i]));
     if (moved > kSymmetrizedNoteMm) warnings->push_back(symmetrizedShapeWarning(map, moved));
   }
-  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg, map.equalHeightGroups());
+  if (problem.maxSlopeDeg > 0.0) heights = limitSlopes(start, std::move(heights), problem.maxSlopeDeg, slopeSymmetry(map, start.lattice()));
   start.setHeights(heights);
   return start;
 }
@@ -159,7 +159,7 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   // Under max_slope_deg the design is the surface measured: its heights with the limit applied.
   if (problem.maxSlopeDeg > 0.0) {
     const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
-    heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg, map.equalHeightGroups());
+    heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg, slopeSymmetry(map, lattice));
   }
   return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved, std::move(source)};
 }

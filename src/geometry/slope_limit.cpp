@@ -132,19 +132,75 @@ std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<dou
 
 std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
                                 const std::vector<std::vector<std::size_t>>& equalHeightGroups) {
+  SlopeSymmetry symmetry;
+  symmetry.equalHeightGroups = equalHeightGroups;
+  return limitSlopes(surface, std::move(heights), maxSlopeDeg, symmetry);
+}
+
+SlopeSymmetry slopeSymmetry(const ParameterMap& map, const Lattice& lattice) {
+  SlopeSymmetry symmetry;
+  symmetry.equalHeightGroups = map.equalHeightGroups();
+  if (map.kind() != SymmetryKind::Rotational) return symmetry;
+  std::vector<std::pair<double, std::size_t>> byRadius;
+  for (std::size_t i : lattice.freeIndices()) byRadius.emplace_back(glm::length(lattice.point(i) - map.axis()), i);
+  std::sort(byRadius.begin(), byRadius.end());
+  for (std::size_t k = 0; k < byRadius.size();) {
+    SlopeSymmetry::Ring ring;
+    ring.radiusMm = byRadius[k].first;
+    std::size_t end = k;
+    while (end < byRadius.size() && byRadius[end].first - byRadius[k].first <= 1e-6) ring.points.push_back(byRadius[end++].second);
+    symmetry.rings.push_back(std::move(ring));
+    k = end;
+  }
+  // A circle about the axis meets z = 0 at its radius (profileOfDesign's rim row).
+  double nearest = 1e300, farthest = 0.0;
+  for (Vec2 p : lattice.border().points()) {
+    const double r = glm::length(p - map.axis());
+    nearest = std::min(nearest, r);
+    farthest = std::max(farthest, r);
+  }
+  if (lattice.border().kind() == BorderKind::Circle && farthest - nearest <= 1e-6 * farthest &&
+      (symmetry.rings.empty() || farthest > symmetry.rings.back().radiusMm)) {
+    symmetry.rimRadiusMm = farthest;
+  }
+  return symmetry;
+}
+
+std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
+                                const SlopeSymmetry& symmetry) {
   heights = limitSlopes(surface, std::move(heights), maxSlopeDeg);
-  if (equalHeightGroups.empty()) return heights;
+  if (symmetry.equalHeightGroups.empty() && symmetry.rings.empty()) return heights;
+  const double rise = std::tan(radians(maxSlopeDeg));
   for (int round = 0; round < 1000; ++round) {
     bool moved = false;
-    for (const auto& group : equalHeightGroups) {
+    auto lower = [&](std::size_t i, double value) {
+      if (heights[i] > value) {
+        heights[i] = value;
+        moved = true;
+      }
+    };
+    for (const auto& group : symmetry.equalHeightGroups) {
       double lowest = heights[group.front()];
       for (std::size_t i : group) lowest = std::min(lowest, heights[i]);
-      for (std::size_t i : group) {
-        if (heights[i] > lowest) {
-          heights[i] = lowest;
-          moved = true;
-        }
+      for (std::size_t i : group) lower(i, lowest);
+    }
+    if (!symmetry.rings.empty()) {
+      // The rings' profile: each ring at its lowest point, then the largest profile under those
+      // heights whose slope keeps the limit (exact in two sweeps, as a distance transform).
+      const std::size_t count = symmetry.rings.size();
+      std::vector<double> profile(count);
+      for (std::size_t k = 0; k < count; ++k) {
+        profile[k] = heights[symmetry.rings[k].points.front()];
+        for (std::size_t i : symmetry.rings[k].points) profile[k] = std::min(profile[k], heights[i]);
       }
+      for (std::size_t k = 1; k < count; ++k)
+        profile[k] = std::min(profile[k], profile[k - 1] + rise * (symmetry.rings[k].radiusMm - symmetry.rings[k - 1].radiusMm));
+      if (symmetry.rimRadiusMm > 0.0)
+        profile[count - 1] = std::min(profile[count - 1], rise * (symmetry.rimRadiusMm - symmetry.rings[count - 1].radiusMm));
+      for (std::size_t k = count - 1; k-- > 0;)
+        profile[k] = std::min(profile[k], profile[k + 1] + rise * (symmetry.rings[k + 1].radiusMm - symmetry.rings[k].radiusMm));
+      for (std::size_t k = 0; k < count; ++k)
+        for (std::size_t i : symmetry.rings[k].points) lower(i, std::max(0.0, profile[k]));
     }
     if (!moved) break;
     heights = limitSlopes(surface, std::move(heights), maxSlopeDeg);

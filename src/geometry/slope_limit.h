@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geometry/reflector_surface.h"
+#include "geometry/symmetry_map.h"
 
 namespace reflector {
 
@@ -30,5 +31,28 @@ std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<dou
 // 60° had points at one radius 3.3 mm apart, a bilateral one mirror images 0.3 mm apart.
 std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
                                 const std::vector<std::vector<std::size_t>>& equalHeightGroups);
+
+// What the limit keeps of a symmetry: the groups that share one height and, under rotational
+// symmetry, the rings of free points by radius, so that the turned part's profile through their
+// heights (profile.csv) keeps the limit too. The faces alone did not: rings 0.4 mm apart in
+// radius but far apart on the lattice were lowered unrelated, and the 45°-limited 64 × 64
+// circle's profile rose and fell in a saw-tooth with segments of 85°.
+struct SlopeSymmetry {
+  std::vector<std::vector<std::size_t>> equalHeightGroups;  // ParameterMap::equalHeightGroups
+  struct Ring {
+    double radiusMm = 0.0;
+    std::vector<std::size_t> points;
+  };
+  std::vector<Ring> rings;   // ascending radius (points within 1e-6 mm); empty unless rotational
+  double rimRadiusMm = 0.0;  // > 0: the profile meets z = 0 there (a circle border about the axis)
+};
+SlopeSymmetry slopeSymmetry(const ParameterMap& map, const Lattice& lattice);
+
+// The same keeping the rings' profile as well: after each levelling, the rings' heights are
+// lowered to the largest profile of slope at most maxSlopeDeg under them (a forward and a
+// backward sweep over the radii, from 0 at the rim when there is one), the three alternating
+// until none moves a height.
+std::vector<double> limitSlopes(const ReflectorSurface& surface, std::vector<double> heights, double maxSlopeDeg,
+                                const SlopeSymmetry& symmetry);
 
 }  // namespace reflector

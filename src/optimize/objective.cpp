@@ -78,9 +78,9 @@ void Evaluator::setLattice(const Lattice& lattice) {
   scene_.reset();
   fast_.reset();
   surface_ = std::make_unique<ReflectorSurface>(lattice);
-  slopeGroups_.clear();
+  slopeSymmetry_ = {};
   if (options_.maxSlopeDeg > 0.0 && options_.symmetry != SymmetryKind::None)
-    slopeGroups_ = ParameterMap(lattice, options_.symmetry, options_.symmetryAxis).equalHeightGroups();
+    slopeSymmetry_ = slopeSymmetry(ParameterMap(lattice, options_.symmetry, options_.symmetryAxis), lattice);
   TriangleMeshView mesh = meshView(surface_->mesh());
   if (options_.method == SimulationMethod::Fast) {
     fast_ = std::make_unique<FastSimulator>(mesh, lamp_, fastReflectance(material_), grid_, options_.fast);
@@ -105,7 +105,7 @@ Evaluation Evaluator::evaluateHeights(const std::vector<double>& heights, std::u
   // Simulate the surface clamped into the case; the penalty keeps the search there.
   std::vector<double> clamped = heights;
   for (double& h : clamped) h = std::clamp(h, 0.0, caseHeightMm_);
-  if (options_.maxSlopeDeg > 0.0) clamped = limitSlopes(*surface_, std::move(clamped), options_.maxSlopeDeg, slopeGroups_);
+  if (options_.maxSlopeDeg > 0.0) clamped = limitSlopes(*surface_, std::move(clamped), options_.maxSlopeDeg, slopeSymmetry_);
   surface_->setHeights(clamped);
   std::vector<float> positions = surface_->vertexPositions();
 

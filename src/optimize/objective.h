@@ -22,6 +22,7 @@
 
 #include "geometry/constraint_penalty.h"
 #include "geometry/reflector_surface.h"
+#include "geometry/slope_limit.h"
 #include "geometry/wrapper.h"
 #include "photometry/cgamma_matrix.h"
 #include "photometry/smoothing.h"
@@ -139,7 +140,7 @@ class Evaluator {
   double caseHeightMm_;
   EvaluatorOptions options_;
   std::unique_ptr<ReflectorSurface> surface_;
-  std::vector<std::vector<std::size_t>> slopeGroups_;  // ParameterMap::equalHeightGroups under maxSlopeDeg
+  SlopeSymmetry slopeSymmetry_;  // under maxSlopeDeg: what the limit keeps of the symmetry
   std::unique_ptr<Scene> scene_;
   std::unique_ptr<LampSampler> sampler_;
   std::unique_ptr<LightTracer> tracer_;

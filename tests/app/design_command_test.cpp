@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/file_io.h"
+#include "core/math.h"
 #include "photometry/photometric_io.h"
 #include "test_support.h"
 
@@ -136,6 +137,41 @@ TEST_CASE("design under max_slope_deg writes and measures a reflector with no fa
   CHECK(steepest["free"] > 20.0);  // the limit binds
   CHECK(steepest["bounded"] <= 15.0 + 1e-9);
   CHECK(steepest["bounded"] > 14.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("design under max_slope_deg writes a rotational profile.csv whose segments keep the limit too") {
+  // A deep bowl start on the 32 x 32 circle, limited to 45 deg and written after one evaluation:
+  // the faces alone kept the limit, the profile through the rings (the turned part) did not.
+  auto dir = freshTempDir("design-profile-slope");
+  std::ofstream(dir / "bowl.json") << R"({"name": "bowl", "border": {"type": "circle", "radius_mm": 80, "segments": 96},
+    "case_height_mm": 60, "grid": {"nx": 32, "ny": 32, "max_nx": 32, "max_ny": 32}, "symmetry": "rotational",
+    "max_slope_deg": 45, "lamp": {"position_mm": [0, 0, 10]}, "material": {"type": "mirror", "reflectance": 0.9},
+    "start": {"shape": "paraboloid", "focus_mm": [0, 0, 50], "focal_length_mm": 10},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}}, "simulation": {"method": "fast"},
+    "optimizer": {"algorithm": "paper"}})";
+  CommandResult result =
+      runReflector("design " + quoted(dir / "bowl.json") + " --max-evaluations 1 --quiet --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  std::istringstream rows(slurp(dir / "out" / "profile.csv"));
+  std::vector<std::pair<double, double>> profile;
+  for (std::string line; std::getline(rows, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == 'r') continue;
+    profile.emplace_back(std::stod(line), std::stod(line.substr(line.find(',') + 1)));
+  }
+  REQUIRE(profile.size() > 40);  // every ring's radius: the limit moved the heights off the knots
+  CHECK(profile.back().second == 0.0);  // the rim row
+  double steepest = 0.0;
+  for (std::size_t k = 1; k < profile.size(); ++k) {
+    const double rise = std::abs(profile[k].second - profile[k - 1].second), run = profile[k].first - profile[k - 1].first;
+    REQUIRE(run > 0.0);
+    steepest = std::max(steepest, std::atan(rise / run) * 180.0 / reflector::kPi);
+  }
+  CHECK(steepest <= 45.0 + 1e-4);  // (rows to the nanometre)
+  CHECK(steepest > 44.0);          // the limit binds
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  CHECK(report["surface"]["slope_deg"]["max"].get<double>() <= 45.0 + 1e-9);
   std::filesystem::remove_all(dir);
 }
 

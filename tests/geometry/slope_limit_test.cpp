@@ -120,3 +120,54 @@ TEST_CASE("limitSlopes with equal-height groups keeps a rotational or mirror sym
   CHECK(spread(mirrored, mirrors) == 0.0);
   CHECK(steepestFaceDeg(surface, mirrored) <= 60.0 + 1e-9);
 }
+
+TEST_CASE("limitSlopes with the rings keeps the turned profile through them within the limit, down to the rim") {
+  // The deep bowl on the 32 × 32 circle: the faces alone limited to 45° leave rings close in
+  // radius but far apart on the lattice at unrelated heights, which the profile through them
+  // (profile.csv, the turned part) joins with steep segments.
+  const Lattice lattice(Border::circle(80, 96), 32, 32);
+  const ReflectorSurface surface(lattice);
+  const ParameterMap map(lattice, SymmetryKind::Rotational);
+  std::vector<double> bowl(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) {
+    const double r = glm::length(lattice.point(i));
+    bowl[i] = std::max(0.0, 60.0 - r * r / 40.0);
+  }
+  const SlopeSymmetry symmetry = slopeSymmetry(map, lattice);
+  REQUIRE(symmetry.rings.size() >= symmetry.equalHeightGroups.size());  // (and the rings of one point)
+  CHECK(symmetry.rimRadiusMm == doctest::Approx(80.0));
+  std::size_t points = 0;
+  for (std::size_t k = 0; k < symmetry.rings.size(); ++k) {
+    points += symmetry.rings[k].points.size();
+    if (k > 0) CHECK(symmetry.rings[k].radiusMm > symmetry.rings[k - 1].radiusMm);
+  }
+  CHECK(points == lattice.freeCount());
+  // The steepest segment of the profile through the rings' heights, the rim row (80, 0) last.
+  auto steepestProfile = [&](const std::vector<double>& heights) {
+    double steepest = 0.0;
+    for (std::size_t k = 0; k < symmetry.rings.size(); ++k) {
+      const double z = heights[symmetry.rings[k].points.front()];
+      const double nextR = k + 1 < symmetry.rings.size() ? symmetry.rings[k + 1].radiusMm : symmetry.rimRadiusMm;
+      const double nextZ = k + 1 < symmetry.rings.size() ? heights[symmetry.rings[k + 1].points.front()] : 0.0;
+      steepest = std::max(steepest, std::atan(std::abs(nextZ - z) / (nextR - symmetry.rings[k].radiusMm)) * 180.0 / kPi);
+    }
+    return steepest;
+  };
+  const std::vector<double> facesOnly = limitSlopes(surface, bowl, 45.0, symmetry.equalHeightGroups);
+  CHECK(steepestFaceDeg(surface, facesOnly) <= 45.0 + 1e-9);
+  CHECK(steepestProfile(facesOnly) > 60.0);
+  const std::vector<double> turned = limitSlopes(surface, bowl, 45.0, symmetry);
+  CHECK(steepestFaceDeg(surface, turned) <= 45.0 + 1e-9);
+  CHECK(steepestProfile(turned) <= 45.0 + 1e-6);
+  for (const auto& ring : symmetry.rings)
+    for (std::size_t i : ring.points) CHECK(turned[i] == turned[ring.points.front()]);
+  for (std::size_t i = 0; i < bowl.size(); ++i) CHECK(turned[i] <= bowl[i]);
+  // Lowering only, as little as the profile needs: the bowl's centre, already within both, stays.
+  // Little more than the faces' own repair takes (the centre 27.10 mm under the faces alone,
+  // 26.71 with the rings, from 59.69).
+  const std::size_t centre = symmetry.rings.front().points.front();
+  CHECK(turned[centre] < facesOnly[centre]);
+  CHECK(turned[centre] > facesOnly[centre] - 1.0);
+  // Idempotent.
+  CHECK(limitSlopes(surface, turned, 45.0, symmetry) == turned);
+}
