@@ -174,6 +174,15 @@ std::vector<double> heightsOnLattice(const HeightsGrid& grid, const Lattice& lat
 
 namespace reflector {
 
+std::optional<std::string> finerLatticeWarning(const HeightsGrid& grid, const Lattice& lattice, const std::string& source) {
+  if (boundsMismatchWarning(grid, lattice, source)) return std::nullopt;
+  if (grid.nx <= lattice.nx() && grid.ny <= lattice.ny()) return std::nullopt;
+  const std::string file = std::to_string(grid.nx) + " x " + std::to_string(grid.ny);
+  return source + ": its " + file + " lattice is finer than the " + std::to_string(lattice.nx()) + " x " +
+         std::to_string(lattice.ny()) + " one it is read onto: resampled, the finer detail lost (to start from it as "
+         "written, give the problem's grid nx " + std::to_string(grid.nx) + " and ny " + std::to_string(grid.ny) + ")";
+}
+
 std::optional<std::string> boundsMismatchWarning(const HeightsGrid& grid, const Lattice& lattice, const std::string& source) {
   const Bounds2& bounds = lattice.bounds();
   const double slack = 1e-6 * std::max(bounds.width(), bounds.depth());

@@ -55,4 +55,11 @@ std::optional<std::string> boundsMismatchWarning(const HeightsGrid& grid, const 
 // a file of another border on the same bounds). Names the first one's line and value.
 std::optional<std::string> dashAtFreePointWarning(const HeightsGrid& grid, const Lattice& lattice, const std::string& source);
 
+// A file on the border's bounds but finer than the lattice it is read onto on either axis: its
+// heights resampled, the finer detail lost (a design's 4 x 8 heights.csv given back as the start
+// of its 2 x 4 problem measured 573 where the design had 0.0044, without a word). nullopt when
+// the lattices are the same or the file is coarser (interpolated onto a finer lattice), or when
+// the bounds differ (boundsMismatchWarning says that).
+std::optional<std::string> finerLatticeWarning(const HeightsGrid& grid, const Lattice& lattice, const std::string& source);
+
 }  // namespace reflector

@@ -132,6 +132,7 @@ ShapeSample sampleShape(const ShapeSpec& shape, const Lattice& lattice, double c
     // (Said for `simulate --reflector` only: a start or target file on other bounds was resampled silently.)
     if (auto warning = boundsMismatchWarning(grid, lattice, shape.file.string())) sample.warnings.push_back(*warning);
     if (auto warning = dashAtFreePointWarning(grid, lattice, shape.file.string())) sample.warnings.push_back(*warning);
+    if (auto warning = finerLatticeWarning(grid, lattice, shape.file.string())) sample.warnings.push_back(*warning);
     std::vector<double> heights = heightsOnLattice(grid, lattice);
     for (std::size_t i : lattice.freeIndices()) sample.heights[i] = heights[i];
   } else if (shape.kind == ShapeKind::Mesh) {

@@ -105,6 +105,21 @@ TEST_CASE("a grid whose bounds are not the lattice's is warned about; the lattic
                     "resampled onto the border's lattice");
 }
 
+TEST_CASE("a file finer than the lattice it is read onto is warned about; the same or a coarser one is not") {
+  const Lattice fine(Border::rectangle(200, 100), 4, 8);
+  std::vector<double> heights(fine.pointCount(), 30.0);
+  const HeightsGrid grid = parseHeightsCsv(heightsCsvText(fine, heights), "h.csv");
+  CHECK_FALSE(finerLatticeWarning(grid, fine, "h.csv"));
+  CHECK_FALSE(finerLatticeWarning(grid, Lattice(Border::rectangle(200, 100), 8, 16), "h.csv"));  // interpolated onto a finer one
+  const auto warning = finerLatticeWarning(grid, Lattice(Border::rectangle(200, 100), 2, 4), "h.csv");
+  REQUIRE(warning);
+  CHECK(*warning == "h.csv: its 4 x 8 lattice is finer than the 2 x 4 one it is read onto: resampled, the finer detail lost "
+                    "(to start from it as written, give the problem's grid nx 4 and ny 8)");
+  CHECK(finerLatticeWarning(grid, Lattice(Border::rectangle(200, 100), 4, 4), "h.csv"));  // finer on one axis
+  // Other bounds: boundsMismatchWarning's to say.
+  CHECK_FALSE(finerLatticeWarning(grid, Lattice(Border::rectangle(100, 100), 2, 4), "h.csv"));
+}
+
 TEST_CASE("a '-' at a point inside the border is warned about with its line; the lattice's own '-' are not") {
   // The L-shape's notch points are '-' in its own file: no warning. A hand edit that puts '-'
   // at a free point made a 0 mm pit without a word.
