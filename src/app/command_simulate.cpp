@@ -83,12 +83,17 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
 }
 
 // A reflector of the user's with faces steeper than the problem's max_slope_deg, which the
-// start and every design keep (the target shape need not: targetSteeperWarning) (simulated as given: an 82° mesh against a 60° problem
-// went without a word). A hair of float rounding (1e-4°) is not reported.
+// start and every design keep (the target shape need not: targetSteeperWarning); simulated as
+// given (an 82° mesh against a 60° problem went without a word). What float32 vertices can
+// make of a face's slope is not reported: each vertex is off by up to an ulp of its largest
+// coordinate, which tilts a face by about that over its plan's altitude (a 45°-limited design's
+// own reflector.obj read 45.00019° on a 1 mm² rim triangle, and its heights.csv, meshed in
+// floats, alike); at least 1e-4°.
 std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh, double maxSlopeDeg,
                                                    const std::string& description) {
   if (!(maxSlopeDeg > 0.0)) return std::nullopt;
   double steepest = 0.0, steepArea = 0.0, total = 0.0;
+  bool beyond = false;
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
     const Vec3 a = mesh.vertex(mesh.indices[t]), b = mesh.vertex(mesh.indices[t + 1]), c = mesh.vertex(mesh.indices[t + 2]);
     const Vec3 normal = glm::cross(b - a, c - a);
@@ -96,10 +101,24 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
     if (!(twiceArea > 0.0)) continue;
     const double slope = degrees(std::acos(std::min(1.0, std::abs(static_cast<double>(normal.z)) / twiceArea)));
     total += twiceArea;
-    if (slope > maxSlopeDeg + 1e-4) steepArea += twiceArea;
     steepest = std::max(steepest, slope);
+    if (!(slope > maxSlopeDeg + 1e-4)) continue;
+    // The float rounding's reach: δ (1 + tan) over the plan's altitudes (the barycentric
+    // gradients' lengths, the plan's edges over twice its area), in degrees.
+    double largest = 0.0;
+    for (const Vec3& p : {a, b, c}) largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    const double ulp = largest * std::ldexp(1.0, -23);
+    const double planTwice = std::abs(static_cast<double>(normal.z));
+    auto plan = [](const Vec3& p, const Vec3& q) { return std::hypot(static_cast<double>(p.x - q.x), static_cast<double>(p.y - q.y)); };
+    const double tangent = std::tan(radians(slope));
+    const double reach = planTwice > 0.0 ? ulp * (1.0 + tangent) * (plan(a, b) + plan(b, c) + plan(c, a)) / planTwice : 1e300;
+    const double cosine = std::cos(radians(slope));
+    if (slope > maxSlopeDeg + std::max(1e-4, degrees(reach * cosine * cosine))) {
+      beyond = true;
+      steepArea += twiceArea;
+    }
   }
-  if (!(steepest > maxSlopeDeg + 1e-4)) return std::nullopt;
+  if (!beyond) return std::nullopt;
   char text[320];
   std::snprintf(text, sizeof text,
                 "%s: faces up to %.3g deg (%.3g %% of its area) are steeper than the problem's max_slope_deg %g, which "

@@ -263,7 +263,18 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
   // vertices, and what CAM and slicers read first.
   OpenMesh::IO::Options options = OpenMesh::IO::Options::Default;
   if (extension == ".stl") options += OpenMesh::IO::Options::Binary;
-  if (!OpenMesh::IO::write_mesh(mesh.impl().mesh, out, extension, options, 17)) {
+  // The files hold float32 vertices: each height rounded toward 0, so that a surface inside the
+  // case [0, H] stays inside it as written (to nearest, a height clamped at 59.7 mm was written
+  // 59.70000076 and `info --case-height 59.7` found it above the case).
+  OpenMeshType written = mesh.impl().mesh;
+  for (auto vertex : written.vertices()) {
+    auto point = written.point(vertex);
+    float z = static_cast<float>(point[2]);
+    if (std::abs(static_cast<double>(z)) > std::abs(point[2])) z = std::nextafter(z, 0.0f);
+    point[2] = static_cast<double>(z);
+    written.set_point(vertex, point);
+  }
+  if (!OpenMesh::IO::write_mesh(written, out, extension, options, 17)) {
     throw errorInFile(path.string(), "OpenMesh could not write the mesh");
   }
   writeFileAtomic(path, out.str());

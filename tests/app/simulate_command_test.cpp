@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -93,6 +94,33 @@ TEST_CASE("simulate warns of a reflector of the user's steeper than the problem'
     CHECK(result.exitCode == 0);
     CHECK((result.output.find("are steeper than the problem's max_slope_deg 40") != std::string::npos) == (limit == 40));
     CHECK((result.output.find("faces up to 45.1 deg (100 % of its area)") != std::string::npos) == (limit == 40));  // (the 32-gon's apothem)
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate does not call a face steeper than max_slope_deg for what its float32 vertices can tilt it") {
+  // Two faces at 45.02 deg against a 45 deg limit: a 10 mm one at the origin, which floats tilt
+  // by 2e-5 deg, and a 0.02 mm sliver 80 mm out (a design's rim triangle), which they tilt by up
+  // to 0.09 deg and which reads 45.025 deg from floats (a 45-limited design's own reflector.obj
+  // was warned about at 45.0002).
+  auto dir = freshTempDir("simulate-float-slope");
+  const double rise = std::tan(45.02 * reflector::kPi / 180.0);
+  auto face = [&](const char* name, double x, double edge) {
+    std::ofstream(dir / name) << std::setprecision(17) << "v " << x << " 0 10\nv " << x + edge << " 0 " << 10 + edge * rise << "\nv " << x << " " << edge
+                              << " 10\nf 1 3 2\n";
+  };
+  face("big.obj", 0.0, 10.0);
+  face("sliver.obj", 80.0, 0.02);
+  std::string text = reflector::readFile(sourceDir() / "assets/problems/example.json");
+  reflector::writeFileAtomic(dir / "p.json", "{\"max_slope_deg\": 45, " + text.substr(text.find('{') + 1));
+  for (const char* name : {"big.obj", "sliver.obj"}) {
+    CAPTURE(name);
+    CommandResult result = runReflector("simulate " + quoted(dir / "p.json") + " --reflector " + quoted(dir / name) +
+                                        " --method fast --grid 36x19 --out " + quoted(dir / "f.cgamma"));
+    INFO(result.output);
+    CHECK(result.exitCode == 0);
+    CHECK((result.output.find("are steeper than the problem's max_slope_deg 45") != std::string::npos) ==
+          (std::string(name) == "big.obj"));
   }
   std::filesystem::remove_all(dir);
 }

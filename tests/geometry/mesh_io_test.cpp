@@ -51,6 +51,39 @@ TEST_CASE("OBJ -> mesh -> OBJ round trip gives the same file; PLY and STL reload
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("the written float32 heights are rounded toward 0: a surface inside the case stays inside it as written") {
+  // 59.7 is 59.70000076 to the nearest float: a design clamped at a 59.7 mm case read back above it.
+  auto dir = test::freshTempDir("mesh-io");
+  Lattice lattice(Border::rectangle(200, 100), 4, 8);
+  ReflectorSurface surface(lattice);
+  std::vector<double> heights(lattice.pointCount(), 0.0);
+  for (std::size_t i : lattice.freeIndices()) heights[i] = i % 2 ? 59.7 : 0.1 * static_cast<double>(i);
+  surface.setHeights(heights);
+  REQUIRE(static_cast<double>(static_cast<float>(59.7)) > 59.7);
+  for (const char* name : {"c.obj", "c.ply", "c.stl"}) {
+    CAPTURE(name);
+    writeMesh(dir / name, surface.mesh());
+    const TriangleMesh read = readMesh(dir / name);
+    double highest = 0.0, lowest = 1e9, worst = 0.0;
+    for (std::size_t v = 0; v < read.vertexCount(); ++v) {
+      highest = std::max(highest, read.position(v).z);
+      lowest = std::min(lowest, read.position(v).z);
+    }
+    for (std::size_t v = 0; v < surface.mesh().vertexCount(); ++v) {
+      // (The same vertex order for OBJ and PLY; STL welds: compare the heights' range only there.)
+      if (std::string(name) != "c.stl") {
+        CHECK(read.position(v).z <= surface.mesh().position(v).z);
+        worst = std::max(worst, surface.mesh().position(v).z - read.position(v).z);
+      }
+    }
+    CHECK(highest <= 59.7);
+    CHECK(highest > 59.7 - 1e-5);
+    CHECK(lowest == 0.0);
+    CHECK(worst < 1e-5);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("bad mesh files are InputErrors naming the file") {
   auto dir = test::freshTempDir("mesh-io-bad");
   CHECK_THROWS_AS(readMesh(dir / "missing.obj"), InputError);
