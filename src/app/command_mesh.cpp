@@ -48,6 +48,9 @@ void addMeshCommand(CLI::App& app) {
   command->callback([options] {
     const std::filesystem::path out = options->out;
     const std::string extension = lowerExtension(out);
+    if (!out.has_filename()) {  // ("ro.obj/": the message said "got ''")
+      throw errorAtKey("mesh", "--out", quoteForMessage(out.string()) + " ends in a separator: name a file (.obj, .ply, .stl or .csv)");
+    }
     if (!isMeshExtension(out) && extension != ".csv") {
       throw errorAtKey("mesh", "--out", "must end in .obj, .ply, .stl or .csv, got " + quoteForMessage(out.filename().string()));
     }

@@ -192,6 +192,18 @@ OutputDirectory::OutputDirectory(const std::filesystem::path& path, const std::s
     created_.insert(created_.begin(), missing);
     if (missing == missing.parent_path()) break;
   }
+  // A file where the directory or one of its ancestors should be: named as such (the system's
+  // "Not a directory" did not say which).
+  for (std::filesystem::path at = normal; !at.empty(); at = at.parent_path()) {
+    if (std::filesystem::exists(at, error)) {
+      if (!std::filesystem::is_directory(at, error)) {
+        throw errorAtKey(what, key, "cannot create directory '" + path.string() + "': '" + at.string() +
+                                        "' is a file, not a directory");
+      }
+      break;
+    }
+    if (at == at.parent_path()) break;
+  }
   std::filesystem::create_directories(path, error);
   if (error || !std::filesystem::is_directory(path)) {
     throw errorAtKey(what, key, "cannot create directory '" + path.string() + "'" +
@@ -306,6 +318,10 @@ void StagedOutputs::commit() {
 
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
+  // A name that is only a dot and an extension (".obj"), which std::filesystem takes for a stem:
+  // its extension as typed ("must end in .obj, got '.obj'" said otherwise).
+  const std::string name = path.filename().string();
+  if (extension.empty() && name.size() > 1 && name[0] == '.' && name.find('.', 1) == std::string::npos) extension = name;
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   return extension;

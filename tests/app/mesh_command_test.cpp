@@ -220,3 +220,21 @@ TEST_CASE("mesh and simulate say when the target shape is steeper than max_slope
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("mesh names an --out that is only an extension or ends in a separator for what it is") {
+  auto dir = freshTempDir("mesh-out-names");
+  const std::string problem = quoted(sourceDir() / "assets" / "problems" / "coarse" / "paper-A.json");
+  // ".obj" is a name with its extension ("must end in .obj, got '.obj'" said otherwise).
+  CommandResult dotted = runReflector("mesh " + problem + " --out " + quoted(dir / ".obj"));
+  INFO(dotted.output);
+  CHECK(dotted.exitCode == 0);
+  CHECK(std::filesystem::is_regular_file(dir / ".obj"));
+  const std::string slashed = (dir / "ro.obj").string() + "/";
+  CommandResult separator = runReflector("mesh " + problem + " --out '" + slashed + "'");
+  INFO(separator.output);
+  CHECK(separator.exitCode == 2);
+  CHECK(separator.output.find("key '--out': '") != std::string::npos);  // (a long path shortened)
+  CHECK(separator.output.find("' ends in a separator: name a file (.obj, .ply, .stl or .csv)") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "ro.obj"));
+  std::filesystem::remove_all(dir);
+}

@@ -203,6 +203,10 @@ TEST_CASE("StagedOutputs: outputs appear together on commit, and not at all when
 TEST_CASE("lowerExtension") {
   CHECK(lowerExtension("a/b/Lamp.IES") == ".ies");
   CHECK(lowerExtension("noext") == "");
+  // A name that is only a dot and an extension: that extension, as typed.
+  CHECK(lowerExtension("out/.OBJ") == ".obj");
+  CHECK(lowerExtension(".hidden.ies") == ".ies");
+  CHECK(lowerExtension("dir/") == "");
 }
 
 TEST_CASE("OutputDirectory creates the missing directories and removes those still empty") {
@@ -228,8 +232,12 @@ TEST_CASE("OutputDirectory creates the missing directories and removes those sti
   }
   CHECK(std::filesystem::is_directory(dir / "old"));
   // A path under a file cannot be a directory: one message naming the key.
-  CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt" / "sub", "test", "--out"),
-                    doctest::Contains("--out"));
+  // A path under a file cannot be a directory: one message naming the key and the file in the way.
+  const std::string kept = (dir / "a" / "b" / "kept.txt").string();
+  const std::string under = "key '--out': cannot create directory '" + kept + "/sub': '" + kept + "' is a file, not a directory";
+  CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt" / "sub", "test", "--out"), doctest::Contains(under.c_str()));
+  const std::string itself = "'" + kept + "' is a file, not a directory";
+  CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt", "test", "--out"), doctest::Contains(itself.c_str()));
   std::filesystem::remove_all(dir);
 }
 

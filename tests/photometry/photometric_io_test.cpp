@@ -348,6 +348,8 @@ TEST_CASE("the format comes from the extension, else from the content") {
   // An output named as a directory, or with no extension (it said "unknown photometric format ''").
   CHECK_THROWS_WITH(formatForExtension(dir), doctest::Contains("is a directory: name a file in it"));
   CHECK_THROWS_WITH(formatForExtension(dir / "result"), doctest::Contains("result: has no extension: name it .cgamma, .ies or .ldt"));
+  // A name ending in a separator is no file ("has no extension" said otherwise).
+  CHECK_THROWS_WITH(formatForExtension("nowhere/x.ies/"), doctest::Contains("x.ies/: ends in a separator: name a file (.cgamma, .ies or .ldt)"));
   // Neither IES nor .cgamma by its content and no extension that names a format: the EULUMDAT
   // reader's message says why it was read as EULUMDAT.
   std::ofstream(dir / "notes.txt") << "hello\nworld\n";
