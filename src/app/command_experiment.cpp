@@ -8,8 +8,10 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -57,17 +59,24 @@ struct ExperimentOptions {
   std::string commandLine;
 };
 
-// Budgets when --max-seconds is not given (the targets; ~30 s for the comparison).
+// Budgets when --max-seconds is not given (the targets; the comparison's runs end at
+// their ray budget, ~30 s of tracing on this 2-core machine, or at 60 s).
 constexpr double kFastSeconds = 20, kTraceSeconds = 120, kOptimizerCapSeconds = 60;
-constexpr std::uint64_t kOptimizerRays = 200000000;  // ~30 s of tracing on this 2-core machine
+constexpr std::uint64_t kOptimizerRays = 200000000;
 
 std::string number(double value, const char* format = "%.4g") {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, format, value);
   return buffer;
 }
-std::string csvNumber(double value) { return number(value, "%.6g"); }
+// 10 significant digits: every Markdown cell (4) rounds back from it (6 did not: 3423.5 against 3423).
+std::string csvNumber(double value) { return number(value, "%.10g"); }
 std::string withBar(double value, double bar) { return number(value) + " ± " + number(bar, "%.2g"); }
+// A measurement with its bar, or alone when it has none (the fast method's: "4008 ± 0" read as no
+// uncertainty at all).
+std::string measured(double value, double bar) { return bar > 0 ? withBar(value, bar) : number(value); }
+// A run the signal cut short (its finish reason "stopped ...").
+bool stoppedRun(const DesignSnapshot& snapshot) { return snapshot.finishReason.rfind("stopped", 0) == 0; }
 
 // One table, as CSV (full precision, machine-readable) and Markdown (for reading).
 struct Table {
@@ -209,9 +218,25 @@ double relative(const Evaluation& final, const Evaluation& initial) {
   return initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
 }
 
-std::string stoppedNote(std::size_t done, std::size_t total) {
-  if (done == total) return {};
-  return "Stopped by a signal after " + std::to_string(done) + " of " + std::to_string(total) + " runs.";
+// complete: the runs that ended on their own; cut: whether the signal cut the last one short (its
+// row is marked; a cut run was counted as done: "after 1 of 4 runs" of a run stopped after one
+// evaluation).
+std::string stoppedNote(std::size_t complete, std::size_t total, bool cut) {
+  if (complete == total) return {};
+  return "Stopped by a signal: " + std::to_string(complete) + " of " + std::to_string(total) + " runs complete" +
+         (cut ? std::string("; the run it cut short is marked (stopped), its row what it had reached") : std::string()) + ".";
+}
+
+// A value as a POSIX shell reads it back: bare when it is made of safe characters, else in
+// single quotes (a quote inside as '\'').
+std::string shellQuoted(const std::string& value) {
+  const bool safe = !value.empty() && std::all_of(value.begin(), value.end(), [](unsigned char c) {
+    return std::isalnum(c) || (c != 0 && std::strchr("-_./=:,+@%", c) != nullptr);
+  });
+  if (safe) return value;
+  std::string quoted = "'";
+  for (char c : value) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
 }
 
 std::string secondsBudget(double seconds) { return seconds > 0 ? number(seconds, "%g") + " s" : std::string("unlimited"); }
@@ -221,10 +246,32 @@ std::string secondsBudget(double seconds) { return seconds > 0 ? number(seconds,
 struct PaperTable1Row {
   const char* letter;
   double initial, initialBar, fast, fastBar, trace, traceBar;
+  const char *initialText, *fastText, *traceText;  // as the paper prints them ("2.0", not "2")
 };
-constexpr PaperTable1Row kPaperTable1[] = {{"A", 1.8, 0.1, 0.278, 0.004, 0.17, 0.03},
-                                           {"B", 2.2, 0.1, 0.287, 0.004, 0.19, 0.03},
-                                           {"C", 2.0, 0.1, 0.262, 0.03, 0.16, 0.03}};
+constexpr PaperTable1Row kPaperTable1[] = {{"A", 1.8, 0.1, 0.278, 0.004, 0.17, 0.03, "1.8 ± 0.1", "0.278 ± 0.004", "0.17 ± 0.03"},
+                                           {"B", 2.2, 0.1, 0.287, 0.004, 0.19, 0.03, "2.2 ± 0.1", "0.287 ± 0.004", "0.19 ± 0.03"},
+                                           {"C", 2.0, 0.1, 0.262, 0.03, 0.16, 0.03, "2.0 ± 0.1", "0.262 ± 0.03", "0.16 ± 0.03"}};
+
+// The paper's Table 1 "Iter.": outer-loop / inner-loop iterations (its section 8.3: one outer
+// iteration per resolution, one inner per addVertices + optimize). Ours: the resolutions the run
+// optimized on (levels with a pass), and at the last one its rounds of vertices (the level's first
+// exposed set and each "vertices added" after it). (It gave the levels, counting a conic start's
+// level that ran no pass, and the last level's passes: 3/169 beside the paper's 2/2.)
+std::pair<int, int> paperIterations(const DesignSnapshot& snapshot) {
+  int outer = 0;
+  const DesignLevel* last = nullptr;
+  for (const DesignLevel& level : snapshot.levels) {
+    if (level.passes > 0) {
+      ++outer;
+      last = &level;
+    }
+  }
+  if (!last) return {0, 0};
+  int inner = 1;
+  for (const DesignHistoryEntry& entry : snapshot.history)
+    inner += entry.event == "vertices added" && entry.nx == last->nx && entry.ny == last->ny;
+  return {outer, inner};
+}
 
 void runTable1(const ExperimentOptions& options) {
   const double fastSeconds = options.maxSeconds >= 0 ? options.maxSeconds : kFastSeconds;
@@ -237,9 +284,14 @@ void runTable1(const ExperimentOptions& options) {
   table.markdownHeader = {"problem", "method", "initial", "final", "relative", "iter. (outer/inner)", "passes",
                           "evaluations", "rays", "seconds", "paper initial", "paper final", "paper relative",
                           "paper iter."};
+  // All three read before the first run (a missing paper-C.json was found after four runs of minutes).
+  std::vector<Problem> problems;
+  for (const auto& paper : kPaperTable1) problems.push_back(loadPaperProblem(options, paper.letter));
   std::size_t done = 0;
-  for (const auto& paper : kPaperTable1) {
-    Problem problem = loadPaperProblem(options, paper.letter);
+  bool cut = false;
+  for (std::size_t index = 0; index < std::size(kPaperTable1); ++index) {
+    const PaperTable1Row& paper = kPaperTable1[index];
+    const Problem& problem = problems[index];
     for (const SimulationMethod method : {SimulationMethod::Fast, SimulationMethod::Trace}) {
       if (stopSignalReceived()) break;
       const bool fast = method == SimulationMethod::Fast;
@@ -250,13 +302,15 @@ void runTable1(const ExperimentOptions& options) {
       RunResult r = runOne(problem, settings, options, "table1 " + problem.name + " " + methodName);
       // A two-stage run whose fast design beat the traced stage's at the final accuracy.
       if (r.run.measurement.keptStart) methodName += " (fast kept)";
-      ++done;
       const DesignSnapshot s = countingFastStage(r.run);
+      if (stoppedRun(s)) {
+        methodName += " (stopped)";
+        cut = true;
+      } else {
+        ++done;
+      }
       const DesignMeasurement& m = r.run.measurement;
-      // Outer: the wrapper levels (vertex additions and resolution doublings); inner: the last
-      // level's passes.
-      const int outer = static_cast<int>(s.levels.size());
-      const int inner = s.levels.empty() ? 0 : s.levels.back().passes;
+      const auto [outer, inner] = paperIterations(s);
       const double paperFinal = fast ? paper.fast : paper.trace, paperFinalBar = fast ? paper.fastBar : paper.traceBar;
       table.csvRows.push_back({problem.name, methodName, csvNumber(m.initial.errorUsed), csvNumber(m.initial.bar),
                                csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
@@ -266,11 +320,10 @@ void runTable1(const ExperimentOptions& options) {
                                csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paperFinal),
                                csvNumber(paperFinalBar), csvNumber(paperFinal / paper.initial), "2/2"});
       table.markdownRows.push_back(
-          {problem.name, methodName, withBar(m.initial.errorUsed, m.initial.bar), withBar(m.final.errorUsed, m.final.bar),
+          {problem.name, methodName, measured(m.initial.errorUsed, m.initial.bar), measured(m.final.errorUsed, m.final.bar),
            number(relative(m.final, m.initial), "%.3f"), std::to_string(outer) + "/" + std::to_string(inner),
            std::to_string(s.pass), std::to_string(s.evaluations), std::to_string(s.rays), number(s.seconds, "%.1f"),
-           withBar(paper.initial, paper.initialBar), withBar(paperFinal, paperFinalBar),
-           number(paperFinal / paper.initial, "%.3f"), "2/2"});
+           paper.initialText, fast ? paper.fastText : paper.traceText, number(paperFinal / paper.initial, "%.3f"), "2/2"});
     }
   }
   writeTable(options, "Table 1: A, B, C with the fast method and the tracer", table,
@@ -278,14 +331,16 @@ void runTable1(const ExperimentOptions& options) {
                  " per run (optimizer.max_seconds); the problems' other budgets" +
                  (options.rayScale != 1 ? ", every ray count × " + number(options.rayScale, "%g") : std::string()),
              "Initial and final are measured alike after the run, as `reflector design` does: optimizer.rays.max "
-             "rays and one seed (the fast method has no bar). Outer/inner: wrapper levels used (vertex additions "
-             "and resolution doublings) / passes at the last level; the paper's FnD column is our fast method, "
+             "rays and one seed (the fast method has no bar). Iter. as the paper counts its outer/inner loops: the "
+             "resolutions the run optimized on / at the last one, its rounds of vertices (the level's first exposed "
+             "set and each vertex addition after it; 0/0: the run ended in its conic start); passes: every search "
+             "pass of the run (step changes too); the paper's FnD column is our fast method, "
              "its LTR column our tracer. Seconds: the optimizer's wall time (CSV wall_seconds adds the target "
              "simulation and the final measurement). fast+trace: a two-stage run (optimizer.two_stage), the "
              "fast method first within a quarter of the time, then the tracer from its design; its evaluations "
              "and seconds include the fast stage's, passes and levels are the traced stage's; \"(fast kept)\": the "
              "fast stage's design beat the traced stage's at the final accuracy (another seed) and is the row's.",
-             stoppedNote(done, 6));
+             stoppedNote(done, 6, cut));
 }
 
 // ---- Table 2: Phong diffuse-to-specular ratio on A, traced ----
@@ -312,6 +367,7 @@ void runTable2(const ExperimentOptions& options) {
                           "passes", "evaluations", "rays", "seconds", "paper initial", "paper final",
                           "paper initial / final"};
   std::size_t done = 0;
+  bool cut = false;
   for (const auto& paper : kPaperTable2) {
     if (stopSignalReceived()) break;
     Problem problem = base;
@@ -322,8 +378,10 @@ void runTable2(const ExperimentOptions& options) {
     settings.method = SimulationMethod::Trace;
     setTimeBudget(settings.optimizer, seconds);
     RunResult r = runOne(problem, settings, options, "table2 " + problem.name + " ratio " + number(paper.ratio, "%g"));
-    ++done;
     const DesignSnapshot s = countingFastStage(r.run);
+    const bool stopped = stoppedRun(s);
+    cut = cut || stopped;
+    done += !stopped;
     const DesignMeasurement& m = r.run.measurement;
     const double initialOverFinal = m.final.errorUsed > 0 ? m.initial.errorUsed / m.final.errorUsed : 0.0;
     table.csvRows.push_back({csvNumber(paper.ratio), csvNumber(problem.material.diffuse),
@@ -335,7 +393,8 @@ void runTable2(const ExperimentOptions& options) {
                              csvNumber(paper.initial), csvNumber(paper.initialBar), csvNumber(paper.final),
                              csvNumber(paper.finalBar), csvNumber(paper.paperRatio)});
     table.markdownRows.push_back(
-        {number(paper.ratio, "%g"), number(problem.material.diffuse, "%.3f") + ", " + number(problem.material.specular, "%.3f"),
+        {number(paper.ratio, "%g") + (stopped ? " (stopped)" : ""),
+         number(problem.material.diffuse, "%.3f") + ", " + number(problem.material.specular, "%.3f"),
          withBar(m.initial.errorUsed, m.initial.bar), withBar(m.final.errorUsed, m.final.bar),
          number(initialOverFinal, "%.2f"), std::to_string(s.pass), std::to_string(s.evaluations),
          std::to_string(s.rays), number(s.seconds, "%.1f"), withBar(paper.initial, paper.initialBar),
@@ -354,7 +413,7 @@ void runTable2(const ExperimentOptions& options) {
                                    "then the tracer with the row's material; evaluations and seconds count both; the better "
                                    "of the two designs at the final accuracy (another seed) is the row's."
                                  : ""),
-             stoppedNote(done, 4));
+             stoppedNote(done, 4, cut));
 }
 
 // ---- Table 3: wrap error, fast method ----
@@ -378,10 +437,13 @@ std::vector<LatticeSize> coarseLevels(const Problem& problem) {
 void runTable3(const ExperimentOptions& options) {
   Table table;
   std::vector<LatticeSize> headerLevels;
+  // All three read before the first (a bad paper-B.json was found after A's levels).
+  std::vector<Problem> problems;
+  for (const auto& paper : kPaperTable3) problems.push_back(loadPaperProblem(options, paper.letter));
   std::size_t done = 0;
   for (const auto& paper : kPaperTable3) {
     if (stopSignalReceived()) break;
-    Problem problem = loadPaperProblem(options, paper.letter);
+    const Problem& problem = problems[done];
     const std::vector<LatticeSize> levels = coarseLevels(problem);
     if (table.csvHeader.empty()) {
       headerLevels = levels;
@@ -392,7 +454,7 @@ void runTable3(const ExperimentOptions& options) {
         table.csvHeader.insert(table.csvHeader.end(), {"exposed_" + name, "wrap_" + name, "relative_" + name});
         table.markdownHeader.push_back("wrapped at " + name + " (exposed, Error_used, / start)");
       }
-      table.csvHeader.insert(table.csvHeader.end(), {"paper_wrap", "paper_bar"});
+      table.csvHeader.insert(table.csvHeader.end(), {"paper_wrap", "paper_bar", "paper_relative"});
       table.markdownHeader.push_back("paper");
     } else if (levels.size() != headerLevels.size()) {
       throw errorAtKey(problem.source.string(), "grid", "table3 needs the same start and finest lattice for A, B and C");
@@ -466,14 +528,14 @@ void runTable3(const ExperimentOptions& options) {
       md.push_back(std::to_string(wrapper.exposedVertices().size()) + ", " + number(wrapError) + ", " +
                    number(relativeToStart, "%.3f"));
     }
-    csv.insert(csv.end(), {csvNumber(paper.wrap), csvNumber(paper.bar)});
+    csv.insert(csv.end(), {csvNumber(paper.wrap), csvNumber(paper.bar), csvNumber(paper.wrap / kPaperTable1[done].initial)});
     md.push_back(withBar(paper.wrap, paper.bar) + " (/ paper initial " + number(paper.wrap / kPaperTable1[done].initial, "%.3f") + ")");
     table.csvRows.push_back(std::move(csv));
     table.markdownRows.push_back(std::move(md));
     ++done;
     if (!options.quiet) std::cout << "table3 " << problem.name << ": start Error_used " << number(startError) << "\n" << std::flush;
   }
-  writeTable(options, "Table 3: wrap error, fast method", table, "none (no optimization: three fast evaluations per level)",
+  writeTable(options, "Table 3: wrap error, fast method", table, "none (no optimization: per problem, one fast evaluation of the start and one per level)",
              "Wrapped at n×m: the target reflector's heights on its finest lattice (surfaceFromShape at "
              "targetLatticeSize) seen through a surface wrapper that exposes only the finest lattice's vertices "
              "nearest to the n×m lattice's points, as after the optimizer exposed every vertex of the n×m level and "
@@ -486,7 +548,7 @@ void runTable3(const ExperimentOptions& options) {
              "Error_used against the same reference, the floor a design at that level can reach relative to where "
              "it started. The fast method has no error bar. The paper's column divided by its Table 1 initial "
              "error is its relative floor.",
-             stoppedNote(done, 3));
+             stoppedNote(done, 3, false));
 }
 
 // ---- Every optimizer at equal ray budget, traced ----
@@ -518,6 +580,7 @@ void runOptimizers(const ExperimentOptions& options) {
     }
   }
   std::size_t done = 0;
+  bool cut = false;
   for (const char* letter : {"A", "B", "C"}) {
     Problem problem = loadPaperProblem(options, letter);
     for (const OptimizerAlgorithm algorithm : algorithms) {
@@ -534,8 +597,9 @@ void runOptimizers(const ExperimentOptions& options) {
       setTimeBudget(settings.optimizer, seconds);
       const std::string name = optimizerAlgorithmName(algorithm);
       RunResult r = runOne(problem, settings, options, "optimizers " + problem.name + " " + name);
-      ++done;
       const DesignSnapshot s = countingFastStage(r.run);  // (single-stage: the traced run's own)
+      cut = cut || stoppedRun(s);
+      done += !stoppedRun(s);
       const DesignMeasurement& m = r.run.measurement;
       table.csvRows.push_back({problem.name, name, csvNumber(m.initial.errorUsed), csvNumber(m.initial.bar),
                                csvNumber(m.final.errorUsed), csvNumber(m.final.bar),
@@ -555,7 +619,7 @@ void runOptimizers(const ExperimentOptions& options) {
              "Not in the paper: every optimizer of the optimizer block (paper: the Status-ordered brute force; "
              "praxis, sbplx, bobyqa: NLopt; annealing; cmaes; lbfgs; lm: Levenberg–Marquardt on the residuals; continuation) on the same problems, the same budgets and the same "
              "final measurement (optimizer.rays.max rays, one seed).",
-             stoppedNote(done, 3 * std::size(algorithms)));
+             stoppedNote(done, 3 * std::size(algorithms), cut));
 }
 
 // ---- Unseen targets: reachable distributions the optimizer has never seen ----
@@ -673,6 +737,8 @@ void runUnseen(const ExperimentOptions& options) {
                           "target as made, σ " + number(options.manufacturingMm, "%g") + " mm", "design / start",
                           "fast path to the target: design, peak"};
   std::size_t done = 0, reached = 0, withinNoise = 0, withinManufactured = 0, behindBarrier = 0;
+  std::size_t complete = 0;  // the runs that ended on their own
+  bool cut = false;
   std::vector<double> reachedSeconds;
   const std::size_t total = static_cast<std::size_t>(options.targets) * static_cast<std::size_t>(options.seeds);
   for (int index = 1; index <= options.targets && !stopSignalReceived(); ++index) {
@@ -738,8 +804,10 @@ void runUnseen(const ExperimentOptions& options) {
       settings.optimizer.seed = static_cast<std::uint64_t>(seed);
       setTimeBudget(settings.optimizer, seconds);
       RunResult r = runOne(problem, settings, options, "unseen " + name + " seed " + std::to_string(seed));
-      ++done;
       const DesignSnapshot s = countingFastStage(r.run);
+      ++done;  // (the rows: the summary's counts are over them)
+      cut = cut || stoppedRun(s);
+      complete += !stoppedRun(s);
       const DesignMeasurement& m = r.run.measurement;
       // The design as the user gets it: written as OBJ, read back, traced.
       ReflectorSurface design(m.lattice);
@@ -837,7 +905,7 @@ void runUnseen(const ExperimentOptions& options) {
                  "(1 − t) · design + t · target for t = 0, 0.1, …, 1 (the CSV lists them; it ends at 0). A peak above "
                  "the design's own error (a barrier) means a local search from the design does not reach the target: "
                  "it found another basin; a path falling all the way means it stopped short in the target's.",
-             stoppedNote(done, total));
+             stoppedNote(complete, total, cut));
 }
 
 void runExperiment(const ExperimentOptions& options) {
@@ -878,7 +946,7 @@ void addExperimentCommand(CLI::App& app) {
       "table1:     paper-A/B/C with the fast method (20 s each) and the tracer (120 s each)\n"
       "table2:     paper-A traced with Phong diffuse/specular ratio 0, 0.05, 0.44, 1 (120 s each)\n"
       "table3:     the wrap error of the target reflectors, fast method (no optimization)\n"
-      "optimizers: every optimizer on paper-A/B/C, traced, at one ray budget (~30 s each)\n"
+      "optimizers: every optimizer on paper-A/B/C, traced, at one ray budget (at most 60 s each)\n"
       "unseen:     --targets random reachable targets of one problem (default coarse/paper-A: border, lamp,\n"
       "            case), each designed with --seeds seeds (fast, 20 s each) and every design re-traced\n"
       "            with a fresh seed; the targets' problem files are written to DIR/targets\n"
@@ -930,12 +998,13 @@ void addExperimentCommand(CLI::App& app) {
           throw errorAtKey("experiment", name, "does not act in 'table3' (the fast method's wrap error: no search, no rays)");
       }
     }
-    run.commandLine = "reflector experiment " + run.table + " --out " + run.out;
+    // (Values quoted for a shell where they need it: an --out with a space was written bare.)
+    run.commandLine = "reflector experiment " + run.table + " --out " + shellQuoted(run.out);
     for (const char* name : {"--max-seconds", "--max-rays", "--threads", "--problems", "--ray-scale", "--problem",
                              "--targets", "--seeds", "--lattice", "--bump-lattice", "--manufacturing-mm", "--method",
                              "--optimizer"}) {
       auto* option = command->get_option(name);
-      if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + option->as<std::string>();
+      if (option->count() > 0) run.commandLine += std::string(" ") + name + " " + shellQuoted(option->as<std::string>());
     }
     if (run.quiet) run.commandLine += " --quiet";
     runExperiment(run);

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
+
+#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
@@ -131,6 +134,53 @@ TEST_CASE("experiment table1 runs A, B, C with both methods and writes the paper
   CHECK(csv.number(3, "paper_final") == doctest::Approx(0.19));
   CHECK(csv.number(1, "paper_relative") == doctest::Approx(0.17 / 1.8));
   CHECK(markdown.find("0.278 ± 0.004") != std::string::npos);
+  CHECK(markdown.find("| 2.0 ± 0.1 |") != std::string::npos);  // the paper's C as it prints it ("2 ± 0.1" before)
+  CHECK(markdown.find(" ± 0 |") == std::string::npos);          // the fast rows' finals without a bar
+  // Iter. as the paper counts it: resolutions optimized on / rounds of vertices at the last one.
+  for (std::size_t row = 0; row < csv.rows.size(); ++row) {
+    CAPTURE(row);
+    CHECK((csv.number(row, "outer") >= 1) == (csv.number(row, "inner") >= 1));
+    CHECK(csv.number(row, "outer") <= 5);  // (2 x 4 doubled up to 32 x 64)
+    if (csv.number(row, "outer") >= 1) CHECK(csv.number(row, "inner") <= csv.number(row, "passes"));
+  }
+  CHECK(markdown.find("the resolutions the run optimized on / at the last one, its rounds of vertices") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment table1 and table3 read paper-A, B and C before the first run") {
+  // With paper-B missing, nothing ran (two runs of A were made and thrown away first).
+  auto dir = freshTempDir("experiment-problems");
+  std::filesystem::create_directories(dir / "problems");
+  std::filesystem::copy_file(sourceDir() / "assets" / "problems" / "paper-A.json", dir / "problems" / "paper-A.json");
+  for (const char* table : {"table1", "table3"}) {
+    CAPTURE(table);
+    const std::string budget = std::string(table) == "table1" ? " --max-seconds 5" : "";
+    CommandResult result = runReflector(std::string("experiment ") + table + " --out " + quoted(dir / "out") + budget +
+                                        " --problems " + quoted(dir / "problems"));
+    INFO(result.output);
+    CHECK(result.exitCode == 2);
+    CHECK(result.output.find("key '--problems': no 'paper-B.json' in") != std::string::npos);
+    CHECK(result.output.find(std::string(table) + " paper-A") == std::string::npos);  // no run, no level measured
+    CHECK_FALSE(std::filesystem::exists(dir / "out"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment marks a run the signal cut short and counts only the runs that ended") {
+  auto dir = freshTempDir("experiment-stop");
+  const std::string command = "timeout --preserve-status -s INT 2.5 " + quoted(reflectorBinary()) + " experiment table2 --out " +
+                              quoted(dir / "out") + " --max-seconds 30 --ray-scale 0.02 --quiet > /dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  const std::string markdown = slurp(dir / "out" / "table2.md");
+  INFO(markdown);
+  // The first run (30 s) was cut: none of the four complete ("after 1 of 4 runs" said before).
+  CHECK(markdown.find("**Stopped by a signal: 0 of 4 runs complete; the run it cut short is marked (stopped)") != std::string::npos);
+  CHECK(markdown.find("| 0 (stopped) |") != std::string::npos);
+  const Csv csv = readCsv(dir / "out" / "table2.csv");
+  REQUIRE(csv.rows.size() == 1);
+  CHECK(csv.rows[0][csv.column("finish_reason")].rfind("stopped", 0) == 0);
   std::filesystem::remove_all(dir);
 }
 
@@ -190,7 +240,7 @@ TEST_CASE("experiment table3 measures the wrap error of A, B, C against the unwr
   Csv csv = runTable(dir, "table3", markdown);
   REQUIRE(csv.rows.size() == 3);
   CHECK(csv.header[0] == "problem");
-  CHECK(csv.header.back() == "paper_bar");
+  CHECK(csv.header.back() == "paper_relative");
   checkFinite(csv, {"start_error", "wrap_4x8", "relative_4x8", "wrap_16x32", "relative_16x32", "paper_wrap"});
   const double paper[] = {0.21, 0.23, 0.13};
   for (std::size_t row = 0; row < 3; ++row) {
@@ -199,6 +249,9 @@ TEST_CASE("experiment table3 measures the wrap error of A, B, C against the unwr
     CHECK(csv.number(row, "wrap_16x32") >= 0);
     CHECK(csv.number(row, "exposed_16x32") > csv.number(row, "exposed_2x4") - 1e-9);
     CHECK(csv.number(row, "paper_wrap") == doctest::Approx(paper[row]));
+    // The paper's relative floor: its Table 3 over its Table 1 initial error (in the Markdown only, before).
+    const double paperInitial[] = {1.8, 2.2, 2.0};
+    CHECK(csv.number(row, "paper_relative") == doctest::Approx(paper[row] / paperInitial[row]));
   }
   CHECK(markdown.find("Wrapped at") != std::string::npos);
   std::filesystem::remove_all(dir);
@@ -462,5 +515,16 @@ TEST_CASE("experiment unseen traces the start as the runs start from it, under m
   const double unlimited = tracedError(" --reflector " + quoted(dir / "free.csv"));
   CHECK(csv.number(0, "traced_start") == doctest::Approx(limited).epsilon(2e-5));
   CHECK(std::abs(limited - unlimited) > 20 * csv.number(0, "traced_start_bar"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("experiment's header gives a command line a shell runs again, its values quoted where they need it") {
+  auto dir = freshTempDir("experiment-quote");
+  const std::filesystem::path out = dir / "with space";
+  CommandResult result = runReflector("experiment table3 --out " + quoted(out) + " --threads 1 --quiet");
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const std::string markdown = slurp(out / "table3.md");
+  CHECK(markdown.find("Command: `reflector experiment table3 --out '" + out.string() + "' --threads 1 --quiet`") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
