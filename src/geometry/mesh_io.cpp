@@ -277,7 +277,23 @@ void writeMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
   if (!OpenMesh::IO::write_mesh(written, out, extension, options, 17)) {
     throw errorInFile(path.string(), "OpenMesh could not write the mesh");
   }
-  writeFileAtomic(path, out.str());
+  // The units, in each format's own place for a note (a shop reading the file cannot guess them:
+  // OBJ, PLY and STL carry none). Readers skip them.
+  std::string text = out.str();
+  constexpr const char* kUnits = "reflector: millimetres, z up, the border at z = 0";
+  if (extension == ".obj") {
+    text = std::string("# ") + kUnits + "\n" + text;
+  } else if (extension == ".ply") {
+    const std::size_t format = text.find("\nformat ");
+    const std::size_t after = format == std::string::npos ? std::string::npos : text.find('\n', format + 1);
+    if (after != std::string::npos) text.insert(after + 1, std::string("comment ") + kUnits + "\n");
+  } else if (text.size() >= 80) {
+    // Binary STL: the 80-byte header (it must not begin with "solid", which says ASCII).
+    std::string header(kUnits);
+    header.resize(80, ' ');
+    text.replace(0, 80, header);
+  }
+  writeFileAtomic(path, text);
 }
 
 TriangleMesh readMesh(const std::filesystem::path& path, std::vector<std::string>* warnings, std::size_t* fileVertexCount) {

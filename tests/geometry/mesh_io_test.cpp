@@ -84,6 +84,29 @@ TEST_CASE("the written float32 heights are rounded toward 0: a surface inside th
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("every mesh file says its units in its own place for a note, and reads back the same") {
+  auto dir = test::freshTempDir("mesh-io");
+  Lattice lattice(Border::rectangle(200, 100), 2, 4);
+  ReflectorSurface surface(lattice);
+  surface.setHeights(std::vector<double>(lattice.pointCount(), 30.0));
+  const std::string units = "reflector: millimetres, z up, the border at z = 0";
+  for (const char* name : {"u.obj", "u.ply", "u.stl"}) {
+    CAPTURE(name);
+    writeMesh(dir / name, surface.mesh());
+    const std::string text = readFile(dir / name);
+    const std::string extension = std::filesystem::path(name).extension().string();
+    if (extension == ".obj") CHECK(text.rfind("# " + units + "\n", 0) == 0);
+    if (extension == ".ply") CHECK(text.rfind("ply\nformat ascii 1.0\ncomment " + units + "\n", 0) == 0);
+    if (extension == ".stl") {
+      CHECK(text.rfind(units, 0) == 0);  // the binary header (not "solid": that says ASCII)
+      CHECK(text.size() == 84 + 50 * surface.mesh().faceCount());
+    }
+    const TriangleMesh read = readMesh(dir / name);
+    CHECK(read.faceCount() == surface.mesh().faceCount());
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("bad mesh files are InputErrors naming the file") {
   auto dir = test::freshTempDir("mesh-io-bad");
   CHECK_THROWS_AS(readMesh(dir / "missing.obj"), InputError);
