@@ -282,7 +282,7 @@ void runTable1(const ExperimentOptions& options) {
                      "paper_initial", "paper_initial_bar", "paper_final", "paper_final_bar", "paper_relative",
                      "paper_iterations"};
   table.markdownHeader = {"problem", "method", "initial", "final", "relative", "iter. (outer/inner)", "passes",
-                          "evaluations", "rays", "seconds", "paper initial", "paper final", "paper relative",
+                          "evaluations", "rays", "seconds", "paper initial", "paper final", "paper final / initial",
                           "paper iter."};
   // All three read before the first run (a missing paper-C.json was found after four runs of minutes).
   std::vector<Problem> problems;
@@ -547,7 +547,8 @@ void runTable3(const ExperimentOptions& options) {
              "paper's \"using the unwrapped surface as reference\"); \"/ start\" divides it by the start shape's "
              "Error_used against the same reference, the floor a design at that level can reach relative to where "
              "it started. The fast method has no error bar. The paper's column divided by its Table 1 initial "
-             "error is its relative floor.",
+             "error is its relative floor; the paper does not say at which level it wrapped (its runs ended "
+             "at the second resolution, 4×8 from 2×4), and its figures most likely belong beside that column.",
              stoppedNote(done, 3, false));
 }
 
