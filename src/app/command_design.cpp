@@ -609,7 +609,8 @@ void runDesign(const DesignOptions& options) {
       for (const CorrectionRound& round : fastStage->corrections) {
         rounds.push_back({{"traced_before", round.tracedBefore}, {"bar_before", round.barBefore},
                           {"fast_after", round.fastAfter}, {"traced_after", round.tracedAfter},
-                          {"bar_after", round.barAfter}, {"kept", round.kept}, {"evaluations", round.evaluations},
+                          {"bar_after", round.barAfter}, {"kept", round.kept},
+                          {"kept_within_bars", round.keptWithinBars()}, {"evaluations", round.evaluations},
                           {"seconds", round.seconds}});
       }
       report["fast_stage"]["corrections"] = rounds;

@@ -435,6 +435,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
     stage.corrections.push_back(record);
     if (onRound) {
       nlohmann::json line = correctionRoundJson(record);
+      line["kept_within_bars"] = record.keptWithinBars();
       line["round"] = round;
       line["rounds"] = rounds;
       onRound(line);
@@ -444,7 +445,8 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
       line << std::setprecision(4) << "correction " << round << "/" << rounds << ": traced " << record.tracedBefore
            << " +- " << std::setprecision(2) << record.barBefore << std::setprecision(4) << " -> fast "
            << record.fastAfter << " -> traced " << record.tracedAfter << " +- " << std::setprecision(2)
-           << record.barAfter << (record.kept ? "" : " (not kept)") << ", " << record.evaluations
+           << record.barAfter << (!record.kept ? " (not kept)" : record.keptWithinBars() ? " (kept: within the bars)" : "") << ", "
+           << record.evaluations
            << " evaluations, " << std::fixed << std::setprecision(1) << record.seconds << " s";
       activity(line.str());
     }

@@ -6,6 +6,7 @@
 // a StopSignalGuard lives.
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -132,6 +133,10 @@ struct CorrectionRound {
   bool kept = false;                       // traced better than the best before it
   std::uint64_t evaluations = 0;           // the round's fast evaluations
   double seconds = 0;                      // its traces and search
+  // Kept by a gain smaller than the two traces' bars together (in quadrature): as good as the
+  // best before it within the noise, not shown better (a round was kept at 31.94 against
+  // 32.05 ± 0.75 without a word).
+  bool keptWithinBars() const { return kept && tracedBefore - tracedAfter < std::hypot(barBefore, barAfter); }
 };
 struct FastStage {
   // Its design and figures (wallSeconds: its target simulation and run, and the correction

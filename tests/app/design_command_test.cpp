@@ -772,6 +772,12 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(stages == std::vector<std::string>{"fast", "correction", "trace"});
   // The kept line names the design the rounds handed on (it said "the correction rounds' best"
   // when none was kept, under a design line naming the fast stage's design).
+  for (const auto& corrected : stage["corrections"]) {
+    // Kept within the bars: kept by less than the two traces' bars in quadrature.
+    const double gain = corrected["traced_before"].get<double>() - corrected["traced_after"].get<double>();
+    const double bars = std::hypot(corrected["bar_before"].get<double>(), corrected["bar_after"].get<double>());
+    CHECK(corrected["kept_within_bars"].get<bool>() == (corrected["kept"].get<bool>() && gain < bars));
+  }
   const bool anyKept = stage["corrections"][0]["kept"].get<bool>() || stage["corrections"][1]["kept"].get<bool>();
   CHECK((result.output.find("kept       the fast stage's design: no correction round traced better") != std::string::npos) == !anyKept);
   CHECK((result.output.find("kept       the correction rounds' best") != std::string::npos) == anyKept);

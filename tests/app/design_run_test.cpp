@@ -181,6 +181,21 @@ TEST_CASE("against the corrected target the fast error at the measured design is
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a correction round kept by less than the two traces' bars is kept within the bars") {
+  CorrectionRound round;
+  round.tracedBefore = 32.05;
+  round.barBefore = 0.75;
+  round.tracedAfter = 31.94;
+  round.barAfter = 0.75;
+  round.kept = true;
+  CHECK(round.keptWithinBars());  // 0.11 against 1.06
+  round.tracedAfter = 30.9;
+  CHECK_FALSE(round.keptWithinBars());  // 1.15 against 1.06
+  round.tracedAfter = 33.0;
+  round.kept = false;
+  CHECK_FALSE(round.keptWithinBars());  // not kept at all
+}
+
 TEST_CASE("correction rounds bring a glossy design's traced error below the fast stage's") {
   const std::filesystem::path dir = test::freshTempDir("correction_rounds");
   const std::string budgets = R"("algorithm": "continuation", "two_stage": true, "max_evaluations": 20000, "rays": {"start": 2000, "max": 400000})";
