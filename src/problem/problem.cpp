@@ -1,6 +1,7 @@
 #include "problem/problem.h"
 
 #include <algorithm>
+#include <initializer_list>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -118,13 +119,19 @@ class ObjectReader {
     known_.push_back(key);
     return object_.contains(key);
   }
+  // The keys this object takes that are read later (a branch's whole list, given before its
+  // first required key): missing() does not take them for misspellings (an ellipse without rx_mm
+  // said "'border.ry_mm' is given: did you mean 'rx_mm'?").
+  void expect(std::initializer_list<const char*> keys) { expected_.insert(expected_.end(), keys.begin(), keys.end()); }
   // A required key that is absent, naming a given key not read so far that looks like it (a
   // misspelling: `width` for `width_mm` was reported as width_mm missing, not as the key typed).
   InputError missing(const std::string& key, const std::string& why) const {
     std::string what = "missing" + (why.empty() ? std::string() : " (" + why + ")");
     for (const auto& item : object_.items()) {
       const std::string& given = item.key();
-      if (std::find(known_.begin(), known_.end(), given) != known_.end() || !similarKey(given, key)) continue;
+      if (std::find(known_.begin(), known_.end(), given) != known_.end() ||
+          std::find(expected_.begin(), expected_.end(), given) != expected_.end() || !similarKey(given, key))
+        continue;
       what += "; '" + keyPath(given) + "' is given: did you mean '" + key + "'?";
       break;
     }
@@ -266,6 +273,7 @@ class ObjectReader {
   std::string path_;
   const std::string& source_;
   std::vector<std::string> known_;
+  std::vector<std::string> expected_;  // see expect()
 };
 
 const Json& requireObject(const Json& value, const std::string& key, const std::string& source) {
@@ -527,11 +535,14 @@ class Parser {
     std::string failedKey;
     try {
       if (type == "rectangle") {
+        reader.expect({"width_mm", "depth_mm"});
         spec.kind = BorderKind::Rectangle;
         spec.widthMm = reader.length("width_mm", std::nullopt, "width along x");
         spec.depthMm = reader.length("depth_mm", std::nullopt, "depth along y");
         problem_.border = Border::rectangle(spec.widthMm, spec.depthMm);
       } else if (type == "circle" || type == "ellipse") {
+        if (type == "circle") reader.expect({"radius_mm", "segments"});
+        else reader.expect({"rx_mm", "ry_mm", "segments"});
         if (type == "circle") {
           spec.kind = BorderKind::Circle;
           spec.radiusMm = reader.length("radius_mm", std::nullopt);
@@ -695,17 +706,21 @@ class Parser {
     ShapeSpec shape;
     std::string kind = reader.choice("shape", std::nullopt, {"plane", "paraboloid", "ellipsoid", "sphere", "trough", "heights", "mesh"});
     if (kind == "plane") {
+      reader.expect({"height_mm"});
       shape.kind = ShapeKind::Plane;
       shape.heightMm = reader.coordinate("height_mm", std::nullopt, "the plane's height in mm");
     } else if (kind == "paraboloid") {
+      reader.expect({"focus_mm", "focal_length_mm"});
       shape.kind = ShapeKind::Paraboloid;
       shape.focusMm = reader.vec3("focus_mm", "[x, y, z] in mm");
       shape.focalLengthMm = reader.length("focal_length_mm", std::nullopt);
     } else if (kind == "sphere") {
+      reader.expect({"centre_mm", "radius_mm"});
       shape.kind = ShapeKind::Sphere;
       shape.centreMm = reader.vec3("centre_mm", "[x, y, z] in mm");
       shape.radiusMm = reader.length("radius_mm", std::nullopt);
     } else if (kind == "ellipsoid") {
+      reader.expect({"centre_mm", "semi_axes_mm"});
       shape.kind = ShapeKind::Ellipsoid;
       shape.centreMm = reader.vec3("centre_mm", "[x, y, z] in mm");
       shape.semiAxesMm = reader.vec3("semi_axes_mm", "[a, b, c] in mm");
@@ -713,6 +728,7 @@ class Parser {
         throw reader.error("semi_axes_mm", "each semi-axis must be > 0");
       }
     } else if (kind == "trough") {
+      reader.expect({"axis", "radius_mm", "axis_height_mm", "offset_mm"});
       shape.kind = ShapeKind::Trough;
       shape.axis = reader.choice("axis", std::nullopt, {"x", "y"})[0];
       shape.radiusMm = reader.length("radius_mm", std::nullopt);

@@ -562,4 +562,17 @@ TEST_CASE("a required key that is absent names a given key that looks like it mi
   const std::string plain = messageOf(R"({"border": {"type": "rectangle", "depth_mm": 100}, )" + lampAndTarget + "}");
   CHECK(plain.find("key 'border.width_mm': missing") != std::string::npos);
   CHECK(plain.find("did you mean") == std::string::npos);
+  // A key the object takes, read later, is no misspelling of the missing one (an ellipse without
+  // rx_mm said "'border.ry_mm' is given: did you mean 'rx_mm'?", a trough without axis named
+  // axis_height_mm).
+  const std::string ellipse = messageOf(R"({"border": {"type": "ellipse", "ry_mm": 50}, )" + lampAndTarget + "}");
+  CHECK(ellipse.find("key 'border.rx_mm': missing") != std::string::npos);
+  CHECK(ellipse.find("did you mean") == std::string::npos);
+  const std::string trough =
+      messageOf(problemText(R"("start": {"shape": "trough", "radius_mm": 100, "axis_height_mm": -40})"));
+  CHECK(trough.find("key 'start.axis': missing") != std::string::npos);
+  CHECK(trough.find("did you mean") == std::string::npos);
+  // A misspelling beside them is still named.
+  const std::string typo = messageOf(R"({"border": {"type": "ellipse", "rx_m": 80, "ry_mm": 50}, )" + lampAndTarget + "}");
+  CHECK(typo.find("'border.rx_m' is given: did you mean 'rx_mm'?") != std::string::npos);
 }
