@@ -1608,6 +1608,9 @@ nlohmann::json Designer::checkpoint() const {
   j["round_start_error"] = roundStartError_;
   j["round_start_bar"] = roundStartBar_;
   j["round_cut_short"] = roundCutShort_;
+  // The clock it ran under (0: none): a run that ended cut short by its shares, resumed under
+  // the same clock, ends as it ended.
+  j["max_seconds"] = settings_.optimizer.maxSeconds;
   j["conic_pending"] = conicPending_;
   j["initial_bar"] = initialBar_;
   j["step_mm"] = stepMm_;
@@ -1718,8 +1721,16 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     initialized_ = read.flag(j, "initialized");
     finished_ = read.flag(j, "finished");
     finishReason_ = read.text(j, "finish_reason");
-    if (finishReason_.rfind("time budget spent", 0) == 0 || finishReason_ == kCutShortReason || finishReason_ == "stopped" ||
-        finishReason_ == "evaluation budget spent" || finishReason_ == "ray budget spent") {
+    // A run cut short by the clock's shares ended with time left on its clock: under the same
+    // clock (or a shorter one) it ends at once, as it ended (each resume added a pass); under a
+    // longer one, or none, it goes on. (A checkpoint without max_seconds goes on.)
+    auto longerClock = [&] {
+      if (!j.contains("max_seconds")) return true;
+      const double before = read.number(j, "max_seconds", 0.0), now = settings_.optimizer.maxSeconds;
+      return before > 0 && (now <= 0 || now > before);
+    };
+    if (finishReason_.rfind("time budget spent", 0) == 0 || (finishReason_ == kCutShortReason && longerClock()) ||
+        finishReason_ == "stopped" || finishReason_ == "evaluation budget spent" || finishReason_ == "ray budget spent") {
       // Continue: the budgets are checked again with this run's settings (a run that ended on
       // its evaluation budget, resumed with a larger one, read "evaluation budget spent" at
       // 201 of 2000 evaluations and did nothing).

@@ -1321,6 +1321,21 @@ TEST_CASE("a traced continuation whose last schedule's passes the clock's shares
   // (On a host slow enough for the run's own clock to end it first: "time budget spent".)
   CHECK((reason.rfind("cut short by the clock", 0) == 0 || reason.rfind("time budget spent", 0) == 0));
   CHECK(reason.find("converged") == std::string::npos);
+  // Resumed under the same clock it ends as it ended (each resume of a cut-short run added a
+  // pass with the time its clock had left); under a longer one it goes on.
+  CommandResult same = runReflector("design " + quoted(problem) + " --method trace --quiet --resume --out " + quoted(dir / "out"));
+  INFO(same.output);
+  REQUIRE(same.exitCode == 0);
+  const auto again = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  CHECK(again["evaluations"] == report["evaluations"]);
+  CHECK(again["finish_reason"] == report["finish_reason"]);
+  CHECK(again["history"].size() == report["history"].size());
+  CommandResult longer = runReflector("design " + quoted(problem) + " --method trace --quiet --resume --max-seconds 5 --out " +
+                                      quoted(dir / "out"));
+  INFO(longer.output);
+  REQUIRE(longer.exitCode == 0);
+  const auto more = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  CHECK(more["evaluations"].get<std::uint64_t>() > report["evaluations"].get<std::uint64_t>());
 }
 
 TEST_CASE("a stop after the search has ended is said in report.json and on the terminal, the outputs whole") {
