@@ -532,9 +532,11 @@ void runDesign(const DesignOptions& options) {
   nlohmann::json report;
   report["problem"] = problem.name;
   // What made it, for a report read weeks later: the tool's version and the threads it was given
-  // (0: every core, which hardware_threads counts).
+  // (0: every core), the cores it could use (TBB's count under the process's CPU affinity, what
+  // threads 0 runs on) and the machine's.
   report["tool"] = {{"version", std::string("reflector ") + REFLECTOR_VERSION},
                     {"threads", options.threads},
+                    {"threads_available", defaultThreadCount()},
                     {"hardware_threads", std::thread::hardware_concurrency()}};
   report["algorithm"] = optimizerAlgorithmName(spec.algorithm);
   report["method"] = traced ? "trace" : "fast";

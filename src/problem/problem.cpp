@@ -724,8 +724,12 @@ class Parser {
       shape.kind = ShapeKind::Ellipsoid;
       shape.centreMm = reader.vec3("centre_mm", "[x, y, z] in mm");
       shape.semiAxesMm = reader.vec3("semi_axes_mm", "[a, b, c] in mm");
-      if (!(shape.semiAxesMm.x > 0 && shape.semiAxesMm.y > 0 && shape.semiAxesMm.z > 0)) {
-        throw reader.error("semi_axes_mm", "each semi-axis must be > 0");
+      // Lengths, in the range every length keeps (0.0001 mm was taken).
+      for (int c = 0; c < 3; ++c) {
+        if (!(shape.semiAxesMm[c] >= kMinLengthMm && shape.semiAxesMm[c] <= kMaxLengthMm)) {
+          throw reader.error("semi_axes_mm", "each semi-axis must be in [" + formatNumber(kMinLengthMm) + ", " +
+                                                 formatNumber(kMaxLengthMm) + "] mm, got " + formatGot(shape.semiAxesMm[c]));
+        }
       }
     } else if (kind == "trough") {
       reader.expect({"axis", "radius_mm", "axis_height_mm", "offset_mm"});

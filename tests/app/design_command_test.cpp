@@ -12,6 +12,7 @@
 #include "core/math.h"
 #include "photometry/photometric_io.h"
 #include "test_support.h"
+#include "trace/light_tracer.h"
 
 using namespace reflector::test;
 
@@ -1215,6 +1216,8 @@ TEST_CASE("--log - writes the JSON lines to stdout with --quiet, and is refused 
   CHECK(report["tool"]["version"].get<std::string>() + "\n" == version);
   CHECK(report["tool"]["threads"].get<int>() == 2);
   CHECK(report["tool"]["hardware_threads"].get<unsigned>() >= 1);
+  // The cores the process may use (its CPU affinity), what --threads 0 runs on.
+  CHECK(report["tool"]["threads_available"].get<int>() == reflector::defaultThreadCount());
   CommandResult loud = runReflector("design " + quoted(problem) + " --threads 2 --log - --out " + quoted(dir / "loud"));
   CHECK(loud.exitCode == 2);
   CHECK(loud.output.find("key '--log': '-' writes the JSON lines to stdout: add --quiet") != std::string::npos);

@@ -182,7 +182,9 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"start\": {\"shape\": \"paraboloid\", \"focus_mm\": [0, 0], \"focal_length_mm\": 10}"), "key 'start.focus_mm'", "3 numbers"},
       {problemText("\"start\": {\"shape\": \"paraboloid\", \"focus_mm\": [0, 0, 1]}"), "key 'start.focal_length_mm'", "missing"},
       {problemText("\"start\": {\"shape\": \"sphere\", \"centre_mm\": [0, 0, 1], \"radius_mm\": -2}"), "key 'start.radius_mm'", "> 0"},
-      {problemText("\"start\": {\"shape\": \"ellipsoid\", \"centre_mm\": [0, 0, 1], \"semi_axes_mm\": [1, 0, 1]}"), "key 'start.semi_axes_mm'", "> 0"},
+      {problemText("\"start\": {\"shape\": \"ellipsoid\", \"centre_mm\": [0, 0, 1], \"semi_axes_mm\": [1, 0, 1]}"), "key 'start.semi_axes_mm'", "each semi-axis must be in [0.001, 10000] mm, got 0"},
+      // (A length, in every length's range: 0.0001 mm was taken.)
+      {problemText("\"start\": {\"shape\": \"ellipsoid\", \"centre_mm\": [0, 0, 1], \"semi_axes_mm\": [0.0001, 100, 50]}"), "key 'start.semi_axes_mm'", "must be in [0.001, 10000] mm, got 0.0001"},
       {problemText("\"start\": {\"shape\": \"trough\", \"axis\": \"z\", \"radius_mm\": 5, \"axis_height_mm\": 0}"), "key 'start.axis'", "one of x, y"},
       {problemText("\"start\": {\"shape\": \"heights\", \"file\": \"nope.csv\"}"), "key 'start.file'", "no such file"},
       {problemText("\"start\": {\"shape\": \"mesh\", \"file\": \"r.txt\"}"), "key 'start.file'", ".obj"},
