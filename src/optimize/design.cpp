@@ -1039,21 +1039,34 @@ void Designer::start() {
   });
 }
 
+// The flags the worker waits on change under pauseMutex_, then the wait is woken: set outside
+// it, a flag could change between the worker's check and its sleep, which then slept through
+// the notification (a lost wake-up: a resumed run stayed parked, a paused one stopped and
+// destroyed hung in ~Designer; helper-66 found it reading the code beside ThreadSanitizer).
 void Designer::pause() {
-  paused_ = true;
+  {
+    std::lock_guard<std::mutex> flag(pauseMutex_);
+    paused_ = true;
+  }
   std::lock_guard<std::mutex> lock(snapshotMutex_);
   if (snapshot_.state == DesignSnapshot::State::Running) snapshot_.state = DesignSnapshot::State::Paused;
 }
 
 void Designer::resume() {
-  paused_ = false;
+  {
+    std::lock_guard<std::mutex> flag(pauseMutex_);
+    paused_ = false;
+  }
   pauseCondition_.notify_all();
   std::lock_guard<std::mutex> lock(snapshotMutex_);
   if (snapshot_.state == DesignSnapshot::State::Paused) snapshot_.state = DesignSnapshot::State::Running;
 }
 
 void Designer::stop() {
-  stopRequested_ = true;
+  {
+    std::lock_guard<std::mutex> flag(pauseMutex_);
+    stopRequested_ = true;
+  }
   pauseCondition_.notify_all();
 }
 

@@ -571,6 +571,32 @@ TEST_CASE("a run on a worker thread pauses, publishes snapshots and stops on req
   CHECK(designer.snapshot().finishReason == "stopped");
 }
 
+TEST_CASE("a paused run wakes for every resume and every stop (no lost wake-up)") {
+  // The worker parks on a condition while paused; resume() and stop() set their flags and wake
+  // it. A flag set outside the worker's mutex could slip between its check and its sleep: the
+  // run stayed parked for good. Many short cycles against the worker, each bounded in time.
+  Problem problem = test::smallProblem(R"({"tolerance_relative": 0, "max_evaluations": 1000000})", 2, 4);
+  const CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
+  for (int cycle = 0; cycle < 40; ++cycle) {
+    CAPTURE(cycle);
+    Designer designer(problem, target, designSettingsFromProblem(problem));
+    designer.pause();  // parked before its first step
+    designer.start();
+    for (int k = 0; k < 5; ++k) {
+      designer.resume();
+      designer.pause();
+    }
+    designer.stop();
+    // Stopped while paused: the worker must wake and end (wait() would block for good).
+    std::thread waiter([&designer] { designer.wait(); });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!designer.finished() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    REQUIRE(designer.finished());
+    waiter.join();
+    CHECK(designer.snapshot().finishReason == "stopped");
+  }
+}
+
 TEST_CASE("the design handed out is the best of every level, and rotational problems run too") {
   Problem problem = test::smallProblem(R"({"max_evaluations": 3000, "family_budget": 81, "tolerance_relative": 0})", 8, 16);
   CGammaMatrix target = test::farFieldOfParameters(problem, kKnown);
