@@ -111,9 +111,13 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
     const double planTwice = std::abs(static_cast<double>(normal.z));
     auto plan = [](const Vec3& p, const Vec3& q) { return std::hypot(static_cast<double>(p.x - q.x), static_cast<double>(p.y - q.y)); };
     const double tangent = std::tan(radians(slope));
-    const double reach = planTwice > 0.0 ? ulp * (1.0 + tangent) * (plan(a, b) + plan(b, c) + plan(c, a)) / planTwice : 1e300;
     const double cosine = std::cos(radians(slope));
-    if (slope > maxSlopeDeg + std::max(1e-4, degrees(reach * cosine * cosine))) {
+    // (At most 1°; a wall with no plan at all is vertical whatever the rounding.)
+    const double tolerance =
+        planTwice > 0.0
+            ? std::clamp(degrees(ulp * (1.0 + tangent) * (plan(a, b) + plan(b, c) + plan(c, a)) / planTwice * cosine * cosine), 1e-4, 1.0)
+            : 1e-4;
+    if (slope > maxSlopeDeg + tolerance) {
       beyond = true;
       steepArea += twiceArea;
     }

@@ -111,16 +111,18 @@ TEST_CASE("simulate does not call a face steeper than max_slope_deg for what its
   };
   face("big.obj", 0.0, 10.0);
   face("sliver.obj", 80.0, 0.02);
+  // A vertical wall (no plan at all): steeper whatever the rounding.
+  std::ofstream(dir / "wall.obj") << "v 0 0 0\nv 10 0 0\nv 0 0 10\nf 1 2 3\n";
   std::string text = reflector::readFile(sourceDir() / "assets/problems/example.json");
   reflector::writeFileAtomic(dir / "p.json", "{\"max_slope_deg\": 45, " + text.substr(text.find('{') + 1));
-  for (const char* name : {"big.obj", "sliver.obj"}) {
+  for (const char* name : {"big.obj", "sliver.obj", "wall.obj"}) {
     CAPTURE(name);
     CommandResult result = runReflector("simulate " + quoted(dir / "p.json") + " --reflector " + quoted(dir / name) +
                                         " --method fast --grid 36x19 --out " + quoted(dir / "f.cgamma"));
     INFO(result.output);
     CHECK(result.exitCode == 0);
     CHECK((result.output.find("are steeper than the problem's max_slope_deg 45") != std::string::npos) ==
-          (std::string(name) == "big.obj"));
+          (std::string(name) != "sliver.obj"));
   }
   std::filesystem::remove_all(dir);
 }
