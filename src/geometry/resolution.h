@@ -3,7 +3,8 @@
 // doubles on both axes, nx × ny -> 2nx × 2ny, and the new lattice starts from the current
 // surface: its free heights are the ScatteredAkima interpolation (akima.h) of the current free
 // heights. Only free heights are data (the border is not), so a plane stays exactly the same
-// plane, and the current values are reproduced where old and new points coincide.
+// plane. The lattice is cell-centred: no old point lies on the doubled lattice (each sits at the
+// common corner of four new cells), so the new heights interpolate the old everywhere.
 
 #include <vector>
 

@@ -15,6 +15,13 @@ std::vector<int> kMaxFromStatus(const std::vector<double>& status, int maxSteps)
   std::vector<int> kMax(n, 1);
   std::vector<std::size_t> order = rankByStatus(status);
   for (std::size_t rank = 0; rank < n; ++rank) {
+    // Equal Status, equal k_max (the paper's k_max^i >= k_max^j <=> Status_i >= Status_j): a tie
+    // takes its group's first, so that no vertex index decides (Status {5, 3, 3, 1} gave
+    // {2, 2, 1, 1}; helper-68).
+    if (rank > 0 && status[order[rank]] == status[order[rank - 1]]) {
+      kMax[order[rank]] = kMax[order[rank - 1]];
+      continue;
+    }
     double share = static_cast<double>(n - rank) / static_cast<double>(n);
     kMax[order[rank]] = std::max(1, static_cast<int>(std::ceil(maxSteps * share - 1e-12)));
   }

@@ -849,6 +849,19 @@ void Designer::runPass() {
   lastFamilySize_ = family;
   if (dropCutPass(cut, evaluationsBefore, raysBefore)) return;
 
+  // Traced, the pass's result and the base it is judged against are measured at one accuracy,
+  // under one seed: Error_2 of a noisy estimate reads high at few rays, more than its bar says
+  // (coarse paper-A's start 289–309 at 10 000 rays, 274 at 2.56 M), so a paper pass measured
+  // at rays.max against a base measured at rays.start (the first, and after every vertex
+  // addition or doubling) counted the bias as a gain and doubled its step, and a pass whose
+  // filter ended at rays.start lost against a base at rays.max (helper-68). The fewer-ray one is
+  // measured again at the other's count; both then under the same seed (common random numbers).
+  if (evaluation.rays > 0 && current_.rays > 0 && evaluation.rays != current_.rays) {
+    const std::uint64_t rays = std::max(evaluation.rays, current_.rays), compareSeed = passSeed(spec.seed, pass) ^ 2;
+    current_ = evaluate(parameters_, rays, compareSeed);
+    evaluation = evaluate(parameters, rays, compareSeed);
+  }
+
   // Keep the pass when it lowers the optimized error (Error_used, smoothed while σ > 0); judge
   // the improvement against the noise.
   const double old = current_.errorUsed, oldBar = current_.bar;

@@ -4,16 +4,20 @@
 //   start at the problem's grid (nx × ny), the wrapper exposing every vertex;
 //   repeat: a pass = Status of the exposed vertices (status.h), then one optimizer pass on the
 //     wrapper parameters (the paper's brute force, brute_force.h, or an alternative,
-//     alternatives.h); the pass is kept when it lowers Error_used; when the brute force's new
+//     alternatives.h); the pass is kept when it lowers Error_used (traced, the pass's result
+//     and the base measured at one ray count and seed first); when the brute force's new
 //     base lies on the family's edge (|k_j| = k_max_j on some axis) the step doubles, up to
 //     4 × step_mm (a pattern-search expansion, not in the paper: large moves take fewer passes);
 //   a pass that brings no improvement beyond the noise (old − new ≤ old bar + new bar, and at
-//     least 0.1 % of old) first halves the brute-force step, twice at most (step, step/2,
-//     step/4: a finer family around the same base); when that no longer helps, or after
+//     least 0.1 % of old) first halves the brute-force step, down to step/4 (from a doubled
+//     step that is up to four halvings in a row: a finer family around the same base); when
+//     that no longer helps, or after
 //     max_passes_per_level passes, vertices are added: the N exposed vertices with the worst
 //     Status each bring their m non-exposed neighbours with the largest coverageArea; when no
 //     vertex is left to add, the lattice doubles (resolution.h) up to max_nx × max_ny, the new
-//     wrapper exposing the new vertices nearest to the old exposed ones; after either change the
+//     wrapper exposing the new vertices nearest to the old exposed ones (on this cell-centred
+//     lattice four new points are equally near each old one: the +x, +y one of them); after
+//     either change the
 //     vertices the interpolation would put outside the case are exposed too (keepInsideCase);
 //   graduated smoothing (not in the paper): the passes minimize Error_2 between angularly
 //     smoothed distributions (photometry/smoothing.h), σ = smoothing_deg at the start lattice,

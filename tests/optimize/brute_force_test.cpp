@@ -57,6 +57,13 @@ TEST_CASE("averaging one survivor is exact; several give their mean") {
   CHECK(averageParameters(two) == std::vector<double>{2.0, 4.0});
 }
 
+TEST_CASE("equal Status gives equal k_max, whatever the vertices' order") {
+  CHECK(kMaxFromStatus({5.0, 3.0, 3.0, 1.0}, 2) == std::vector<int>{2, 2, 2, 1});
+  CHECK(kMaxFromStatus({1.0, 5.0, 3.0, 3.0}, 2) == std::vector<int>{1, 2, 2, 2});
+  CHECK(kMaxFromStatus({0.0, 0.0, 0.0, 0.0}, 2) == std::vector<int>{2, 2, 2, 2});
+  CHECK(kMaxFromStatus({2.0, 1.0}, 4) == std::vector<int>{4, 2});  // the best gets ceil(4 / 2)
+}
+
 TEST_CASE("k_max follows Status, the family size is the product, and the budget bounds the members") {
   std::vector<int> kMax = kMaxFromStatus({0.1, 5.0, 2.0, 0.0}, 3);
   CHECK(kMax == std::vector<int>{2, 3, 3, 1});  // ranks 2, 0, 1, 3 of 4
@@ -73,6 +80,9 @@ TEST_CASE("k_max follows Status, the family size is the product, and the budget 
   CHECK(members.count({0, -3, 0, 0}) == 1);  // every axis move is in
   CHECK(members.count({0, 0, 0, 1}) == 1);
   CHECK(familyMembers(kMax, 40, 7) == some);  // seeded
+  // Past the budget the base and the axis moves still come whole: 1 + 2 Σ k_max members.
+  const std::vector<int> many(100, 1);
+  CHECK(familyMembers(many, 40, 7).size() == 201);
 }
 
 TEST_CASE("a pass moves the base to the bowl's minimum on the step lattice") {

@@ -95,6 +95,36 @@ TEST_CASE("the paper's optimizer recovers a 4-parameter target from a nearby sta
   }
 }
 
+TEST_CASE("traced, a pass is judged against its base at one ray count: the noise's bias at few rays is no gain") {
+  // The start is the target's own reflector (the target traced with 2 M rays), so no pass can
+  // gain beyond the noise. Error_2 reads high at few rays: the start measured at rays.start
+  // against a pass measured at rays.max (16 x) read as a gain (and doubled the step).
+  Problem problem = test::smallProblem(
+      R"({"step_mm": 2, "max_steps": 1, "family_budget": 81, "max_evaluations": 400, "rays": {"start": 2000, "max": 32000}, "seed": 3, "tolerance_relative": 0})");
+  EvaluatorOptions traced;
+  traced.method = SimulationMethod::Trace;
+  traced.threads = 2;
+  const Lattice lattice = problem.lattice();
+  const ParameterMap map(lattice, problem.symmetry);
+  Evaluator maker(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfParameters(problem, kKnown),
+                  problem.caseHeightMm, traced);
+  maker.setLattice(lattice);
+  const CGammaMatrix target = maker.evaluateHeights(map.heightsFromParameters({30, 30, 30, 30}), 2000000, 77).farField;
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.method = SimulationMethod::Trace;
+  settings.threads = 2;
+  Designer designer(problem, target, settings);
+  REQUIRE(designer.step());  // the initial evaluation, at rays.start
+  designer.step();           // pass 1, its survivors filtered up to rays.max
+  const DesignSnapshot snapshot = designer.snapshot();
+  REQUIRE(snapshot.history.size() >= 2);
+  const DesignHistoryEntry& pass = snapshot.history[1];
+  INFO(pass.event << ": " << snapshot.history[0].errorUsed << " +- " << snapshot.history[0].bar << " -> " << pass.errorUsed
+                  << " +- " << pass.bar);
+  CHECK(pass.event != "improved");
+  CHECK(pass.event != "step doubled");
+}
+
 TEST_CASE("traced, the paper's optimizer recovers a 4-parameter target to within the noise from a nearby start") {
   // The target as the paper makes it: the known reflector traced with many rays. The search
   // sees it through 4 000–64 000-ray evaluations (bars of a few per cent): the noise-aware
@@ -265,9 +295,11 @@ TEST_CASE("a designer's passes run in an arena of its threads: --threads N uses 
 TEST_CASE("the designer hands optimizer.common_random_numbers to the paper's search") {
   // Traced, one pass each: with common random numbers the family is judged under one seed,
   // without under one per member, so the same pass measures other errors (deterministic runs:
-  // equal figures would mean the option never reached the search).
+  // equal figures would mean the option never reached the search). One ray count throughout,
+  // so that the pass's own measurement is the one the history shows (at two, the designer
+  // measures base and result again under one seed to compare them).
   auto firstPass = [](const char* common) {
-    Problem problem = test::smallProblem(std::string(R"({"max_evaluations": 100, "family_budget": 25, "rays": {"start": 2000, "max": 8000}, "seed": 4, "common_random_numbers": )") +
+    Problem problem = test::smallProblem(std::string(R"({"max_evaluations": 100, "family_budget": 25, "rays": {"start": 2000, "max": 2000}, "seed": 4, "common_random_numbers": )") +
                                          common + "}");
     DesignSettings settings = designSettingsFromProblem(problem);
     settings.method = SimulationMethod::Trace;
