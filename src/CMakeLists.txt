@@ -43,7 +43,7 @@ reflector_add_module(optimize
 
 reflector_add_module(app
   SOURCES app/command_simulate.cpp app/cli.cpp app/command_info.cpp app/command_mesh.cpp app/mesh_summary.cpp app/profile_summary.cpp app/command_convert.cpp app/photometric_summary.cpp
-          app/command_bench.cpp app/command_design.cpp app/design_run.cpp app/command_experiment.cpp app/unseen_targets.cpp
+          app/command_bench.cpp app/command_design.cpp app/design_run.cpp app/command_experiment.cpp app/unseen_targets.cpp app/form_error.cpp
   DEPENDS reflector_optimize reflector_simulation reflector_problem reflector_photometry reflector_trace nlohmann_json::nlohmann_json)
 
 # `experiment` finds the paper's problems in the source tree unless --problems says otherwise.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/form_error.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/math.h"
@@ -31,8 +32,6 @@ void absolutize(Json& object, const char* key, const std::filesystem::path& dire
 
 // Stream 0x756e7365656e ("unseen") of the index's seed: every draw of target `index`.
 constexpr std::uint64_t kUnseenStream = 0x756e7365656eull;
-// Stream 0x746f6c ("tol") of a manufactured copy's seed.
-constexpr std::uint64_t kManufacturedStream = 0x746f6cull;
 
 }  // namespace
 
@@ -119,31 +118,7 @@ std::filesystem::path writeUnseenProblem(const Json& base, const Problem& basePr
 
 std::vector<double> manufacturedHeights(const Problem& problem, const UnseenTarget& target, double sigmaMm,
                                         std::uint64_t draw, LatticeSize deviationLattice) {
-  if (!(sigmaMm >= 0.0) || !std::isfinite(sigmaMm)) {
-    throw std::invalid_argument("manufacturedHeights: sigma must be finite and at least 0");
-  }
-  const Lattice& lattice = target.lattice;
-  if (deviationLattice.nx > lattice.nx() || deviationLattice.ny > lattice.ny()) {
-    throw std::invalid_argument("manufacturedHeights: the deviation lattice is finer than the target's");
-  }
-  const Vec2 axis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
-  const bool own = deviationLattice.nx == lattice.nx() && deviationLattice.ny == lattice.ny();
-  const Lattice coarse = problem.lattice(deviationLattice.nx, deviationLattice.ny);
-  const ParameterMap coarseMap(own ? lattice : coarse, problem.symmetry, axis);
-  Rng rng(draw, kManufacturedStream);
-  std::vector<double> moves(coarseMap.parameterCount());
-  for (double& move : moves) move = sigmaMm * rng.normal();
-  // The moves' own heights (0 at fixed points), resampled when drawn coarser, add to the target's.
-  std::vector<double> offsets = coarseMap.heightsFromParameters(moves);
-  if (!own) {
-    const ParameterMap map(lattice, problem.symmetry, axis);
-    offsets = map.symmetrize(resampleHeights(coarse, offsets, lattice));
-  }
-  std::vector<double> heights = target.heights;
-  for (std::size_t i = 0; i < heights.size(); ++i) {
-    if (lattice.isFree(i)) heights[i] = std::clamp(heights[i] + offsets[i], 0.0, problem.caseHeightMm);
-  }
-  return heights;
+  return formErrorHeights(problem, target.lattice, target.heights, sigmaMm, draw, deviationLattice);
 }
 
 double BasinPath::peak() const {

@@ -62,17 +62,11 @@ std::filesystem::path writeUnseenProblem(const nlohmann::json& base, const Probl
                                          const UnseenTarget& target, const std::filesystem::path& dir,
                                          const std::string& name);
 
-// The target reflector as manufactured to a tolerance: a form error drawn per parameter of the
-// deviation lattice (of the target's border; the target's own lattice or a coarser one), each
-// sigmaMm × a normal deviate, interpolated onto the target's lattice as the optimizer resamples
-// (resampleHeights, then symmetrized), added to the target's heights and clamped into the case
-// like the target. Per parameter of the target's own lattice the error is a tooth at every knot
-// (on a fine lattice a rough finish, its slope errors up to σ√2 per knot spacing); drawn
-// coarser it is a smooth form error, what spinning or hydroforming leaves. Seeded by draw (its
-// own stream); sigmaMm 0 gives the target's heights exactly. How far such copies' far fields lie
-// from the target says how much of it a manufactured reflector could reproduce at all.
-// Throws std::invalid_argument on a negative or non-finite sigmaMm or a deviation lattice finer
-// than the target's.
+// The target reflector as manufactured to a tolerance: formErrorHeights (app/form_error.h) of
+// the target's heights, sigmaMm × a normal deviate per parameter of the deviation lattice (the
+// target's own lattice or a coarser one). How far such copies' far fields lie from the target says
+// how much of it a manufactured reflector could reproduce at all. Throws std::invalid_argument on
+// a negative or non-finite sigmaMm or a deviation lattice finer than the target's.
 std::vector<double> manufacturedHeights(const Problem& problem, const UnseenTarget& target, double sigmaMm,
                                         std::uint64_t draw, LatticeSize deviationLattice);
 
