@@ -16,6 +16,7 @@
 #include "app/cli.h"
 #include "app/cli_validators.h"
 #include "app/design_run.h"
+#include "app/form_error.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/math.h"
@@ -36,6 +37,18 @@ struct SimulateOptions {
   std::uint64_t rays = 0, seed = 0;
   bool raysSet = false, seedSet = false, shapeSet = false, json = false;
   int threads = 0;
+  // --form-error-mm: copies of the reflector as made to a form error of σ (form_error.h).
+  double formErrorMm = 0;
+  std::uint64_t copies = 8;
+  std::string formLattice;
+  bool formSet = false, copiesSet = false;
+};
+
+// The reflector as heights on a lattice of the problem's border (a heights or profile CSV, or
+// one of the problem's shapes): what a form error can be drawn on.
+struct LatticeHeights {
+  Lattice lattice;
+  std::vector<double> heights;
 };
 
 // "36x37": 36 C angles over [0°, 360°), 37 γ angles over [0°, 180°].
@@ -133,7 +146,7 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
 
 // The reflector to simulate: a user's mesh or heights CSV, else the problem's start or target shape.
 TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& options, std::string& description,
-                               std::vector<std::string>& warnings) {
+                               std::vector<std::string>& warnings, std::optional<LatticeHeights>& onLattice) {
   if (!options.lattice.empty() && options.reflector.empty()) {
     throw errorAtKey("simulate", "--lattice", "applies to a profile .csv given as --reflector; the problem's shapes are built at "
                                               "its grid (the start) or max grid (the target)");
@@ -233,6 +246,7 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
       }
       ReflectorSurface surface(lattice);
       surface.setHeights(heights);
+      onLattice = LatticeHeights{lattice, heights};
       return meshView(surface.mesh());
     }
     throw errorAtKey("simulate", "--reflector", "expected an .obj, .ply or .stl mesh or a heights or profile .csv, got '" +
@@ -255,6 +269,7 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
                 (target ? problem.target.shape : problem.start).toString() + " on a " + std::to_string(size.nx) +
                 " x " + std::to_string(size.ny) + " lattice";
   if (!target && problem.maxSlopeDeg > 0.0) description += ", no face steeper than max_slope_deg " + number(problem.maxSlopeDeg, "%g");
+  onLattice = LatticeHeights{surface.lattice(), surface.heights()};
   return meshView(surface.mesh());
 }
 
@@ -285,8 +300,31 @@ void runSimulate(const SimulateOptions& options) {
   CGammaMatrix grid = options.grid.empty() ? targetGridFromProblem(problem) : parseGridOption(options.grid);
   std::vector<std::string> warnings = problem.warnings;
   std::string description;
-  TriangleMeshView mesh = reflectorMesh(problem, options, description, warnings);
+  std::optional<LatticeHeights> onLattice;
+  TriangleMeshView mesh = reflectorMesh(problem, options, description, warnings, onLattice);
   validateMesh(mesh, description);
+  // --form-error-mm: drawn on the reflector's lattice, so a mesh (no lattice) is refused, as is a
+  // form lattice finer than the reflector's; --copies and --form-lattice act only with it.
+  LatticeSize formLattice{1, 1};
+  if (!options.formSet && (options.copiesSet || !options.formLattice.empty())) {
+    throw errorAtKey("simulate", options.copiesSet ? "--copies" : "--form-lattice", "applies with --form-error-mm");
+  }
+  if (options.formSet) {
+    if (!(options.formErrorMm > 0.0)) throw errorAtKey("simulate", "--form-error-mm", "must be above 0 mm");
+    if (!onLattice) {
+      throw errorAtKey("simulate", "--form-error-mm",
+                       "draws the form error on the reflector's lattice, and '" + options.reflector +
+                           "' is a mesh: give its heights .csv (design writes heights.csv beside reflector.obj) or a profile .csv");
+    }
+    const Lattice& lattice = onLattice->lattice;
+    formLattice = options.formLattice.empty() ? defaultFormLattice(problem, lattice)
+                                              : parseLatticeOption(options.formLattice, "simulate", "--form-lattice");
+    if (formLattice.nx > lattice.nx() || formLattice.ny > lattice.ny()) {
+      throw errorAtKey("simulate", "--form-lattice", options.formLattice + " is finer than the reflector's " +
+                                                         std::to_string(lattice.nx()) + " x " + std::to_string(lattice.ny()) +
+                                                         " lattice: a form error is drawn on it or a coarser one");
+    }
+  }
   Lamp lamp = lampFromProblem(problem);
   if (auto warning = lampAboveReflectorWarning(mesh, lamp, "the reflector")) warnings.push_back(*warning);
   if (fast && !options.reflector.empty()) {
@@ -449,6 +487,51 @@ void runSimulate(const SimulateOptions& options) {
     out << "           C average " << number(split.cAverage, "%.4g") << ", C ripple " << number(split.ripple, "%.4g")
               << " (Error_2 in quadrature: the C-averaged distribution's error and the C pattern about it)\n";
   }
+  // The reflector as made: copies with a form error of σ, each simulated as the reflector was
+  // (traced under the same seed: common random numbers, so that their spread is the form
+  // error's, not the noise's), their Error_2 against the same target.
+  if (options.formSet) {
+    const double nominal = traced ? error2Estimate(*traced, target).error2 : error2(output.matrix, target);
+    std::vector<double> errors, bars;
+    out << "form error sigma " << number(options.formErrorMm) << " mm on a " << formLattice.nx << " x " << formLattice.ny
+        << " lattice, " << options.copies << " copies" << (fast ? "" : " (each traced under the same seed)") << ":\n";
+    for (std::uint64_t copy = 1; copy <= options.copies; ++copy) {
+      ReflectorSurface made(onLattice->lattice);
+      made.setHeights(formErrorHeights(problem, onLattice->lattice, onLattice->heights, options.formErrorMm, copy, formLattice));
+      const TriangleMeshView madeMesh = meshView(made.mesh());
+      double e = 0, bar = 0;
+      if (fast) {
+        FastOptions fastOptions = fastOptionsFromProblem(problem);
+        if (options.threads > 0) fastOptions.threads = options.threads;
+        e = error2(fastFarField(madeMesh, lamp, fastReflectance(material), grid, fastOptions).farField, target);
+      } else {
+        const Error2WithBar estimate = error2Estimate(traceFarField(madeMesh, lamp, material, trace), target);
+        e = estimate.error2;
+        bar = estimate.error2Bar;
+      }
+      errors.push_back(e);
+      bars.push_back(bar);
+      out << "  copy " << copy << "  Error_2 " << number(e) << (fast ? "" : " +- " + number(bar, "%.2g")) << "\n" << std::flush;
+    }
+    const double count = static_cast<double>(errors.size());
+    double mean = 0, spread = 0;
+    for (double e : errors) mean += e / count;
+    for (double e : errors) spread += (e - mean) * (e - mean) / (count - 1);
+    const double sd = std::sqrt(spread);
+    const auto [low, high] = std::minmax_element(errors.begin(), errors.end());
+    report["form_error"] = {{"sigma_mm", options.formErrorMm},
+                            {"lattice", {{"nx", formLattice.nx}, {"ny", formLattice.ny}}},
+                            {"copies", options.copies},
+                            {"error2", errors},
+                            {"bars", fast ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(bars)},
+                            {"mean", mean},
+                            {"sd", sd},
+                            {"min", *low},
+                            {"max", *high},
+                            {"nominal", nominal}};
+    out << "           mean " << number(mean) << ", sd " << number(sd, "%.3g") << " over the copies, from " << number(*low)
+        << " to " << number(*high) << " cd sr^0.5 (the reflector as given " << number(nominal) << ")\n";
+  }
   if (!options.grid.empty() && !grid.sameGrid(targetGridFromProblem(problem))) {
     // (Also in --json's notes: it was on the terminal only.)
     notes.push_back("on the --grid " + options.grid +
@@ -494,7 +577,13 @@ void addSimulateCommand(CLI::App& app) {
       "--grid CxG: C angles evenly over [0, 360), G gamma angles evenly over [0, 180];\n"
       "default: the problem's target_grid. Error_2 is measured on the output grid (a target shape\n"
       "simulated there, a target file resampled onto it): another --grid gives another figure.\n"
-      "The start shape is built at grid.nx x grid.ny, a target shape at grid.max_nx x grid.max_ny.");
+      "The start shape is built at grid.nx x grid.ny, a target shape at grid.max_nx x grid.max_ny.\n"
+      "--form-error-mm S: the reflector as a shop makes it. --copies K (8) copies, each with its heights\n"
+      "moved by S x a normal deviate per parameter of --form-lattice (default: grid.nx x grid.ny doubled,\n"
+      "at most the reflector's lattice; the reflector's own lattice: a tooth at every point), interpolated\n"
+      "as the optimizer does and clamped into the case, each simulated as the reflector (traced under the\n"
+      "same seed): their Error_2, mean and spread. Needs a reflector on a lattice: a heights or profile\n"
+      ".csv (design writes heights.csv beside reflector.obj) or the problem's shapes.");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh, heights .csv or profile .csv");
@@ -511,10 +600,19 @@ void addSimulateCommand(CLI::App& app) {
                       "With a profile .csv: the lattice NXxNY it is read onto (default: its header's, the design's)");
   command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required();
   command->add_flag("--json", options->json, "Print the results as one JSON object instead of text (warnings also on stderr)");
+  command->add_option("--form-error-mm", options->formErrorMm,
+                      "Also simulate copies of the reflector as made to a form error of this sigma (mm)")
+      ->check(finiteRange(0.0, 100.0));
+  command->add_option("--copies", options->copies, "With --form-error-mm: how many copies (default 8)")
+      ->transform(wholeNumber(2, 1000));
+  command->add_option("--form-lattice", options->formLattice,
+                      "With --form-error-mm: the lattice NXxNY the error is drawn on (default: the start lattice doubled)");
   command->callback([options, command] {
     options->raysSet = command->count("--rays") > 0;
     options->seedSet = command->count("--seed") > 0;
     options->shapeSet = command->count("--shape") > 0;
+    options->formSet = command->count("--form-error-mm") > 0;
+    options->copiesSet = command->count("--copies") > 0;
     runSimulate(*options);
   });
 }

@@ -488,3 +488,80 @@ TEST_CASE("simulate says what its IES and EULUMDAT outputs could not hold of the
   CHECK(plain.output.find("written in ASCII") == std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+std::string coarseA() { return quoted(sourceDir() / "assets/problems/coarse/paper-A.json"); }
+// The JSON object of a --json run whose stderr (warnings) came with it.
+nlohmann::json objectOf(const CommandResult& result) {
+  const std::size_t open = result.output.find('{'), close = result.output.rfind('}');
+  REQUIRE(open != std::string::npos);
+  return nlohmann::json::parse(result.output.substr(open, close - open + 1));
+}
+}  // namespace
+
+TEST_CASE("simulate --form-error-mm simulates copies as made: seeded, worse than the reflector, more so with sigma") {
+  auto dir = freshTempDir("simulate-form");
+  auto run = [&](const std::string& sigma, const std::string& more) {
+    CommandResult result = runReflector("simulate " + coarseA() + " --shape target --method fast --form-error-mm " + sigma + more +
+                                        " --json --out " + quoted(dir / "t.cgamma"));
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    return objectOf(result)["form_error"];
+  };
+  const nlohmann::json small = run("0.2", ""), large = run("2", ""), again = run("0.2", "");
+  CHECK(small["copies"] == 8);
+  REQUIRE(small["error2"].size() == 8);
+  CHECK(small["lattice"]["nx"] == 4);  // the start lattice 2 x 4 doubled (the target's own 4 x 8)
+  CHECK(small["lattice"]["ny"] == 8);
+  CHECK(small["error2"] == again["error2"]);  // seeded
+  // The target shape against its own fast far field: 0; every copy is off it, the rougher the more.
+  CHECK(small["nominal"].get<double>() == doctest::Approx(0.0).epsilon(1e-9));
+  CHECK(small["min"].get<double>() > 0.0);
+  CHECK(small["mean"].get<double>() >= small["min"].get<double>());
+  CHECK(small["mean"].get<double>() <= small["max"].get<double>());
+  CHECK(large["mean"].get<double>() > 2 * small["mean"].get<double>());
+  CHECK(small["bars"].is_null());  // the fast method: no Monte Carlo bar
+  const nlohmann::json three = run("0.2", " --copies 3 --form-lattice 2x4");
+  CHECK(three["error2"].size() == 3);
+  CHECK(three["lattice"]["nx"] == 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate --form-error-mm traces the copies under the reflector's seed: a micrometre of form error is no noise") {
+  // Common random numbers: each copy traced with the reflector's own paths, so that a form error
+  // too small to move a path changes Error_2 far less than its bar (under seeds of their own the
+  // copies would differ by the noise, about the bar).
+  auto dir = freshTempDir("simulate-form-trace");
+  CommandResult result = runReflector("simulate " + coarseA() + " --method trace --rays 40000 --seed 5 --threads 2 "
+                                      "--form-error-mm 0.00001 --copies 2 --json --out " + quoted(dir / "t.cgamma"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  const nlohmann::json object = objectOf(result);
+  const double nominal = object["error2"]["value"].get<double>(), bar = object["error2"]["bar"].get<double>();
+  REQUIRE(bar > 0);
+  for (const auto& e : object["form_error"]["error2"]) CHECK(std::abs(e.get<double>() - nominal) < 0.05 * bar);
+  CHECK(object["form_error"]["bars"].size() == 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate --form-error-mm refuses a mesh, a finer form lattice and its companions alone, before writing") {
+  auto dir = freshTempDir("simulate-form-bad");
+  const std::string out = " --out " + quoted(dir / "t.cgamma");
+  REQUIRE(runReflector("mesh " + coarseA() + " --out " + quoted(dir / "r.obj")).exitCode == 0);
+  const std::pair<std::string, std::string> cases[] = {
+      {" --reflector " + quoted(dir / "r.obj") + " --form-error-mm 0.5", "is a mesh: give its heights .csv"},
+      {" --form-error-mm 0.5 --form-lattice 8x8", "is finer than the reflector's 2 x 4 lattice"},
+      {" --copies 3", "'--copies': applies with --form-error-mm"},
+      {" --form-lattice 2x4", "'--form-lattice': applies with --form-error-mm"},
+      {" --form-error-mm 0", "must be above 0 mm"},
+  };
+  for (const auto& item : cases) {
+    const std::string &arguments = item.first, &message = item.second;  // (not a structured binding: INFO captures it)
+    CommandResult result = runReflector("simulate " + coarseA() + " --method fast" + arguments + out);
+    INFO(arguments << ": " << result.output);
+    CHECK(result.exitCode == 2);
+    CHECK(result.output.find(message) != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir / "t.cgamma"));
+  }
+  std::filesystem::remove_all(dir);
+}
