@@ -849,17 +849,32 @@ void Designer::runPass() {
   lastFamilySize_ = family;
   if (dropCutPass(cut, evaluationsBefore, raysBefore)) return;
 
-  // Traced, the pass's result and the base it is judged against are measured at one accuracy,
-  // under one seed: Error_2 of a noisy estimate reads high at few rays, more than its bar says
-  // (coarse paper-A's start 289–309 at 10 000 rays, 274 at 2.56 M), so a paper pass measured
-  // at rays.max against a base measured at rays.start (the first, and after every vertex
-  // addition or doubling) counted the bias as a gain and doubled its step, and a pass whose
-  // filter ended at rays.start lost against a base at rays.max (helper-68). The fewer-ray one is
-  // measured again at the other's count; both then under the same seed (common random numbers).
+  // Traced, the pass's result and the base it is judged against are compared at one accuracy:
+  // Error_2 of a noisy estimate reads high at few rays, more than its bar says (coarse paper-A's
+  // start 289–309 at 10 000 rays, 274 at 2.56 M), so a paper pass measured at rays.max against a
+  // base measured at rays.start (the first, and after every vertex addition or doubling) counted
+  // the bias as a gain and doubled its step, and a pass whose filter ended at rays.start lost
+  // against a base at rays.max (helper-68). The one measured with fewer rays is measured again
+  // at the other's count (one evaluation), when the budgets and the clock afford it: a run at
+  // its end keeps to them (helper-70: a pass the evaluation budget cut ended 2 past it).
   if (evaluation.rays > 0 && current_.rays > 0 && evaluation.rays != current_.rays) {
-    const std::uint64_t rays = std::max(evaluation.rays, current_.rays), compareSeed = passSeed(spec.seed, pass) ^ 2;
-    current_ = evaluate(parameters_, rays, compareSeed);
-    evaluation = evaluate(parameters, rays, compareSeed);
+    const std::uint64_t rays = std::max(evaluation.rays, current_.rays);
+    bool affordable = !stopCheck() && !timeExhausted() && evaluator_->evaluations() < spec.maxEvaluations &&
+                      (spec.maxRays == 0 || evaluator_->raysTraced() + rays <= spec.maxRays);
+    if (affordable && spec.maxSeconds > 0 && evaluator_->raysTraced() > 0) {
+      // The run's rays per second so far (the fast stage's time in it: an underestimate).
+      const double now = elapsedSeconds();
+      const double seconds = static_cast<double>(rays) * now / static_cast<double>(evaluator_->raysTraced());
+      affordable = now + seconds <= spec.maxSeconds;
+    }
+    if (affordable) {
+      const std::uint64_t compareSeed = passSeed(spec.seed, pass) ^ 2;
+      if (current_.rays < rays) {
+        current_ = evaluate(parameters_, rays, compareSeed);
+      } else {
+        evaluation = evaluate(parameters, rays, compareSeed);
+      }
+    }
   }
 
   // Keep the pass when it lowers the optimized error (Error_used, smoothed while σ > 0); judge
@@ -1628,6 +1643,7 @@ nlohmann::json Designer::checkpoint() const {
   j["bar"] = current_.bar;
   j["raw_error_used"] = current_.rawErrorUsed;
   j["raw_bar"] = current_.rawBar;
+  j["rays_used"] = current_.rays;  // its accuracy, which the next pass's comparison reads
   j["smoothing_deg"] = evaluator_->smoothingDeg();
   j["far_field"] = current_.farField.values;
   j["initial_error"] = initialError_;
@@ -1857,6 +1873,8 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     current_.bar = read.number(j, "bar", 0.0);
     current_.rawErrorUsed = read.number(j, "raw_error_used", 0.0);
     current_.rawBar = read.number(j, "raw_bar", 0.0);
+    // (Absent from checkpoints before 2026-12-25: 0, and the next pass compares as it then did.)
+    current_.rays = read.has(j, "rays_used") ? read.count(j, "rays_used") : 0;
     evaluator_->setSmoothing(read.number(j, "smoothing_deg", 0.0));
     current_.farField = evaluator_->target();
     current_.farField.values = read.numbers(j, "far_field");

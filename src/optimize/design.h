@@ -5,7 +5,8 @@
 //   repeat: a pass = Status of the exposed vertices (status.h), then one optimizer pass on the
 //     wrapper parameters (the paper's brute force, brute_force.h, or an alternative,
 //     alternatives.h); the pass is kept when it lowers Error_used (traced, the pass's result
-//     and the base measured at one ray count and seed first); when the brute force's new
+//     and the base compared at one ray count: the one measured with fewer rays measured again
+//     at the other's, when the budgets and the clock afford it); when the brute force's new
 //     base lies on the family's edge (|k_j| = k_max_j on some axis) the step doubles, up to
 //     4 × step_mm (a pattern-search expansion, not in the paper: large moves take fewer passes);
 //   a pass that brings no improvement beyond the noise (old − new ≤ old bar + new bar, and at

@@ -125,6 +125,28 @@ TEST_CASE("traced, a pass is judged against its base at one ray count: the noise
   CHECK(pass.event != "step doubled");
 }
 
+TEST_CASE("traced, the comparison at one ray count keeps to the evaluation and ray budgets") {
+  // The measurement again at the other's ray count is one more evaluation: at a budget's end it
+  // is not made (a pass the evaluation budget cut ended 2 past it, helper-70).
+  for (const char* budget : {R"("max_evaluations": 60)", R"("max_evaluations": 125)", R"("max_rays": 600000, "max_evaluations": 100000)"}) {
+    CAPTURE(budget);
+    Problem problem = test::smallProblem(std::string(R"({"family_budget": 25, "rays": {"start": 2000, "max": 32000}, "seed": 4, "tolerance_relative": 0, )") +
+                                         budget + "}", 4, 8);
+    DesignSettings settings = designSettingsFromProblem(problem);
+    settings.method = SimulationMethod::Trace;
+    settings.threads = 2;
+    Designer designer(problem, test::farFieldOfParameters(problem, kKnown), settings);
+    designer.run();
+    const DesignSnapshot snapshot = designer.snapshot();
+    INFO(snapshot.finishReason << ", " << snapshot.evaluations << " evaluations, " << snapshot.rays << " rays");
+    if (settings.optimizer.maxRays > 0) {
+      CHECK(snapshot.rays <= settings.optimizer.maxRays + 32000);  // a filtering round's last evaluation may pass it
+    } else {
+      CHECK(snapshot.evaluations <= settings.optimizer.maxEvaluations);
+    }
+  }
+}
+
 TEST_CASE("traced, the paper's optimizer recovers a 4-parameter target to within the noise from a nearby start") {
   // The target as the paper makes it: the known reflector traced with many rays. The search
   // sees it through 4 000–64 000-ray evaluations (bars of a few per cent): the noise-aware
@@ -238,6 +260,33 @@ TEST_CASE("a run resumed from its checkpoint ends where the uninterrupted run en
   resumed.run();
 
   checkSameEnd(whole, resumed);
+
+  // Resumed after each pass of a longer run, and so after vertex additions (whose base is
+  // measured at rays.start, the next pass's result at up to rays.max: the checkpoint keeps the
+  // base's ray count, which the comparison reads; without it the resumed run skipped a
+  // measurement the uninterrupted one did, helper-70).
+  {
+    Problem longer = test::smallProblem(
+        R"({"max_evaluations": 700, "family_budget": 30, "rays": {"start": 2000, "max": 8000}, "seed": 11, "smoothing_deg": 6})", 4, 8);
+    DesignSettings longSettings = designSettingsFromProblem(longer);
+    longSettings.method = SimulationMethod::Trace;
+    longSettings.threads = 2;
+    Designer long_(longer, target, longSettings);
+    long_.run();
+    int added = 0;
+    for (const auto& entry : long_.snapshot().history) added += entry.event == "vertices added" || entry.event == "resolution doubled";
+    REQUIRE(added >= 1);
+    const int passes = long_.snapshot().pass;
+    for (int resumeAfter = 1; resumeAfter < passes; ++resumeAfter) {
+      CAPTURE(resumeAfter);
+      Designer part(longer, target, longSettings);
+      for (int k = 0; k <= resumeAfter; ++k) REQUIRE(part.step());
+      Designer again(longer, target, longSettings);
+      again.restore(nlohmann::json::parse(part.checkpoint().dump()), "checkpoint.json");
+      again.run();
+      checkSameEnd(long_, again);
+    }
+  }
 
   // Stopped while its passes run (as Ctrl-C stops it), at 10 %, 35 % and 70 % of the
   // uninterrupted run's time (~120 ms here; relative, so a faster or a loaded machine stops it
