@@ -324,6 +324,12 @@ void runSimulate(const SimulateOptions& options) {
                                                          std::to_string(lattice.nx()) + " x " + std::to_string(lattice.ny()) +
                                                          " lattice: a form error is drawn on it or a coarser one");
     }
+    // (An L-shape's 1 x 1 has its one point outside the border: "internal error", exit 1, after
+    // the reflector was simulated; helper-70.)
+    if ((formLattice.nx != lattice.nx() || formLattice.ny != lattice.ny()) &&
+        problem.lattice(formLattice.nx, formLattice.ny).freeIndices().empty()) {
+      throw errorAtKey("simulate", "--form-lattice", options.formLattice + " has no point inside the border: give a finer one");
+    }
   }
   Lamp lamp = lampFromProblem(problem);
   if (auto warning = lampAboveReflectorWarning(mesh, lamp, "the reflector")) warnings.push_back(*warning);
@@ -580,10 +586,11 @@ void addSimulateCommand(CLI::App& app) {
       "The start shape is built at grid.nx x grid.ny, a target shape at grid.max_nx x grid.max_ny.\n"
       "--form-error-mm S: the reflector as a shop makes it. --copies K (8) copies, each with its heights\n"
       "moved by S x a normal deviate per parameter of --form-lattice (default: grid.nx x grid.ny doubled,\n"
-      "at most the reflector's lattice; the reflector's own lattice: a tooth at every point), interpolated\n"
-      "as the optimizer does and clamped into the case, each simulated as the reflector (traced under the\n"
-      "same seed): their Error_2, mean and spread. Needs a reflector on a lattice: a heights or profile\n"
-      ".csv (design writes heights.csv beside reflector.obj) or the problem's shapes.");
+      "at most the reflector's lattice; the reflector's own lattice: a tooth at every point or ring),\n"
+      "interpolated as the optimizer does and clamped into the case (a height outside it: no further out),\n"
+      "each simulated as the reflector (traced under the same seed): their Error_2, mean and spread.\n"
+      "Needs a reflector on a lattice: a heights or profile .csv (design writes heights.csv beside\n"
+      "reflector.obj) or the problem's shapes.");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
   command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh, heights .csv or profile .csv");

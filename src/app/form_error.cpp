@@ -32,6 +32,9 @@ std::vector<double> formErrorHeights(const Problem& problem, const Lattice& latt
   const Vec2 axis(problem.lamp.positionMm.x, problem.lamp.positionMm.y);
   const bool own = deviationLattice.nx == lattice.nx() && deviationLattice.ny == lattice.ny();
   const Lattice coarse = problem.lattice(deviationLattice.nx, deviationLattice.ny);
+  if (!own && coarse.freeIndices().empty()) {
+    throw std::invalid_argument("formErrorHeights: the deviation lattice has no point inside the border");
+  }
   const ParameterMap coarseMap(own ? lattice : coarse, problem.symmetry, axis);
   Rng rng(draw, kFormErrorStream);
   std::vector<double> moves(coarseMap.parameterCount());
@@ -42,9 +45,13 @@ std::vector<double> formErrorHeights(const Problem& problem, const Lattice& latt
     const ParameterMap map(lattice, problem.symmetry, axis);
     offsets = map.symmetrize(resampleHeights(coarse, offsets, lattice));
   }
+  // Into the case, or where a height lies outside it, no further out than it: the error moves
+  // the heights as they are (a reflector given above its case compared with copies clamped into
+  // it read 445.8 against 571.8 at a form error of 1e-9 mm; helper-70).
   std::vector<double> result = heights;
   for (std::size_t i = 0; i < result.size(); ++i) {
-    if (lattice.isFree(i)) result[i] = std::clamp(result[i] + offsets[i], 0.0, problem.caseHeightMm);
+    if (!lattice.isFree(i)) continue;
+    result[i] = std::clamp(result[i] + offsets[i], std::min(0.0, heights[i]), std::max(problem.caseHeightMm, heights[i]));
   }
   return result;
 }

@@ -90,6 +90,21 @@ TEST_CASE("a form error keeps the copy inside the case and refuses what it canno
     CHECK(h >= 0);
     CHECK(h <= problem.caseHeightMm);
   }
+  // A height the reflector already has outside the case goes no further out, but stays where it
+  // is (clamped into the case, a copy with a form error of a nanometre measured 571.8 against
+  // the reflector's 445.8).
+  std::vector<double> outside = heights;
+  const std::size_t above = lattice.freeIndices().front(), below = lattice.freeIndices().back();
+  outside[above] = problem.caseHeightMm + 5.0;
+  outside[below] = -3.0;
+  const std::vector<double> tiny = formErrorHeights(problem, lattice, outside, 1e-9, 4, {4, 8});
+  CHECK(std::abs(tiny[above] - (problem.caseHeightMm + 5.0)) < 1e-6);
+  CHECK(std::abs(tiny[below] + 3.0) < 1e-6);
+  for (std::uint64_t draw = 1; draw <= 20; ++draw) {
+    const std::vector<double> copy = formErrorHeights(problem, lattice, outside, 2.0, draw, {4, 8});
+    CHECK(copy[above] <= problem.caseHeightMm + 5.0);
+    CHECK(copy[below] >= -3.0);
+  }
   CHECK_THROWS_AS(formErrorHeights(problem, lattice, heights, -0.1, 1, {4, 8}), std::invalid_argument);
   CHECK_THROWS_AS(formErrorHeights(problem, lattice, heights, std::nan(""), 1, {4, 8}), std::invalid_argument);
   CHECK_THROWS_AS(formErrorHeights(problem, lattice, heights, 0.5, 1, {32, 32}), std::invalid_argument);  // finer

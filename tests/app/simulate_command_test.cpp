@@ -555,6 +555,15 @@ TEST_CASE("simulate --form-error-mm refuses a mesh, a finer form lattice and its
       {" --form-lattice 2x4", "'--form-lattice': applies with --form-error-mm"},
       {" --form-error-mm 0", "must be above 0 mm"},
   };
+  // (An L-shape's 1 x 1 lattice has its one point outside the border: an internal error, exit 1,
+  // after the reflector was simulated.)
+  CommandResult outside = runReflector("simulate " + quoted(sourceDir() / "assets/problems/l-shape.json") +
+                                       " --method fast --form-error-mm 0.5 --form-lattice 1x1" + out);
+  INFO(outside.output);
+  CHECK(outside.exitCode == 2);
+  CHECK(outside.output.find("'--form-lattice': 1x1 has no point inside the border") != std::string::npos);
+  CHECK(outside.output.find("Error_2") == std::string::npos);  // refused before any work
+  CHECK_FALSE(std::filesystem::exists(dir / "t.cgamma"));
   for (const auto& item : cases) {
     const std::string &arguments = item.first, &message = item.second;  // (not a structured binding: INFO captures it)
     CommandResult result = runReflector("simulate " + coarseA() + " --method fast" + arguments + out);
