@@ -63,6 +63,17 @@ std::vector<double> parametersOf(const Problem& problem, const Designer& designe
   return ParameterMap(lattice, problem.symmetry).parametersFromHeights(designer.heights());
 }
 
+// The far field of the lattice reflector with these parameters as the paper makes a target:
+// traced with 2 M rays (seed 77).
+CGammaMatrix tracedFarFieldOf(const Problem& problem, const std::vector<double>& parameters, const EvaluatorOptions& traced) {
+  const Lattice lattice = problem.lattice();
+  const ParameterMap map(lattice, problem.symmetry);
+  Evaluator maker(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfParameters(problem, kKnown),
+                  problem.caseHeightMm, traced);
+  maker.setLattice(lattice);
+  return maker.evaluateHeights(map.heightsFromParameters(parameters), 2000000, 77).farField;
+}
+
 // A rotational problem: an 80 mm circle, the lamp 10 mm up on its axis, a 40 mm paraboloid
 // target, fast method; lattices 4 × 4 up to maxN × maxN; optimizer: the block's JSON members.
 Problem roundProblem(int maxN, const std::string& optimizer) {
@@ -104,12 +115,7 @@ TEST_CASE("traced, a pass is judged against its base at one ray count: the noise
   EvaluatorOptions traced;
   traced.method = SimulationMethod::Trace;
   traced.threads = 2;
-  const Lattice lattice = problem.lattice();
-  const ParameterMap map(lattice, problem.symmetry);
-  Evaluator maker(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfParameters(problem, kKnown),
-                  problem.caseHeightMm, traced);
-  maker.setLattice(lattice);
-  const CGammaMatrix target = maker.evaluateHeights(map.heightsFromParameters({30, 30, 30, 30}), 2000000, 77).farField;
+  const CGammaMatrix target = tracedFarFieldOf(problem, {30, 30, 30, 30}, traced);
   DesignSettings settings = designSettingsFromProblem(problem);
   settings.method = SimulationMethod::Trace;
   settings.threads = 2;
@@ -161,10 +167,7 @@ TEST_CASE("traced, the paper's optimizer recovers a 4-parameter target to within
   traced.threads = 2;
   const Lattice lattice = problem.lattice();
   const ParameterMap map(lattice, problem.symmetry);
-  Evaluator maker(lampFromProblem(problem), materialFromProblem(problem), test::farFieldOfParameters(problem, kKnown),
-                  problem.caseHeightMm, traced);
-  maker.setLattice(lattice);
-  const CGammaMatrix target = maker.evaluateHeights(map.heightsFromParameters(kKnown), 2000000, 77).farField;
+  const CGammaMatrix target = tracedFarFieldOf(problem, kKnown, traced);
   DesignSettings settings = designSettingsFromProblem(problem);
   settings.method = SimulationMethod::Trace;
   settings.threads = 2;
