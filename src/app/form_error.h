@@ -21,11 +21,11 @@ namespace reflector {
 // it: no further out than it was); fixed points keep theirs. Drawn on `lattice` itself the error
 // is a tooth at every parameter (every point, or every ring under rotational symmetry: a rough
 // finish, slope errors up to σ√2 per spacing); drawn coarser it is a smooth form error, what
-// spinning, pressing or hydroforming leaves. Seeded by draw alone (a stream of its own): the same draw gives the
-// same error on any lattice of the same deviation lattice; sigmaMm 0 gives the heights clamped
-// into the case. Throws std::invalid_argument on a negative or non-finite sigmaMm, heights
-// that are not one per lattice point, or a deviation lattice finer than `lattice` or with no
-// point inside the border.
+// spinning, pressing or hydroforming leaves. Seeded by draw alone (a stream of its own): the
+// same draw gives the same error on any lattice of the same deviation lattice; sigmaMm 0 gives
+// the heights as they are. Throws std::invalid_argument on a negative or non-finite sigmaMm,
+// heights that are not one per lattice point, or a deviation lattice finer than `lattice` or
+// with no point inside the border.
 std::vector<double> formErrorHeights(const Problem& problem, const Lattice& lattice, const std::vector<double>& heights,
                                      double sigmaMm, std::uint64_t draw, LatticeSize deviationLattice);
 
