@@ -1,6 +1,7 @@
 #include "app/cli.h"
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -58,6 +59,10 @@ int runCommandLine(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "reflector: " << e.what() << "\n";
     return static_cast<int>(ExitCode::BadInput);
+  } catch (const Interrupted& e) {
+    std::cerr << "reflector: " << e.what() << "\n";
+    const int signal = stopSignalNumber();
+    return 128 + (signal != 0 ? signal : SIGINT);
   } catch (const std::exception& e) {
     std::cerr << "reflector: internal error: " << e.what() << "\n";
     return static_cast<int>(ExitCode::Internal);

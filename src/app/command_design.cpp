@@ -447,11 +447,34 @@ void runDesign(const DesignOptions& options) {
       // (Stopped: the traced stage only measures the design for the outputs.)
       std::cout << (stopSignalReceived() ? "; stopped: measuring its design\n" : "; tracing from its design\n") << std::flush;
     }
+    // Stopped before the fast stage's first evaluation: there is no design to measure (the
+    // report said "kept the fast stage's design" with errors of 0 for the start; helper-72).
+    if (fastStage && stopSignalReceived() && fastStage->evaluations() == 0) {
+      throw Interrupted("stopped before the first evaluation: nothing written");
+    }
   }
   CGammaMatrix grid = targetGridFromProblem(problem);
   std::vector<std::string> targetWarnings;
-  CGammaMatrix target = targetDistribution(problem, grid, options.threads, settings.method,
-                                           problem.target.fromFile ? nullptr : &targetWarnings);
+  // A stop during the fast stage still measures its design, against the traced target; a stop
+  // while the target is traced ends the run with nothing written (the first Ctrl-C went unheard
+  // through a long trace; helper-72).
+  const bool stoppedBeforeTarget = stopSignalReceived();
+  if (stoppedBeforeTarget && !fastStage) throw Interrupted("stopped before the first evaluation: nothing written");
+  const bool tracedTarget = settings.method == SimulationMethod::Trace && !problem.target.fromFile;
+  if (stoppedBeforeTarget && tracedTarget && !options.quiet) {
+    std::cout << "stopped    tracing the target (" << problem.target.rays
+              << " rays) to measure the design against; Ctrl-C again quits without writing\n"
+              << std::flush;
+  }
+  CGammaMatrix target;
+  try {
+    target = targetDistribution(problem, grid, options.threads, settings.method,
+                                problem.target.fromFile ? nullptr : &targetWarnings,
+                                [stoppedBeforeTarget] { return !stoppedBeforeTarget && stopSignalReceived(); });
+  } catch (const Interrupted& stopped) {
+    throw Interrupted(std::string("stopped while tracing the target (") + stopped.what() + "): nothing written" +
+                      (fastStage ? "; the fast stage's checkpoint stays, --resume goes on from it" : ""));
+  }
   for (const auto& warning : targetWarnings) warn(warning);
   Designer designer(problem, target, settings);
   if (options.resume && !resumedStage) {

@@ -144,6 +144,41 @@ std::optional<std::string> steeperThanLimitWarning(const TriangleMeshView& mesh,
   return std::string(text);
 }
 
+// A user's mesh as its heights CSV would be: a vertex beyond 10000 mm is refused (at 1e30 mm the
+// tracer's floats missed the surface, "absorbed 0", and the lamp read as not under it), one
+// outside the case [0, case height] in z is warned of, and so is a mesh with no area (helper-72:
+// a 10 km spike and a zero-area mesh were simulated without a word).
+void checkMeshInCase(const TriangleMesh& mesh, const Problem& problem, const std::string& source,
+                     std::vector<std::string>& warnings) {
+  std::size_t below = 0, above = 0, lowest = 0, highest = 0;
+  for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
+    const Vec3 p = mesh.position(v);
+    if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > 1e4) {
+      throw errorInFile(source, "vertex " + std::to_string(v + 1) + " at (" + number(p.x) + ", " + number(p.y) + ", " +
+                                    number(p.z) + ") mm lies beyond 10000 mm");
+    }
+    // (1e-4 mm: a float mesh's rounding, ~4e-6 mm at 60 mm, as the symmetry note's.)
+    if (p.z < -1e-4) {
+      if (below++ == 0 || p.z < mesh.position(lowest).z) lowest = v;
+    } else if (p.z > problem.caseHeightMm + 1e-4) {
+      if (above++ == 0 || p.z > mesh.position(highest).z) highest = v;
+    }
+  }
+  if (below + above > 0) {
+    auto worst = [&](std::size_t count, const std::string& side, const char* which, std::size_t v) {
+      const Vec3 p = mesh.position(v);
+      return std::to_string(count) + " " + side + ", the " + which + " at z = " + number(p.z) + " mm (vertex " +
+             std::to_string(v + 1) + ")";
+    };
+    std::string sides;
+    if (below > 0) sides = worst(below, "below 0", "lowest", lowest);
+    if (above > 0) sides += (sides.empty() ? "" : "; ") + worst(above, "above " + number(problem.caseHeightMm), "highest", highest);
+    warnings.push_back(source + ": " + std::to_string(below + above) + (below + above == 1 ? " vertex lies" : " vertices lie") +
+                       " outside the case [0, " + number(problem.caseHeightMm) + "] mm in z (" + sides + "): simulated as given");
+  }
+  if (!(mesh.area() > 0.0)) warnings.push_back(source + ": its triangles have no area: the reflector reflects nothing");
+}
+
 // The reflector to simulate: a user's mesh or heights CSV, else the problem's start or target shape.
 TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& options, std::string& description,
                                std::vector<std::string>& warnings, std::optional<LatticeHeights>& onLattice) {
@@ -159,6 +194,7 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
     }
     if (isMeshExtension(path)) {
       TriangleMesh mesh = readMesh(path, &warnings);
+      checkMeshInCase(mesh, problem, path.string(), warnings);
       description = path.string() + " (" + std::to_string(mesh.faceCount()) + " triangles)";
       return meshView(mesh);
     }
@@ -353,6 +389,15 @@ void runSimulate(const SimulateOptions& options) {
     }
     trace.batches = static_cast<int>(
         std::clamp<std::uint64_t>(static_cast<std::uint64_t>(trace.batches), 2, trace.rays));
+    // (The problem file's grid is checked when it is read; --grid 3600x1801 took 5.2 GB.)
+    const std::uint64_t cells = static_cast<std::uint64_t>(grid.cCount()) * grid.gammaCount();
+    if (static_cast<std::uint64_t>(trace.batches) * cells > kMaxBatchCells) {
+      throw errorAtKey(options.grid.empty() ? options.problem : std::string("simulate"),
+                       options.grid.empty() ? "simulation.batches" : "--grid",
+                       std::to_string(cells) + " cells x " + std::to_string(trace.batches) + " batches: at most " +
+                           std::to_string(kMaxBatchCells) + " for the tracer (each batch keeps a far field of its own): a "
+                           "coarser grid or fewer batches");
+    }
     validateTraceOptions(trace, "simulate");
   }
 

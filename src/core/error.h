@@ -19,6 +19,13 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A stop the user asked for (Ctrl-C, SIGTERM) that came before there was anything to write: the
+// command line prints its message once and exits as an interrupted program (128 + the signal).
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(const std::string& message) : std::runtime_error(message) {}
+};
+
 // "FILE:LINE: what" — the form compilers use, so editors can jump to it.
 [[nodiscard]] InputError errorAtLine(std::string_view source, int line, std::string_view what);
 // "FILE: key 'KEY': what" — for JSON problem files and options.

@@ -82,6 +82,7 @@ std::string fileDigest(const std::filesystem::path& path) {
   return hexDigest(hash);
 }
 constexpr int kMaxTargetCells = 360 * 181;
+constexpr double kMinGammaStepDeg = 0.01;
 
 // Two keys alike enough that one is likely the other misspelt: the same word before the first
 // '_' (`width` / `width_mm`, `case_height_cm` / `case_height_mm`), or at most two edits apart
@@ -785,6 +786,14 @@ class Parser {
     if (!(grid.gammaMaxDeg > 0.0 && grid.gammaMaxDeg <= 180.0)) {
       throw reader.error("gamma_max_deg", "must be in (0, 180], got " + formatGot(grid.gammaMaxDeg));
     }
+    // (1e-5 gave cells of no solid angle: NaN far fields, a NaN file written with exit 0; the
+    // finest grid the counts allow elsewhere has 0.1 deg steps.)
+    const double minimumMaxDeg = kMinGammaStepDeg * static_cast<double>(grid.gammaCount - 1);
+    if (grid.gammaMaxDeg < minimumMaxDeg) {
+      throw reader.error("gamma_max_deg", "must be at least " + formatGot(minimumMaxDeg) + " with gamma_count " +
+                                              std::to_string(grid.gammaCount) + " (gamma steps of at least " +
+                                              formatGot(kMinGammaStepDeg) + " deg), got " + formatGot(grid.gammaMaxDeg));
+    }
     reader.finish();
   }
 
@@ -800,13 +809,22 @@ class Parser {
       simulation.fastRotationalAverage = *value;
       if (simulation.fastRotationalAverage && !roundAboutLamp(problem_)) {
         throw reader.error("fast_rotational_average",
-                           "needs a round luminaire: symmetry \"rotational\", a circle border and the lamp on its axis");
+                           "needs a round luminaire: symmetry \"rotational\", a circle border (or an ellipse with equal "
+                           "radii) and the lamp on its axis");
       }
     }
     simulation.seed = reader.integer("seed", 1, 0, ~0ull >> 1);
     simulation.batches = reader.smallInteger("batches", 10, 2, 100000);  // (the bars need two)
     if (static_cast<std::uint64_t>(simulation.batches) > simulation.rays) {
       throw reader.error("batches", "must be <= rays = " + std::to_string(simulation.rays));
+    }
+    // Each batch keeps a far field of its own in every trace (100 000 batches on a 1 degree grid
+    // asked for tens of GB and ended in "internal error: std::bad_alloc").
+    const std::uint64_t cells = static_cast<std::uint64_t>(problem_.targetGrid.cCount) * problem_.targetGrid.gammaCount;
+    if (static_cast<std::uint64_t>(simulation.batches) * cells > kMaxBatchCells) {
+      throw reader.error("batches", std::to_string(simulation.batches) + " batches x " + std::to_string(cells) +
+                                        " target_grid cells: at most " + std::to_string(kMaxBatchCells) +
+                                        " (each batch keeps a far field of its own): fewer batches or a coarser grid");
     }
     reader.finish();
   }

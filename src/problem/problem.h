@@ -91,6 +91,9 @@ bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algori
 
 inline constexpr std::uint64_t kDefaultEvaluations = 100000;  // optimizer.max_evaluations without a time budget
 inline constexpr std::uint64_t kUnlimitedEvaluations = ~0ull >> 1;
+// The tracer's batches × the cells of its grid: each batch keeps a far field of its own in every
+// trace (simulation.batches and target_grid, or simulate's --grid, are refused beyond it).
+inline constexpr std::uint64_t kMaxBatchCells = std::uint64_t{1} << 24;
 
 struct OptimizerSpec {
   OptimizerAlgorithm algorithm = OptimizerAlgorithm::Paper;

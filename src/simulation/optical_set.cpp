@@ -266,7 +266,8 @@ std::vector<std::string> targetFileWarnings(const Problem& problem, const CGamma
 }
 
 CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid, int threads,
-                                SimulationMethod method, std::vector<std::string>* warnings) {
+                                SimulationMethod method, std::vector<std::string>* warnings,
+                                const std::function<bool()>& stopRequested) {
   if (problem.target.fromFile) {
     PhotometricFile file = readPhotometricFile(problem.target.file);
     CGammaMatrix target = resample(file.matrix, grid.cAngles, grid.gammaAngles);
@@ -297,6 +298,7 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   options.rays = problem.target.rays;
   options.seed = problem.target.seed;
   options.batches = static_cast<int>(std::min<std::uint64_t>(options.rays, 16));
+  options.stopRequested = stopRequested;
   return traceFarField(meshView(surface.mesh()), lampFromProblem(problem), materialFromProblem(problem), options)
       .farField;
 }

@@ -3,6 +3,7 @@
 // reflector surfaces its shapes describe, and the target distribution. The `simulate` command
 // uses it now; the optimizer evaluates its candidates through the same functions.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -102,10 +103,12 @@ double fastReflectance(const Material& material);
 // target its own simulation can reach (the paper's FnD experiments), a traced design with a
 // traced target. Throws InputError when the problem's target is a file that cannot be read.
 // warnings, when given, receives what sampling a target shape noticed (a heights CSV on other
-// bounds than the border's, mesh points it does not cover).
+// bounds than the border's, mesh points it does not cover). stopRequested, when given, is the
+// trace's (TraceOptions::stopRequested: true ends it with Interrupted).
 CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid, int threads = 0,
                                 SimulationMethod method = SimulationMethod::Trace,
-                                std::vector<std::string>* warnings = nullptr);
+                                std::vector<std::string>* warnings = nullptr,
+                                const std::function<bool()>& stopRequested = {});
 
 // What a target file resampled onto target_grid (onGrid, from the file's own matrix) says about
 // the problem, each naming the file: more than kTargetFluxOutsideShare of its flux outside the

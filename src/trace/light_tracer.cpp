@@ -356,6 +356,10 @@ TraceResult LightTracer::trace(const TraceOptions& options) const {
         result.raysCast += tally.raysCast;
         for (const RecordedPath& path : tally.paths) result.recordedPaths.push_back(path);
       }
+      if (options.stopRequested && waveEnd < chunks.size() && options.stopRequested()) {
+        throw Interrupted("the trace was stopped after " + std::to_string(chunks[waveEnd].begin) + " of " +
+                          std::to_string(options.rays) + " paths");
+      }
     }
   });
 

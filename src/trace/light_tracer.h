@@ -40,6 +40,9 @@ struct TraceOptions {
   int rouletteStartBounce = 3;     // scatterings before Russian roulette starts
   std::size_t recordPaths = 0;     // the first this many paths are recorded for the viewer
   CGammaMatrix grid = makeGridMatrix(36, 37);  // output cells (values ignored)
+  // Asked between waves of chunks (a few hundred thousand paths): true ends the trace, which
+  // throws Interrupted (core/error.h). Empty: the trace runs to its end.
+  std::function<bool()> stopRequested;
 };
 
 // Throws InputError (prefixed by source) for rays = 0, batches < 2 or > rays, threads < 0,

@@ -451,6 +451,31 @@ TEST_CASE("SIGINT stops design cleanly and writes the best so far") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a stop while the target is traced ends the run at once with nothing written") {
+  // A traced one-stage run of a target of 10^10 rays: the first Ctrl-C went unheard through the
+  // target's trace (helper-72: still tracing 30 s later, nothing said; a second one was needed).
+  auto dir = freshTempDir("design");
+  auto problem = writeProblem(dir, R"({"algorithm": "paper", "two_stage": false})");
+  std::string text = slurp(problem);
+  text.replace(text.find(R"("rays": 20000)"), 13, R"("rays": 10000000000)");
+  std::ofstream(problem) << text;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string command = "timeout -k 30 --preserve-status -s INT 2 " + quoted(reflectorBinary()) + " design " +
+                              quoted(problem) + " --method trace --quiet --out " + quoted(dir / "out") + " > " +
+                              quoted(dir / "said.txt") + " 2>&1";
+  const int status = std::system(command.c_str());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string said = slurp(dir / "said.txt");
+  INFO(said);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(seconds < 15.0);  // (the trace stops within a wave of paths of the signal)
+  CHECK(said.find("stopped while tracing the target") != std::string::npos);
+  CHECK(said.find("nothing written") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir / "out"));  // (the directory it made is removed again)
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --two-stage traces from the fast stage's design and reports both") {
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 6000, "max_rays": 2000000, "rays": {"start": 2000, "max": 8000}})");

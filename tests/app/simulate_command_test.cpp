@@ -179,6 +179,49 @@ TEST_CASE("simulate warns of a heights CSV outside the case or the border's boun
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("simulate holds a mesh of the user's to the heights CSV's rules: the case warned of, 10 m refused, no area said") {
+  // (helper-72: a pyramid 100 mm high in a 60 mm case and a 10 km spike went unsaid; a vertex at
+  // 1e30 mm traced with nothing absorbed and a lamp "not under the reflector".)
+  auto dir = freshTempDir("simulate-mesh");
+  const std::string base = "v -100 -50 0\nv 100 -50 0\nv 100 50 0\nv -100 50 0\n";
+  auto run = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return runReflector("simulate " + example() + " --method fast --reflector " + quoted(dir / name) + " --out " +
+                        quoted(dir / "x.ies"));
+  };
+  CommandResult tall = run("tall.obj", base + "v 0 0 100\nv 0 0 -3\nf 1 2 5\nf 2 3 5\nf 3 4 6\nf 4 1 6\n");
+  INFO(tall.output);
+  CHECK(tall.exitCode == 0);
+  CHECK(tall.output.find("tall.obj: 2 vertices lie outside the case [0, 60] mm in z (1 below 0, the lowest at z = -3 mm "
+                         "(vertex 6); 1 above 60, the highest at z = 100 mm (vertex 5)): simulated as given") != std::string::npos);
+  CommandResult inside = run("inside.obj", base + "v 0 0 40\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n");
+  INFO(inside.output);
+  CHECK(inside.exitCode == 0);
+  CHECK(inside.output.find("warning") == std::string::npos);
+  std::ofstream(dir / "huge.obj") << base + "v 0 0 1e30\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
+  CommandResult huge = runReflector("simulate " + example() + " --method fast --reflector " + quoted(dir / "huge.obj") +
+                                    " --out " + quoted(dir / "huge.ies"));
+  INFO(huge.output);
+  CHECK(huge.exitCode == 2);
+  CHECK(huge.output.find("huge.obj: vertex 5 at (0, 0, 1e+30) mm lies beyond 10000 mm") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir / "huge.ies"));
+  CommandResult flat = run("flat.obj", "v 0 0 30\nv 1 0 30\nv 2 0 30\nf 1 2 3\n");
+  INFO(flat.output);
+  CHECK(flat.output.find("flat.obj: its triangles have no area: the reflector reflects nothing") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate refuses a grid whose batches would not fit, naming --grid or simulation.batches") {
+  // (--grid 3600x1801, the largest the option takes, held 5.2 GB at 10 batches.)
+  auto dir = freshTempDir("simulate-grid");
+  CommandResult big = runReflector("simulate " + example() + " --method trace --grid 3600x1801 --out " + quoted(dir / "x.cgamma"));
+  INFO(big.output);
+  CHECK(big.exitCode == 2);
+  CHECK(big.output.find("key '--grid': 6483600 cells x 10 batches: at most 16777216 for the tracer") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir / "x.cgamma"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("simulate says what an IES or EULUMDAT output drops past the horizon, as convert does") {
   // A small triangle far from the lamp: the direct light fills the grid's last cell, half past 90°.
   auto dir = freshTempDir("simulate");

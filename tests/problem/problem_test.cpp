@@ -45,7 +45,7 @@ std::string refusal(const std::string& text, const std::filesystem::path& direct
 
 TEST_CASE("the shipped example problems parse, with their keys") {
   Problem example = loadProblem(test::sourceDir() / "assets/problems/example.json");
-  CHECK(example.name == "paper-A");
+  CHECK(example.name == "example");
   CHECK(example.border->area() == doctest::Approx(20000.0));
   CHECK(example.caseHeightMm == 60.0);
   CHECK(example.grid.nx == 2);
@@ -205,6 +205,14 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"target\": {\"shape\": {\"shape\": \"plane\", \"height_mm\": 3}, \"seed\": -4}", true, true, false), "key 'target.seed'", "must be in"},
       {problemText("\"target_grid\": {\"c_count\": 0}"), "key 'target_grid.c_count'", "[1, 3600]"},
       {problemText("\"target_grid\": {\"gamma_max_deg\": 200}"), "key 'target_grid.gamma_max_deg'", "(0, 180]"},
+      // (1e-6 gave cells of no solid angle: a NaN far field written with exit 0; helper-72.)
+      {problemText("\"target_grid\": {\"gamma_max_deg\": 1e-6}"), "key 'target_grid.gamma_max_deg'",
+       "must be at least 0.24 with gamma_count 25 (gamma steps of at least 0.01 deg), got 1e-06"},
+      // Each batch keeps a far field of its own: 100 000 of them on a 1 degree grid asked for tens
+      // of GB and ended in "internal error: std::bad_alloc".
+      {problemText("\"target_grid\": {\"c_count\": 360, \"gamma_count\": 181, \"gamma_max_deg\": 180}, "
+                   "\"simulation\": {\"rays\": 200000, \"batches\": 100000}"),
+       "key 'simulation.batches'", "100000 batches x 65160 target_grid cells: at most 16777216"},
       {problemText("\"simulation\": {\"method\": \"exact\"}"), "key 'simulation.method'", "trace, fast"},
       {problemText("\"simulation\": {\"rays\": 0}"), "key 'simulation.rays'", "[1,"},
       {problemText("\"simulation\": {\"max_bounces\": 0}"), "key 'simulation.max_bounces'", "[1, 10000]"},
@@ -296,8 +304,13 @@ TEST_CASE("the rotational average is accepted on a round luminaire only") {
   Problem problem = parse(round + R"("lamp": {"position_mm": [0, 0, 10]}})");
   CHECK(problem.simulation.fastRotationalAverage);
   CHECK(roundAboutLamp(problem));
-  CHECK(refusal(round + R"("lamp": {"position_mm": [3, 0, 10]}})").find("key 'simulation.fast_rotational_average'") !=
-        std::string::npos);
+  const std::string offAxis = refusal(round + R"("lamp": {"position_mm": [3, 0, 10]}})");
+  CHECK(offAxis.find("key 'simulation.fast_rotational_average'") != std::string::npos);
+  // The message names every border it accepts: an ellipse with equal radii is one.
+  CHECK(offAxis.find("a circle border (or an ellipse with equal radii)") != std::string::npos);
+  std::string ellipse = round;
+  ellipse.replace(ellipse.find(R"({"type": "circle", "radius_mm": 80})"), 35, R"({"type": "ellipse", "rx_mm": 80, "ry_mm": 80})");
+  CHECK(parse(ellipse + R"("lamp": {"position_mm": [0, 0, 10]}})").simulation.fastRotationalAverage);
 }
 
 TEST_CASE("a problem file in UTF-16 is refused as UTF-16") {
