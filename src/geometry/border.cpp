@@ -36,12 +36,63 @@ bool onSegment(Vec2 a, Vec2 b, Vec2 p) {
 bool segmentsIntersect(Vec2 a, Vec2 b, Vec2 c, Vec2 d, double tolerance) {
   int o1 = orientation(a, b, c, tolerance), o2 = orientation(a, b, d, tolerance);
   int o3 = orientation(c, d, a, tolerance), o4 = orientation(c, d, b, tolerance);
-  if (o1 != o2 && o3 != o4) return true;
+  // A proper crossing has each segment's ends strictly on both sides of the other's line; an end
+  // within the tolerance of the other's line meets it only where it lies on that segment (below).
+  // (o1 != o2 && o3 != o4 took two short edges 0.011 mm apart along one line, each end "on" the
+  // other's line within the tolerance, for a crossing: a 50 000-point ellipse was refused.)
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
   if (o1 == 0 && onSegment(a, b, c)) return true;
   if (o2 == 0 && onSegment(a, b, d)) return true;
   if (o3 == 0 && onSegment(c, d, a)) return true;
   if (o4 == 0 && onSegment(c, d, b)) return true;
   return false;
+}
+
+// The pairs (i, j), i < j, of the closed polygon's edges (edge k from point k to k + 1) whose
+// bounding boxes (grown by a millionth of the extent) share a cell of a uniform grid of about n
+// cells over the bounds, ascending.
+std::vector<std::pair<std::size_t, std::size_t>> candidateEdgePairs(const std::vector<Vec2>& points, const Bounds2& bounds) {
+  const std::size_t n = points.size();
+  const double extent = std::max(bounds.width(), bounds.depth());
+  const double margin = 1e-6 * extent;
+  const std::size_t side = std::clamp<std::size_t>(static_cast<std::size_t>(std::sqrt(static_cast<double>(n))), 1, 1024);
+  const double cellX = std::max(bounds.width(), 1e-300) / static_cast<double>(side);
+  const double cellY = std::max(bounds.depth(), 1e-300) / static_cast<double>(side);
+  auto cellOf = [&](double value, double origin, double size) {
+    const double k = std::floor((value - origin) / size);
+    return static_cast<std::size_t>(std::clamp(k, 0.0, static_cast<double>(side - 1)));
+  };
+  struct Range {
+    std::size_t x0, x1, y0, y1;
+  };
+  std::vector<Range> ranges(n);
+  std::vector<std::vector<std::size_t>> cells(side * side);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 a = points[k], b = points[(k + 1) % n];
+    Range& r = ranges[k];
+    r.x0 = cellOf(std::min(a.x, b.x) - margin, bounds.min.x, cellX);
+    r.x1 = cellOf(std::max(a.x, b.x) + margin, bounds.min.x, cellX);
+    r.y0 = cellOf(std::min(a.y, b.y) - margin, bounds.min.y, cellY);
+    r.y1 = cellOf(std::max(a.y, b.y) + margin, bounds.min.y, cellY);
+    for (std::size_t y = r.y0; y <= r.y1; ++y)
+      for (std::size_t x = r.x0; x <= r.x1; ++x) cells[y * side + x].push_back(k);
+  }
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t y = 0; y < side; ++y) {
+    for (std::size_t x = 0; x < side; ++x) {
+      const std::vector<std::size_t>& here = cells[y * side + x];
+      for (std::size_t p = 0; p < here.size(); ++p) {
+        for (std::size_t q = p + 1; q < here.size(); ++q) {
+          const Range& a = ranges[here[p]];
+          const Range& b = ranges[here[q]];
+          // Each pair once: in the lowest cell both ranges cover.
+          if (x == std::max(a.x0, b.x0) && y == std::max(a.y0, b.y0)) pairs.emplace_back(here[p], here[q]);
+        }
+      }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
 }
 
 double distanceToSegment(Vec2 p, Vec2 a, Vec2 b, Vec2* closest) {
@@ -54,6 +105,37 @@ double distanceToSegment(Vec2 p, Vec2 a, Vec2 b, Vec2* closest) {
 }
 
 }  // namespace
+
+std::vector<Vec2> dropNearlyCollinear(const std::vector<Vec2>& closedPolygon, double toleranceMm) {
+  const std::size_t n = closedPolygon.size();
+  if (n <= 3) return closedPolygon;
+  std::size_t first = 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    const Vec2 p = closedPolygon[k], q = closedPolygon[first];
+    if (p.x < q.x || (p.x == q.x && p.y < q.y)) first = k;
+  }
+  auto at = [&](std::size_t k) { return closedPolygon[(first + k) % n]; };
+  // From each point kept, the farthest point (at most back at the first) with every point between
+  // within the tolerance of the chord to it.
+  std::vector<Vec2> kept{at(0)};
+  std::size_t anchor = 0;
+  while (anchor < n) {
+    std::size_t end = anchor + 1;
+    while (end < n) {
+      const std::size_t next = end + 1;  // (n: the first point again)
+      bool within = true;
+      for (std::size_t k = anchor + 1; k < next && within; ++k) {
+        within = distanceToSegment(at(k), at(anchor), at(next), nullptr) <= toleranceMm;
+      }
+      if (!within) break;
+      end = next;
+    }
+    if (end >= n) break;
+    kept.push_back(at(end));
+    anchor = end;
+  }
+  return kept.size() >= 3 ? kept : closedPolygon;
+}
 
 const char* borderKindName(BorderKind kind) {
   switch (kind) {
@@ -136,11 +218,14 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
   }
 
   // Simple: no two non-adjacent edges share a point, adjacent edges share only their vertex.
+  // The pairs tested are those whose bounding boxes share a cell of a uniform grid of about one
+  // edge a cell (pairs in no common cell cannot meet), in the order of the all-pairs loop, so
+  // the first fault named is the same: 100 000 points took minutes as n² / 2 pairs.
   const std::size_t n = points.size();
   const double tolerance = 1e-12 * extent * extent;
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec2 a = points[i], b = points[(i + 1) % n];
-    for (std::size_t j = i + 1; j < n; ++j) {
+  for (const auto& [i, j] : candidateEdgePairs(points, bounds)) {
+    {
+      Vec2 a = points[i], b = points[(i + 1) % n];
       Vec2 c = points[j], d = points[(j + 1) % n];
       bool adjacent = (j == i + 1) || (i == 0 && j == n - 1);
       if (adjacent) {

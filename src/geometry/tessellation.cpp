@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/error.h"
+
 namespace reflector {
 
 namespace {
@@ -461,7 +463,11 @@ class Builder {
             bestEar = c;
           }
         }
-        if (bestEar == m) throw std::logic_error("tessellation: a cell piece cannot be triangulated");
+        // (Corners all flat to rounding: a border of points closer than the lattice resolves.)
+        if (bestEar == m) {
+          throw InputError("the border: a cell piece of the lattice cannot be triangulated (its corners along the border "
+                           "are flat to rounding): give the border fewer points");
+        }
       }
       triangles.push_back({polygon[(bestEar + m - 1) % m], polygon[bestEar], polygon[(bestEar + 1) % m]});
       polygon.erase(polygon.begin() + static_cast<long>(bestEar));

@@ -573,6 +573,19 @@ class Parser {
         }
         failedKey = "points_mm";
         problem_.border = Border::polygon(spec.pointsMm);
+        // Points flat to a ten-millionth of the border's size are dropped (the cell pieces of a
+        // 100 000-point ellipse could not be triangulated: "internal error"); said, as it moves
+        // nothing more than that.
+        const Bounds2& box = problem_.border->bounds();
+        const double tolerance = 1e-7 * std::max(box.width(), box.depth());
+        const std::vector<Vec2> kept = dropNearlyCollinear(problem_.border->points(), tolerance);
+        if (kept.size() < problem_.border->size()) {
+          problem_.warnings.push_back(sourceName_ + ": key 'border.points_mm': " +
+                                      std::to_string(problem_.border->size() - kept.size()) + " of its " +
+                                      std::to_string(problem_.border->size()) + " points lie within " + formatNumber(tolerance) +
+                                      " mm of the line through their neighbours: dropped (the border is the same to that)");
+          problem_.border = Border::polygon(kept);
+        }
       }
     } catch (const InputError& e) {
       if (failedKey.empty()) throw;

@@ -65,3 +65,55 @@ TEST_CASE("bad borders are refused with a message saying why") {
   CHECK_THROWS_AS(Border::circle(10, 2), InputError);
   CHECK(refusal({{0, 0}, {10, 0}, {10, 10}, {0, 10}}).empty());
 }
+
+TEST_CASE("a dense simple border is simple: short edges along one line do not cross") {
+  // helper-72: a 50 000-point ellipse was refused, "edge 0 (90, 0)-(90, 0.00565487) meets edge 3
+  // (90, 0.0169646)-(90, 0.0226195)", its ends within the tolerance of each other's line.
+  for (int count : {50000, 100000}) {
+    CAPTURE(count);
+    std::vector<Vec2> points;
+    for (int k = 0; k < count; ++k) {
+      const double t = 2.0 * kPi * k / count;
+      points.push_back({90.0 * std::cos(t), 45.0 * std::sin(t)});
+    }
+    CHECK(refusal(points).empty());
+    // A crossing among them is still found: the first point moved over the far side.
+    std::vector<Vec2> crossed = points;
+    crossed[0] = {-95.0, 0.0};
+    CHECK(refusal(crossed).find("self-intersecting") != std::string::npos);
+  }
+  // Segments along one line that do not meet, and ones that do (an end on the other).
+  CHECK(refusal({{0, 0}, {1, 0}, {3, 0}, {3, 1}, {2, 0.5}, {0, 1}}).empty());
+  CHECK(refusal({{0, 0}, {2, 0}, {3, 1}, {1, 0}, {0, 2}}).find("self-intersecting") != std::string::npos);
+}
+
+TEST_CASE("points flat to the tolerance are dropped, every one within it of what is kept") {
+  // A square with a midpoint on each side and one 1e-9 off a side: the corners stay, from the
+  // leftmost-lowest one.
+  const std::vector<Vec2> square{{10, 0}, {10, 5}, {10, 10}, {5, 10 + 1e-9}, {0, 10}, {0, 0}, {5, 0}};
+  const std::vector<Vec2> kept = dropNearlyCollinear(square, 1e-6);
+  REQUIRE(kept.size() == 4);
+  CHECK(kept[0] == Vec2(0, 0));
+  CHECK(kept[1] == Vec2(10, 0));
+  CHECK(kept[2] == Vec2(10, 10));
+  CHECK(kept[3] == Vec2(0, 10));
+  // Below the offset, that point stays.
+  CHECK(dropNearlyCollinear(square, 1e-10).size() == 5);
+  // A dense ellipse: far fewer points, each dropped one within the tolerance of the polygon kept.
+  std::vector<Vec2> ellipse;
+  for (int k = 0; k < 100000; ++k) {
+    const double t = 2.0 * kPi * k / 100000;
+    ellipse.push_back({90.0 * std::cos(t), 45.0 * std::sin(t)});
+  }
+  const double tolerance = 1.8e-5;
+  const std::vector<Vec2> fewer = dropNearlyCollinear(ellipse, tolerance);
+  CHECK(fewer.size() < 10000);
+  CHECK(fewer.size() > 1000);
+  const Border border = Border::polygon(fewer);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < ellipse.size(); k += 7) worst = std::max(worst, border.distance(ellipse[k]));
+  CHECK(worst <= tolerance * (1.0 + 1e-9));
+  CHECK(worst > 0.5 * tolerance);  // (the tolerance is used, not a tenth of it)
+  // A triangle is left as it is.
+  CHECK(dropNearlyCollinear({{0, 0}, {1, 0}, {0, 1}}, 10.0).size() == 3);
+}

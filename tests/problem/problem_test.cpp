@@ -591,3 +591,14 @@ TEST_CASE("a required key that is absent names a given key that looks like it mi
   const std::string typo = messageOf(R"({"border": {"type": "ellipse", "rx_m": 80, "ry_mm": 50}, )" + lampAndTarget + "}");
   CHECK(typo.find("'border.rx_m' is given: did you mean 'rx_mm'?") != std::string::npos);
 }
+
+TEST_CASE("a polygon border's points flat to a ten-millionth of its size are dropped, and said") {
+  const std::string text = R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[0, 0], [50, 0], [100, 0],
+    [100, 50], [0, 50]]}, "lamp": {"position_mm": [50, 25, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})";
+  Problem problem = parse(text);
+  CHECK(problem.border->size() == 4);
+  REQUIRE(problem.warnings.size() == 1);
+  CHECK(problem.warnings[0] == "p.json: key 'border.points_mm': 1 of its 5 points lie within 1e-05 mm of the line through "
+                               "their neighbours: dropped (the border is the same to that)");
+  CHECK(problem.border->area() == doctest::Approx(5000.0));
+}
