@@ -7,6 +7,7 @@
 
 #include "app/cli.h"
 #include "app/cli_validators.h"
+#include "app/design_run.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "photometry/eulumdat.h"
@@ -48,6 +49,11 @@ void addConvertCommand(CLI::App& app) {
   command->callback([options] {
     formatForExtension(options->output);  // refuse an unknown output format, or a place it cannot go, before reading
     checkWritable(options->output);
+    // (It rewrote the input in place, its comments replaced: design, simulate and mesh refuse an
+    // output that is one of their inputs.)
+    if (resolvedPath(options->output) == resolvedPath(options->input)) {
+      throw errorAtKey("convert", "OUT", "'" + options->output + "' is the input file: it would be overwritten; write elsewhere");
+    }
     PhotometricFile file = readPhotometricFile(options->input);
     if (options->cStep > 0 || options->gammaStep > 0) {
       std::vector<double> cAngles = file.matrix.cAngles;

@@ -359,7 +359,15 @@ void runDesign(const DesignOptions& options) {
     // (A link, dangling or not, is the user's: never removed.)
     logMadeHere = !std::filesystem::exists(std::filesystem::symlink_status(options.log, error));
     logFile.open(options.log, std::ios::app);
-    if (!logFile) throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
+    if (!logFile) {
+      // Why (a directory, or a path in a missing one, said only "cannot write 'x'"; helper-72).
+      try {
+        checkWritable(options.log);
+      } catch (const InputError& e) {
+        throw errorAtKey("design", "--log", e.what());
+      }
+      throw errorAtKey("design", "--log", "cannot write '" + options.log + "'");
+    }
     log = &logFile;
   }
 
@@ -783,7 +791,18 @@ void addDemoCommand(CLI::App& app) {
     if (std::filesystem::exists(problem, error) && !std::filesystem::is_regular_file(problem, error)) {
       throw errorAtKey("demo", "--out", "'" + problem.string() + "' is in the way: it is no file, and the demo writes one there");
     }
+    // A problem file there that is not the embedded one (edited by hand, or an older tool's) is
+    // kept beside it, and said (it was replaced without a word; helper-72).
+    std::string previous;
+    if (std::filesystem::is_regular_file(problem, error)) {
+      previous = readFile(problem);
+      if (previous != kDemoProblemJson) writeFileAtomic(problem.string() + ".previous", previous);
+    }
     writeFileAtomic(problem, kDemoProblemJson);
+    if (!previous.empty() && previous != kDemoProblemJson) {
+      std::cerr << "note: " << problem.string() << " differed from the embedded problem: replaced by it, the earlier text kept as "
+                << problem.string() << ".previous\n";
+    }
     DesignOptions run = *options;
     run.problem = problem.string();
     if (!run.quiet) std::cout << "demo       the embedded paper-A (coarse) problem, written to " << problem.string() << "\n";

@@ -1877,7 +1877,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     current_.rays = read.has(j, "rays_used") ? read.count(j, "rays_used") : 0;
     evaluator_->setSmoothing(read.number(j, "smoothing_deg", 0.0));
     current_.farField = evaluator_->target();
-    current_.farField.values = read.numbers(j, "far_field");
+    current_.farField.values = read.numbers(j, "far_field", 0.0);  // (candela: -1e9 was carried on; helper-72)
     if (current_.farField.values.size() != evaluator_->target().values.size()) {
       throw read.error("far_field", "holds " + std::to_string(current_.farField.values.size()) + " values for a target grid of " +
                                         std::to_string(evaluator_->target().values.size()));
@@ -1904,6 +1904,7 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     startTime_ = std::chrono::steady_clock::now();
     const nlohmann::json& history = read.at(j, "history");
     if (!history.is_array()) throw read.error("history", "must be an array");
+    if (initialized_ && history.empty()) throw read.error("history", "is empty, but the run was initialized (its first entry is the start's)");
     history_.clear();
     for (std::size_t i = 0; i < history.size(); ++i) history_.push_back(historyFromJson(read, history[i], "history[" + std::to_string(i) + "]"));
     checkHistoryCounts(read, history_, "history", evaluations, rays);

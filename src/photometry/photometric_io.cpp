@@ -26,6 +26,7 @@ PhotometricFormat formatForExtension(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, error)) {
     throw errorInFile(path.string(), "is a directory: name a file in it (.cgamma, .ies or .ldt)");
   }
+  if (path.empty()) throw InputError("an output path is empty: name a file (.cgamma, .ies or .ldt)");
   if (!path.has_filename()) throw errorInFile(path.string(), "ends in a separator: name a file (.cgamma, .ies or .ldt)");
   if (extension.empty()) throw errorInFile(path.string(), "has no extension: name it .cgamma, .ies or .ldt");
   throw errorInFile(path.string(), "unknown photometric format '" + extension + "' (expected .cgamma, .ies or .ldt)");

@@ -167,8 +167,9 @@ class ObjectReader {
   // A length of the luminaire (mm): from a micrometre to 10 m, so that the lattice, its
   // mesh and the simulation stay finite (a case height of 1e300 made non-finite vertices).
   double length(const std::string& key, std::optional<double> fallback, const std::string& why = "") {
-    const double value = positive(key, fallback, why);
-    if (value < kMinLengthMm || value > kMaxLengthMm) {
+    // (One message with the range whatever side: -5 was told "> 0", 0.0001 the range; helper-72.)
+    const double value = number(key, fallback, why);
+    if (!(value >= kMinLengthMm && value <= kMaxLengthMm)) {
       throw error(key, "must be in [" + formatNumber(kMinLengthMm) + ", " + formatNumber(kMaxLengthMm) + "] mm, got " +
                            formatGot(value));
     }

@@ -143,6 +143,16 @@ TEST_CASE("convert refuses bad requests with exit 2 and leaves existing output a
   std::ifstream in(dir / "keep.ies");
   std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   CHECK(content == "previous content");
+  // The input as the output, by another name too (it was rewritten in place, exit 0; helper-72).
+  std::filesystem::copy_file(sample, dir / "self.cgamma");
+  const std::string before = slurp(dir / "self.cgamma");
+  for (const std::string& output : {(dir / "self.cgamma").string(), (dir / "." / "self.cgamma").string()}) {
+    CommandResult self = runReflector("convert '" + (dir / "self.cgamma").string() + "' '" + output + "'");
+    INFO(self.output);
+    CHECK(self.exitCode == 2);
+    CHECK(self.output.find("key 'OUT': '" + output + "' is the input file: it would be overwritten") != std::string::npos);
+  }
+  CHECK(slurp(dir / "self.cgamma") == before);
   std::filesystem::remove_all(dir);
 }
 

@@ -921,6 +921,19 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   CHECK(blocked.output.find("demo: key '--out': '" + (dir / "blocked" / "result.ies").string() + "' is in the way") !=
         std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "blocked" / "paper-A-coarse.json"));
+  // A problem file there that is not the embedded one is kept beside it, and said (it was
+  // replaced without a word; helper-72); the embedded one again says nothing.
+  std::ofstream(dir / "out" / "paper-A-coarse.json") << "{\"edited\": true}";
+  CommandResult again = runReflector("demo --method fast --max-seconds 1 --quiet --out " + quoted(dir / "out"));
+  INFO(again.output);
+  CHECK(again.exitCode == 0);
+  CHECK(slurp(dir / "out" / "paper-A-coarse.json.previous") == "{\"edited\": true}");
+  CHECK(again.output.find("differed from the embedded problem: replaced by it, the earlier text kept as") != std::string::npos);
+  std::filesystem::remove(dir / "out" / "paper-A-coarse.json.previous");
+  CommandResult same = runReflector("demo --method fast --max-seconds 1 --quiet --out " + quoted(dir / "out"));
+  CHECK(same.exitCode == 0);
+  CHECK(same.output.find("differed") == std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "paper-A-coarse.json.previous"));
   std::filesystem::remove_all(dir);
 }
 
@@ -1029,8 +1042,16 @@ TEST_CASE("--log has every history entry, a conic start's initial one too, and a
                                    " --log " + quoted(dir / "no-such-dir" / "log.jsonl"));
   CHECK(bad.exitCode == 2);
   CHECK(bad.output.find("key '--log'") != std::string::npos);
+  // ... and says why (it said only "cannot write 'x'"; helper-72): a missing directory, a directory.
+  CHECK(bad.output.find("does not exist") != std::string::npos);
   CHECK(bad.output.find("fast stage") == std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "bad" / "report.json"));
+  std::filesystem::create_directories(dir / "a-directory");
+  CommandResult directory = runReflector("design " + quoted(traced) + " --method trace --threads 2 --out " + quoted(dir / "bad") +
+                                         " --log " + quoted(dir / "a-directory"));
+  CHECK(directory.exitCode == 2);
+  CHECK(directory.output.find("key '--log': " + (dir / "a-directory").string() + ": cannot write: is a directory") !=
+        std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -521,6 +521,9 @@ TEST_CASE("a damaged checkpoint is refused naming its key and what is wrong with
            Damage{"/history/0/evaluations", 1000000000, "key 'history[0].evaluations': is 1000000000, more than the run's"},
            Damage{"/history/0/rays", 1000000000000, "key 'history[0].rays': is 1000000000000, more than the run's"},
            Damage{"/history/1/evaluations", 0, "key 'history[1].evaluations': is 0, fewer than the entry before's"},
+           // Candela below 0 and no history at all: carried into the next checkpoint (helper-72).
+           Damage{"/far_field/0", -1e9, "key 'far_field[0]': must be at least 0"},
+           Damage{"/history", nlohmann::json::array(), "key 'history': is empty, but the run was initialized"},
        }) {
     const std::string pointer = damage.pointer;
     CAPTURE(pointer);

@@ -137,7 +137,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       // JSON would keep the last of two equal keys silently.
       {problemText("\"case_height_mm\": 70"), "key 'case_height_mm'", "appears twice in one object"},
       {problemText("\"optimizer\": {\"rays\": {\"start\": 2000, \"start\": 4000}}"), "key 'optimizer.rays.start'", "appears twice"},
-      {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "> 0"},
+      {problemText("\"case_height_mm\": -1").replace(1, 20, "\"name\": \"x\""), "key 'case_height_mm'", "must be in [0.001, 10000] mm, got -1"},
       {problemText("\"name\": 5"), "key 'name'", "must be a string"},
       // Nested 100 000 deep it crashed (the stack, in the digest's walk after the parse).
       {problemText("\"name\": " + std::string(100000, '[') + std::string(100000, ']')), "p.json", "nested deeper than 64 levels"},
@@ -181,7 +181,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"start\": {\"shape\": \"plane\"}"), "key 'start.height_mm'", "missing"},
       {problemText("\"start\": {\"shape\": \"paraboloid\", \"focus_mm\": [0, 0], \"focal_length_mm\": 10}"), "key 'start.focus_mm'", "3 numbers"},
       {problemText("\"start\": {\"shape\": \"paraboloid\", \"focus_mm\": [0, 0, 1]}"), "key 'start.focal_length_mm'", "missing"},
-      {problemText("\"start\": {\"shape\": \"sphere\", \"centre_mm\": [0, 0, 1], \"radius_mm\": -2}"), "key 'start.radius_mm'", "> 0"},
+      {problemText("\"start\": {\"shape\": \"sphere\", \"centre_mm\": [0, 0, 1], \"radius_mm\": -2}"), "key 'start.radius_mm'", "must be in [0.001, 10000] mm, got -2"},
       {problemText("\"start\": {\"shape\": \"ellipsoid\", \"centre_mm\": [0, 0, 1], \"semi_axes_mm\": [1, 0, 1]}"), "key 'start.semi_axes_mm'", "each semi-axis must be in [0.001, 10000] mm, got 0"},
       // (A length, in every length's range: 0.0001 mm was taken.)
       {problemText("\"start\": {\"shape\": \"ellipsoid\", \"centre_mm\": [0, 0, 1], \"semi_axes_mm\": [0.0001, 100, 50]}"), "key 'start.semi_axes_mm'", "must be in [0.001, 10000] mm, got 0.0001"},
@@ -247,7 +247,7 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
   };
   cases.push_back({withBorder("{\"type\": \"square\"}"), "key 'border.type'", "one of rectangle"});
   cases.push_back({withBorder("{\"type\": \"rectangle\", \"width_mm\": 200}"), "key 'border.depth_mm'", "missing"});
-  cases.push_back({withBorder("{\"type\": \"rectangle\", \"width_mm\": 0, \"depth_mm\": 10}"), "key 'border.width_mm'", "> 0"});
+  cases.push_back({withBorder("{\"type\": \"rectangle\", \"width_mm\": 0, \"depth_mm\": 10}"), "key 'border.width_mm'", "must be in [0.001, 10000] mm, got 0"});
   cases.push_back({withBorder("{\"type\": \"rectangle\", \"width_mm\": \"wide\", \"depth_mm\": 10}"), "key 'border.width_mm'", "must be a number"});
   cases.push_back({withBorder("{\"type\": \"rectangle\", \"width_mm\": 200, \"depth_mm\": 100, \"radius_mm\": 4}"), "key 'border.radius_mm'", "unknown key"});
   cases.push_back({withBorder("{\"type\": \"circle\", \"radius_mm\": 100, \"segments\": 2}"), "key 'border.segments'", "[3, 4096]"});
