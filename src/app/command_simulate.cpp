@@ -236,15 +236,16 @@ TriangleMeshView reflectorMesh(const Problem& problem, const SimulateOptions& op
                       (profile.radiusMm.size() == 1 ? " row" : " rows") + " on a " +
                       std::to_string(size.nx) + " x " + std::to_string(size.ny) + " lattice)";
       } else {
-        if (!options.lattice.empty()) {
-          throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'); '" + options.reflector +
-                                                       "' is a heights CSV, whose lattice is its own");
-        }
+        // (Which kind first: an empty file given with --lattice was called "a heights CSV"; helper-72.)
         if (!looksBinary(text) && skipByteOrderMark(text).rfind("# reflector heights", 0) != 0) {
           throw errorAtLine(path.string(), 1, "expected a heights CSV ('# reflector heights nx=.. ny=.. xmin=.. ...') or a profile "
                                               "CSV ('# reflector profile axis_x=.. axis_y=.. nx=.. ny=..') first line");
         }
         HeightsGrid grid = parseHeightsCsv(text, path.string());
+        if (!options.lattice.empty()) {
+          throw errorAtKey("simulate", "--lattice", "applies to a profile .csv ('# reflector profile ...'); '" + options.reflector +
+                                                       "' is a heights CSV, whose lattice is its own");
+        }
         lattice = problem.lattice(grid.nx, grid.ny);
         if (auto warning = boundsMismatchWarning(grid, lattice, path.string())) warnings.push_back(*warning);
         if (auto warning = dashAtFreePointWarning(grid, lattice, path.string())) warnings.push_back(*warning);

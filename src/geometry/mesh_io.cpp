@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/text_scanner.h"
 #include "geometry/open_mesh_type.h"
 
 namespace reflector {
@@ -313,13 +314,24 @@ TriangleMesh readMesh(const std::filesystem::path& path, std::vector<std::string
   const bool asciiStl = content.rfind("solid", 0) == 0 && content.find("facet") != std::string::npos;
   if (extension == ".stl" && !asciiStl) options += OpenMesh::IO::Options::Binary;
   if (extension == ".ply" && content.find("format binary") != std::string::npos) options += OpenMesh::IO::Options::Binary;
+  // Text formats that are not text, and an STL that is text but no ASCII STL (an OBJ renamed
+  // ".stl" was "the binary STL announces 858595376 triangles"; a binary file as ".obj" "has no
+  // faces"; helper-72).
+  if ((extension == ".obj" || (extension == ".ply" && content.rfind("ply", 0) != 0)) && looksBinary(content)) {
+    throw errorInFile(path.string(), "binary data, not an " + std::string(extension == ".obj" ? "OBJ" : "ASCII PLY") + " text file");
+  }
+  if (extension == ".stl" && !asciiStl && content.rfind("solid", 0) != 0 && !looksBinary(content.substr(0, 4096)) &&
+      (content.find("\nv ") != std::string::npos || content.rfind("v ", 0) == 0)) {
+    throw errorInFile(path.string(), "is text with OBJ vertex lines ('v x y z'), not an STL: name it .obj");
+  }
   FileCounts announced;
   if (extension == ".obj") announced = checkObj(path.string(), content);
   if (extension == ".ply") announced = checkPly(path.string(), content);
   if (extension == ".stl") checkStl(path.string(), content, asciiStl);
   OpenMeshType& mesh = result.impl().mesh;
   if (!OpenMesh::IO::read_mesh(mesh, in, extension, options)) throw errorInFile(path.string(), "not a readable mesh");
-  if (mesh.n_faces() == 0) throw errorInFile(path.string(), "has no faces");
+  // (OpenMesh drops a face with a repeated vertex, "f 1 1 1": said as "has no faces".)
+  if (mesh.n_faces() == 0) throw errorInFile(path.string(), "has no faces (none with three distinct vertices)");
   for (auto v : mesh.vertices()) {
     const auto& p = mesh.point(v);
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {

@@ -12,6 +12,14 @@ namespace {
 // Each number takes at least two characters ("0 "), so no valid file of n bytes can hold more
 // than n/2 numbers: counts beyond that are refused before anything is allocated.
 std::size_t maxNumbersIn(std::string_view text) { return text.size() / 2 + 1; }
+
+// An angle or intensity as the IES and EULUMDAT messages print it ("0 after 90", not
+// "0.000000 after 90.000000").
+std::string shown(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  return buffer;
+}
 }  // namespace
 
 PhotometricFile parseCGamma(std::string_view text, const std::string& source) {
@@ -37,26 +45,26 @@ PhotometricFile parseCGamma(std::string_view text, const std::string& source) {
   m.gammaAngles.resize(static_cast<std::size_t>(t));
   for (long i = 0; i < s; ++i) {
     double c = scanner.nextDouble("C angle " + std::to_string(i + 1));
-    if (c < 0.0 || c >= 360.0) throw errorAtLine(source, scanner.line(), "C angle " + std::to_string(c) + " is outside [0, 360)");
+    if (c < 0.0 || c >= 360.0) throw errorAtLine(source, scanner.line(), "C angle " + shown(c) + " is outside [0, 360)");
     if (i > 0 && c <= m.cAngles[i - 1])
-      throw errorAtLine(source, scanner.line(), "C angles must ascend strictly: " + std::to_string(c) + " after " +
-                                                    std::to_string(m.cAngles[i - 1]));
+      throw errorAtLine(source, scanner.line(), "C angles must ascend strictly: " + shown(c) + " after " +
+                                                    shown(m.cAngles[i - 1]));
     m.cAngles[i] = c;
   }
   for (long j = 0; j < t; ++j) {
     double g = scanner.nextDouble("gamma angle " + std::to_string(j + 1));
-    if (g < 0.0 || g > 180.0) throw errorAtLine(source, scanner.line(), "gamma angle " + std::to_string(g) + " is outside [0, 180]");
+    if (g < 0.0 || g > 180.0) throw errorAtLine(source, scanner.line(), "gamma angle " + shown(g) + " is outside [0, 180]");
     if (j > 0 && g <= m.gammaAngles[j - 1])
-      throw errorAtLine(source, scanner.line(), "gamma angles must ascend strictly: " + std::to_string(g) +
-                                                    " after " + std::to_string(m.gammaAngles[j - 1]));
+      throw errorAtLine(source, scanner.line(), "gamma angles must ascend strictly: " + shown(g) +
+                                                    " after " + shown(m.gammaAngles[j - 1]));
     m.gammaAngles[j] = g;
   }
   m.values.resize(static_cast<std::size_t>(s * t));
   for (long i = 0; i < s; ++i) {
     for (long j = 0; j < t; ++j) {
-      double v = scanner.nextDouble("the intensity at C " + std::to_string(m.cAngles[i]) + ", gamma " +
-                                    std::to_string(m.gammaAngles[j]));
-      if (v < 0.0) throw errorAtLine(source, scanner.line(), "negative intensity " + std::to_string(v));
+      double v = scanner.nextDouble("the intensity at C " + shown(m.cAngles[i]) + ", gamma " +
+                                    shown(m.gammaAngles[j]));
+      if (v < 0.0) throw errorAtLine(source, scanner.line(), "negative intensity " + shown(v));
       // (As the IES and EULUMDAT readers: 1.7e308 cd read, and a target of it gave Error_2 inf.)
       if (v > kMaxIntensity) {
         char message[120];

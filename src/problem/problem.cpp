@@ -348,6 +348,8 @@ class Parser {
         hint = "a problem is a JSON object (see the README's 'The problem file')";
       }
       if (!kind.empty()) throw errorInFile(sourceName_, "is " + kind + ", not a problem file: " + hint);
+      // (A NUL or binary bytes read as "invalid JSON: ... unexpected end of input"; helper-72.)
+      if (looksBinary(text)) throw errorInFile(sourceName_, "binary data, not a JSON problem file");
       throw jsonParseError(e, text, sourceName_);
     } catch (const Json::out_of_range& e) {
       // A number beyond a double ("number overflow parsing '1e999'"): nlohmann names the token,

@@ -26,6 +26,11 @@ Lamp lampFromProblem(const Problem& problem) {
     if (file.matrix.unit != IntensityUnit::Candela) {
       throw errorInFile(source, "a lamp distribution must be in candela, not cd/klm");
     }
+    // (Said as "p.json: lamp: the lamp distribution emits no flux", naming neither file nor key.)
+    if (!(luminousFlux(file.matrix) > 0.0)) {
+      throw errorAtKey(problem.source.string(), "lamp.distribution",
+                       "'" + source + "' emits no flux (its intensities are all 0): a lamp must send light");
+    }
     lamp.distribution = file.matrix;
   }
   validateLamp(lamp, problem.source.string() + ": lamp");

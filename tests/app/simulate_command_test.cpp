@@ -427,6 +427,16 @@ TEST_CASE("simulate reads a profile CSV: one cut short is warned about, a CSV of
   CHECK(plain.output.find("plain.csv:1: expected a heights CSV ('# reflector heights") != std::string::npos);
   CHECK(plain.output.find("or a profile CSV ('# reflector profile") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "p.ies"));
+  // ... with --lattice too, and an empty file (both were told they are "a heights CSV"; helper-72).
+  std::ofstream(dir / "empty.csv") << "";
+  for (const char* name : {"plain.csv", "empty.csv"}) {
+    CAPTURE(name);
+    CommandResult latticed = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / name) +
+                                          " --lattice 8x8 --out " + quoted(dir / "p.ies"));
+    CHECK(latticed.exitCode == 2);
+    CHECK(latticed.output.find(std::string(name) + ":1: expected a heights CSV ('# reflector heights") != std::string::npos);
+    CHECK(latticed.output.find("is a heights CSV") == std::string::npos);
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -153,6 +153,11 @@ TEST_CASE("malformed OBJ, PLY and STL files are refused naming the defect, not d
        "twovertices.stl: the ASCII STL has 1 facets but 2 vertices"},
       {"count.stl", binaryStl, "count.stl: the binary STL announces 16 triangles (884 bytes), the file holds 84 bytes"},
       {"tiny.stl", "abc", "tiny.stl: is neither an ASCII STL"},
+      // Another kind of file under a mesh's name (helper-72: "has no faces", "the binary STL
+      // announces 858595376 triangles").
+      {"binary.obj", std::string("v 0 0 0\n\0\x01\x02\xff garbage", 20), "binary.obj: binary data, not an OBJ text file"},
+      {"obj.stl", vertices + "f 1 2 3\n", "obj.stl: is text with OBJ vertex lines ('v x y z'), not an STL: name it .obj"},
+      {"same.obj", vertices + "f 1 1 1\n", "same.obj: has no faces (none with three distinct vertices)"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.name);

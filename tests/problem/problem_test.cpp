@@ -318,6 +318,13 @@ TEST_CASE("a problem file in UTF-16 is refused as UTF-16") {
   std::string utf16 = "\xFF\xFE";
   for (char c : text) utf16 += std::string{c, '\0'};
   CHECK_THROWS_WITH_AS(parse(utf16), "p.json: UTF-16 text is not supported: save it as ASCII/Latin-1/UTF-8", InputError);
+  // Binary bytes, or a NUL in the text: said so (it was "invalid JSON: ... unexpected end of input").
+  std::string withNul = text;
+  withNul[20] = '\0';
+  CHECK_THROWS_WITH_AS(parse(withNul), "p.json: binary data, not a JSON problem file", InputError);
+  std::string bytes;
+  for (int b = 0; b < 256; ++b) bytes += static_cast<char>(b);
+  CHECK_THROWS_WITH_AS(parse(bytes), "p.json: binary data, not a JSON problem file", InputError);
   CHECK_NOTHROW(parse(text));
 }
 

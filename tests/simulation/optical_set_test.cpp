@@ -216,6 +216,13 @@ TEST_CASE("a lamp distribution in cd/klm or unreadable is refused with the file 
   Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000, "distribution": "bad.cgamma"},
     "target": {"shape": {"shape": "plane", "height_mm": 20}})", dir);
   CHECK_THROWS_WITH_AS(lampFromProblem(problem), doctest::Contains("bad.cgamma:4"), InputError);
+  // A distribution of zeros: the key and the file named (it said "p.json: lamp: the lamp
+  // distribution emits no flux"; helper-72).
+  std::ofstream(dir / "dark.cgamma") << "1 2\n0\n0 90\n0 0\n";
+  Problem dark = problemFrom(R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000, "distribution": "dark.cgamma"},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}})", dir);
+  const std::string darkMessage = "key 'lamp.distribution': '" + (dir / "dark.cgamma").string() + "' emits no flux";
+  CHECK_THROWS_WITH_AS(lampFromProblem(dark), doctest::Contains(darkMessage.c_str()), InputError);
   std::filesystem::remove_all(dir);
 }
 
