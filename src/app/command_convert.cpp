@@ -65,7 +65,11 @@ void addConvertCommand(CLI::App& app) {
         }
         cAngles = steppedAngles(0.0, 360.0 - options->cStep, options->cStep);
       }
-      if (options->gammaStep > 0) {
+      if (options->gammaStep > 0 && gammaAngles.size() == 1) {
+        // (Ignored without a word; helper-72.)
+        std::cerr << "note: --gamma-step " << options->gammaStep << ": the input has one gamma angle (" << gammaAngles.front()
+                  << " deg): nothing to resample in gamma\n";
+      } else if (options->gammaStep > 0) {
         const double first = gammaAngles.front(), last = gammaAngles.back();
         gammaAngles = steppedAngles(first, last, options->gammaStep);
         if (gammaAngles.size() > 1) {

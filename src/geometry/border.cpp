@@ -6,16 +6,14 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/text_scanner.h"
 
 namespace reflector {
 
 namespace {
 
-std::string formatPoint(Vec2 p) {
-  char buffer[96];
-  std::snprintf(buffer, sizeof buffer, "(%.6g, %.6g)", p.x, p.y);
-  return buffer;
-}
+// (The fewest digits that read back: two points 1e-7 apart were both "(-50, -50)"; helper-72.)
+std::string formatPoint(Vec2 p) { return "(" + formatShortest(p.x) + ", " + formatShortest(p.y) + ")"; }
 
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 
@@ -217,6 +215,27 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
     if (collinear) throw InputError("has zero area (its points are collinear)");
   }
 
+  // A point visited twice (four corners listed twice over) is named as such, not as the two
+  // edges that meet there (helper-72).
+  {
+    std::vector<std::size_t> order(points.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    auto less = [&](std::size_t a, std::size_t b) {
+      return points[a].x < points[b].x || (points[a].x == points[b].x && (points[a].y < points[b].y || (points[a].y == points[b].y && a < b)));
+    };
+    std::sort(order.begin(), order.end(), less);
+    std::size_t first = points.size(), second = points.size();
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      if (points[order[k]] == points[order[k - 1]] && (first == points.size() || order[k] < second)) {
+        first = order[k - 1];
+        second = order[k];
+      }
+    }
+    if (first != points.size()) {
+      throw InputError("is self-intersecting: point " + std::to_string(second) + " " + formatPoint(points[second]) +
+                       " repeats point " + std::to_string(first) + " (a simple polygon passes each point once)");
+    }
+  }
   // Simple: no two non-adjacent edges share a point, adjacent edges share only their vertex.
   // The pairs tested are those whose bounding boxes share a cell of a uniform grid of about one
   // edge a cell (pairs in no common cell cannot meet), in the order of the all-pairs loop, so

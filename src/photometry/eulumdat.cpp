@@ -585,6 +585,14 @@ EulumdatFile parseEulumdat(std::string_view text, const std::string& source) {
   if (ldt.lampSets.size() > 1)
     ldt.warnings.push_back(source + ": " + std::to_string(ldt.lampSets.size()) +
                            " lamp sets; the intensities are scaled with the first set's flux");
+  // (0 lamps of 4828 lm was read without a word; helper-72. Negative counts mark absolute
+  // photometry in some files.)
+  for (std::size_t k = 0; k < ldt.lampSets.size(); ++k) {
+    if (ldt.lampSets[k].lampCount == 0 && ldt.lampSets[k].totalFluxLm > 0.0) {
+      ldt.warnings.push_back(source + ": lamp set " + std::to_string(k + 1) + " has 0 lamps (field 26a) but a total flux of " +
+                             formatNumber(ldt.lampSets[k].totalFluxLm) + " lm (field 26c): read as one lamp set of that flux");
+    }
+  }
   return ldt;
 }
 

@@ -565,9 +565,18 @@ IesFile parseIes(std::string_view text, const std::string& source,
       static_cast<int>(scanner.nextInteger("the photometric type (1 = C, 2 = B, 3 = A)", 1, 3));
   ies.photometricTypeLine = scanner.line();
   ies.unitsType = static_cast<int>(scanner.nextInteger("the units type (1 = feet, 2 = metres)", 1, 2));
-  ies.width = scanner.nextDouble("the luminous opening width");
-  ies.length = scanner.nextDouble("the luminous opening length");
-  ies.height = scanner.nextDouble("the luminous opening height");
+  // The opening's sizes (negative: round, LM-63-2019), each within 10 km, no luminaire's (1e300
+  // ft was read and written to a EULUMDAT file as 1e+303 mm; helper-72).
+  for (double* size : {&ies.width, &ies.length, &ies.height}) {
+    const char* name = size == &ies.width ? "width" : size == &ies.length ? "length" : "height";
+    *size = scanner.nextDouble(std::string("the luminous opening ") + name);
+    const double metres = std::abs(*size) * (ies.unitsType == 1 ? 0.3048 : 1.0);
+    if (!(metres <= 1e4)) {
+      throw errorAtLine(source, scanner.line(),
+                        std::string("luminous opening ") + name + " " + formatNumber(*size) + (ies.unitsType == 1 ? " ft" : " m") +
+                            " is beyond 10 km: no luminaire's");
+    }
+  }
   ies.ballastFactor = scanner.nextDouble("the ballast factor");
   if (!(ies.ballastFactor > 0.0)) {
     throw errorAtLine(source, scanner.line(),

@@ -153,6 +153,13 @@ TEST_CASE("convert refuses bad requests with exit 2 and leaves existing output a
     CHECK(self.output.find("key 'OUT': '" + output + "' is the input file: it would be overwritten") != std::string::npos);
   }
   CHECK(slurp(dir / "self.cgamma") == before);
+  // --gamma-step on one gamma angle: said (it was ignored without a word; helper-72).
+  std::ofstream(dir / "one.cgamma") << "1 1\n0\n0\n100\n";
+  CommandResult one = runReflector("convert '" + (dir / "one.cgamma").string() + "' '" + (dir / "one.ldt").string() + "' --gamma-step 5");
+  INFO(one.output);
+  CHECK(one.exitCode == 0);
+  CHECK(one.output.find("note: --gamma-step 5: the input has one gamma angle (0 deg): nothing to resample in gamma") !=
+        std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

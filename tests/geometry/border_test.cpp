@@ -64,6 +64,12 @@ TEST_CASE("bad borders are refused with a message saying why") {
   CHECK_THROWS_AS(Border::rectangle(0, 10), InputError);
   CHECK_THROWS_AS(Border::circle(10, 2), InputError);
   CHECK(refusal({{0, 0}, {10, 0}, {10, 10}, {0, 10}}).empty());
+  // A point passed twice is named as such (four corners listed twice over were "edge 0 ... meets
+  // edge 3", two edges meeting at their shared corner; helper-72), the first repeat in order.
+  CHECK(refusal({{0, 0}, {10, 0}, {10, 10}, {0, 10}, {0, 0}, {10, 0}, {10, 10}, {0, 10}, {5, -1}}) ==
+        "is self-intersecting: point 4 (0, 0) repeats point 0 (a simple polygon passes each point once)");
+  // Points 1e-7 apart are told apart in a message (both were "(-50, -50)").
+  CHECK(refusal({{-50, -50}, {50, -50}, {-50, -50.0000001}, {50, 50}}).find("-50.0000001") != std::string::npos);
 }
 
 TEST_CASE("a dense simple border is simple: short edges along one line do not cross") {

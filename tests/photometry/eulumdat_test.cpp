@@ -773,6 +773,14 @@ TEST_SUITE("eulumdat") {
     }
   }
 
+  TEST_CASE("a lamp set of 0 lamps with a flux is read and said (it was read without a word)") {
+    const LdtLines base;
+    const EulumdatFile none = parseEulumdat(LdtLines(base).set(27, "0").text(), "t.ldt");
+    REQUIRE(none.warnings.size() == 1);
+    CHECK(none.warnings[0].find("t.ldt: lamp set 1 has 0 lamps (field 26a) but a total flux of ") == 0);
+    CHECK(parseEulumdat(base.text(), "t.ldt").warnings.empty());
+  }
+
   TEST_CASE("a broken angle list names the count (Mc, Ng) that may not match, with its line") {
     const LdtLines base;
     // Ng 3 -> 4: the first intensity (100) is read as the fourth gamma angle.

@@ -632,6 +632,13 @@ TEST_SUITE("ies") {
     CHECK_THROWS_WITH(parseText(validWith(5, "1 1000 1 3 2 1 3 0 0 0")),
                       doctest::Contains("test.ies:5: the units type (1 = feet, 2 = metres) '3' is outside"));
     CHECK_THROWS_WITH(parseText(validWith(6, "0 1 10")), doctest::Contains("test.ies:6: ballast factor 0"));
+    // A luminous opening beyond 10 km (1e300 was written to EULUMDAT as 1e+303 mm; helper-72);
+    // a round one (negative) of a real size reads.
+    CHECK_THROWS_WITH(parseText(validWith(5, "1 1000 1 3 2 1 2 1e300 0 0")),
+                      doctest::Contains("test.ies:5: luminous opening width 1e+300 m is beyond 10 km"));
+    CHECK_THROWS_WITH(parseText(validWith(5, "1 1000 1 3 2 1 1 0 40000 0")),
+                      doctest::Contains("test.ies:5: luminous opening length 40000 ft is beyond 10 km"));
+    CHECK_NOTHROW(parseText(validWith(5, "1 1000 1 3 2 1 2 -0.2 -0.2 0.1")));
     CHECK_THROWS_WITH(parseText(validWith(6, "1 1 -5")), doctest::Contains("test.ies:6: input watts -5"));
 
     // Non-numbers, NaN and infinity.
