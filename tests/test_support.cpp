@@ -55,9 +55,9 @@ std::filesystem::path freshTempDir(const std::string& name) {
   return dir;
 }
 
-CommandResult runReflector(const std::string& arguments) {
+CommandResult runReflector(const std::string& arguments, const std::string& shellPrefix) {
   CommandResult result;
-  std::string command = "'" + reflectorBinary().string() + "' " + arguments + " 2>&1";
+  std::string command = shellPrefix + "'" + reflectorBinary().string() + "' " + arguments + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;
   std::array<char, 4096> buffer;

@@ -22,7 +22,8 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 // Runs the reflector binary with arguments (a shell-quoted string) and captures its output.
-CommandResult runReflector(const std::string& arguments);
+// shellPrefix: shell words run first in the same shell ("ulimit -v 1500000; ").
+CommandResult runReflector(const std::string& arguments, const std::string& shellPrefix = "");
 
 // A path in single quotes for runReflector's command line.
 inline std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }

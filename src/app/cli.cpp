@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "app/design_run.h"
@@ -63,6 +64,12 @@ int runCommandLine(int argc, char** argv) {
     std::cerr << "reflector: " << e.what() << "\n";
     const int signal = stopSignalNumber();
     return 128 + (signal != 0 ? signal : SIGINT);
+  } catch (const std::bad_alloc&) {
+    // What the input asked for did not fit (a 3600 x 1801 grid takes 5.5 GB with the fast method):
+    // said so, not "internal error: std::bad_alloc" (helper-72).
+    std::cerr << "reflector: out of memory: the grid, lattice, batches or rays asked for need more memory than this "
+                 "machine gives (coarser grids, fewer batches or a smaller lattice need less; see the README's limits)\n";
+    return static_cast<int>(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::cerr << "reflector: internal error: " << e.what() << "\n";
     return static_cast<int>(ExitCode::Internal);

@@ -211,6 +211,31 @@ TEST_CASE("simulate holds a mesh of the user's to the heights CSV's rules: the c
   std::filesystem::remove_all(dir);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define REFLECTOR_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define REFLECTOR_TEST_ASAN 1
+#endif
+#endif
+
+#ifndef REFLECTOR_TEST_ASAN  // (AddressSanitizer reserves terabytes of address space: no ulimit -v)
+TEST_CASE("a run out of memory says so and exits 2, writing nothing") {
+  // The largest grid --grid takes, with the fast method, in 1.5 GB of address space (it takes
+  // 5.5 GB): "internal error: std::bad_alloc", exit 1, until 2026-12-25 (helper-72).
+  auto dir = freshTempDir("simulate-memory");
+  CommandResult result = runReflector("simulate " + example() + " --method fast --grid 3600x1801 --out " +
+                                      quoted(dir / "x.cgamma"), "ulimit -v 1500000; ");
+  INFO(result.output);
+  CHECK(result.exitCode == 2);
+  CHECK(result.output.find("reflector: out of memory: the grid, lattice, batches or rays asked for need more memory") !=
+        std::string::npos);
+  CHECK(result.output.find("internal error") == std::string::npos);
+  CHECK(!std::filesystem::exists(dir / "x.cgamma"));
+  std::filesystem::remove_all(dir);
+}
+#endif
+
 TEST_CASE("simulate refuses a grid whose batches would not fit, naming --grid or simulation.batches") {
   // (--grid 3600x1801, the largest the option takes, held 5.2 GB at 10 batches.)
   auto dir = freshTempDir("simulate-grid");
