@@ -438,6 +438,12 @@ void runDesign(const DesignOptions& options) {
                                line["stage"] = "correction";
                                *log << line.dump() << "\n" << std::flush;
                              });
+    // Stopped before the fast stage's first evaluation: there is no design to measure (the
+    // report said "kept the fast stage's design" with errors of 0 for the start; helper-72).
+    if (fastStage && stopSignalReceived() && fastStage->evaluations() == 0) {
+      throw Interrupted(options.resume ? "stopped before the resumed run's first evaluation: nothing written (the checkpoint stays)"
+                                       : "stopped before the first evaluation: nothing written");
+    }
     // Stopped there: the traced stage only measures, and the checkpoint stays the stage's.
     if (fastStage && stopSignalReceived()) settings.checkpointPath.clear();
     if (fastStage && !options.quiet) {
@@ -455,11 +461,6 @@ void runDesign(const DesignOptions& options) {
       // (Stopped: the traced stage only measures the design for the outputs.)
       std::cout << (stopSignalReceived() ? "; stopped: measuring its design\n" : "; tracing from its design\n") << std::flush;
     }
-    // Stopped before the fast stage's first evaluation: there is no design to measure (the
-    // report said "kept the fast stage's design" with errors of 0 for the start; helper-72).
-    if (fastStage && stopSignalReceived() && fastStage->evaluations() == 0) {
-      throw Interrupted("stopped before the first evaluation: nothing written");
-    }
   }
   CGammaMatrix grid = targetGridFromProblem(problem);
   std::vector<std::string> targetWarnings;
@@ -467,7 +468,10 @@ void runDesign(const DesignOptions& options) {
   // while the target is traced ends the run with nothing written (the first Ctrl-C went unheard
   // through a long trace; helper-72).
   const bool stoppedBeforeTarget = stopSignalReceived();
-  if (stoppedBeforeTarget && !fastStage) throw Interrupted("stopped before the first evaluation: nothing written");
+  if (stoppedBeforeTarget && !fastStage) {
+    throw Interrupted(options.resume ? "stopped before the resumed run's first evaluation: nothing written (the checkpoint stays)"
+                                     : "stopped before the first evaluation: nothing written");
+  }
   const bool tracedTarget = settings.method == SimulationMethod::Trace && !problem.target.fromFile;
   if (stoppedBeforeTarget && tracedTarget && !options.quiet) {
     std::cout << "stopped    tracing the target (" << problem.target.rays
@@ -793,15 +797,22 @@ void addDemoCommand(CLI::App& app) {
     }
     // A problem file there that is not the embedded one (edited by hand, or an older tool's) is
     // kept beside it, and said (it was replaced without a word; helper-72).
-    std::string previous;
+    // (The first free name of .previous, .previous.2, ...: an earlier one is not overwritten.)
+    std::optional<std::filesystem::path> keptAs;
     if (std::filesystem::is_regular_file(problem, error)) {
-      previous = readFile(problem);
-      if (previous != kDemoProblemJson) writeFileAtomic(problem.string() + ".previous", previous);
+      const std::string previous = readFile(problem);
+      if (previous != kDemoProblemJson) {
+        for (int k = 1; !keptAs; ++k) {
+          const std::filesystem::path candidate = problem.string() + ".previous" + (k == 1 ? "" : "." + std::to_string(k));
+          if (!std::filesystem::exists(std::filesystem::symlink_status(candidate, error))) keptAs = candidate;
+        }
+        writeFileAtomic(*keptAs, previous);
+      }
     }
     writeFileAtomic(problem, kDemoProblemJson);
-    if (!previous.empty() && previous != kDemoProblemJson) {
+    if (keptAs) {
       std::cerr << "note: " << problem.string() << " differed from the embedded problem: replaced by it, the earlier text kept as "
-                << problem.string() << ".previous\n";
+                << keptAs->string() << "\n";
     }
     DesignOptions run = *options;
     run.problem = problem.string();

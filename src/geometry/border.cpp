@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
 #include "core/text_scanner.h"
@@ -25,31 +26,45 @@ int orientation(Vec2 a, Vec2 b, Vec2 c, double tolerance) {
   return 0;
 }
 
-bool onSegment(Vec2 a, Vec2 b, Vec2 p) {
-  return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y &&
-         p.y <= std::max(a.y, b.y);
+double distanceToSegment(Vec2 p, Vec2 a, Vec2 b, Vec2* closest);
+
+// The side of c of the line a -> b by c's distance from it: +1 left, -1 right, 0 within
+// distance (mm) of it, or a = b. (By distance, not by the cross product: against a 0.003 mm edge
+// every point within a millimetre read as "on its line".)
+int sideOf(Vec2 a, Vec2 b, Vec2 c, double distance) {
+  const double length = glm::length(b - a);
+  if (!(length > 0.0)) return 0;
+  const double value = cross(b - a, c - a) / length;
+  if (value > distance) return 1;
+  if (value < -distance) return -1;
+  return 0;
 }
 
-// Whether closed segments ab and cd share any point (touching counts).
-bool segmentsIntersect(Vec2 a, Vec2 b, Vec2 c, Vec2 d, double tolerance) {
-  int o1 = orientation(a, b, c, tolerance), o2 = orientation(a, b, d, tolerance);
-  int o3 = orientation(c, d, a, tolerance), o4 = orientation(c, d, b, tolerance);
-  // A proper crossing has each segment's ends strictly on both sides of the other's line; an end
-  // within the tolerance of the other's line meets it only where it lies on that segment (below).
-  // (o1 != o2 && o3 != o4 took two short edges 0.011 mm apart along one line, each end "on" the
-  // other's line within the tolerance, for a crossing: a 50 000-point ellipse was refused.)
+// Whether closed segments ab and cd share a point, to within distance (mm): they cross, each
+// one's ends strictly on both sides of the other's line, or an end of one lies within distance
+// of the other. (The cross-product test "o1 != o2 && o3 != o4" took two short edges 0.011 mm
+// apart along one line for a crossing, and refused a 50 000-point ellipse; helper-73 found the
+// exact end-on-segment test that replaced it missing a vertex 1e-13 mm past a vertical edge.)
+bool segmentsIntersect(Vec2 a, Vec2 b, Vec2 c, Vec2 d, double distance) {
+  // Boxes apart by more than the distance: apart.
+  if (std::max(a.x, b.x) + distance < std::min(c.x, d.x) || std::max(c.x, d.x) + distance < std::min(a.x, b.x) ||
+      std::max(a.y, b.y) + distance < std::min(c.y, d.y) || std::max(c.y, d.y) + distance < std::min(a.y, b.y)) {
+    return false;
+  }
+  const int o1 = sideOf(a, b, c, distance), o2 = sideOf(a, b, d, distance);
+  const int o3 = sideOf(c, d, a, distance), o4 = sideOf(c, d, b, distance);
   if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-  if (o1 == 0 && onSegment(a, b, c)) return true;
-  if (o2 == 0 && onSegment(a, b, d)) return true;
-  if (o3 == 0 && onSegment(c, d, a)) return true;
-  if (o4 == 0 && onSegment(c, d, b)) return true;
-  return false;
+  return distanceToSegment(c, a, b, nullptr) <= distance || distanceToSegment(d, a, b, nullptr) <= distance ||
+         distanceToSegment(a, c, d, nullptr) <= distance || distanceToSegment(b, c, d, nullptr) <= distance;
 }
 
 // The pairs (i, j), i < j, of the closed polygon's edges (edge k from point k to k + 1) whose
 // bounding boxes (grown by a millionth of the extent) share a cell of a uniform grid of about n
 // cells over the bounds, ascending.
-std::vector<std::pair<std::size_t, std::size_t>> candidateEdgePairs(const std::vector<Vec2>& points, const Bounds2& bounds) {
+// Empty optional when the boxes cover the grid so thickly (long diagonal edges: a 45 degree
+// comb of 20 002 points, 124 s and 1.6 GB; helper-73) that testing every pair is cheaper.
+std::optional<std::vector<std::pair<std::size_t, std::size_t>>> candidateEdgePairs(const std::vector<Vec2>& points,
+                                                                                     const Bounds2& bounds) {
   const std::size_t n = points.size();
   const double extent = std::max(bounds.width(), bounds.depth());
   const double margin = 1e-6 * extent;
@@ -64,7 +79,7 @@ std::vector<std::pair<std::size_t, std::size_t>> candidateEdgePairs(const std::v
     std::size_t x0, x1, y0, y1;
   };
   std::vector<Range> ranges(n);
-  std::vector<std::vector<std::size_t>> cells(side * side);
+  double occupancy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2 a = points[k], b = points[(k + 1) % n];
     Range& r = ranges[k];
@@ -72,6 +87,12 @@ std::vector<std::pair<std::size_t, std::size_t>> candidateEdgePairs(const std::v
     r.x1 = cellOf(std::max(a.x, b.x) + margin, bounds.min.x, cellX);
     r.y0 = cellOf(std::min(a.y, b.y) - margin, bounds.min.y, cellY);
     r.y1 = cellOf(std::max(a.y, b.y) + margin, bounds.min.y, cellY);
+    occupancy += static_cast<double>(r.x1 - r.x0 + 1) * static_cast<double>(r.y1 - r.y0 + 1);
+  }
+  if (occupancy > 16.0 * static_cast<double>(n) + 4096.0) return std::nullopt;
+  std::vector<std::vector<std::size_t>> cells(side * side);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Range& r = ranges[k];
     for (std::size_t y = r.y0; y <= r.y1; ++y)
       for (std::size_t x = r.x0; x <= r.x1; ++x) cells[y * side + x].push_back(k);
   }
@@ -119,7 +140,10 @@ std::vector<Vec2> dropNearlyCollinear(const std::vector<Vec2>& closedPolygon, do
   std::size_t anchor = 0;
   while (anchor < n) {
     std::size_t end = anchor + 1;
-    while (end < n) {
+    // (At most kMaxRun points a chord: each extension checks the whole run again, and a straight
+    // side of 100 000 points took 22 s; helper-73.)
+    constexpr std::size_t kMaxRun = 256;
+    while (end < n && end - anchor < kMaxRun) {
       const std::size_t next = end + 1;  // (n: the first point again)
       bool within = true;
       for (std::size_t k = anchor + 1; k < next && within; ++k) {
@@ -241,8 +265,9 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
   // edge a cell (pairs in no common cell cannot meet), in the order of the all-pairs loop, so
   // the first fault named is the same: 100 000 points took minutes as n² / 2 pairs.
   const std::size_t n = points.size();
-  const double tolerance = 1e-12 * extent * extent;
-  for (const auto& [i, j] : candidateEdgePairs(points, bounds)) {
+  const double distance = 1e-9 * extent;  // (mm: below a float's resolution at that size)
+  const auto candidates = candidateEdgePairs(points, bounds);
+  auto check = [&](std::size_t i, std::size_t j) {
     {
       Vec2 a = points[i], b = points[(i + 1) % n];
       Vec2 c = points[j], d = points[(j + 1) % n];
@@ -252,19 +277,25 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
         Vec2 shared = (j == i + 1) ? b : a;
         Vec2 otherOfFirst = (j == i + 1) ? a : b;
         Vec2 otherOfSecond = (j == i + 1) ? d : c;
-        if (orientation(otherOfFirst, shared, otherOfSecond, tolerance) == 0 &&
+        if (sideOf(otherOfFirst, shared, otherOfSecond, distance) == 0 &&
             glm::dot(otherOfFirst - shared, otherOfSecond - shared) > 0.0) {
           throw InputError("is self-intersecting: edges " + std::to_string(i) + " and " + std::to_string(j) +
                            " fold back over each other at " + formatPoint(shared));
         }
-        continue;
+        return;
       }
-      if (segmentsIntersect(a, b, c, d, tolerance)) {
+      if (segmentsIntersect(a, b, c, d, distance)) {
         throw InputError("is self-intersecting: edge " + std::to_string(i) + " " + formatPoint(a) + "-" +
                          formatPoint(b) + " meets edge " + std::to_string(j) + " " + formatPoint(c) + "-" +
                          formatPoint(d));
       }
     }
+  };
+  if (candidates) {
+    for (const auto& [i, j] : *candidates) check(i, j);
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) check(i, j);
   }
 
   if (zeroArea) throw InputError("has zero area (its parts cancel)");

@@ -71,7 +71,8 @@ class Border {
 
 // The closed polygon's points with those dropped that lie within toleranceMm of the line between
 // the points kept on either side: every dropped point lies within toleranceMm of the polygon
-// kept, whose points are the input's, in order, starting from its leftmost (lowest x, then y).
+// kept, whose points are the input's, in order, starting from its leftmost (lowest x, then y);
+// a chord spans at most 256 of the input's points.
 // A border of 100 000 points along an ellipse (edges of 0.003 mm) left the tessellation cell
 // pieces whose every corner was flat to rounding.
 std::vector<Vec2> dropNearlyCollinear(const std::vector<Vec2>& closedPolygon, double toleranceMm);

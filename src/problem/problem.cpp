@@ -583,11 +583,21 @@ class Parser {
         const double tolerance = 1e-7 * std::max(box.width(), box.depth());
         const std::vector<Vec2> kept = dropNearlyCollinear(problem_.border->points(), tolerance);
         if (kept.size() < problem_.border->size()) {
-          problem_.warnings.push_back(sourceName_ + ": key 'border.points_mm': " +
-                                      std::to_string(problem_.border->size() - kept.size()) + " of its " +
-                                      std::to_string(problem_.border->size()) + " points lie within " + formatNumber(tolerance) +
-                                      " mm of the line through their neighbours: dropped (the border is the same to that)");
-          problem_.border = Border::polygon(kept);
+          // (Dropped by their neighbours alone, the points kept may make a border that touches
+          // itself where the given one did not: then the given one stays; helper-73.)
+          std::optional<Border> shorter;
+          try {
+            shorter = Border::polygon(kept);
+          } catch (const InputError&) {
+          }
+          if (shorter) {
+            const std::size_t dropped = problem_.border->size() - kept.size();
+            problem_.warnings.push_back(sourceName_ + ": key 'border.points_mm': " + std::to_string(dropped) + " of its " +
+                                        std::to_string(problem_.border->size()) + " points " + (dropped == 1 ? "lies" : "lie") +
+                                        " within " + formatNumber(tolerance) +
+                                        " mm of the line through their neighbours: dropped (the border is the same to that)");
+            problem_.border = std::move(*shorter);
+          }
         }
       }
     } catch (const InputError& e) {

@@ -302,7 +302,10 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   TraceOptions options = traceOptionsFromProblem(problem, grid, threads);
   options.rays = problem.target.rays;
   options.seed = problem.target.seed;
-  options.batches = static_cast<int>(std::min<std::uint64_t>(options.rays, 16));
+  // (16 batches, but within kMaxBatchCells on a fine grid: its bars are not used, and 16 far
+  // fields of a 3600 x 1801 grid took 1.7 GB. No design's grid comes near: its targets stay.)
+  const std::uint64_t cells = std::max<std::uint64_t>(grid.values.size(), 1);
+  options.batches = static_cast<int>(std::min<std::uint64_t>({options.rays, 16, std::max<std::uint64_t>(2, kMaxBatchCells / cells)}));
   options.stopRequested = stopRequested;
   return traceFarField(meshView(surface.mesh()), lampFromProblem(problem), materialFromProblem(problem), options)
       .farField;

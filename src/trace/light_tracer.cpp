@@ -27,6 +27,7 @@ namespace {
 // Chunks traced concurrently before their tallies are reduced; fixed so that memory stays
 // bounded and the reduction order never depends on the thread count.
 constexpr std::size_t kWaveChunks = 64;
+constexpr std::size_t kWaveTallyCells = std::size_t{1} << 23;  // (64 MB of doubles)
 
 struct Chunk {
   std::uint64_t begin, end;
@@ -330,14 +331,18 @@ TraceResult LightTracer::trace(const TraceOptions& options) const {
   std::vector<std::vector<double>> batchFlux(batches, std::vector<double>(cells, 0.0));
   TraceResult result;
   const CellLocator locator(options.grid);
-  std::vector<ChunkTally> tallies(std::min(kWaveChunks, chunks.size()));
+  // A wave's tallies hold a grid each: on a fine grid fewer chunks a wave, so that they stay
+  // within kWaveTallyCells cells in all (64 of a 3600 x 1801 grid took 3.3 GB; helper-73). The
+  // sums are made in chunk order whatever the wave's size: the same far field bit for bit.
+  const std::size_t waveChunks = std::clamp<std::size_t>(kWaveTallyCells / std::max<std::size_t>(cells, 1), 2, kWaveChunks);
+  std::vector<ChunkTally> tallies(std::min(waveChunks, chunks.size()));
   for (ChunkTally& tally : tallies) tally.locator = &locator;
   const int threads = options.threads > 0 ? options.threads : defaultThreadCount();
   // Waves of chunks traced in parallel, each reduced in chunk order (in the arena, so the
   // reduction's order never depends on the threads).
   runInThreadArena(threads, [&] {
-    for (std::size_t waveBegin = 0; waveBegin < chunks.size(); waveBegin += kWaveChunks) {
-      const std::size_t waveEnd = std::min(chunks.size(), waveBegin + kWaveChunks);
+    for (std::size_t waveBegin = 0; waveBegin < chunks.size(); waveBegin += waveChunks) {
+      const std::size_t waveEnd = std::min(chunks.size(), waveBegin + waveChunks);
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(waveBegin, waveEnd, 1),
           [&](const tbb::blocked_range<std::size_t>& range) {

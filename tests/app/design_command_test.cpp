@@ -929,7 +929,15 @@ TEST_CASE("demo runs the embedded paper-A (coarse) problem and says where the re
   CHECK(again.exitCode == 0);
   CHECK(slurp(dir / "out" / "paper-A-coarse.json.previous") == "{\"edited\": true}");
   CHECK(again.output.find("differed from the embedded problem: replaced by it, the earlier text kept as") != std::string::npos);
+  // Again: the first one stays, the second goes beside it; an empty file is kept too.
+  std::ofstream(dir / "out" / "paper-A-coarse.json") << "";
+  CommandResult third = runReflector("demo --method fast --max-seconds 1 --quiet --out " + quoted(dir / "out"));
+  CHECK(third.exitCode == 0);
+  CHECK(slurp(dir / "out" / "paper-A-coarse.json.previous") == "{\"edited\": true}");
+  CHECK(slurp(dir / "out" / "paper-A-coarse.json.previous.2").empty());
+  CHECK(third.output.find("kept as " + (dir / "out" / "paper-A-coarse.json.previous.2").string()) != std::string::npos);
   std::filesystem::remove(dir / "out" / "paper-A-coarse.json.previous");
+  std::filesystem::remove(dir / "out" / "paper-A-coarse.json.previous.2");
   CommandResult same = runReflector("demo --method fast --max-seconds 1 --quiet --out " + quoted(dir / "out"));
   CHECK(same.exitCode == 0);
   CHECK(same.output.find("differed") == std::string::npos);

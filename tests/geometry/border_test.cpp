@@ -88,6 +88,28 @@ TEST_CASE("a dense simple border is simple: short edges along one line do not cr
     crossed[0] = {-95.0, 0.0};
     CHECK(refusal(crossed).find("self-intersecting") != std::string::npos);
   }
+  // Crossings the cross product's tolerance hid (helper-73; the test before this one refused them
+  // and the exact end-on-segment test let them pass): a long edge through a 4e-5 mm edge, and a
+  // vertex 1e-13 mm past a vertical edge; 1e-13 mm short of it is a touch (within a nanometre).
+  CHECK(refusal({{-50, -50}, {50, -50}, {50, 0}, {-0.0002, 0}, {-20, 50}, {50, 1}, {0, 2e-5}, {0, -2e-5}, {-30, -40}})
+            .find("self-intersecting") != std::string::npos);
+  CHECK(refusal({{0, 0}, {100, 0}, {100, 40}, {-1e-13, 50}, {100, 60}, {100, 100}, {0, 100}}).find("self-intersecting") !=
+        std::string::npos);
+  CHECK(refusal({{0, 0}, {100, 0}, {100, 40}, {1e-13, 50}, {100, 60}, {100, 100}, {0, 100}}).find("self-intersecting") !=
+        std::string::npos);
+  // A 45 degree comb (long diagonal edges crowd every grid cell): every pair tested instead, as
+  // fast as before (124 s and 1.6 GB with the grid alone; the test is its outcome, not its time).
+  std::vector<Vec2> comb;
+  const int teeth = 2000;
+  for (int k = 0; k < teeth; ++k) {
+    comb.push_back({2.0 * k, 0.0});
+    comb.push_back({2.0 * k + 100.0, 100.0});
+  }
+  comb.push_back({2.0 * teeth + 100.0, -10.0});
+  comb.push_back({-10.0, -10.0});
+  CHECK(refusal(comb).empty());  // (a saw-tooth: simple)
+  comb[2001] = {-1.0, 50.0};     // a tooth's tip pulled back across the others
+  CHECK(refusal(comb).find("self-intersecting") != std::string::npos);
   // Segments along one line that do not meet, and ones that do (an end on the other).
   CHECK(refusal({{0, 0}, {1, 0}, {3, 0}, {3, 1}, {2, 0.5}, {0, 1}}).empty());
   CHECK(refusal({{0, 0}, {2, 0}, {3, 1}, {1, 0}, {0, 2}}).find("self-intersecting") != std::string::npos);

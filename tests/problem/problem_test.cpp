@@ -605,7 +605,14 @@ TEST_CASE("a polygon border's points flat to a ten-millionth of its size are dro
   Problem problem = parse(text);
   CHECK(problem.border->size() == 4);
   REQUIRE(problem.warnings.size() == 1);
-  CHECK(problem.warnings[0] == "p.json: key 'border.points_mm': 1 of its 5 points lie within 1e-05 mm of the line through "
+  CHECK(problem.warnings[0] == "p.json: key 'border.points_mm': 1 of its 5 points lies within 1e-05 mm of the line through "
                                "their neighbours: dropped (the border is the same to that)");
   CHECK(problem.border->area() == doctest::Approx(5000.0));
+  // Where dropping would make the border touch itself (a slit reaching to within 5e-6 mm of a
+  // point that would go), the border stays as given, unsaid (it was refused; helper-73).
+  Problem slit = parse(R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[0, 0], [50, -9e-06], [100, 0],
+    [100, 100], [51, 100], [50, -4e-06], [49, 100], [0, 100]]}, "lamp": {"position_mm": [20, 50, 10]},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}}})");
+  CHECK(slit.border->size() == 8);
+  CHECK(slit.warnings.empty());
 }
