@@ -68,7 +68,7 @@ int runCommandLine(int argc, char** argv) {
     // What the input asked for did not fit (a 3600 x 1801 grid takes 5.5 GB with the fast method):
     // said so, not "internal error: std::bad_alloc" (helper-72).
     std::cerr << "reflector: out of memory: the grid, lattice, batches or rays asked for need more memory than this "
-                 "machine gives (coarser grids, fewer batches or a smaller lattice need less; see the README's limits)\n";
+                 "machine gives (coarser grids, fewer batches or a smaller lattice need less; README: 'Counts and exit codes')\n";
     return static_cast<int>(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::cerr << "reflector: internal error: " << e.what() << "\n";

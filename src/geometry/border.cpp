@@ -13,6 +13,9 @@ namespace reflector {
 
 namespace {
 
+// Points and edges closer than this × the border's extent meet (mm per mm).
+constexpr double kMeetingDistance = 1e-9;
+
 // (The fewest digits that read back: two points 1e-7 apart were both "(-50, -50)"; helper-72.)
 std::string formatPoint(Vec2 p) { return "(" + formatShortest(p.x) + ", " + formatShortest(p.y) + ")"; }
 
@@ -54,6 +57,10 @@ bool segmentsIntersect(Vec2 a, Vec2 b, Vec2 c, Vec2 d, double distance) {
   const int o1 = sideOf(a, b, c, distance), o2 = sideOf(a, b, d, distance);
   const int o3 = sideOf(c, d, a, distance), o4 = sideOf(c, d, b, distance);
   if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  // Both ends of one beyond the distance on one side of the other's line: no point of it is
+  // within the distance of the other (an exact early out: every pair of a crowded border paid
+  // four distances; helper-74).
+  if ((o1 != 0 && o1 == o2) || (o3 != 0 && o3 == o4)) return false;
   return distanceToSegment(c, a, b, nullptr) <= distance || distanceToSegment(d, a, b, nullptr) <= distance ||
          distanceToSegment(a, c, d, nullptr) <= distance || distanceToSegment(b, c, d, nullptr) <= distance;
 }
@@ -211,12 +218,25 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
   for (Vec2 p : pointsMm) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw InputError("has a non-finite coordinate");
   }
-  // Drop consecutive duplicates, including a closing copy of the first point.
+  // Drop consecutive duplicates, including a closing copy of the first point: equal, or within
+  // the simplicity test's distance (a nanometre in a metre) of each other, as a closing point
+  // 9e-14 mm off the first was refused as two edges meeting (helper-74).
+  double inputExtent = 0.0;
+  if (!pointsMm.empty()) {
+    Vec2 low = pointsMm.front(), high = pointsMm.front();
+    for (Vec2 p : pointsMm) {
+      low = glm::min(low, p);
+      high = glm::max(high, p);
+    }
+    inputExtent = std::max(high.x - low.x, high.y - low.y);
+  }
+  const double same = kMeetingDistance * inputExtent;
+  auto duplicate = [same](Vec2 p, Vec2 q) { return p == q || glm::length(p - q) <= same; };
   std::vector<Vec2> points;
   for (Vec2 p : pointsMm) {
-    if (points.empty() || p != points.back()) points.push_back(p);
+    if (points.empty() || !duplicate(p, points.back())) points.push_back(p);
   }
-  while (points.size() > 1 && points.back() == points.front()) points.pop_back();
+  while (points.size() > 1 && duplicate(points.back(), points.front())) points.pop_back();
   if (points.size() < 3) {
     throw InputError("needs at least 3 distinct points, got " + std::to_string(points.size()));
   }
@@ -265,7 +285,7 @@ Border Border::polygon(std::vector<Vec2> pointsMm, BorderKind kind) {
   // edge a cell (pairs in no common cell cannot meet), in the order of the all-pairs loop, so
   // the first fault named is the same: 100 000 points took minutes as n² / 2 pairs.
   const std::size_t n = points.size();
-  const double distance = 1e-9 * extent;  // (mm: below a float's resolution at that size)
+  const double distance = kMeetingDistance * extent;  // (mm: below a float's resolution at that size)
   const auto candidates = candidateEdgePairs(points, bounds);
   auto check = [&](std::size_t i, std::size_t j) {
     {

@@ -303,7 +303,9 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   options.rays = problem.target.rays;
   options.seed = problem.target.seed;
   // (16 batches, but within kMaxBatchCells on a fine grid: its bars are not used, and 16 far
-  // fields of a 3600 x 1801 grid took 1.7 GB. No design's grid comes near: its targets stay.)
+  // fields of a 3600 x 1801 grid took 1.7 GB. No design's grid comes near, so its targets are as
+  // they were; a simulate --grid beyond 2^20 cells sums its target's batches otherwise, the
+  // same to rounding.)
   const std::uint64_t cells = std::max<std::uint64_t>(grid.values.size(), 1);
   options.batches = static_cast<int>(std::min<std::uint64_t>({options.rays, 16, std::max<std::uint64_t>(2, kMaxBatchCells / cells)}));
   options.stopRequested = stopRequested;

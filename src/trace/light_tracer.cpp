@@ -334,10 +334,14 @@ TraceResult LightTracer::trace(const TraceOptions& options) const {
   // A wave's tallies hold a grid each: on a fine grid fewer chunks a wave, so that they stay
   // within kWaveTallyCells cells in all (64 of a 3600 x 1801 grid took 3.3 GB; helper-73). The
   // sums are made in chunk order whatever the wave's size: the same far field bit for bit.
-  const std::size_t waveChunks = std::clamp<std::size_t>(kWaveTallyCells / std::max<std::size_t>(cells, 1), 2, kWaveChunks);
+  // (At least a chunk a thread, so that every thread has work: a machine of many cores keeps its
+  // speed on a fine grid, and the tallies' memory grows with the threads; helper-74.)
+  const int threads = options.threads > 0 ? options.threads : defaultThreadCount();
+  const std::size_t leastWave = std::min<std::size_t>(kWaveChunks, std::max<std::size_t>(2, static_cast<std::size_t>(threads)));
+  const std::size_t waveChunks =
+      std::clamp<std::size_t>(kWaveTallyCells / std::max<std::size_t>(cells, 1), leastWave, kWaveChunks);
   std::vector<ChunkTally> tallies(std::min(waveChunks, chunks.size()));
   for (ChunkTally& tally : tallies) tally.locator = &locator;
-  const int threads = options.threads > 0 ? options.threads : defaultThreadCount();
   // Waves of chunks traced in parallel, each reduced in chunk order (in the arena, so the
   // reduction's order never depends on the threads).
   runInThreadArena(threads, [&] {

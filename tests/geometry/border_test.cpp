@@ -68,6 +68,10 @@ TEST_CASE("bad borders are refused with a message saying why") {
   // edge 3", two edges meeting at their shared corner; helper-72), the first repeat in order.
   CHECK(refusal({{0, 0}, {10, 0}, {10, 10}, {0, 10}, {0, 0}, {10, 0}, {10, 10}, {0, 10}, {5, -1}}) ==
         "is self-intersecting: point 4 (0, 0) repeats point 0 (a simple polygon passes each point once)");
+  // A closing point a rounding off the first, and a point repeated to within a nanometre in a
+  // metre, are duplicates (9e-14 mm off: "edge 0 ... meets edge 3"; helper-74).
+  CHECK(refusal({{-50, -50}, {50, -50}, {50, 50}, {-50, 50}, {-50.000000000000036, -49.99999999999991}}).empty());
+  CHECK(Border::polygon({{-50, -50}, {50, -50}, {50, 50}, {50, 50 + 1e-8}, {-50, 50}, {-50, -50 + 1e-13}}).size() == 4);
   // Points 1e-7 apart are told apart in a message (both were "(-50, -50)").
   CHECK(refusal({{-50, -50}, {50, -50}, {-50, -50.0000001}, {50, 50}}).find("-50.0000001") != std::string::npos);
 }

@@ -502,6 +502,22 @@ TEST_CASE("LightTracer: the result is bit-identical for 1, 2 and 4 threads") {
   // Another seed is another result.
   options.seed = 2;
   CHECK(tracer.trace(options).farField.values != results[0].farField.values);
+  // On a grid of 4.15 M cells a wave holds fewer chunks (2 on one or two threads, 4 on four:
+  // their tallies stay within 64 MB of doubles): the sums are the same bit for bit.
+  TraceOptions fine;
+  fine.rays = 200000;
+  fine.batches = 2;
+  fine.grid = makeGridMatrix(2880, 1441);
+  std::vector<TraceResult> fineResults;
+  for (int threads : {1, 2, 4}) {
+    fine.threads = threads;
+    fineResults.push_back(tracer.trace(fine));
+  }
+  for (std::size_t r = 1; r < fineResults.size(); ++r) {
+    CHECK(fineResults[r].farField.values == fineResults[0].farField.values);
+    CHECK(fineResults[r].balance.absorbed == fineResults[0].balance.absorbed);
+  }
+  CHECK(std::abs(fineResults[0].balance.residual()) < 1e-9 * fineResults[0].balance.emitted);
 }
 
 TEST_CASE("LightTracer: recording paths changes nothing traced, and castRays casts in trace's order") {
