@@ -24,6 +24,7 @@
 #include "core/file_io.h"
 #include "geometry/heights_csv.h"
 #include "geometry/profile_csv.h"
+#include "geometry/resolution.h"
 #include "geometry/mesh_io.h"
 #include "geometry/symmetry_map.h"
 #include "optimize/design.h"
@@ -333,6 +334,13 @@ void runDesign(const DesignOptions& options) {
     const ParameterMap map(startLattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
     if (auto warning = map.unmatchedWarning()) warn(*warning);
     if (auto warning = cellSplitWarning(problem, startLatticeSize(problem))) warn(*warning);
+  }
+  // Every lattice the doublings can reach, tessellated now: a border the finer ones cannot
+  // resolve is refused before the target's trace, not when the run reaches that level (the
+  // start's lattice is built above). A few milliseconds for the assets' borders.
+  for (Lattice level = problem.lattice(); canDouble(level, problem.grid.maxNx, problem.grid.maxNy);) {
+    level = level.withResolution(2 * level.nx(), 2 * level.ny());
+    (void)ReflectorSurface(level);
   }
 
   // The log opened before any work (a bad path was refused after the fast stage and the target's trace).
@@ -745,7 +753,7 @@ void addDesignCommand(CLI::App& app) {
       "quarter), each round an equal share of what it leaves (an eighth each when it uses all of it).");
   auto options = std::make_shared<DesignOptions>();
   command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
-  command->add_option("--out", options->out, "Output directory")->required();
+  command->add_option("--out", options->out, "Output directory")->required()->check(nonEmptyPath("a directory"));
   command->add_option("--method", options->method, "trace or fast (default: the problem's simulation.method)");
   command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation");
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget (default: optimizer.max_seconds)")
@@ -760,7 +768,8 @@ void addDesignCommand(CLI::App& app) {
                       "Traced two-stage runs: rounds of the fast search against the traced-corrected target")
       ->transform(wholeNumber(0, 1000));
   command->add_flag("--quiet", options->quiet, "No progress output");
-  command->add_option("--log", options->log, "Append one JSON line per pass to this file ('-': stdout, with --quiet)");
+  command->add_option("--log", options->log, "Append one JSON line per pass to this file ('-': stdout, with --quiet)")
+      ->check(nonEmptyPath("a file, or '-' for stdout"));
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->transform(wholeNumber(0, 1024));
   command->callback([options] { runDesign(*options); });
 }
@@ -778,7 +787,7 @@ void addDemoCommand(CLI::App& app) {
   auto options = std::make_shared<DesignOptions>();
   options->out = "reflector-demo";
   options->maxSeconds = 90;
-  command->add_option("--out", options->out, "Output directory (default reflector-demo)");
+  command->add_option("--out", options->out, "Output directory (default reflector-demo)")->check(nonEmptyPath("a directory"));
   command->add_option("--method", options->method, "trace or fast (default: the problem's, trace)")
       ->check(CLI::IsMember({"trace", "fast"}));
   command->add_option("--max-seconds", options->maxSeconds, "Optimizer wall-time budget (default 90)")

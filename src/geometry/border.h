@@ -60,6 +60,11 @@ class Border {
 
   std::string toString() const;
 
+  // Where the border was given, for messages that arise later (the tessellation's):
+  // "problem.json: key 'border.points_mm'"; empty when it was not read from a file.
+  const std::string& origin() const { return origin_; }
+  void setOrigin(std::string origin) { origin_ = std::move(origin); }
+
  private:
   Border withKind(BorderKind kind) const;
   Border() = default;
@@ -67,6 +72,7 @@ class Border {
   std::vector<Vec2> points_;
   double area_ = 0.0;
   Bounds2 bounds_;
+  std::string origin_;
 };
 
 // The closed polygon's points with those dropped that lie within toleranceMm of the line between

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <string>
+
+#include "core/error.h"
 
 namespace reflector {
 
@@ -23,7 +27,21 @@ ReflectorSurface::ReflectorSurface(Lattice lattice) : lattice_(std::move(lattice
   // Clockwise seen from +z: normals point down, towards the lamp.
   triangles_.reserve(tessellation.triangles.size());
   for (const auto& t : tessellation.triangles) triangles_.push_back({t[0], t[2], t[1]});
-  mesh_ = TriangleMesh::fromArrays(positions, triangles_, latticeOfVertex_);
+  try {
+    mesh_ = TriangleMesh::fromArrays(positions, triangles_, latticeOfVertex_);
+  } catch (const FaceRefused& refused) {
+    // Parts of the border closer together than the lattice's cells resolve (a comb of 2 000
+    // teeth 0.02 mm apart on 64 x 64: "internal error", exit 1): the user's border, said so.
+    const auto& t = triangles_[refused.face];
+    const Vec2 near = (planPositions_[t[0]] + planPositions_[t[1]] + planPositions_[t[2]]) / 3.0;
+    const std::string& origin = lattice_.border().origin();
+    char where[96];
+    std::snprintf(where, sizeof where, "(%.6g, %.6g)", near.x, near.y);
+    throw InputError((origin.empty() ? std::string("the border") : origin) + ": the " + std::to_string(lattice_.nx()) +
+                     " x " + std::to_string(lattice_.ny()) + " lattice cannot be tessellated near " + where +
+                     " mm: parts of the border lie closer together there than its cells resolve; give the border "
+                     "fewer points, or its parts more room between them");
+  }
   heights_.assign(lattice_.pointCount(), 0.0);
 
   // Each triangle lies inside one tessellation cell: bucket by centroid for heightAt.

@@ -465,8 +465,11 @@ class Builder {
         }
         // (Corners all flat to rounding: a border of points closer than the lattice resolves.)
         if (bestEar == m) {
-          throw InputError("the border: a cell piece of the lattice cannot be triangulated (its corners along the border "
-                           "are flat to rounding): give the border fewer points");
+          const std::string& origin = border_.origin();
+          throw InputError((origin.empty() ? std::string("the border") : origin) +
+                           ": a cell piece of the " + std::to_string(lattice_.nx()) + " x " + std::to_string(lattice_.ny()) +
+                           " lattice cannot be triangulated (its corners along the border are flat to rounding): give "
+                           "the border fewer points, or its points more room between them");
         }
       }
       triangles.push_back({polygon[(bestEar + m - 1) % m], polygon[bestEar], polygon[(bestEar + 1) % m]});

@@ -194,8 +194,9 @@ TriangleMesh TriangleMesh::fromArrays(const std::vector<Vec3>& positions, const 
     }
     auto face = mesh.add_face(vertexHandle(t[0]), vertexHandle(t[1]), vertexHandle(t[2]));
     if (!face.is_valid()) {
-      throw std::invalid_argument("triangle " + std::to_string(f) + " (" + std::to_string(t[0]) + ", " + std::to_string(t[1]) + ", " +
-                                  std::to_string(t[2]) + ") is non-manifold or inconsistently oriented");
+      throw FaceRefused("triangle " + std::to_string(f) + " (" + std::to_string(t[0]) + ", " + std::to_string(t[1]) + ", " +
+                            std::to_string(t[2]) + ") is non-manifold or inconsistently oriented",
+                        f);
     }
   }
   mesh.update_face_normals();

@@ -7,6 +7,7 @@
 // order (right-hand rule).
 
 #include <array>
+#include <stdexcept>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -40,6 +41,14 @@ struct MeshTopology {
 
 struct TriangleMeshImpl;
 
+// A face TriangleMesh::fromArrays could not add: it would make the mesh non-manifold or is
+// oriented against its neighbours.
+class FaceRefused : public std::invalid_argument {
+ public:
+  FaceRefused(const std::string& message, std::size_t faceIndex) : std::invalid_argument(message), face(faceIndex) {}
+  std::size_t face;
+};
+
 class TriangleMesh {
  public:
   TriangleMesh();
@@ -50,8 +59,8 @@ class TriangleMesh {
   TriangleMesh& operator=(TriangleMesh&&) noexcept;
 
   // Builds the mesh. latticeIndices (optional, one per vertex, −1 for none) become the per-vertex
-  // lattice-index property. Throws std::invalid_argument when an index is out of range or a
-  // face cannot be added (non-manifold or inconsistently oriented).
+  // lattice-index property. Throws std::invalid_argument when an index is out of range, and
+  // FaceRefused when a face cannot be added (non-manifold or inconsistently oriented).
   static TriangleMesh fromArrays(const std::vector<Vec3>& positions, const std::vector<std::array<unsigned, 3>>& triangles,
                                  const std::vector<long>& latticeIndices = {});
 

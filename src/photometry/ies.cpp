@@ -228,8 +228,9 @@ std::vector<double> readAngles(TextScanner& scanner, std::size_t count, const st
   return angles;
 }
 
-// The tilt table of TILT=INCLUDE or of a tilt file: geometry, count, angles, factors.
-void readTiltTable(TextScanner& scanner, IesTilt& tilt) {
+// The tilt table of TILT=INCLUDE or of a tilt file: geometry, count, angles, factors. Returns
+// the declared count and its line.
+DeclaredCount readTiltTable(TextScanner& scanner, IesTilt& tilt) {
   tilt.lampGeometry =
       static_cast<int>(scanner.nextInteger("the TILT lamp-to-luminaire geometry (1, 2 or 3)", 1, 3));
   long count = scanner.nextInteger("the number of TILT angles", 1, kMaxAngleCount);
@@ -252,6 +253,7 @@ void readTiltTable(TextScanner& scanner, IesTilt& tilt) {
     }
     tilt.factors[k] = factor;
   }
+  return declared;
 }
 
 // TILT=<file>: the table read from a file beside the IES file.
@@ -443,6 +445,77 @@ std::optional<std::string> IesFile::keyword(std::string_view name) const {
   return std::nullopt;
 }
 
+namespace {
+
+// The two lines of numeric header fields after TILT: lamps, lumens, multiplier, the angle counts
+// (refused when the text that follows cannot hold them), photometric and units types, opening,
+// ballast factor, the field after it and the input watts.
+struct NumericHeaderCounts {
+  DeclaredCount vertical;
+  DeclaredCount horizontal;
+};
+NumericHeaderCounts readNumericHeader(TextScanner& scanner, IesFile& ies) {
+  ies.lampCount = static_cast<int>(scanner.nextInteger("the number of lamps", 1, 1'000'000));
+  ies.dataStartLine = scanner.line();
+  ies.lumensPerLamp = scanner.nextDouble("the lumens per lamp");
+  if (!(ies.lumensPerLamp > 0.0 || ies.lumensPerLamp == -1.0)) {
+    throw errorAtLine(scanner.source(), scanner.line(),
+                      "lumens per lamp " + formatNumber(ies.lumensPerLamp) +
+                          " must be positive, or -1 for absolute photometry");
+  }
+  ies.candelaMultiplier = scanner.nextDouble("the candela multiplier");
+  if (!(ies.candelaMultiplier > 0.0)) {
+    throw errorAtLine(scanner.source(), scanner.line(),
+                      "candela multiplier " + formatNumber(ies.candelaMultiplier) + " must be positive");
+  }
+  const long verticalCount = scanner.nextInteger("the number of vertical angles", 1, kMaxAngleCount);
+  NumericHeaderCounts counts;
+  counts.vertical = {verticalCount, scanner.line(), verticalCount == 1 ? "vertical angle" : "vertical angles"};
+  const long horizontalCount = scanner.nextInteger("the number of horizontal angles", 1, kMaxAngleCount);
+  counts.horizontal = {horizontalCount, scanner.line(),
+                       horizontalCount == 1 ? "horizontal angle" : "horizontal angles"};
+  const double numbersNeeded = static_cast<double>(verticalCount) * static_cast<double>(horizontalCount) +
+                               static_cast<double>(verticalCount + horizontalCount);
+  if (numbersNeeded > static_cast<double>(maxNumbersIn(scanner.rest()))) {
+    throw errorAtLine(scanner.source(), scanner.line(),
+                      std::to_string(verticalCount) + " vertical x " + std::to_string(horizontalCount) +
+                          " horizontal angles need " + formatNumber(numbersNeeded) +
+                          " numbers, which cannot fit in the " + std::to_string(scanner.rest().size()) +
+                          " bytes that follow");
+  }
+  ies.photometricType =
+      static_cast<int>(scanner.nextInteger("the photometric type (1 = C, 2 = B, 3 = A)", 1, 3));
+  ies.photometricTypeLine = scanner.line();
+  ies.unitsType = static_cast<int>(scanner.nextInteger("the units type (1 = feet, 2 = metres)", 1, 2));
+  // The opening's sizes (negative: round, LM-63-2019), each within 10 km, no luminaire's (1e300
+  // ft was read and written to a EULUMDAT file as 1e+303 mm; helper-72).
+  for (double* size : {&ies.width, &ies.length, &ies.height}) {
+    const char* name = size == &ies.width ? "width" : size == &ies.length ? "length" : "height";
+    *size = scanner.nextDouble(std::string("the luminous opening ") + name);
+    const double metres = std::abs(*size) * (ies.unitsType == 1 ? 0.3048 : 1.0);
+    if (!(metres <= 1e4)) {
+      throw errorAtLine(scanner.source(), scanner.line(),
+                        std::string("luminous opening ") + name + " " + formatNumber(*size) + (ies.unitsType == 1 ? " ft" : " m") +
+                            " is beyond 10 km: no luminaire's");
+    }
+  }
+  ies.ballastFactor = scanner.nextDouble("the ballast factor");
+  if (!(ies.ballastFactor > 0.0)) {
+    throw errorAtLine(scanner.source(), scanner.line(),
+                      "ballast factor " + formatNumber(ies.ballastFactor) + " must be positive");
+  }
+  ies.futureUse = scanner.nextDouble("the " + futureUseName(ies.version) + " field");
+  ies.futureUseLine = scanner.line();
+  ies.inputWatts = scanner.nextDouble("the input watts");
+  if (ies.inputWatts < 0.0) {
+    throw errorAtLine(scanner.source(), scanner.line(),
+                      "input watts " + formatNumber(ies.inputWatts) + " must not be negative");
+  }
+  return counts;
+}
+
+}  // namespace
+
 IesFile parseIes(std::string_view text, const std::string& source,
                  const std::filesystem::path& baseDirectory) {
   if (looksLikeUtf16(text)) throw errorAtLine(source, 1, kUtf16NotSupported);
@@ -519,11 +592,12 @@ IesFile parseIes(std::string_view text, const std::string& source,
   TextScanner scanner(text.substr(reader.offset()), source, tiltLine + 1,
                       {.commaIsSpace = true, .commentChar = '\0'});
   const std::string tiltUpper = upper(*tilt);
+  std::optional<DeclaredCount> includedTilt;
   if (tiltUpper == "NONE") {
     ies.tilt.kind = "NONE";
   } else if (tiltUpper == "INCLUDE") {
     ies.tilt.kind = "INCLUDE";
-    readTiltTable(scanner, ies.tilt);
+    includedTilt = readTiltTable(scanner, ies.tilt);
   } else if (tilt->empty()) {
     throw errorAtLine(source, tiltLine,
                       "TILT= names nothing: expected TILT=NONE, TILT=INCLUDE or TILT=<file>");
@@ -532,63 +606,22 @@ IesFile parseIes(std::string_view text, const std::string& source,
     readTiltFile(source, tiltLine, baseDirectory, ies.tilt);
   }
 
-  // The two lines of numeric header fields.
-  ies.lampCount = static_cast<int>(scanner.nextInteger("the number of lamps", 1, 1'000'000));
-  ies.dataStartLine = scanner.line();
-  ies.lumensPerLamp = scanner.nextDouble("the lumens per lamp");
-  if (!(ies.lumensPerLamp > 0.0 || ies.lumensPerLamp == -1.0)) {
-    throw errorAtLine(source, scanner.line(),
-                      "lumens per lamp " + formatNumber(ies.lumensPerLamp) +
-                          " must be positive, or -1 for absolute photometry");
+  // The two lines of numeric header fields. After a TILT=INCLUDE table a fault in them most
+  // often means the table gave fewer (or more) factors than its count, so that every field is
+  // read one place off: the message names the table.
+  NumericHeaderCounts counts;
+  try {
+    counts = readNumericHeader(scanner, ies);
+  } catch (const InputError& error) {
+    if (!includedTilt) throw;
+    throw InputError(std::string(error.what()) + " (after the TILT=INCLUDE table of " +
+                     std::to_string(includedTilt->count) + " " + includedTilt->name + " declared on line " +
+                     std::to_string(includedTilt->line) + ": does it give as many factors?)");
   }
-  ies.candelaMultiplier = scanner.nextDouble("the candela multiplier");
-  if (!(ies.candelaMultiplier > 0.0)) {
-    throw errorAtLine(source, scanner.line(),
-                      "candela multiplier " + formatNumber(ies.candelaMultiplier) + " must be positive");
-  }
-  long verticalCount = scanner.nextInteger("the number of vertical angles", 1, kMaxAngleCount);
-  const DeclaredCount verticalDeclared{verticalCount, scanner.line(),
-                                       verticalCount == 1 ? "vertical angle" : "vertical angles"};
-  long horizontalCount = scanner.nextInteger("the number of horizontal angles", 1, kMaxAngleCount);
-  const DeclaredCount horizontalDeclared{horizontalCount, scanner.line(),
-                                         horizontalCount == 1 ? "horizontal angle" : "horizontal angles"};
-  const double numbersNeeded = static_cast<double>(verticalCount) * static_cast<double>(horizontalCount) +
-                               static_cast<double>(verticalCount + horizontalCount);
-  if (numbersNeeded > static_cast<double>(maxNumbersIn(scanner.rest()))) {
-    throw errorAtLine(source, scanner.line(),
-                      std::to_string(verticalCount) + " vertical x " + std::to_string(horizontalCount) +
-                          " horizontal angles need " + formatNumber(numbersNeeded) +
-                          " numbers, which cannot fit in the " + std::to_string(scanner.rest().size()) +
-                          " bytes that follow");
-  }
-  ies.photometricType =
-      static_cast<int>(scanner.nextInteger("the photometric type (1 = C, 2 = B, 3 = A)", 1, 3));
-  ies.photometricTypeLine = scanner.line();
-  ies.unitsType = static_cast<int>(scanner.nextInteger("the units type (1 = feet, 2 = metres)", 1, 2));
-  // The opening's sizes (negative: round, LM-63-2019), each within 10 km, no luminaire's (1e300
-  // ft was read and written to a EULUMDAT file as 1e+303 mm; helper-72).
-  for (double* size : {&ies.width, &ies.length, &ies.height}) {
-    const char* name = size == &ies.width ? "width" : size == &ies.length ? "length" : "height";
-    *size = scanner.nextDouble(std::string("the luminous opening ") + name);
-    const double metres = std::abs(*size) * (ies.unitsType == 1 ? 0.3048 : 1.0);
-    if (!(metres <= 1e4)) {
-      throw errorAtLine(source, scanner.line(),
-                        std::string("luminous opening ") + name + " " + formatNumber(*size) + (ies.unitsType == 1 ? " ft" : " m") +
-                            " is beyond 10 km: no luminaire's");
-    }
-  }
-  ies.ballastFactor = scanner.nextDouble("the ballast factor");
-  if (!(ies.ballastFactor > 0.0)) {
-    throw errorAtLine(source, scanner.line(),
-                      "ballast factor " + formatNumber(ies.ballastFactor) + " must be positive");
-  }
-  ies.futureUse = scanner.nextDouble("the " + futureUseName(ies.version) + " field");
-  ies.futureUseLine = scanner.line();
-  ies.inputWatts = scanner.nextDouble("the input watts");
-  if (ies.inputWatts < 0.0) {
-    throw errorAtLine(source, scanner.line(),
-                      "input watts " + formatNumber(ies.inputWatts) + " must not be negative");
-  }
+  const DeclaredCount& verticalDeclared = counts.vertical;
+  const DeclaredCount& horizontalDeclared = counts.horizontal;
+  const long verticalCount = verticalDeclared.count;
+  const long horizontalCount = horizontalDeclared.count;
 
   // Angles: type C vertical angles are γ in [0, 180], horizontal angles C in [0, 360]; types
   // A and B run over [−90, 90] both ways.

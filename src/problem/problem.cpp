@@ -605,6 +605,7 @@ class Parser {
       throw reader.error(failedKey, std::string("the polygon ") + e.what());
     }
     reader.finish();
+    problem_.border->setOrigin(sourceName_ + ": key '" + reader.keyPath(type == "polygon" ? "points_mm" : "type") + "'");
   }
 
   void parseGrid(const Json& object) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -969,6 +970,31 @@ TEST_CASE("a traced design's reflector.obj, re-simulated with a fresh seed, meas
   // The mesh written (OBJ, 6 significant digits) is the design measured: the same error within the two bars.
   CHECK(std::abs(error - final) <= 4.0 * std::hypot(bar, freshBar) + 1e-3 * final);
   CHECK(error < report["initial_error"]["error_used"].get<double>());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("design refuses a border that a lattice it would double to cannot resolve, before the target's trace") {
+  // A comb of 30 teeth 0.002 mm apart: 4 x 4 and up to 32 x 32 tessellate, 64 x 64 does not. The
+  // run reached that level only after the target's trace and the coarser levels' passes, to end
+  // with "internal error" (exit 1); the target's 2e9 rays would take this test half an hour.
+  auto dir = freshTempDir("design-comb");
+  std::string points;
+  for (int k = 0; k < 30; ++k) {
+    char pair[96];
+    std::snprintf(pair, sizeof pair, "[%.3f, 0], [%.3f, 100], ", 0.002 * k, 0.002 * k + 100.0);
+    points += pair;
+  }
+  points += "[100.06, -10], [-10, -10]";
+  std::ofstream(dir / "comb.json") << R"({"name": "comb", "border": {"type": "polygon", "points_mm": [)" + points +
+                                          R"(]}, "case_height_mm": 60, "grid": {"nx": 4, "ny": 4, "max_nx": 64, "max_ny": 64},
+    "lamp": {"position_mm": [50, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 2000000000},
+    "simulation": {"method": "fast"}})";
+  CommandResult result = runReflector("design " + quoted(dir / "comb.json") + " --out " + quoted(dir / "out") + " --quiet");
+  INFO(result.output);
+  CHECK(result.exitCode == 2);
+  CHECK(result.output.find("comb.json: key 'border.points_mm': the 64 x 64 lattice cannot be tessellated near (") !=
+        std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "report.json"));
   std::filesystem::remove_all(dir);
 }
 

@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include "core/error.h"
+
 using namespace reflector;
 
 TEST_CASE("setHeights moves free vertices only, keeps the topology and bumps the version") {
@@ -48,4 +50,27 @@ TEST_CASE("heightAt interpolates the piecewise-linear surface exactly for a plan
   }
   CHECK(surface.heightAt({-100, 0}) == doctest::Approx(0.0).epsilon(1e-12));  // on the border
   CHECK(surface.heightAt({300, 0}) == 0.0);                                   // outside
+}
+
+TEST_CASE("a border closer to itself than the lattice resolves is the user's input: InputError naming it and where") {
+  // A comb of 30 teeth 0.002 mm apart along 45 degree edges: on 64 x 64 its cut pieces met as a
+  // non-manifold mesh, "internal error" (exit 1).
+  std::vector<Vec2> comb;
+  for (int k = 0; k < 30; ++k) {
+    comb.push_back({0.002 * k, 0.0});
+    comb.push_back({0.002 * k + 100.0, 100.0});
+  }
+  comb.push_back({0.002 * 30 + 100.0, -10.0});
+  comb.push_back({-10.0, -10.0});
+  Border border = Border::polygon(comb);
+  CHECK_NOTHROW(ReflectorSurface(Lattice(border, 32, 32)));
+  border.setOrigin("comb.json: key 'border.points_mm'");
+  try {
+    ReflectorSurface surface(Lattice(border, 64, 64));
+    FAIL("the comb was tessellated on 64 x 64");
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    CHECK(message.starts_with("comb.json: key 'border.points_mm': the 64 x 64 lattice cannot be tessellated near ("));
+    CHECK(message.find("mm: parts of the border lie closer together there than its cells resolve") != std::string::npos);
+  }
 }

@@ -709,6 +709,15 @@ TEST_SUITE("ies") {
                          "test.ies:8: TILT angles must ascend strictly: 1 after 45 (3 TILT angles declared on line 6: is "
                          "the count too large?)",
                          InputError);
+    // 3 angles and 2 factors: the lamp count is read as the third factor and every header field
+    // after it one place off, so the fault the header finds names the table (it did not).
+    CHECK_THROWS_WITH_AS(parseText(validWith(4, "TILT=INCLUDE\n1\n3\n0 45 90\n1 0.9")),
+                         "test.ies:9: the units type (1 = feet, 2 = metres) '0' is outside [1, 2] (after the "
+                         "TILT=INCLUDE table of 3 TILT angles declared on line 6: does it give as many factors?)",
+                         InputError);
+    // Without a table the same fault has no such note.
+    CHECK_THROWS_WITH_AS(parseText(validWith(5, "1000 1 1 3 2 1 0 0 0 0")),
+                         "test.ies:5: the units type (1 = feet, 2 = metres) '0' is outside [1, 2]", InputError);
   }
 
   TEST_CASE("looksLikeIes recognises the IES first lines and keyword lines") {

@@ -616,3 +616,13 @@ TEST_CASE("a polygon border's points flat to a ten-millionth of its size are dro
   CHECK(slit.border->size() == 8);
   CHECK(slit.warnings.empty());
 }
+
+TEST_CASE("the border remembers its key, for the tessellation's messages that come later") {
+  CHECK(parse(R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[0, 0], [100, 0], [100, 50], [0, 50]]},
+    "lamp": {"position_mm": [50, 25, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})")
+            .border->origin() == "p.json: key 'border.points_mm'");
+  CHECK(parse(R"({"case_height_mm": 60, "border": {"type": "circle", "radius_mm": 50, "segments": 32},
+    "lamp": {"position_mm": [0, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})")
+            .border->origin() == "p.json: key 'border.type'");
+  CHECK(Border::rectangle(10, 10).origin().empty());
+}
