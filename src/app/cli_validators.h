@@ -13,6 +13,14 @@
 
 namespace reflector {
 
+// A path option given as "" (a script's unset variable): "--out: is empty: name a directory"
+// (the commands' own checks said "cannot create directory ''" or "an output path is empty",
+// naming no option). `what` is what to name: "a directory", "a file (.obj, .ply, .stl or .csv)".
+inline CLI::Validator nonEmptyPath(std::string what) {
+  return CLI::Validator(
+      [what](std::string& text) -> std::string { return text.empty() ? "is empty: name " + what : ""; }, "");
+}
+
 // CLI::Range for a floating-point option that also refuses NaN and infinities: every comparison
 // with NaN is false, so CLI11's Range lets "nan" through (a --max-seconds nan ran unbounded).
 inline CLI::Validator finiteRange(double low, double high) {

@@ -283,7 +283,9 @@ void runDesign(const DesignOptions& options) {
     }
     const std::string checkpointText = readFile(checkpointPath);
     try {
-      resumed = nlohmann::json::parse(checkpointText);
+      // (A key given twice, in a hand-edited checkpoint, kept the last silently.)
+      resumed = nlohmann::json::parse(checkpointText,
+                                      strictJsonCallback(checkpointPath.string(), 64, "not a design's checkpoint"));
     } catch (const nlohmann::json::parse_error& e) {
       throw jsonParseError(e, checkpointText, checkpointPath.string());
     } catch (const nlohmann::json::exception& e) {

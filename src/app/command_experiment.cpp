@@ -956,7 +956,7 @@ void addExperimentCommand(CLI::App& app) {
       "run, skips the rest and writes what is done.");
   auto options = std::make_shared<ExperimentOptions>();
   command->add_option("TABLE", options->table, "table1, table2, table3, optimizers or unseen")->required();
-  command->add_option("--out", options->out, "Output directory")->required();
+  command->add_option("--out", options->out, "Output directory")->required()->check(nonEmptyPath("a directory"));
   command->add_option("--max-seconds", options->maxSeconds, "Wall-time budget of every run (0: unlimited)")
       ->check(finiteRange(0.0, 1e9));
   command->add_option("--max-rays", options->maxRays, "optimizers: the ray budget of every run (default 2e8)")

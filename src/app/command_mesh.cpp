@@ -44,7 +44,7 @@ void addMeshCommand(CLI::App& app) {
   command->add_option("--shape", options->shape, "Which shape: start (default) or target")->check(CLI::IsMember({"start", "target"}));
   command->add_option("--nx", options->nx, "Lattice points along x (default: grid.nx for the start, grid.max_nx for the target)")->transform(wholeNumber(1, 1024));
   command->add_option("--ny", options->ny, "Lattice points along y (default: grid.ny for the start, grid.max_ny for the target)")->transform(wholeNumber(1, 1024));
-  command->add_option("--out", options->out, "Output .obj, .ply, .stl or .csv")->required();
+  command->add_option("--out", options->out, "Output .obj, .ply, .stl or .csv")->required()->check(nonEmptyPath("a file (.obj, .ply, .stl or .csv)"));
   command->callback([options] {
     const std::filesystem::path out = options->out;
     const std::string extension = lowerExtension(out);

@@ -651,7 +651,7 @@ void addSimulateCommand(CLI::App& app) {
   command->add_option("--grid", options->grid, "Output grid CxG, e.g. 36x37");
   command->add_option("--lattice", options->lattice,
                       "With a profile .csv: the lattice NXxNY it is read onto (default: its header's, the design's)");
-  command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required();
+  command->add_option("--out", options->out, "Output distribution (.cgamma, .ies, .ldt)")->required()->check(nonEmptyPath("a file (.cgamma, .ies or .ldt)"));
   command->add_flag("--json", options->json, "Print the results as one JSON object instead of text (warnings also on stderr)");
   command->add_option("--form-error-mm", options->formErrorMm,
                       "Also simulate copies of the reflector as made to a form error of this sigma (mm)")

@@ -177,8 +177,13 @@ const char* borderKindName(BorderKind kind) {
 }
 
 double signedArea(const std::vector<Vec2>& polygon) {
+  // About the first point, not the origin: far from the origin the products of absolute
+  // coordinates lose the area to rounding (a 0.001 mm square at (5000, 5000) read 1.0021e-6
+  // mm²; helper-74).
+  if (polygon.size() < 3) return 0.0;
+  const Vec2 origin = polygon[0];
   double twiceArea = 0.0;
-  for (std::size_t i = 0, n = polygon.size(); i < n; ++i) twiceArea += cross(polygon[i], polygon[(i + 1) % n]);
+  for (std::size_t i = 1, n = polygon.size(); i + 1 < n; ++i) twiceArea += cross(polygon[i] - origin, polygon[i + 1] - origin);
   return 0.5 * twiceArea;
 }
 

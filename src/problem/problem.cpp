@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <string_view>
 
@@ -294,39 +295,11 @@ class Parser {
   Problem parse(const std::string& text) {
     Json root;
     // JSON keeps the last of two equal keys in an object: refused here, naming the key, as an
-    // unknown key is. The callback sees the keys of each open object (and the path to it).
-    std::vector<std::vector<std::string>> keysOfOpen;
-    std::vector<std::string> pathOfOpen;
-    std::string lastKey;
-    auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
-      // A problem file is a few levels deep; a value nested thousands deep is no problem file,
-      // and the recursive walks after the parse (the digest's dump) would overflow the stack.
-      if (depth > kMaxProblemDepth) {
-        throw errorInFile(sourceName_, "is nested deeper than " + std::to_string(kMaxProblemDepth) +
-                                           " levels of objects and arrays: not a problem file (see the README's 'The problem file')");
-      }
-      if (event == Json::parse_event_t::object_start) {
-        pathOfOpen.push_back(keysOfOpen.empty() ? std::string() : lastKey);
-        keysOfOpen.emplace_back();
-      } else if (event == Json::parse_event_t::object_end) {
-        keysOfOpen.pop_back();
-        pathOfOpen.pop_back();
-      } else if (event == Json::parse_event_t::array_start) {
-        lastKey.clear();  // (objects inside arrays are named by the array's key)
-      } else if (event == Json::parse_event_t::key && !keysOfOpen.empty()) {
-        lastKey = parsed.get<std::string>();
-        std::vector<std::string>& keys = keysOfOpen.back();
-        if (std::find(keys.begin(), keys.end(), lastKey) != keys.end()) {
-          std::string path;
-          for (std::size_t k = 1; k < pathOfOpen.size(); ++k) {
-            if (!pathOfOpen[k].empty()) path += pathOfOpen[k] + ".";
-          }
-          throw errorAtKey(sourceName_, path + lastKey, "appears twice in one object (JSON would keep the last silently)");
-        }
-        keys.push_back(lastKey);
-      }
-      return true;
-    };
+    // unknown key is. A problem file is a few levels deep; a value nested thousands deep is no
+    // problem file, and the recursive walks after the parse (the digest's dump) would overflow
+    // the stack.
+    const Json::parser_callback_t callback = strictJsonCallback(
+        sourceName_, kMaxProblemDepth, "not a problem file (see the README's 'The problem file')");
     // Refused as photometric files are (UTF-16 JSON said "invalid literal; last read: ..." until 2026-12-25).
     if (looksLikeUtf16(text)) throw errorInFile(sourceName_, std::string(kUtf16NotSupported));
     try {
@@ -900,6 +873,46 @@ bool parseOptimizerAlgorithm(const std::string& name, OptimizerAlgorithm& algori
     }
   }
   return false;
+}
+
+Json::parser_callback_t strictJsonCallback(const std::string& source, int maxDepth, const std::string& tooDeep) {
+  // The open objects and arrays, each with its name (the key that opened it; an array's for what
+  // lies inside an array) and, for an object, its keys so far. Shared: the parser copies its
+  // callback.
+  struct Open {
+    bool array = false;
+    std::string name;
+    std::vector<std::string> keys;
+  };
+  struct State {
+    std::vector<Open> open;
+    std::string lastKey;
+  };
+  auto state = std::make_shared<State>();
+  return [state, source, maxDepth, tooDeep](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth > maxDepth) {
+      throw errorInFile(source, "is nested deeper than " + std::to_string(maxDepth) + " levels of objects and arrays: " + tooDeep);
+    }
+    State& s = *state;
+    if (event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) {
+      std::string name = s.open.empty() ? std::string() : s.open.back().array ? s.open.back().name : s.lastKey;
+      s.open.push_back({event == Json::parse_event_t::array_start, std::move(name), {}});
+    } else if (event == Json::parse_event_t::object_end || event == Json::parse_event_t::array_end) {
+      if (!s.open.empty()) s.open.pop_back();
+    } else if (event == Json::parse_event_t::key && !s.open.empty()) {
+      s.lastKey = parsed.get<std::string>();
+      std::vector<std::string>& keys = s.open.back().keys;
+      if (std::find(keys.begin(), keys.end(), s.lastKey) != keys.end()) {
+        std::string path;
+        for (std::size_t k = 1; k < s.open.size(); ++k) {
+          if (!s.open[k].array && !s.open[k].name.empty()) path += s.open[k].name + ".";
+        }
+        throw errorAtKey(source, path + s.lastKey, "appears twice in one object (JSON would keep the last silently)");
+      }
+      keys.push_back(s.lastKey);
+    }
+    return true;
+  };
 }
 
 InputError jsonParseError(const nlohmann::json::parse_error& error, const std::string& text, const std::string& source) {

@@ -219,4 +219,10 @@ Problem parseProblem(const std::string& text, const std::filesystem::path& sourc
 // (a design's checkpoint).
 InputError jsonParseError(const nlohmann::json::parse_error& error, const std::string& text, const std::string& source);
 
+// A callback for nlohmann::json::parse that refuses what JSON lets through silently: an object
+// holding one key twice ("SOURCE: key 'a.b': appears twice in one object"; JSON keeps the
+// last), and values nested deeper than maxDepth levels ("SOURCE: is nested deeper than N levels
+// of objects and arrays: " + tooDeep). Problem files and a design's checkpoints are read with it.
+nlohmann::json::parser_callback_t strictJsonCallback(const std::string& source, int maxDepth, const std::string& tooDeep);
+
 }  // namespace reflector

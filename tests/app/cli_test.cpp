@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "test_support.h"
@@ -37,6 +38,28 @@ TEST_CASE("a command line CLI11 refuses is one line naming the command and the o
   const CommandResult missing = runReflector("info");
   CHECK(missing.exitCode == 2);
   CHECK(missing.output == "reflector: info: FILE is required (reflector info --help lists the options)\n");
+}
+
+TEST_CASE("an output path given empty is refused naming the option, exit 2, by every command") {
+  // (A script's unset variable: design said "cannot create directory ''", convert and simulate
+  // "an output path is empty", mesh "'' ends in a separator", none naming the option.)
+  const std::string problem = quoted(sourceDir() / "assets" / "problems" / "example.json");
+  const std::pair<std::string, std::string> cases[] = {
+      {"mesh " + problem + " --out ''", "reflector: mesh: --out: is empty: name a file (.obj, .ply, .stl or .csv)"},
+      {"design " + problem + " --out ''", "reflector: design: --out: is empty: name a directory"},
+      {"design " + problem + " --out /nonexistent/x --log ''",
+       "reflector: design: --log: is empty: name a file, or '-' for stdout"},
+      {"demo --out ''", "reflector: demo: --out: is empty: name a directory"},
+      {"experiment table1 --out ''", "reflector: experiment: --out: is empty: name a directory"},
+      {"simulate " + problem + " --out ''", "reflector: simulate: --out: is empty: name a file (.cgamma, .ies or .ldt)"},
+      {"convert " + problem + " ''", "reflector: convert: OUT: is empty: name a file (.cgamma, .ies or .ldt)"},
+  };
+  for (const auto& entry : cases) {
+    const CommandResult result = runReflector(entry.first);
+    const std::string said = entry.first + " said " + result.output;
+    CHECK_MESSAGE(result.exitCode == 2, said);
+    CHECK_MESSAGE(result.output.rfind(entry.second, 0) == 0, said);
+  }
 }
 
 TEST_CASE("a floating-point option refuses NaN, infinities and text with exit 2, naming the option") {

@@ -305,6 +305,15 @@ TEST_CASE("design --resume refuses a checkpoint of another problem of the same n
   INFO(damaged.output);
   CHECK(damaged.exitCode == 2);
   CHECK(damaged.output.find((dir / "run" / "checkpoint.json").string() + ":2: invalid JSON: syntax error") != std::string::npos);
+  // A key given twice (a hand edit that meant to replace it): named, not the last kept silently.
+  std::string twice = kept;
+  REQUIRE(twice.front() == '{');
+  twice.insert(1, "\"tessellation\": \"paper\", ");
+  std::ofstream(dir / "mirrored" / "checkpoint.json") << twice;
+  CommandResult duplicated = runReflector("design " + quoted(mirrored) + " --quiet --resume --out " + quoted(dir / "mirrored"));
+  INFO(duplicated.output);
+  CHECK(duplicated.exitCode == 2);
+  CHECK(duplicated.output.find("checkpoint.json: key 'tessellation': appears twice in one object") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

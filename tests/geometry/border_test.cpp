@@ -40,6 +40,15 @@ TEST_CASE("clockwise polygons are reversed, duplicates and a closing point dropp
   CHECK(signedArea(border.points()) > 0.0);
 }
 
+TEST_CASE("signedArea keeps a small polygon's area far from the origin") {
+  // (Summed over absolute coordinates a 0.001 mm square at (5000, 5000) read 1.0021e-6 mm².)
+  const std::vector<Vec2> square = {{5000, 5000}, {5000.001, 5000}, {5000.001, 5000.001}, {5000, 5000.001}};
+  CHECK(signedArea(square) == doctest::Approx(1e-6).epsilon(1e-9));
+  CHECK(signedArea({square.rbegin(), square.rend()}) == doctest::Approx(-1e-6).epsilon(1e-9));
+  CHECK(signedArea({{0, 0}, {1, 1}}) == 0.0);
+  CHECK(signedArea({{0, 0}, {4, 0}, {4, 3}}) == 6.0);
+}
+
 TEST_CASE("contains and distance") {
   Border l = Border::polygon({{-100, -50}, {100, -50}, {100, 0}, {0, 0}, {0, 50}, {-100, 50}});
   CHECK(l.contains({-50, 25}));

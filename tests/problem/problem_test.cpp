@@ -626,3 +626,27 @@ TEST_CASE("the border remembers its key, for the tessellation's messages that co
             .border->origin() == "p.json: key 'border.type'");
   CHECK(Border::rectangle(10, 10).origin().empty());
 }
+
+TEST_CASE("strictJsonCallback names a key given twice by its path, inside arrays too, and refuses deep nesting") {
+  auto refusal = [](const std::string& text) {
+    try {
+      (void)nlohmann::json::parse(text, strictJsonCallback("f.json", 4, "not this file"));
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  CHECK(refusal(R"({"a": 1, "b": {"c": [1, 2], "d": {"e": 1}}, "f": [{"g": 1}, {"g": 2}]})").empty());
+  CHECK(refusal(R"({"a": 1, "a": 2})") == "f.json: key 'a': appears twice in one object (JSON would keep the last silently)");
+  CHECK(refusal(R"({"b": {"d": {"e": 1, "e": 1}}})") ==
+        "f.json: key 'b.d.e': appears twice in one object (JSON would keep the last silently)");
+  CHECK(refusal(R"({"f": [{"g": 1, "g": 2}]})") ==
+        "f.json: key 'f.g': appears twice in one object (JSON would keep the last silently)");
+  CHECK(refusal(R"({"f": [{"g": 1}, {"g": 1}], "h": [{"x": {"i": 1, "i": 2}}]})") ==
+        "f.json: key 'h.x.i': appears twice in one object (JSON would keep the last silently)");
+  CHECK(refusal(R"({"a": [[[[[1]]]]]})") == "f.json: is nested deeper than 4 levels of objects and arrays: not this file");
+  // Each parse starts afresh: a callback's keys are its own parse's.
+  const auto callback = strictJsonCallback("f.json", 4, "x");
+  CHECK_NOTHROW((void)nlohmann::json::parse(R"({"a": 1})", callback));
+  CHECK_NOTHROW((void)nlohmann::json::parse(R"({"a": 1})", callback));
+}
