@@ -13,9 +13,11 @@
 
 namespace reflector {
 
-// A path option given as "" (a script's unset variable): "--out: is empty: name a directory"
-// (the commands' own checks said "cannot create directory ''" or "an output path is empty",
-// naming no option). `what` is what to name: "a directory", "a file (.obj, .ply, .stl or .csv)".
+// A path option or argument given as "" (a script's unset variable): "--out: is empty: name a
+// directory". Outputs said "cannot create directory ''" or "an output path is empty", naming no
+// option; inputs ": no such file", and an empty `simulate --reflector` or `experiment unseen
+// --problem` fell back to the default silently (helper-75). `what` is what to name: "a
+// directory", "a file (.obj, .ply, .stl or .csv)".
 inline CLI::Validator nonEmptyPath(std::string what) {
   return CLI::Validator(
       [what](std::string& text) -> std::string { return text.empty() ? "is empty: name " + what : ""; }, "");

@@ -41,7 +41,7 @@ void addConvertCommand(CLI::App& app) {
     double cStep = 0, gammaStep = 0;
   };
   auto options = std::make_shared<Options>();
-  command->add_option("IN", options->input, "Input file (.cgamma, .ies, .ldt)")->required();
+  command->add_option("IN", options->input, "Input file (.cgamma, .ies, .ldt)")->required()->check(nonEmptyPath("a file (.cgamma, .ies or .ldt)"));
   command->add_option("OUT", options->output, "Output file (.cgamma, .ies, .ldt)")->required()->check(nonEmptyPath("a file (.cgamma, .ies or .ldt)"));
   command->add_option("--c-step", options->cStep, "Resample C every DEG degrees")->check(finiteRange(0.01, 360.0));
   command->add_option("--gamma-step", options->gammaStep, "Resample gamma every DEG degrees")

@@ -338,11 +338,17 @@ void runDesign(const DesignOptions& options) {
     if (auto warning = cellSplitWarning(problem, startLatticeSize(problem))) warn(*warning);
   }
   // Every lattice the doublings can reach, tessellated now: a border the finer ones cannot
-  // resolve is refused before the target's trace, not when the run reaches that level (the
-  // start's lattice is built above). A few milliseconds for the assets' borders.
-  for (Lattice level = problem.lattice(); canDouble(level, problem.grid.maxNx, problem.grid.maxNy);) {
-    level = level.withResolution(2 * level.nx(), 2 * level.ny());
-    (void)ReflectorSurface(level);
+  // resolve is refused before any work, not when the run reaches that level. Built elsewhere
+  // before any work already: the start's lattice (above), the finest when the target is a shape
+  // (the target's), every one under grid.tessellation "mirrored" (cellSplitWarning). 0.01–0.03 s
+  // for the assets; a 4 096-segment circle from 64 x 64 to 1 024 x 1 024 took 25 s with the finest
+  // built here too (helper-75).
+  if (!problem.grid.mirroredCells) {
+    for (Lattice level = problem.lattice(); canDouble(level, problem.grid.maxNx, problem.grid.maxNy);) {
+      level = level.withResolution(2 * level.nx(), 2 * level.ny());
+      const bool finest = !canDouble(level, problem.grid.maxNx, problem.grid.maxNy);
+      if (!finest || problem.target.fromFile) (void)ReflectorSurface(level);
+    }
   }
 
   // The log opened before any work (a bad path was refused after the fast stage and the target's trace).
@@ -754,7 +760,7 @@ void addDesignCommand(CLI::App& app) {
       "method's error at the current design: the fast stage has 1 - K/8 of --max-seconds (at least a\n"
       "quarter), each round an equal share of what it leaves (an eighth each when it uses all of it).");
   auto options = std::make_shared<DesignOptions>();
-  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
+  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required()->check(nonEmptyPath("a problem file (.json)"));
   command->add_option("--out", options->out, "Output directory")->required()->check(nonEmptyPath("a directory"));
   command->add_option("--method", options->method, "trace or fast (default: the problem's simulation.method)");
   command->add_option("--optimizer", options->optimizer, "paper, praxis, sbplx, bobyqa, annealing, cmaes, lbfgs, lm or continuation");

@@ -962,10 +962,12 @@ void addExperimentCommand(CLI::App& app) {
   command->add_option("--max-rays", options->maxRays, "optimizers: the ray budget of every run (default 2e8)")
       ->transform(wholeNumber(1, std::uint64_t{1} << 62));
   command->add_option("--threads", options->threads, "Threads (default: all cores)")->transform(wholeNumber(0, 1024));
-  command->add_option("--problems", options->problems, "Directory with paper-A/B/C.json (default: the source tree's)");
+  command->add_option("--problems", options->problems, "Directory with paper-A/B/C.json (default: the source tree's)")
+      ->check(nonEmptyPath("a directory"));
   command->add_option("--ray-scale", options->rayScale, "Multiply every ray count by this (quick checks)")
       ->check(finiteRange(1e-6, 1.0));
-  command->add_option("--problem", options->problem, "unseen: the base problem (default: PROBLEMS/coarse/paper-A.json)");
+  command->add_option("--problem", options->problem, "unseen: the base problem (default: PROBLEMS/coarse/paper-A.json)")
+      ->check(nonEmptyPath("a problem file (.json)"));
   command->add_option("--targets", options->targets, "unseen: how many targets (default 10)")->transform(wholeNumber(1, 10000));
   command->add_option("--seeds", options->seeds, "unseen: optimizer seeds 1..N per target (default 3)")
       ->transform(wholeNumber(1, 1000));

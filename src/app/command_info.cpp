@@ -29,7 +29,7 @@ void addInfoCommand(CLI::App& app) {
       "downward / upward split. Conventions: gamma 0 = nadir (-z), C 0 = +x, C 90 = +y.");
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  command->add_option("FILE", *path, "Photometric file or mesh")->required();
+  command->add_option("FILE", *path, "Photometric file or mesh")->required()->check(nonEmptyPath("a file"));
   command->add_flag("--json", *json, "Print JSON instead of text");
   auto caseHeight = std::make_shared<double>(0.0);
   command->add_option("--case-height", *caseHeight, "Meshes and profiles: count vertices (rows) above this height (mm)")->check(finiteRange(0.001, 1e6));

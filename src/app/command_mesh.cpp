@@ -40,7 +40,7 @@ void addMeshCommand(CLI::App& app) {
     int nx = 0, ny = 0;
   };
   auto options = std::make_shared<Options>();
-  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
+  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required()->check(nonEmptyPath("a problem file (.json)"));
   command->add_option("--shape", options->shape, "Which shape: start (default) or target")->check(CLI::IsMember({"start", "target"}));
   command->add_option("--nx", options->nx, "Lattice points along x (default: grid.nx for the start, grid.max_nx for the target)")->transform(wholeNumber(1, 1024));
   command->add_option("--ny", options->ny, "Lattice points along y (default: grid.ny for the start, grid.max_ny for the target)")->transform(wholeNumber(1, 1024));

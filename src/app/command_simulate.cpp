@@ -638,8 +638,9 @@ void addSimulateCommand(CLI::App& app) {
       "Needs a reflector on a lattice: a heights or profile .csv (design writes heights.csv beside\n"
       "reflector.obj) or the problem's shapes.");
   auto options = std::make_shared<SimulateOptions>();
-  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required();
-  command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh, heights .csv or profile .csv");
+  command->add_option("PROBLEM", options->problem, "Problem file (.json)")->required()->check(nonEmptyPath("a problem file (.json)"));
+  command->add_option("--reflector", options->reflector, "A reflector of your own: .obj/.ply/.stl mesh, heights .csv or profile .csv")
+      ->check(nonEmptyPath("a mesh (.obj, .ply, .stl) or a heights or profile .csv"));
   command->add_option("--shape", options->shape, "Which problem shape to simulate: start or target (default start)")
       ->check(CLI::IsMember({"start", "target"}));
   command->add_option("--method", options->method, "trace (Monte Carlo light tracing) or fast (default: the problem's)");

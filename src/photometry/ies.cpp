@@ -593,11 +593,13 @@ IesFile parseIes(std::string_view text, const std::string& source,
                       {.commaIsSpace = true, .commentChar = '\0'});
   const std::string tiltUpper = upper(*tilt);
   std::optional<DeclaredCount> includedTilt;
+  int tiltEndLine = 0;  // the line of the table's last factor
   if (tiltUpper == "NONE") {
     ies.tilt.kind = "NONE";
   } else if (tiltUpper == "INCLUDE") {
     ies.tilt.kind = "INCLUDE";
     includedTilt = readTiltTable(scanner, ies.tilt);
+    tiltEndLine = scanner.line();
   } else if (tilt->empty()) {
     throw errorAtLine(source, tiltLine,
                       "TILT= names nothing: expected TILT=NONE, TILT=INCLUDE or TILT=<file>");
@@ -606,14 +608,16 @@ IesFile parseIes(std::string_view text, const std::string& source,
     readTiltFile(source, tiltLine, baseDirectory, ies.tilt);
   }
 
-  // The two lines of numeric header fields. After a TILT=INCLUDE table a fault in them most
-  // often means the table gave fewer (or more) factors than its count, so that every field is
-  // read one place off: the message names the table.
+  // The two lines of numeric header fields. After a TILT=INCLUDE table whose last factor shares
+  // its line with the number of lamps (or where that number is what fails), a fault in them most
+  // often means the table gave fewer or more factors than its count, so that every field is read
+  // a place off: the message names the table. (Not otherwise: a ballast factor of 0 two lines
+  // below a sound table was asked about its factors; helper-75.)
   NumericHeaderCounts counts;
   try {
     counts = readNumericHeader(scanner, ies);
   } catch (const InputError& error) {
-    if (!includedTilt) throw;
+    if (!includedTilt || (ies.dataStartLine != 0 && ies.dataStartLine != tiltEndLine)) throw;
     throw InputError(std::string(error.what()) + " (after the TILT=INCLUDE table of " +
                      std::to_string(includedTilt->count) + " " + includedTilt->name + " declared on line " +
                      std::to_string(includedTilt->line) + ": does it give as many factors?)");

@@ -40,7 +40,7 @@ TEST_CASE("a command line CLI11 refuses is one line naming the command and the o
   CHECK(missing.output == "reflector: info: FILE is required (reflector info --help lists the options)\n");
 }
 
-TEST_CASE("an output path given empty is refused naming the option, exit 2, by every command") {
+TEST_CASE("a path given empty is refused naming the option, exit 2, by every command") {
   // (A script's unset variable: design said "cannot create directory ''", convert and simulate
   // "an output path is empty", mesh "'' ends in a separator", none naming the option.)
   const std::string problem = quoted(sourceDir() / "assets" / "problems" / "example.json");
@@ -53,6 +53,17 @@ TEST_CASE("an output path given empty is refused naming the option, exit 2, by e
       {"experiment table1 --out ''", "reflector: experiment: --out: is empty: name a directory"},
       {"simulate " + problem + " --out ''", "reflector: simulate: --out: is empty: name a file (.cgamma, .ies or .ldt)"},
       {"convert " + problem + " ''", "reflector: convert: OUT: is empty: name a file (.cgamma, .ies or .ldt)"},
+      // Inputs: ": no such file", or (--reflector, --problem) the default taken silently.
+      {"info ''", "reflector: info: FILE: is empty: name a file"},
+      {"convert '' x.ies", "reflector: convert: IN: is empty: name a file (.cgamma, .ies or .ldt)"},
+      {"design '' --out /nonexistent/x", "reflector: design: PROBLEM: is empty: name a problem file (.json)"},
+      {"mesh '' --out x.obj", "reflector: mesh: PROBLEM: is empty: name a problem file (.json)"},
+      {"simulate '' --out x.ies", "reflector: simulate: PROBLEM: is empty: name a problem file (.json)"},
+      {"simulate " + problem + " --reflector '' --out /nonexistent/x.ies",
+       "reflector: simulate: --reflector: is empty: name a mesh (.obj, .ply, .stl) or a heights or profile .csv"},
+      {"experiment unseen --out /nonexistent/x --problem ''",
+       "reflector: experiment: --problem: is empty: name a problem file (.json)"},
+      {"experiment table1 --out /nonexistent/x --problems ''", "reflector: experiment: --problems: is empty: name a directory"},
   };
   for (const auto& entry : cases) {
     const CommandResult result = runReflector(entry.first);

@@ -983,9 +983,9 @@ TEST_CASE("a traced design's reflector.obj, re-simulated with a fresh seed, meas
 }
 
 TEST_CASE("design refuses a border that a lattice it would double to cannot resolve, before the target's trace") {
-  // A comb of 30 teeth 0.002 mm apart: 4 x 4 and up to 32 x 32 tessellate, 64 x 64 does not. The
-  // run reached that level only after the target's trace and the coarser levels' passes, to end
-  // with "internal error" (exit 1); the target's 2e9 rays would take this test half an hour.
+  // A comb of 30 teeth 0.002 mm apart: 4 x 4 up to 32 x 32 tessellate, 64 x 64 does not, 128 x
+  // 128 (the finest, the target's) does. The run reached 64 x 64 only after the target and the
+  // coarser levels' passes, to end with "internal error" (exit 1).
   auto dir = freshTempDir("design-comb");
   std::string points;
   for (int k = 0; k < 30; ++k) {
@@ -995,8 +995,8 @@ TEST_CASE("design refuses a border that a lattice it would double to cannot reso
   }
   points += "[100.06, -10], [-10, -10]";
   std::ofstream(dir / "comb.json") << R"({"name": "comb", "border": {"type": "polygon", "points_mm": [)" + points +
-                                          R"(]}, "case_height_mm": 60, "grid": {"nx": 4, "ny": 4, "max_nx": 64, "max_ny": 64},
-    "lamp": {"position_mm": [50, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 2000000000},
+                                          R"(]}, "case_height_mm": 60, "grid": {"nx": 4, "ny": 4, "max_nx": 128, "max_ny": 128},
+    "lamp": {"position_mm": [50, 0, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}},
     "simulation": {"method": "fast"}})";
   CommandResult result = runReflector("design " + quoted(dir / "comb.json") + " --out " + quoted(dir / "out") + " --quiet");
   INFO(result.output);

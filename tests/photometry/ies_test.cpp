@@ -715,6 +715,15 @@ TEST_SUITE("ies") {
                          "test.ies:9: the units type (1 = feet, 2 = metres) '0' is outside [1, 2] (after the "
                          "TILT=INCLUDE table of 3 TILT angles declared on line 6: does it give as many factors?)",
                          InputError);
+    // 3 angles and 4 factors: the fourth is read as the number of lamps.
+    CHECK_THROWS_WITH_AS(parseText(validWith(4, "TILT=INCLUDE\n1\n3\n0 45 90\n1 0.9 0.8 0.7")),
+                         "test.ies:8: expected the number of lamps (an integer), found '0.7' (after the TILT=INCLUDE "
+                         "table of 3 TILT angles declared on line 6: does it give as many factors?)",
+                         InputError);
+    // A sound table and a fault in the header below it: no question about the table (helper-75).
+    std::string ballast = validWith(4, "TILT=INCLUDE\n1\n3\n0 45 90\n1 0.9 0.8");
+    ballast.replace(ballast.find("1 1 10"), 6, "0 1 10");
+    CHECK_THROWS_WITH_AS(parseText(ballast), "test.ies:10: ballast factor 0 must be positive", InputError);
     // Without a table the same fault has no such note.
     CHECK_THROWS_WITH_AS(parseText(validWith(5, "1000 1 1 3 2 1 0 0 0 0")),
                          "test.ies:5: the units type (1 = feet, 2 = metres) '0' is outside [1, 2]", InputError);
