@@ -117,7 +117,7 @@ void addInfoCommand(CLI::App& app) {
       print(photometricSummaryJson(file), photometricSummaryText(file));
       return;
     }
-    PhotometricFile file = readPhotometricFile(filePath);
+    PhotometricFile file = parsePhotometricText(text, filePath);
     print(photometricSummaryJson(file), photometricSummaryText(file));
   });
 }

@@ -49,8 +49,11 @@ std::string readPhotometricText(const std::filesystem::path& path) {
 }
 
 PhotometricFile readPhotometricFile(const std::filesystem::path& path) {
+  return parsePhotometricText(readPhotometricText(path), path);
+}
+
+PhotometricFile parsePhotometricText(const std::string& text, const std::filesystem::path& path) {
   const std::string source = path.string();
-  std::string text = readPhotometricText(path);
   switch (detectPhotometricFormat(path, text)) {
     case PhotometricFormat::CGamma: return parseCGamma(text, source);
     case PhotometricFormat::Ies: {

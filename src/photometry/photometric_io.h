@@ -14,6 +14,10 @@ namespace reflector {
 // Reads .cgamma, .ies or .ldt. The extension chooses the reader; an unknown extension is
 // resolved by content. Throws InputError naming the file (and line) for anything malformed.
 PhotometricFile readPhotometricFile(const std::filesystem::path& path);
+// The same from text already read (readPhotometricText) from path, which names it and chooses
+// the reader as there: a pipe can be read once only (`info <(cat x.cgamma)` read it twice, the
+// second time empty).
+PhotometricFile parsePhotometricText(const std::string& text, const std::filesystem::path& path);
 
 // The reader a file needs: its extension when it names one (.cgamma, .ies, .ldt), else its
 // content (IES and .cgamma have signatures; anything else is tried as EULUMDAT).

@@ -234,6 +234,19 @@ TEST_CASE("info reads a pipe with a writer, and refuses a named pipe nothing wri
   REQUIRE(file.exitCode == 0);
   // (All but the first line, which names the file: /dev/fd/63 there.)
   CHECK(piped.substr(piped.find('\n')) == file.output.substr(file.output.find('\n')));
+  // The other formats too, piped to /dev/stdin (.cgamma and EULUMDAT were read twice, the second
+  // read of the pipe empty: "is a pipe that gave nothing to read"; helper-76).
+  for (const std::filesystem::path& lamp : {sourceDir() / "assets" / "samples" / "downlight.cgamma",
+                                            sourceDir() / "assets" / "lamps" / "project-downlight.ldt",
+                                            sourceDir() / "assets" / "lamps" / "project-downlight.ies"}) {
+    const CommandResult direct = runReflector("info " + quoted(lamp));
+    const CommandResult stdinPipe = runReflector("info /dev/stdin", "cat " + quoted(lamp) + " | ");
+    const std::string said = lamp.string() + ": " + stdinPipe.output;
+    INFO(said);
+    CHECK(stdinPipe.exitCode == 0);
+    REQUIRE(direct.exitCode == 0);
+    CHECK(stdinPipe.output.substr(stdinPipe.output.find('\n')) == direct.output.substr(direct.output.find('\n')));
+  }
 
   std::ofstream(dir / "u16.ldt", std::ios::binary) << std::string("\xFF\xFE" "c\0o\0\n\0" "1\0\n\0", 12);
   CommandResult utf16 = runReflector("info " + quoted(dir / "u16.ldt"));
