@@ -88,7 +88,12 @@ void addConvertCommand(CLI::App& app) {
         char count[160];
         std::snprintf(count, sizeof count, "%zu C x %zu gamma angles = %.4g intensities; at most %.4g (e.g. 0.25 deg x 0.125 deg over the sphere)",
                       cAngles.size(), gammaAngles.size(), cells, kMaxCells);
-        throw errorAtKey("convert", options->cStep > 0 ? "--c-step" : "--gamma-step", std::string("makes ") + count);
+        // (Both steps given: both named; "--c-step 1 --gamma-step 0.01" blamed the C step alone,
+        // which at 360 passes; helper-77.)
+        const std::string key = options->cStep > 0 && options->gammaStep > 0 ? "--c-step and --gamma-step"
+                                : options->cStep > 0                          ? "--c-step"
+                                                                              : "--gamma-step";
+        throw errorAtKey("convert", key, std::string(key.find(" and ") != std::string::npos ? "make " : "makes ") + count);
       }
       // (A regridded file holds what the file held: its hemisphere, and on a coarser grid its flux.)
       file.matrix = resampleByCells(file.matrix, cAngles, gammaAngles, file.matrix.horizonBounded);

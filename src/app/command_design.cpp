@@ -606,7 +606,9 @@ void runDesign(const DesignOptions& options) {
   report["final_rays"] = traced ? spec.raysMax : 0;
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
-  report["relative_error"] = initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0;
+  // (null when the start's error is 0, which it meets the target exactly: 0 / 0 read as 0, a
+  // perfect score; helper-77.)
+  report["relative_error"] = initial.errorUsed > 0 ? nlohmann::json(final.errorUsed / initial.errorUsed) : nlohmann::json();
   // Under rotational symmetry: the final Error_2 as the C-averaged error and the C ripple (in
   // quadrature), what a profile can move and what is the lattice's C pattern.
   if (rotational && final.farField.cCount() > 1) {
@@ -705,8 +707,10 @@ void runDesign(const DesignOptions& options) {
               << report["evaluations"].get<std::uint64_t>() << " evaluations, "
               << number(report["wall_seconds"].get<double>(), "%.1f") << " s\n";
     std::cout << "Error_used initial " << number(initial.errorUsed) << " +- " << number(initial.bar, "%.2g") << ", final "
-              << number(final.errorUsed) << " +- " << number(final.bar, "%.2g") << " (relative "
-              << number(initial.errorUsed > 0 ? final.errorUsed / initial.errorUsed : 0.0, "%.4f") << ")\n";
+              << number(final.errorUsed) << " +- " << number(final.bar, "%.2g")
+              << (initial.errorUsed > 0 ? " (relative " + number(final.errorUsed / initial.errorUsed, "%.4f") + ")"
+                                        : std::string(" (no relative error: the start's is 0, it meets the target)"))
+              << "\n";
     if (stoppedAfterSearch) {
       std::cout << "note       the stop came after the search had ended: these outputs are the whole run's (exit status "
                    "as for any stop)\n";

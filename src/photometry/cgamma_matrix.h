@@ -93,6 +93,32 @@ void forEachCellMidpoint(const CellBounds& bounds, int n, Visit&& visit) {
   }
 }
 
+// The same midpoints as directions: visit(directionFromCGamma(cDeg, gammaDeg)) with the very
+// doubles forEachCellMidpoint gives, the sines and cosines of the n C and n γ values computed
+// once each instead of at every one of the n² points (a 360 × 181 grid's fast-method set-up
+// spent most of its time there).
+template <class Visit>
+void forEachCellMidpointDirection(const CellBounds& bounds, int n, Visit&& visit) {
+  const double cosLo = std::cos(radians(bounds.gammaLoDeg)), cosHi = std::cos(radians(bounds.gammaHiDeg));
+  thread_local std::vector<double> sinGamma, cosGamma;
+  sinGamma.resize(static_cast<std::size_t>(n));
+  cosGamma.resize(static_cast<std::size_t>(n));
+  for (int g = 0; g < n; ++g) {
+    const double gammaDeg = degrees(std::acos(cosLo + (cosHi - cosLo) * (g + 0.5) / n));
+    const double radiansGamma = radians(gammaDeg);
+    sinGamma[static_cast<std::size_t>(g)] = std::sin(radiansGamma);
+    cosGamma[static_cast<std::size_t>(g)] = std::cos(radiansGamma);
+  }
+  for (int a = 0; a < n; ++a) {
+    const double c = radians(bounds.cLoDeg + (bounds.cHiDeg - bounds.cLoDeg) * (a + 0.5) / n);
+    const double cosC = std::cos(c), sinC = std::sin(c);
+    for (int g = 0; g < n; ++g) {
+      const double s = sinGamma[static_cast<std::size_t>(g)];
+      visit(Vec3(s * cosC, s * sinC, -cosGamma[static_cast<std::size_t>(g)]));
+    }
+  }
+}
+
 // The cell that contains direction (C, γ), or false when γ lies outside the γ cells.
 struct CellIndex {
   std::size_t cIndex, gammaIndex;

@@ -255,7 +255,7 @@ void writePhotometricFile(const std::filesystem::path& path, const PhotometricFi
       const PhotometricFile carried = carryMetadata(file, format);
       if (warnings) {
         for (const std::string& field : eulumdatCutFields(carried))
-          warnings->push_back("EULUMDAT holds 78 characters a text field: the " + field + " cut there");
+          warnings->push_back("EULUMDAT holds 78 characters in a text field: the " + field + " cut there");
         for (const std::string& field : eulumdatReplacedCharacters(carried)) warnings->push_back("EULUMDAT text is Latin-1: " + field);
       }
       text = formatEulumdat(carried);

@@ -90,6 +90,13 @@ void AngularSmoother::buildPeriodic(const CGammaMatrix& grid, double cosCut, dou
     const std::size_t first = periodicWeights_.size();
     double sum = 0.0;
     for (std::size_t inputGamma = 0; inputGamma < gammaCount; ++inputGamma) {
+      // The angle between two directions is at least their γ difference: a γ row farther than
+      // the cut (by a margin far above rounding) has no entry, and is not looked at (on a 0.1°
+      // γ grid the rows beyond 3σ were most of the build's dot products).
+      if (cosCut > -1.5 &&
+          std::cos(radians(std::abs(grid.gammaAngles[j] - grid.gammaAngles[inputGamma]))) < cosCut - 1e-9) {
+        continue;
+      }
       for (std::size_t offset = 0; offset < cCount; ++offset) {
         const std::size_t l = offset * gammaCount + inputGamma;
         const double cosine = glm::dot(centre, centres[l]);
@@ -108,22 +115,21 @@ void AngularSmoother::buildPeriodic(const CGammaMatrix& grid, double cosCut, dou
 
 void AngularSmoother::buildSpectral() {
   const std::size_t s = cCount_, t = gammaCount_, h = s / 2 + 1;
-  // The kernel per (j, j') pair that has entries, dense over the C offsets.
-  std::vector<std::size_t> start{0}, inputs;
-  std::vector<double> kernels;  // s per pair
+  // One pair per (j, j') with entries: a row's entries of one input γ index j' are consecutive
+  // (buildPeriodic loops over j', then the offsets d ascending), each d at most once, so a pair's
+  // kernel K_jj'(d) is its run of entries, zero at the other offsets.
+  std::vector<std::size_t> start{0}, inputs, runStart;
   for (std::size_t j = 0; j < t; ++j) {
-    std::vector<long> pairOf(t, -1);
     for (std::size_t e = periodicRowStart_[j]; e < periodicRowStart_[j + 1]; ++e) {
-      const std::size_t inputGamma = periodicInputs_[e] / (2 * s), offset = periodicInputs_[e] % (2 * s);
-      if (pairOf[inputGamma] < 0) {
-        pairOf[inputGamma] = static_cast<long>(inputs.size());
+      const std::size_t inputGamma = periodicInputs_[e] / (2 * s);
+      if (e == periodicRowStart_[j] || inputGamma != periodicInputs_[e - 1] / (2 * s)) {
         inputs.push_back(inputGamma);
-        kernels.resize(kernels.size() + s, 0.0);
+        runStart.push_back(e);
       }
-      kernels[static_cast<std::size_t>(pairOf[inputGamma]) * s + offset] += periodicWeights_[e];
     }
     start.push_back(inputs.size());
   }
+  runStart.push_back(periodicWeights_.size());
   // Multiplications per apply: the direct sums against two real DFTs of every row and the
   // pairs' products; the spectral form only when it needs at most half (its loops are slower
   // per multiplication: measured equal at σ = 10° on 34 × 25, 2.2–2.7× faster at 20°).
@@ -149,14 +155,41 @@ void AngularSmoother::buildSpectral() {
   }
   pairStart_ = std::move(start);
   pairInput_ = std::move(inputs);
+  // K̂(k) = Σ_d K(d) cos(2π k d / s) over the run's offsets alone, ascending: the offsets with no
+  // entry add exact zeros, so this is the sum over every d (a dense kernel per pair cost pairs × s
+  // × h multiplications and pairs × s doubles: 1.8 s and 60 MB at σ 20° on 360 × 181).
+  // A run of a quarter of the offsets or more is summed dense, from a kernel of s (the loop
+  // vectorizes), a shorter one over its entries alone: the same sums either way.
   pairSpectrum_.assign(pairInput_.size() * h, 0.0);
+  std::vector<double> kernel(s, 0.0);
+  std::vector<std::size_t> offsets;
   for (std::size_t pair = 0; pair < pairInput_.size(); ++pair) {
-    for (std::size_t k = 0; k < h; ++k) {
-      double sum = 0.0;
-      for (std::size_t d = 0; d < s; ++d) sum += kernels[pair * s + d] * cosTable_[k * s + d];
-      pairSpectrum_[pair * h + k] = sum;
+    const std::size_t first = runStart[pair], last = runStart[pair + 1];
+    double* spectrum = pairSpectrum_.data() + pair * h;
+    if (4 * (last - first) >= s) {
+      std::fill(kernel.begin(), kernel.end(), 0.0);
+      for (std::size_t e = first; e < last; ++e) kernel[periodicInputs_[e] % (2 * s)] = periodicWeights_[e];
+      for (std::size_t k = 0; k < h; ++k) {
+        const double* c = cosTable_.data() + k * s;
+        double sum = 0.0;
+        for (std::size_t d = 0; d < s; ++d) sum += kernel[d] * c[d];
+        spectrum[k] = sum;
+      }
+    } else {
+      offsets.clear();
+      for (std::size_t e = first; e < last; ++e) offsets.push_back(periodicInputs_[e] % (2 * s));
+      for (std::size_t k = 0; k < h; ++k) {
+        const double* c = cosTable_.data() + k * s;
+        double sum = 0.0;
+        for (std::size_t e = first; e < last; ++e) sum += periodicWeights_[e] * c[offsets[e - first]];
+        spectrum[k] = sum;
+      }
     }
   }
+  // The spectral form alone is applied from here: the direct form's entries go.
+  periodicRowStart_ = {};
+  periodicInputs_ = {};
+  periodicWeights_ = {};
 }
 
 CGammaMatrix AngularSmoother::apply(const CGammaMatrix& matrix) const {

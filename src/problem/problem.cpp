@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <set>
 #include <string_view>
@@ -376,6 +377,7 @@ class Parser {
     if (reader.has("grid")) parseGrid(reader.object("grid"));
     else parseGrid(Json::object());
     parseLamp(requireObject(reader.required("lamp", "the lamp"), "lamp", sourceName_));
+    warnOfFloatResolution();
     if (reader.has("material")) parseMaterial(reader.object("material"));
     if (reader.has("start")) {
       problem_.start = parseShape(reader.object("start"), "start");
@@ -503,6 +505,26 @@ class Parser {
     // (Every file a problem refers to is named here: a design checkpoint records their digests.)
     problem_.inputs.push_back({reader.keyPath(key), text, path, fileDigest(path)});
     return path;
+  }
+
+  // The tracer and the meshes hold float32 coordinates: far from the origin for its size a
+  // border's finest lattice cells are not resolved (a 0.001 mm square at (1000, 1000) let half
+  // the lamp's light through its reflector, with no word; helper-77). Said when a float's step at
+  // the farthest coordinate exceeds a thousandth of the finest cell.
+  void warnOfFloatResolution() {
+    const Bounds2& box = problem_.border->bounds();
+    double farthest = std::max({std::abs(box.min.x), std::abs(box.max.x), std::abs(box.min.y), std::abs(box.max.y)});
+    farthest = std::max({farthest, std::abs(problem_.lamp.positionMm.x), std::abs(problem_.lamp.positionMm.y),
+                         problem_.caseHeightMm});
+    const double floatStep = farthest * std::numeric_limits<float>::epsilon();
+    const double cell = std::min(box.width() / problem_.grid.maxNx, box.depth() / problem_.grid.maxNy);
+    if (!(floatStep > 1e-3 * cell)) return;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "the luminaire lies %.6g mm from the origin, where the tracer's float coordinates step by %.3g mm: %.3g of "
+                  "the %d x %d lattice's %.3g mm cells; results lose accuracy (centre it nearer the origin)",
+                  farthest, floatStep, floatStep / cell, problem_.grid.maxNx, problem_.grid.maxNy, cell);
+    problem_.warnings.push_back(errorAtKey(sourceName_, "border", text).what());
   }
 
   void parseBorder(const Json& object) {
@@ -669,7 +691,12 @@ class Parser {
       char buffer[240];
       std::snprintf(buffer, sizeof buffer, "the lamp (radius %.6g mm) must lie inside the case box x %.6g..%.6g, y %.6g..%.6g, z 0..%.6g mm",
                     r, box.min.x, box.max.x, box.min.y, box.max.y, problem_.caseHeightMm);
-      throw reader.error("position_mm", buffer);
+      // (A centre inside the box and a sphere that is not: the radius is what to change; the
+      // message named the position; helper-77.)
+      const bool centreInside = p.x >= box.min.x && p.x <= box.max.x && p.y >= box.min.y && p.y <= box.max.y && p.z >= 0.0 &&
+                                p.z <= problem_.caseHeightMm;
+      throw reader.error(centreInside && r > 0.0 ? "radius_mm" : "position_mm",
+                         std::string(buffer) + (centreInside && r > 0.0 ? ", its sphere included" : ""));
     }
     if (!problem_.border->contains(Vec2(p))) {
       problem_.warnings.push_back(errorAtKey(sourceName_, "lamp.position_mm", "the lamp is outside the border polygon (seen from above)").what());

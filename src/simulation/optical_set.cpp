@@ -292,12 +292,26 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   if (warnings) {
     if (auto steeper = targetSteeperWarning(problem, surface)) warnings->push_back(*steeper);
   }
+  // A target shape that sends no light into the grid is refused as a file that holds none there is
+  // (it ran, Error_used 0 against a zero target, then "tolerance reached"; helper-77).
+  auto nonZero = [&](CGammaMatrix target) {
+    if (std::all_of(target.values.begin(), target.values.end(), [](double value) { return value == 0.0; })) {
+      char range[160];
+      std::snprintf(range, sizeof range, "gamma %g..%g deg", cellBounds(target, 0, 0).gammaLoDeg,
+                    cellBounds(target, 0, target.gammaCount() - 1).gammaHiDeg);
+      throw errorAtKey(problem.source.string(), "target.shape",
+                       std::string("its far field is zero everywhere on the target grid (") + range +
+                           (method == SimulationMethod::Trace ? ", " + std::to_string(problem.target.rays) + " rays" : "") +
+                           "): nothing to design towards");
+    }
+    return target;
+  };
   if (method == SimulationMethod::Fast) {
     FastOptions fast = fastOptionsFromProblem(problem);
     if (threads > 0) fast.threads = threads;  // (0: the caller's arena)
-    return fastFarField(meshView(surface.mesh()), lampFromProblem(problem), fastReflectance(materialFromProblem(problem)),
-                        grid, fast)
-        .farField;
+    return nonZero(fastFarField(meshView(surface.mesh()), lampFromProblem(problem), fastReflectance(materialFromProblem(problem)),
+                                grid, fast)
+                       .farField);
   }
   TraceOptions options = traceOptionsFromProblem(problem, grid, threads);
   options.rays = problem.target.rays;
@@ -309,8 +323,8 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
   const std::uint64_t cells = std::max<std::uint64_t>(grid.values.size(), 1);
   options.batches = static_cast<int>(std::min<std::uint64_t>({options.rays, 16, std::max<std::uint64_t>(2, kMaxBatchCells / cells)}));
   options.stopRequested = stopRequested;
-  return traceFarField(meshView(surface.mesh()), lampFromProblem(problem), materialFromProblem(problem), options)
-      .farField;
+  return nonZero(traceFarField(meshView(surface.mesh()), lampFromProblem(problem), materialFromProblem(problem), options)
+                     .farField);
 }
 
 FarFieldWrapError farFieldWrapError(const Problem& problem, const Lattice& lattice,

@@ -69,15 +69,13 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
       const std::size_t k = i * grid_.gammaCount() + j;
       const CellBounds bounds = cellBounds(grid_, i, j);
       double sum = 0.0;
-      forEachCellMidpoint(bounds, n, [&](double cDeg, double gammaDeg) { sum += lamp_.intensity(directionFromCGamma(cDeg, gammaDeg)); });
+      forEachCellMidpointDirection(bounds, n, [&](const Vec3& d) { sum += lamp_.intensity(d); });
       unoccludedFlux_[k] = sum / (n * n) * omega_[k];
-      forEachCellMidpoint(bounds, m, [&](double cDeg, double gammaDeg) {
-        const Vec3 d = directionFromCGamma(cDeg, gammaDeg);
+      forEachCellMidpointDirection(bounds, m, [&](const Vec3& d) {
         occlusionDirections_.insert(occlusionDirections_.end(),
                                     {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)});
       });
-      forEachCellMidpoint(bounds, options_.visibilitySamples, [&](double cDeg, double gammaDeg) {
-        const Vec3 d = directionFromCGamma(cDeg, gammaDeg);
+      forEachCellMidpointDirection(bounds, options_.visibilitySamples, [&](const Vec3& d) {
         visibilityDirections_.insert(visibilityDirections_.end(),
                                      {static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)});
         visibilityWeights_.push_back(lamp_.intensity(d));
@@ -115,8 +113,8 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
           const std::size_t k = i * grid_.gammaCount() + j;
           const CellBounds bounds = cellBounds(grid_, i, j);
           int sample = 0;
-          forEachCellMidpoint(bounds, n, [&](double cDeg, double gammaDeg) {
-            columnFlux_[k * n + sample / n] += lamp_.intensity(directionFromCGamma(cDeg, gammaDeg)) * omega_[k] / (n * n);
+          forEachCellMidpointDirection(bounds, n, [&](const Vec3& d) {
+            columnFlux_[k * n + sample / n] += lamp_.intensity(d) * omega_[k] / (n * n);
             ++sample;
           });
         }

@@ -86,7 +86,7 @@ TEST_CASE("convert says what the output cannot carry: a tilt table, a vertical r
   CommandResult cut = runReflector("convert " + quoted(sharedData("photometry/ies/photompy_sample_A.ies")) + " " + quoted(dir / "a.ldt"));
   INFO(cut.output);
   CHECK(cut.exitCode == 0);
-  CHECK(cut.output.find("a.ldt: EULUMDAT holds 78 characters a text field: the measurement report, 153 characters cut there") !=
+  CHECK(cut.output.find("a.ldt: EULUMDAT holds 78 characters in a text field: the measurement report, 153 characters cut there") !=
         std::string::npos);
   // LM-63 files are ASCII: a Latin-1 [MANUFAC] is transliterated, one warning naming it.
   std::ofstream(dir / "latin1.ies", std::ios::binary)
@@ -131,7 +131,7 @@ TEST_CASE("convert refuses bad requests with exit 2 and leaves existing output a
                              "--gamma-step"},
                          // 36000 × 9001 intensities (it ran 282 s in 13.8 GB and wrote 4.5 GB).
                          Bad{"convert '" + sample + "' '" + (dir / "keep.ies").string() + "' --c-step 0.01 --gamma-step 0.01",
-                             "key '--c-step': makes 36000 C x"},
+                             "key '--c-step and --gamma-step': make 36000 C x"},
                          Bad{"convert '" + sample + "' '" + (dir / "keep.ies").string() + "' --gamma-step 0.001",
                              "not in range"}}) {
     INFO(bad.arguments);

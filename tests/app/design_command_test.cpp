@@ -1007,6 +1007,25 @@ TEST_CASE("design refuses a border that a lattice it would double to cannot reso
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a start that meets the target exactly has no relative error: null, not 0") {
+  // A mirror of reflectance 0 under the fast method: start and target send the bare lamp's light
+  // alike, Error_used 0 at the start; 0 / 0 was reported as relative 0, a perfect score.
+  auto dir = freshTempDir("design-zero-start");
+  std::string text = slurp(writeProblem(dir, R"({"max_evaluations": 50})"));
+  const std::string material = R"("reflectance": 0.9)";
+  REQUIRE(text.find(material) != std::string::npos);
+  text.replace(text.find(material), material.size(), R"("reflectance": 0)");
+  std::ofstream(dir / "dark.json") << text;
+  CommandResult result = runReflector("design " + quoted(dir / "dark.json") + " --out " + quoted(dir / "out"));
+  INFO(result.output);
+  REQUIRE(result.exitCode == 0);
+  CHECK(result.output.find("(no relative error: the start's is 0, it meets the target)") != std::string::npos);
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir / "out" / "report.json"));
+  CHECK(report["initial_error"]["error_used"].get<double>() == 0.0);
+  CHECK(report["relative_error"].is_null());
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design refuses an output place taken by a directory before it runs, writing nothing") {
   // (It used to run the whole optimization, then fail at reflector.ply with reflector.obj and the
   // checkpoint written.)

@@ -555,7 +555,7 @@ TEST_CASE("simulate says what its IES and EULUMDAT outputs could not hold of the
   CommandResult ldt = runReflector("simulate " + quoted(dir / "p.json") + " --method fast --json --out " + quoted(dir / "n.ldt"));
   INFO(ldt.output);
   CHECK(ldt.exitCode == 0);
-  CHECK(ldt.output.find((dir / "n.ldt").string() + ": EULUMDAT holds 78 characters a text field: the luminaire name") !=
+  CHECK(ldt.output.find((dir / "n.ldt").string() + ": EULUMDAT holds 78 characters in a text field: the luminaire name") !=
         std::string::npos);
   CHECK(ldt.output.find((dir / "n.ldt").string() + ": EULUMDAT text is Latin-1: the luminaire name written with '?' for 1 character") !=
         std::string::npos);

@@ -321,3 +321,23 @@ TEST_CASE("resampleByCells keeps the flux onto a coarser grid, where resample po
   CHECK(resampleByCells(m, fine.cAngles, fine.gammaAngles, false).values == resample(m, fine.cAngles, fine.gammaAngles).values);
   CHECK(resampleByCells(m, fine.cAngles, fine.gammaAngles, true).horizonBounded);
 }
+
+TEST_CASE("forEachCellMidpointDirection visits the directions of forEachCellMidpoint's midpoints, to the bit") {
+  const CGammaMatrix grid = makeGridMatrix(7, 9, 0.0, 180.0);
+  for (int n : {1, 2, 6, 12}) {
+    for (std::size_t i = 0; i < grid.cCount(); ++i) {
+      for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+        const CellBounds bounds = cellBounds(grid, i, j);
+        std::vector<Vec3> expected, visited;
+        forEachCellMidpoint(bounds, n, [&](double cDeg, double gammaDeg) { expected.push_back(directionFromCGamma(cDeg, gammaDeg)); });
+        forEachCellMidpointDirection(bounds, n, [&](const Vec3& d) { visited.push_back(d); });
+        REQUIRE(visited.size() == expected.size());
+        for (std::size_t k = 0; k < visited.size(); ++k) {
+          CHECK(visited[k].x == expected[k].x);
+          CHECK(visited[k].y == expected[k].y);
+          CHECK(visited[k].z == expected[k].z);
+        }
+      }
+    }
+  }
+}

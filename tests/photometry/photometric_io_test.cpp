@@ -432,7 +432,7 @@ TEST_CASE("writePhotometricFile names what an EULUMDAT or IES file's text could 
   std::vector<std::string> warnings;
   writePhotometricFile(dir / "a.ldt", file, &warnings);
   REQUIRE(warnings.size() == 2);
-  CHECK(warnings[0].find("EULUMDAT holds 78 characters a text field: the luminaire name") == 0);
+  CHECK(warnings[0].find("EULUMDAT holds 78 characters in a text field: the luminaire name") == 0);
   CHECK(warnings[1].find("EULUMDAT text is Latin-1: the luminaire name written with '?' for 1 character") == 0);
   CHECK(readFile(dir / "a.ldt").find("Leuchte ? xxx") != std::string::npos);
   warnings.clear();

@@ -124,6 +124,16 @@ TEST_CASE("AngularSmoother: the periodic layout equals the general one on unifor
       CHECK(maxRelativeDifference(periodic.apply(input), general.apply(input)) < 1e-12);
     }
   }
+  // A fine γ grid: γ rows beyond the cut skipped unread, short kernels summed over their entries
+  // alone, long ones dense (the build's shortcuts since 2026-12-25, which must leave the weights
+  // as they were).
+  const CGammaMatrix fine = makeGridMatrix(12, 181, 0.0, 180.0);
+  const CGammaMatrix input = randomValues(fine, 20261225u);
+  for (double sigma : {1.25, 5.0, 20.0}) {
+    CAPTURE(sigma);
+    const AngularSmoother periodic(fine, sigma), general(fine, sigma, SmoothingLayout::General);
+    CHECK(maxRelativeDifference(periodic.apply(input), general.apply(input)) < 1e-12);
+  }
 }
 
 TEST_CASE("AngularSmoother: smoothing commutes with turning the distribution in C, also at the 3 sigma cut") {

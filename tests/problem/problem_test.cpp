@@ -191,7 +191,10 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"start\": {\"shape\": \"plane\", \"height_mm\": 10, \"radius_mm\": 3}"), "key 'start.radius_mm'", "unknown key"},
       {problemText("\"lamp\": {\"position_mm\": [0, 0, 100]}", true, false), "key 'lamp.position_mm'", "inside the case box"},
       {problemText("\"lamp\": {\"position_mm\": [500, 0, 10]}", true, false), "key 'lamp.position_mm'", "inside the case box"},
-      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": 20}", true, false), "key 'lamp.position_mm'", "radius 20"},
+      // (A centre inside the box: the radius is named; it named the position.)
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": 20}", true, false), "key 'lamp.radius_mm'",
+       "the lamp (radius 20 mm) must lie inside the case box x -100..100, y -50..50, z 0..60 mm, its sphere included"},
+      {problemText("\"lamp\": {\"position_mm\": [0, 0, 70], \"radius_mm\": 5}", true, false), "key 'lamp.position_mm'", "radius 5"},
       {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"flux_lm\": 0}", true, false), "key 'lamp.flux_lm'", "> 0"},
       {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"radius_mm\": -1}", true, false), "key 'lamp.radius_mm'", ">= 0"},
       {problemText("\"lamp\": {\"position_mm\": [0, 0, 10], \"distribution\": \"lamp.ies\"}", true, false), "key 'lamp.distribution'", "no such file"},
@@ -649,4 +652,21 @@ TEST_CASE("strictJsonCallback names a key given twice by its path, inside arrays
   const auto callback = strictJsonCallback("f.json", 4, "x");
   CHECK_NOTHROW((void)nlohmann::json::parse(R"({"a": 1})", callback));
   CHECK_NOTHROW((void)nlohmann::json::parse(R"({"a": 1})", callback));
+}
+
+TEST_CASE("a luminaire far from the origin for its size is warned of: float coordinates do not resolve its cells") {
+  // A 0.001 mm square at (1000, 1000): its finest cells (32 x 64 by default) of 1.6e-5 mm against a
+  // float step of 1.2e-4 mm there (on 4 x 8 half the lamp's light went through its reflector, unsaid).
+  const std::string far = R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[1000, 1000],
+    [1000.001, 1000], [1000.001, 1000.001], [1000, 1000.001]]}, "lamp": {"position_mm": [1000.0005, 1000.0005, 10]},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}}})";
+  const Problem problem = parse(far);
+  REQUIRE(problem.warnings.size() == 1);
+  CHECK(problem.warnings[0] ==
+        "p.json: key 'border': the luminaire lies 1000 mm from the origin, where the tracer's float coordinates step by "
+        "0.000119 mm: 7.63 of the 32 x 64 lattice's 1.56e-05 mm cells; results lose accuracy (centre it nearer the origin)");
+  // The paper's 200 x 100 mm at 10 m from the origin (0.04 % of its flux moves): not said.
+  const Problem ten = parse(R"({"case_height_mm": 60, "border": {"type": "polygon", "points_mm": [[9800, 0], [10000, 0],
+    [10000, 100], [9800, 100]]}, "lamp": {"position_mm": [9900, 50, 10]}, "target": {"shape": {"shape": "plane", "height_mm": 20}}})");
+  CHECK(ten.warnings.empty());
 }

@@ -290,6 +290,20 @@ TEST_CASE("a target file that is zero everywhere on the target grid is refused n
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a target shape that sends no light into the target grid is refused as such a file is") {
+  // 20 000 traced paths into a cap of 0.015 deg about the nadir (1.7e-8 of the sphere): none lands.
+  // (The design ran against the zero target: Error_used 0, then "tolerance reached".)
+  auto dir = test::freshTempDir("optical-set-zero-shape");
+  Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10]},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 20000, "seed": 5})", dir);
+  const std::string message = (dir / "t.json").string() +
+                              ": key 'target.shape': its far field is zero everywhere on the target grid (gamma 0..0.015 deg, "
+                              "20000 rays): nothing to design towards";
+  CHECK_THROWS_WITH_AS(targetDistribution(problem, makeGridMatrix(4, 2, 0, 0.01), 1), message.c_str(), InputError);
+  CHECK_NOTHROW(targetDistribution(problem, targetGridFromProblem(problem), 1));
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a lamp that is not under the reflector is warned about; one under it is not") {
   const Problem problem = problemFrom(R"("lamp": {"position_mm": [0, 0, 10]},
     "target": {"shape": {"shape": "plane", "height_mm": 30}})", ".");
