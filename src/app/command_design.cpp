@@ -502,6 +502,15 @@ void runDesign(const DesignOptions& options) {
   } catch (const Interrupted& stopped) {
     throw Interrupted(std::string("stopped while tracing the target (") + stopped.what() + "): nothing written" +
                       (fastStage ? "; the fast stage's checkpoint stays, --resume goes on from it" : ""));
+  } catch (const InputError&) {
+    // The traced target refused after this run's fast stage (a shape with no light on the target
+    // grid, which the fast method's exact direct light had lit): its checkpoint goes too, so that
+    // nothing is left of a refused run; a resumed run's checkpoint was there before and stays.
+    if (fastStage && !options.resume) {
+      std::error_code ignored;
+      std::filesystem::remove(checkpointPath, ignored);
+    }
+    throw;
   }
   for (const auto& warning : targetWarnings) warn(warning);
   Designer designer(problem, target, settings);

@@ -1026,6 +1026,27 @@ TEST_CASE("a start that meets the target exactly has no relative error: null, no
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a traced target refused after the fast stage leaves nothing: its checkpoint goes too") {
+  // A target grid of 0.015 deg about the nadir: the fast stage's exact direct light lights it,
+  // 20 000 traced paths do not; the run is refused then, and left the fast stage's checkpoint.
+  auto dir = freshTempDir("design-zero-traced-target");
+  std::string text =
+      slurp(writeProblem(dir, R"({"algorithm": "continuation", "two_stage": true, "max_evaluations": 200})"));
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{R"("method": "fast")", R"("method": "trace")"},
+                                 {R"("target_grid": {"c_count": 16, "gamma_count": 13, "gamma_max_deg": 90})",
+                                  R"("target_grid": {"c_count": 4, "gamma_count": 2, "gamma_max_deg": 0.01})"}}) {
+    REQUIRE(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), to);
+  }
+  std::ofstream(dir / "cap.json") << text;
+  CommandResult result = runReflector("design " + quoted(dir / "cap.json") + " --out " + quoted(dir / "out") + " --quiet");
+  INFO(result.output);
+  CHECK(result.exitCode == 2);
+  CHECK(result.output.find("key 'target.shape': its far field is zero everywhere on the target grid") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design refuses an output place taken by a directory before it runs, writing nothing") {
   // (It used to run the whole optimization, then fail at reflector.ply with reflector.obj and the
   // checkpoint written.)
