@@ -17,10 +17,16 @@ namespace reflector {
 // directory". Outputs said "cannot create directory ''" or "an output path is empty", naming no
 // option; inputs ": no such file", and an empty `simulate --reflector` or `experiment unseen
 // --problem` fell back to the default silently (helper-75). `what` is what to name: "a
-// directory", "a file (.obj, .ply, .stl or .csv)".
+// directory", "a file (.obj, .ply, .stl or .csv)". A path of blanks only (`--out ' '`, a
+// script's variable holding a space) is a legal file name but no one's intent: refused alike.
 inline CLI::Validator nonEmptyPath(std::string what) {
   return CLI::Validator(
-      [what](std::string& text) -> std::string { return text.empty() ? "is empty: name " + what : ""; }, "");
+      [what](std::string& text) -> std::string {
+        if (text.empty()) return "is empty: name " + what;
+        if (text.find_first_not_of(" \t\r\n\v\f") == std::string::npos) return "is only blanks: name " + what;
+        return "";
+      },
+      "");
 }
 
 // CLI::Range for a floating-point option that also refuses NaN and infinities: every comparison

@@ -71,6 +71,21 @@ TEST_CASE("a path given empty is refused naming the option, exit 2, by every com
     CHECK_MESSAGE(result.exitCode == 2, said);
     CHECK_MESSAGE(result.output.rfind(entry.second, 0) == 0, said);
   }
+  // Blanks only (a legal file name, a script's variable holding a space): refused alike, before
+  // anything is written (`--out ' '` made a directory named ' ', helper-75).
+  auto dir = freshTempDir("cli-blank");
+  const std::pair<std::string, std::string> blanks[] = {
+      {"design " + problem + " --out ' '", "reflector: design: --out: is only blanks: name a directory"},
+      {"simulate " + problem + " --out '  '", "reflector: simulate: --out: is only blanks: name a file (.cgamma, .ies or .ldt)"},
+      {"info ' '", "reflector: info: FILE: is only blanks: name a file"},
+  };
+  for (const auto& entry : blanks) {
+    const CommandResult result = runReflector(entry.first, "cd " + quoted(dir) + " && ");
+    const std::string said = entry.first + " said " + result.output;
+    CHECK_MESSAGE(result.exitCode == 2, said);
+    CHECK_MESSAGE(result.output.rfind(entry.second, 0) == 0, said);
+  }
+  CHECK(std::filesystem::is_empty(dir));
 }
 
 TEST_CASE("a floating-point option refuses NaN, infinities and text with exit 2, naming the option") {
