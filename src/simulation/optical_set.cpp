@@ -124,7 +124,21 @@ std::optional<std::string> lampAboveReflectorWarning(const TriangleMeshView& mes
   const Scene scene(mesh, SceneOptions{.dynamic = false});
   SurfaceHit hit;
   char position[96];
-  if (scene.intersect(lamp.positionMm, Vec3(0.0, 0.0, 1.0), 0.0, std::numeric_limits<double>::infinity(), hit)) {
+  // Straight up from the centre, or from one of three points 0.001 mm beside it off the lattice's
+  // axes and diagonals: a ray through a vertex or along an edge may slip between the triangles
+  // that share it (a paraboloid over the lamp on an even 16 x 16 lattice, its apex straight
+  // above, was warned of: helper-79).
+  auto under = [&] {
+    constexpr double kBeside = 1e-3;  // mm
+    const Vec3 offsets[] = {{0.0, 0.0, 0.0}, {kBeside, 0.3 * kBeside, 0.0}, {-0.4 * kBeside, kBeside, 0.0},
+                            {-0.7 * kBeside, -0.8 * kBeside, 0.0}};
+    for (const Vec3& offset : offsets) {
+      if (scene.intersect(lamp.positionMm + offset, Vec3(0.0, 0.0, 1.0), 0.0, std::numeric_limits<double>::infinity(), hit))
+        return true;
+    }
+    return false;
+  };
+  if (under()) {
     // An extended lamp's sphere must stay under the reflector too: from its centre, 256
     // directions over the sphere (a Fibonacci spiral, ~13° apart) look for a surface nearer
     // than its radius. (A 10 mm bulb 5 mm under a plane sent a quarter of its light out above.)

@@ -332,6 +332,30 @@ TEST_CASE("a lamp that is not under the reflector is warned about; one under it 
   CHECK_FALSE(lampAboveReflectorWarning(mesh, lamp, "the start shape"));
 }
 
+TEST_CASE("a lamp straight under a lattice vertex, where the vertical ray meets only edges, is under the reflector") {
+  // A paraboloid about the lamp on an even lattice of a circle: its apex, a vertex shared by
+  // the cells' diagonals, straight above the lamp; the vertical ray slipped between them and
+  // the lamp was said not to be under the reflector (helper-79).
+  const Problem problem = parseProblem(R"({"name": "t", "border": {"type": "circle", "radius_mm": 48.98979486, "segments": 256},
+    "case_height_mm": 60, "grid": {"nx": 4, "ny": 4, "max_nx": 32, "max_ny": 32},
+    "material": {"type": "mirror", "reflectance": 0.9}, "lamp": {"position_mm": [0, 0, 10]},
+    "start": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 20},
+    "target": {"shape": {"shape": "paraboloid", "focus_mm": [0, 0, 10], "focal_length_mm": 20}},
+    "target_grid": {"c_count": 12, "gamma_count": 10, "gamma_max_deg": 90}})",
+                                       "t.json", ".");
+  for (int n : {4, 8, 16, 32}) {
+    std::vector<std::string> warnings;
+    const ReflectorSurface dish = surfaceFromShape(problem, problem.target.shape, {n, n}, warnings);
+    const TriangleMeshView mesh = meshView(dish.mesh());
+    Lamp lamp = lampFromProblem(problem);
+    const auto warned = lampAboveReflectorWarning(mesh, lamp, "the reflector");
+    INFO("lattice ", n, " x ", n);
+    CHECK_FALSE(warned);
+    lamp.positionMm = {0, 0, 40};  // above the apex (30 mm): warned still
+    CHECK(lampAboveReflectorWarning(mesh, lamp, "the reflector"));
+  }
+}
+
 TEST_CASE("the files design and simulate write describe the luminaire: its opening, its case height") {
   // (All zeros before: a point-size luminaire to DIALux or Relux.)
   auto dir = test::freshTempDir("optical-set");
