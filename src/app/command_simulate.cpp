@@ -95,6 +95,53 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
   return std::string(text);
 }
 
+// With the fast method, a reflector whose triangles the split leaves in pieces wider than the
+// output grid's γ spacing seen from the lamp: each piece's light is one square footprint about
+// its centre's reflection, so light near a corner of a wide piece can land in the wrong cells (a
+// 200 mm plane mirror of 4 × 4 cells 30 mm over the lamp: no reflected light in the 5° grid's
+// nadir cap, 47 % short there and 40 % over at γ 40°, where the tracer and the image lamp agree;
+// helper-79). Where such pieces hold 5 % of the solid angle the reflector subtends, the far
+// field is computed again with pieces at most half the spacing across and the two compared
+// (solid-angle-weighted l2, relative to the finer one); said when they differ by 5 % or more.
+// The check is skipped (report key absent) when the finer split would take over 2^24 pieces.
+std::optional<std::string> coarseSplitWarning(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance,
+                                              const CGammaMatrix& grid, const FastOptions& options,
+                                              const CGammaMatrix& farField, nlohmann::ordered_json& report) {
+  double spacingDeg = 180.0;
+  for (std::size_t j = 1; j < grid.gammaCount(); ++j) {
+    spacingDeg = std::min(spacingDeg, grid.gammaAngles[j] - grid.gammaAngles[j - 1]);
+  }
+  const SplitCoarseness coarseness = splitCoarseness(mesh, lamp.positionMm, options, spacingDeg);
+  if (coarseness.shareWider < 0.05) return std::nullopt;
+  FastOptions finer = options;
+  finer.maxSubtriangleDeg = std::max(0.1, 0.5 * spacingDeg);
+  if (options.maxSubtriangleDeg > 0.0) finer.maxSubtriangleDeg = std::min(finer.maxSubtriangleDeg, options.maxSubtriangleDeg);
+  const SplitCoarseness finerCost = splitCoarseness(mesh, lamp.positionMm, finer, spacingDeg);
+  if (finerCost.samples > 16777216.0) return std::nullopt;
+  const CGammaMatrix reference = fastFarField(mesh, lamp, reflectance, grid, finer).farField;
+  const std::vector<double> omega = cellSolidAngles(grid);
+  double difference = 0.0, norm = 0.0;
+  for (std::size_t k = 0; k < omega.size(); ++k) {
+    difference += omega[k] * (farField.values[k] - reference.values[k]) * (farField.values[k] - reference.values[k]);
+    norm += omega[k] * reference.values[k] * reference.values[k];
+  }
+  const double relative = norm > 0.0 ? std::sqrt(difference / norm) : 0.0;
+  report["fast_split_check"] = {{"widest_piece_deg", coarseness.widestDeg},
+                                {"finer_piece_deg", finer.maxSubtriangleDeg},
+                                {"relative_change", relative}};
+  if (relative < 0.05) return std::nullopt;
+  char text[560];
+  std::snprintf(text, sizeof text,
+                "the fast far field moves by %.0f %% (solid-angle-weighted l2) when the reflector's triangles are split "
+                "into pieces at most %.3g deg across instead of up to %.3g deg (seen from the lamp; the grid's gamma "
+                "spacing is %.3g deg): each piece's light is one square footprint, so this reflector is sampled "
+                "coarsely; simulation.fast_subtriangle_deg %.3g gives the finer far field (%.3g x the pieces), "
+                "--method trace follows the light exactly",
+                100.0 * relative, finer.maxSubtriangleDeg, coarseness.widestDeg, spacingDeg, finer.maxSubtriangleDeg,
+                finerCost.samples / std::max(1.0, coarseness.samples));
+  return std::string(text);
+}
+
 // A reflector of the user's with faces steeper than the problem's max_slope_deg, which the
 // start and every design keep (the target shape need not: targetSteeperWarning); simulated as
 // given (an 82° mesh against a 60° problem went without a word). What float32 vertices can
@@ -494,6 +541,10 @@ void runSimulate(const SimulateOptions& options) {
                     "field does not depend on it (--method trace)",
                     result.directFlux, result.interceptedFlux, accounted, lamp.fluxLm, 100.0 * (accounted / lamp.fluxLm - 1.0));
       warnings.push_back(text);
+      std::cerr << "warning: " << warnings.back() << "\n";
+    }
+    if (auto warning = coarseSplitWarning(mesh, lamp, fastReflectance(material), grid, fastOptions, result.farField, report)) {
+      warnings.push_back(*warning);
       std::cerr << "warning: " << warnings.back() << "\n";
     }
   } else {

@@ -832,6 +832,8 @@ class Parser {
     simulation.maxBounces = reader.smallInteger("max_bounces", 50, 1, 10000);
     simulation.fastBounces = reader.smallInteger("fast_bounces", 0, 0, 1000);
     if (const std::optional<bool> value = reader.optionalBoolean("fast_pole_disc")) simulation.fastPoleDisc = *value;
+    // (At most 64 sub-triangles a side whatever the value: FastOptions::kMaxSplit.)
+    if (reader.has("fast_subtriangle_deg")) simulation.fastSubtriangleDeg = reader.inRange("fast_subtriangle_deg", 0.0, 0.1, 90.0);
     if (const std::optional<bool> value = reader.optionalBoolean("fast_rotational_average")) {
       simulation.fastRotationalAverage = *value;
       if (simulation.fastRotationalAverage && !roundAboutLamp(problem_)) {

@@ -79,6 +79,7 @@ struct SimulationSpec {
   int maxBounces = 50;
   int fastBounces = 0;  // FastOptions::bounces
   bool fastPoleDisc = false;  // FastOptions::poleDisc
+  double fastSubtriangleDeg = 0.0;  // FastOptions::maxSubtriangleDeg (0: the paper's fixed split)
   bool fastRotationalAverage = false;  // FastOptions::rotationalSymmetry in the optimizer's evaluations
   std::uint64_t seed = 1;
   int batches = 10;

@@ -76,6 +76,7 @@ FastOptions fastOptionsFromProblem(const Problem& problem) {
   FastOptions options;
   options.bounces = problem.simulation.fastBounces;
   options.poleDisc = problem.simulation.fastPoleDisc;
+  options.maxSubtriangleDeg = problem.simulation.fastSubtriangleDeg;
   return options;
 }
 

@@ -27,7 +27,48 @@ double triangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return angle < 0.0 ? angle + 4.0 * kPi : angle;
 }
 
+// The widest angle (rad) between the directions from the origin to a, b and c.
+double angleAcross(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ua = glm::normalize(a), ub = glm::normalize(b), uc = glm::normalize(c);
+  return std::acos(std::clamp(std::min({glm::dot(ua, ub), glm::dot(ub, uc), glm::dot(uc, ua)}), -1.0, 1.0));
+}
+
+// The reflected light's split per side before a spherical lamp's blur: the fixed one, or the
+// footprint-adaptive one, made finer for subtriangleRad > 0 (FastOptions::maxSubtriangleDeg).
+int splitFor(double solidAngle, double across, int maxSubdivision, double footprintRad, double subtriangleRad, int splitLimit) {
+  int m = maxSubdivision;
+  if (footprintRad > 0.0) {
+    m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / footprintRad)), 1, maxSubdivision);
+  }
+  // Finer until the sub-triangles (the triangle shrunk m times) are at most subtriangleRad across.
+  if (subtriangleRad > 0.0) m = std::clamp(static_cast<int>(std::ceil(across / subtriangleRad)), m, splitLimit);
+  return m;
+}
+
 }  // namespace
+
+SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Vec3& lamp, const FastOptions& options, double limitDeg) {
+  SplitCoarseness result;
+  const double subtriangleRad = radians(options.maxSubtriangleDeg);
+  const int splitLimit = subtriangleRad > 0.0 ? std::max(options.subdivision, FastOptions::kMaxSplit) : options.subdivision;
+  double total = 0.0, wider = 0.0;
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const Vec3 a = mesh.vertex(mesh.indices[t]) - lamp, b = mesh.vertex(mesh.indices[t + 1]) - lamp,
+               c = mesh.vertex(mesh.indices[t + 2]) - lamp;
+    if (!(glm::length(a) > 0.0 && glm::length(b) > 0.0 && glm::length(c) > 0.0)) continue;
+    const double solidAngle = triangleSolidAngle(a, b, c);
+    if (!(solidAngle > 0.0)) continue;
+    const double across = angleAcross(a, b, c);
+    const int m = splitFor(solidAngle, across, options.subdivision, 0.0, subtriangleRad, splitLimit);
+    const double sub = degrees(across / m);
+    result.samples += static_cast<double>(m) * m;
+    result.widestDeg = std::max(result.widestDeg, sub);
+    total += solidAngle;
+    if (sub > limitDeg) wider += solidAngle;
+  }
+  result.shareWider = total > 0.0 ? wider / total : 0.0;
+  return result;
+}
 
 FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance,
                              const CGammaMatrix& grid, const FastOptions& options)
@@ -40,6 +81,9 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   }
   if (!(options.footprintCells >= 0.0) || !std::isfinite(options.footprintCells)) {
     throw errorAtKey("fast method", "footprint_cells", "must be >= 0");
+  }
+  if (!(options.maxSubtriangleDeg >= 0.0) || !std::isfinite(options.maxSubtriangleDeg)) {
+    throw errorAtKey("fast method", "max_subtriangle_deg", "must be >= 0");
   }
   if (!(options.visibilityLatticeDeg >= 0.0) || !std::isfinite(options.visibilityLatticeDeg)) {
     throw errorAtKey("fast method", "visibility_lattice_deg", "must be >= 0");
@@ -465,6 +509,8 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
   const double isotropicIntensity = lamp_.emittedFlux() / (4.0 * kPi);
   const int maxSubdivision = options_.subdivision;
   const double footprintRad = options_.footprintCells * smallestGammaStepRad_;
+  const double subtriangleRad = radians(options_.maxSubtriangleDeg);
+  const int splitLimit = subtriangleRad > 0.0 ? std::max(maxSubdivision, FastOptions::kMaxSplit) : maxSubdivision;
   double total = 0.0;
 
   const bool visibility = options_.bounces > 0;
@@ -482,9 +528,9 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
   thread_local std::vector<unsigned char> pointState;
   const double shortcutAngleRad = options_.visibilityLatticeDeg * kPi / 180.0;
   const double lampRadius = lamp_.lamp().radiusMm;
-  // At most maxSubdivision² samples per triangle; no allocation per evaluation.
+  // At most splitLimit² samples per triangle; no allocation per evaluation.
   thread_local std::vector<SubSample> samples;
-  samples.resize(static_cast<std::size_t>(maxSubdivision * maxSubdivision));
+  samples.resize(static_cast<std::size_t>(splitLimit * splitLimit));
   // A measured lamp is read at the split's points too (once a triangle, when asked): where the
   // corners of a sub-triangle disagree with its centroid by more than kSteepIntensity, or the
   // sub-triangle straddles an edge of the lamp's lit γ range, its intensity is the mean over it
@@ -496,7 +542,7 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
   constexpr int kMeanSplit = 4;
   const double litLo = lamp_.litGammaLo(), litHi = lamp_.litGammaHi();
   thread_local std::vector<double> pointIntensity;
-  pointIntensity.resize(static_cast<std::size_t>((maxSubdivision + 1) * (maxSubdivision + 1)));
+  pointIntensity.resize(static_cast<std::size_t>((splitLimit + 1) * (splitLimit + 1)));
 
   for (std::size_t e = firstEmitter; e < endEmitter; ++e) {
     const std::size_t t = emitters_[e];
@@ -550,11 +596,10 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     }
     const double solidAngle = triangleSolidAngle(a, b, c);
     if (!(solidAngle > 0.0)) continue;
-    // The split: fixed, or just fine enough for the footprints to stay footprintCells wide.
-    int m = maxSubdivision;
-    if (footprintRad > 0.0) {
-      m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / footprintRad)), 1, maxSubdivision);
-    }
+    // The split: fixed, or just fine enough for the footprints to stay footprintCells wide;
+    // with maxSubtriangleDeg, fine enough for the sub-triangles to stay that narrow.
+    int m = splitFor(solidAngle, subtriangleRad > 0.0 ? angleAcross(a, b, c) : 0.0, maxSubdivision, footprintRad,
+                     subtriangleRad, splitLimit);
     if (lampRadius > 0.0 && !visibility) {
       // A spherical lamp blurs every footprint by its image, at least √3 ρ across with ρ seen
       // from the triangle's farthest corner: samples closer than half that add nothing a

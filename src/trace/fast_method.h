@@ -80,6 +80,15 @@ struct FastOptions {
   // are at most that many cells across), capped at subdivision. 0 splits every triangle
   // into subdivision² (the paper's fixed sampling).
   double footprintCells = 0.0;
+  // Beyond the paper's fixed split: > 0 splits a triangle further, until its sub-triangles are
+  // at most this many degrees across seen from the lamp (the widest angle between the lamp's
+  // directions to their corners), up to kMaxSplit per side; a spherical lamp's blur may still
+  // coarsen it (below). The fixed split is exact only for sub-triangles small against the
+  // grid's cells: a 200 mm plane mirror of 4 × 4 cells 30 mm over a point lamp (3 × 3
+  // sub-triangles up to ~27° across) sent no reflected light into the 5° grid's nadir cap,
+  // 47 % short there and 40 % over in a cell at γ 40° (helper-79); simulation.fast_subtriangle_deg.
+  double maxSubtriangleDeg = 0.0;
+  static constexpr int kMaxSplit = 64;
   // Beyond the paper's "no visibility": 0 lets the reflected light through the reflector (the
   // paper's hypothesis); n ≥ 1 tests each sub-triangle's reflected ray from its centroid
   // against the reflector (Embree, the BVH refit at every move) and follows it through up to
@@ -214,6 +223,18 @@ class FastSimulator {
   std::vector<std::uint32_t> emitters_;  // the triangles that reflect (all, or one per orbit: rotationalSymmetry)
   std::vector<double> emitterWeight_;    // per emitter, the triangles whose light it carries (its orbit's size)
 };
+
+// How coarse the fixed split (with options' maxSubtriangleDeg, if any) leaves the reflected
+// light of mesh seen from a lamp at lamp: the widest sub-triangle, in degrees across as
+// maxSubtriangleDeg measures, and the share of the solid angle the mesh's triangles subtend
+// that lies in triangles whose sub-triangles are wider than limitDeg. (The adaptive split and a
+// spherical lamp's blur only coarsen the split further; they are not counted.)
+struct SplitCoarseness {
+  double widestDeg = 0.0;
+  double shareWider = 0.0;
+  double samples = 0.0;  // sub-triangles in all (the split's cost)
+};
+SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Vec3& lamp, const FastOptions& options, double limitDeg);
 
 // One-off evaluation.
 FastResult fastFarField(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,

@@ -29,6 +29,22 @@ std::string fanObj(double centreZ, double rimZ, int segments) {
   for (int k = 0; k < segments; ++k) obj += "f 1 " + std::to_string(2 + (k + 1) % segments) + " " + std::to_string(2 + k) + "\n";
   return obj;
 }
+// Whether every warning line of output is the fast method's split check (coarse meshes: a 2 x 4
+// lattice's pieces are up to 46 degrees across), i.e. no other rule warned.
+bool onlySplitWarnings(const std::string& output) {
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("warning: ", 0) == 0 && line.rfind("warning: the fast far field moves by", 0) != 0) return false;
+  }
+  return true;
+}
+
+// The JSON object in output (stdout and stderr come together: what lies between its braces).
+nlohmann::json jsonIn(const std::string& output) {
+  const std::size_t open = output.find('{'), close = output.rfind('}');
+  REQUIRE(open != std::string::npos);
+  return nlohmann::json::parse(output.substr(open, close - open + 1));
+}
 }  // namespace
 
 TEST_CASE("simulate traces the start, prints the balance and Error_2, and writes the far field") {
@@ -76,6 +92,51 @@ TEST_CASE("simulate runs the fast method and a user's own mesh on a chosen grid"
     INFO(result.output);
     CHECK(result.exitCode == 0);
     CHECK((result.output.find("100 % of its area is in slender triangles") != std::string::npos) == (method == "fast"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("simulate --method fast checks its split against a finer one and warns when the far field moves") {
+  // A 200 mm square mirror of 4 x 4 cells 30 mm over example.json's lamp, straight under its
+  // middle vertex: the fixed 3 x 3 split leaves pieces up to 25 degrees across, and its far
+  // field is far from the image lamp's (no reflected light at the nadir: helper-79).
+  auto dir = freshTempDir("simulate-split");
+  std::string obj;
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 4; ++i) obj += "v " + std::to_string(-100 + 50 * i) + " " + std::to_string(-100 + 50 * j) + " 40\n";
+  for (int j = 0; j < 4; ++j) {
+    for (int i = 0; i < 4; ++i) {
+      const int a = 1 + j * 5 + i, b = a + 1, c = a + 5, d = a + 6;
+      obj += "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(b) + "\n";
+      obj += "f " + std::to_string(a) + " " + std::to_string(c) + " " + std::to_string(d) + "\n";
+    }
+  }
+  reflector::writeFileAtomic(dir / "plane.obj", obj);
+  const std::string text = reflector::readFile(sourceDir() / "assets/problems/example.json");
+  const auto finer = dir / "finer.json";
+  const std::string batches = "\"batches\": 10}";
+  REQUIRE(text.find(batches) != std::string::npos);
+  reflector::writeFileAtomic(finer, std::string(text).replace(text.find(batches), batches.size(),
+                                                              "\"batches\": 10, \"fast_subtriangle_deg\": 2.5}"));
+  struct Case {
+    std::string problem, method;
+    bool warned;
+  };
+  for (const Case& c : {Case{example(), "fast", true}, Case{example(), "trace", false}, Case{quoted(finer), "fast", false}}) {
+    const CommandResult result = runReflector("simulate " + c.problem + " --reflector " + quoted(dir / "plane.obj") +
+                                              " --method " + c.method + " --rays 20000 --grid 36x37 --json --out " +
+                                              quoted(dir / "plane.cgamma"));
+    INFO(c.problem, " ", c.method, ": ", result.output);
+    REQUIRE(result.exitCode == 0);
+    CHECK((result.output.find("warning: the fast far field moves by") != std::string::npos) == c.warned);
+    const std::string json = result.output.substr(result.output.find("\n{") + 1);
+    const auto report = nlohmann::json::parse(json);
+    CHECK(report.contains("fast_split_check") == c.warned);
+    if (c.warned) {
+      CHECK(report["fast_split_check"]["widest_piece_deg"].get<double>() > 20.0);
+      CHECK(report["fast_split_check"]["finer_piece_deg"].get<double>() == 2.5);
+      CHECK(report["fast_split_check"]["relative_change"].get<double>() > 0.1);
+    }
   }
   std::filesystem::remove_all(dir);
 }
@@ -170,8 +231,9 @@ TEST_CASE("simulate warns of a heights CSV outside the case or the border's boun
   CHECK(shifted.exitCode == 0);
   CHECK(shifted.output.find("are not the border's (x -100..100, y -50..50): resampled onto the border's lattice") != std::string::npos);
   CommandResult inside = run("inside.csv", header + "30,30\n30,30\n30,30\n30,30\n");
+  INFO(inside.output);
   CHECK(inside.exitCode == 0);
-  CHECK(inside.output.find("warning") == std::string::npos);
+  CHECK(onlySplitWarnings(inside.output));
   CommandResult huge = run("huge.csv", header + "30,1e300\n30,30\n30,30\n30,30\n");
   INFO(huge.output);
   CHECK(huge.exitCode == 2);
@@ -197,7 +259,7 @@ TEST_CASE("simulate holds a mesh of the user's to the heights CSV's rules: the c
   CommandResult inside = run("inside.obj", base + "v 0 0 40\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n");
   INFO(inside.output);
   CHECK(inside.exitCode == 0);
-  CHECK(inside.output.find("warning") == std::string::npos);
+  CHECK(onlySplitWarnings(inside.output));
   std::ofstream(dir / "huge.obj") << base + "v 0 0 1e30\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
   CommandResult huge = runReflector("simulate " + example() + " --method fast --reflector " + quoted(dir / "huge.obj") +
                                     " --out " + quoted(dir / "huge.ies"));
@@ -473,8 +535,12 @@ TEST_CASE("simulate --json prints the same facts as one JSON object, for both me
   INFO(fast.output);
   REQUIRE(fast.exitCode == 0);
   CHECK(fast.output.find("Error_2    ") == std::string::npos);  // no text lines
-  const auto f = nlohmann::json::parse(fast.output);
+  const auto f = jsonIn(fast.output);
   CHECK(f["method"] == "fast");
+  // The 2 x 4 start plane's pieces are coarse: the split check's figures and its warning are in the object.
+  CHECK(f["fast_split_check"]["relative_change"].get<double>() > 0.05);
+  REQUIRE(f["warnings"].size() == 1);
+  CHECK(f["warnings"][0].get<std::string>().find("the fast far field moves by") == 0);
   CHECK(f["error2"]["bar"].is_null());
   const std::size_t at = text.output.find("Error_2    ");
   REQUIRE(at != std::string::npos);

@@ -223,6 +223,8 @@ TEST_CASE("every bad key is refused with an InputError naming it") {
       {problemText("\"simulation\": {\"rays\": 5, \"batches\": 10}"), "key 'simulation.batches'", "<= rays"},
       {problemText("\"simulation\": {\"fast_rotational_average\": 1}"), "key 'simulation.fast_rotational_average'", "true or false"},
       {problemText("\"simulation\": {\"fast_pole_disc\": \"yes\"}"), "key 'simulation.fast_pole_disc'", "true or false"},
+      {problemText("\"simulation\": {\"fast_subtriangle_deg\": 0}"), "key 'simulation.fast_subtriangle_deg'", "must be in [0.1, 90], got 0"},
+      {problemText("\"simulation\": {\"fast_subtriangle_deg\": \"1\"}"), "key 'simulation.fast_subtriangle_deg'", "must be a number"},
       {problemText("\"symmetry\": \"rotational\", \"simulation\": {\"fast_rotational_average\": true}"),
        "key 'simulation.fast_rotational_average'", "a circle border"},
       {problemText("\"simulation\": {\"bounces\": 5}"), "key 'simulation.bounces'", "unknown key"},

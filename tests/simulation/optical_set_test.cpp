@@ -265,6 +265,22 @@ TEST_CASE("simulation.fast_pole_disc reaches the fast method: the nadir of a poi
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("simulation.fast_subtriangle_deg reaches the fast method: the plane's far field changes, its flux does not") {
+  auto dir = test::freshTempDir("optical-set");
+  const std::string lampAndTarget = R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000},
+    "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 200000, "seed": 2})";
+  Problem fixed = problemFrom(lampAndTarget, dir);
+  Problem finer = problemFrom(lampAndTarget, dir, R"(, "fast_subtriangle_deg": 2)");
+  CHECK(fastOptionsFromProblem(fixed).maxSubtriangleDeg == 0.0);
+  CHECK(fastOptionsFromProblem(finer).maxSubtriangleDeg == 2.0);
+  const CGammaMatrix grid = makeGridMatrix(12, 37, 0, 180);
+  const CGammaMatrix a = targetDistribution(fixed, grid, 1, SimulationMethod::Fast);
+  const CGammaMatrix b = targetDistribution(finer, grid, 1, SimulationMethod::Fast);
+  CHECK(luminousFlux(a) == doctest::Approx(luminousFlux(b)).epsilon(1e-9));
+  CHECK(a.values != b.values);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a target file that is zero everywhere on the target grid is refused naming it") {
   // (Its Error_2 relative to the start's came out inf with exit 0.) Light only above γ = 90°,
   // beyond the target grid's 90°, counts as zero there too.

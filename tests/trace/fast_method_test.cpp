@@ -831,3 +831,48 @@ TEST_CASE("a measured lamp's open direct light is its exact flux, cell by cell")
   CHECK(worst < 1e-3);
   CHECK(r.directFlux == doctest::Approx(LampSampler(lamp).emittedFlux()).epsilon(2e-4));
 }
+
+TEST_CASE("FastMethod: pieces at most maxSubtriangleDeg across give a coarse plane mirror the image lamp's far field") {
+  // A 200 mm square mirror of 4 x 4 cells (two triangles each) 30 mm over an isotropic lamp,
+  // straight under its middle vertex, on a 5 degree grid. The image lamp: below the mirror the
+  // intensity is I0 (1 + R) wherever the mirrored direction meets the square (every gamma < 73
+  // degrees). The paper's fixed 3 x 3 split leaves pieces up to ~25 degrees across, each one
+  // square footprint about its centre's reflection: the nadir cap got no reflected light at all
+  // and a cell at gamma 40 degrees 40 % too much (helper-79); pieces of 1 degree meet the image
+  // lamp to the footprints' granularity.
+  const TriangleMeshView plane = test::horizontalPlane(100.0, 30.0, 5);
+  const CGammaMatrix grid = makeGridMatrix(36, 37);
+  const Lamp lamp = isotropicLamp(1000.0);
+  const double reflectance = 0.9, isotropic = 1000.0 / (4.0 * kPi), expected = isotropic * (1.0 + reflectance);
+  // The largest relative deviation from the image lamp over the cells with gamma in [low, high].
+  auto worst = [&](const CGammaMatrix& farField, double low, double high) {
+    double largest = 0.0;
+    for (std::size_t i = 0; i < grid.cCount(); ++i) {
+      for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+        if (grid.gammaAngles[j] >= low && grid.gammaAngles[j] <= high)
+          largest = std::max(largest, std::abs(farField.at(i, j) / expected - 1.0));
+      }
+    }
+    return largest;
+  };
+  const FastResult fixed = fastFarField(plane, lamp, reflectance, grid, FastOptions{});
+  const FastResult fine = fastFarField(plane, lamp, reflectance, grid, FastOptions{.maxSubtriangleDeg = 1.0});
+  // Both keep the flux: the same solid angle intercepted, R of it reflected.
+  CHECK(fine.interceptedFlux == doctest::Approx(fixed.interceptedFlux).epsilon(1e-9));
+  CHECK(fixed.farField.at(0, 0) == doctest::Approx(isotropic).epsilon(1e-6));  // the lamp's own light only
+  CHECK(worst(fixed.farField, 15.0, 60.0) > 0.3);
+  CHECK(fine.farField.at(0, 0) == doctest::Approx(expected).epsilon(0.01));
+  CHECK(worst(fine.farField, 15.0, 60.0) < 0.02);
+  // Next to the pole the C cells are arcs narrower than the pieces (at gamma 5 degrees, 10
+  // degrees of C are 0.9 degree): 9 % there, 3 % at 10 degrees.
+  CHECK(worst(fine.farField, 5.0, 10.0) < 0.1);
+  // What the split leaves, as splitCoarseness measures it.
+  const SplitCoarseness coarse = splitCoarseness(plane, lamp.positionMm, FastOptions{}, 5.0);
+  const SplitCoarseness capped = splitCoarseness(plane, lamp.positionMm, FastOptions{.maxSubtriangleDeg = 1.0}, 5.0);
+  CHECK(coarse.widestDeg > 20.0);
+  CHECK(coarse.shareWider == doctest::Approx(1.0));
+  CHECK(coarse.samples == doctest::Approx(32 * 9));
+  CHECK(capped.widestDeg <= 1.2);  // (64 pieces a side at most: a 75 degree triangle's are 1.17 degrees)
+  CHECK(capped.shareWider == 0.0);
+  CHECK(capped.samples > 100 * coarse.samples);
+}
