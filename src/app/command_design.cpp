@@ -263,6 +263,9 @@ void runDesign(const DesignOptions& options) {
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
   refuseOutputsInTheWay(dir, options.log, "design", &problem);
   const DirectoryLock lock(dir, "design", "--out");  // (held to the end: one run a directory)
+  // A checkpoint write a kill cut between its write and its rename left its temporary file
+  // (the checkpoint stayed the previous one; helper-78): removed, its writer gone.
+  removeStaleTemporaries(dir / "checkpoint.json");
   // With correction rounds the rounds' checkpoint is the run's last (the traced stage only
   // measures the best round's design; its one pass left a checkpoint whose finish reason
   // disagreed with the report's).
@@ -489,16 +492,25 @@ void runDesign(const DesignOptions& options) {
                                      : "stopped before the first evaluation: nothing written");
   }
   const bool tracedTarget = settings.method == SimulationMethod::Trace && !problem.target.fromFile;
-  if (stoppedBeforeTarget && tracedTarget && !options.quiet) {
+  // The correction rounds traced it (the same rays, seed and grid): not traced again, so a stop
+  // after the rounds goes on to measure their design (it ended "nothing written" while the
+  // target was traced a second time; helper-78).
+  const bool roundsTraced = tracedTarget && fastStage && !fastStage->tracedTarget.values.empty();
+  if (stoppedBeforeTarget && tracedTarget && !roundsTraced && !options.quiet) {
     std::cout << "stopped    tracing the target (" << problem.target.rays
               << " rays) to measure the design against; Ctrl-C again quits without writing\n"
               << std::flush;
   }
   CGammaMatrix target;
   try {
-    target = targetDistribution(problem, grid, options.threads, settings.method,
-                                problem.target.fromFile ? nullptr : &targetWarnings,
-                                [stoppedBeforeTarget] { return !stoppedBeforeTarget && stopSignalReceived(); });
+    if (roundsTraced) {
+      target = fastStage->tracedTarget;
+      targetWarnings = targetShapeWarnings(problem);
+    } else {
+      target = targetDistribution(problem, grid, options.threads, settings.method,
+                                  problem.target.fromFile ? nullptr : &targetWarnings,
+                                  [stoppedBeforeTarget] { return !stoppedBeforeTarget && stopSignalReceived(); });
+    }
   } catch (const Interrupted& stopped) {
     throw Interrupted(std::string("stopped while tracing the target (") + stopped.what() + "): nothing written" +
                       (fastStage ? "; the fast stage's checkpoint stays, --resume goes on from it" : ""));
@@ -764,7 +776,8 @@ void addDesignCommand(CLI::App& app) {
       "shape on grid.nx x grid.ny, adding vertices and doubling the lattice up to grid.max_nx x grid.max_ny.\n"
       "One line per pass; Ctrl-C (SIGINT) or SIGTERM stops cleanly, writes the best so far and exits 130\n"
       "(143); a second Ctrl-C ends it at once. A checkpoint\n"
-      "(DIR/checkpoint.json) is written after every pass; --resume continues from it to the same end.\n"
+      "(DIR/checkpoint.json) is written after every pass (the conic start's when it ends or is stopped);\n"
+      "--resume continues from it to the same end.\n"
       "--two-stage (optimizer.two_stage): a traced run first designs with the fast method for a quarter\n"
       "of --max-seconds, then traces from that design; --resume continues the stage (or correction\n"
       "round) the checkpoint was written in.\n"

@@ -297,6 +297,7 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   const int rounds = spec.traceCorrections;
   const CGammaMatrix grid = targetGridFromProblem(problem);
   const CGammaMatrix target = targetDistribution(problem, grid, settings.threads, SimulationMethod::Trace);
+  stage.tracedTarget = target;
   const Lamp lamp = lampFromProblem(problem);
   const Material material = materialFromProblem(problem);
   Evaluator traced(lamp, material, target, problem.caseHeightMm,

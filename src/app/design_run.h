@@ -23,7 +23,7 @@ namespace reflector {
 
 // Routes SIGINT and SIGTERM to stopSignalReceived() while it lives, then restores the handlers.
 // A second signal under the guard, half a second or more after the first, ends the process at
-// once (exit 128 + the signal's number, nothing more written: the outputs are written
+// once (exit 128 + that second signal's number, nothing more written: the outputs are written
 // atomically, so none is left half-written); sooner, it is the first one delivered twice.
 class StopSignalGuard {
  public:
@@ -146,6 +146,9 @@ struct FastStage {
   std::vector<CorrectionRound> corrections;
   std::uint64_t correctionRays = 0;  // traced by the rounds
   std::string correctionsFinish;     // how the rounds ended ("2 correction rounds done", …); empty without
+  // The traced target on the problem's target grid, as the rounds traced it (empty without
+  // rounds): the traced stage measures against the same, instead of tracing it again.
+  CGammaMatrix tracedTarget;
 
   // The fast evaluations of the stage and its rounds.
   std::uint64_t evaluations() const {

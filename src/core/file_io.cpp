@@ -239,10 +239,11 @@ DirectoryLock::~DirectoryLock() {
   if (fd_ >= 0) ::close(fd_);  // (closing releases the lock)
 }
 
-StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
-  // Staging directories a killed run left behind (its process is gone) are removed first.
+namespace {
+// Removes the entries of directory named prefix + PID + "-…" whose process PID no longer runs
+// (on this machine): what a killed writer left behind.
+void removeLeftByGoneProcesses(const std::filesystem::path& directory, const std::string& prefix) {
   std::error_code error;
-  const std::string prefix = ".reflector-staging-";
   for (std::filesystem::directory_iterator it(directory, error), end; !error && it != end; it.increment(error)) {
     const std::string name = it->path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
@@ -254,6 +255,18 @@ StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory
       std::filesystem::remove_all(it->path(), ignored);
     }
   }
+}
+}  // namespace
+
+void removeStaleTemporaries(const std::filesystem::path& path) {
+  removeLeftByGoneProcesses(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(),
+                            path.filename().string() + ".tmp");
+}
+
+StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
+  // Staging directories a killed run left behind (its process is gone) are removed first.
+  removeLeftByGoneProcesses(directory, ".reflector-staging-");
+  std::error_code error;
   std::random_device entropy;
   staging_ = directory / (".reflector-staging-" + std::to_string(::getpid()) + "-" + std::to_string(entropy()));
   error.clear();

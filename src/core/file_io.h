@@ -36,6 +36,9 @@ std::filesystem::path writeTarget(const std::filesystem::path& path);
 // Writes content to path atomically. Throws InputError naming the path when the directory
 // does not exist or cannot be written; the target is then untouched.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content);
+// Removes the temporary files writeFileAtomic(path, …) calls of processes that no longer run left
+// beside path (PATH.tmpPID-…: a kill between the write and the rename); the file itself stays.
+void removeStaleTemporaries(const std::filesystem::path& path);
 
 // An output directory made for one command: the constructor creates it with its missing
 // ancestors (throws InputError naming `what` and `key`, e.g. "experiment" and "--out", when it

@@ -285,6 +285,14 @@ std::vector<std::string> targetFileWarnings(const Problem& problem, const CGamma
   return warnings;
 }
 
+std::vector<std::string> targetShapeWarnings(const Problem& problem) {
+  std::vector<std::string> warnings;
+  if (problem.target.fromFile) return warnings;
+  const ReflectorSurface surface = surfaceFromShape(problem, problem.target.shape, targetLatticeSize(problem), warnings);
+  if (auto steeper = targetSteeperWarning(problem, surface)) warnings.push_back(*steeper);
+  return warnings;
+}
+
 CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid, int threads,
                                 SimulationMethod method, std::vector<std::string>* warnings,
                                 const std::function<bool()>& stopRequested) {

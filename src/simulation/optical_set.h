@@ -110,6 +110,11 @@ CGammaMatrix targetDistribution(const Problem& problem, const CGammaMatrix& grid
                                 std::vector<std::string>* warnings = nullptr,
                                 const std::function<bool()>& stopRequested = {});
 
+// What targetDistribution's warnings receive about the problem's target shape (sampling it at
+// targetLatticeSize, and a target steeper than max_slope_deg), without simulating it: for a
+// caller that has its far field already. None for a target file.
+std::vector<std::string> targetShapeWarnings(const Problem& problem);
+
 // What a target file resampled onto target_grid (onGrid, from the file's own matrix) says about
 // the problem, each naming the file: more than kTargetFluxOutsideShare of its flux outside the
 // grid's γ range (an uplight's target on a 0–90° grid: cut away unseen), and a target sending

@@ -827,6 +827,11 @@ TEST_CASE("design --trace-corrections runs its rounds after the fast stage and r
   CHECK(report["evaluations"].get<std::uint64_t>() <= 3000 + 3);
   // … and rays_traced_all has the target's trace and the two final measurements on top.
   CHECK(report["rays_traced_all"].get<std::uint64_t>() >= report["rays_traced"].get<std::uint64_t>() + 2 * report["final_rays"].get<std::uint64_t>());
+  // The target (20 000 rays) is traced once, by the rounds: the traced stage measures against it
+  // (it traced it again, and a stop during that second trace wrote nothing; helper-78).
+  CHECK(report["rays_traced_all"].get<std::uint64_t>() - report["rays_traced"].get<std::uint64_t>() -
+            2 * report["final_rays"].get<std::uint64_t>() - stage["correction_rays"].get<std::uint64_t>() ==
+        20000);
   CHECK(report["passes"].get<int>() == 0);
   // The design: the best of the rounds, the traced stage's start, the fast design.
   CHECK(report["final_error"]["error_used"].get<double>() <

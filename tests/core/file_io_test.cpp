@@ -118,6 +118,24 @@ TEST_CASE("writeFileAtomic replaces the file whole and leaves nothing behind on 
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("removeStaleTemporaries removes what a killed writeFileAtomic left beside a file, and nothing else") {
+  // (A kill between a checkpoint's write and its rename left checkpoint.json.tmpPID-N for good.)
+  auto dir = test::freshTempDir("file-io-stale");
+  const auto target = dir / "checkpoint.json";
+  writeFileAtomic(target, "{}");
+  const std::string gone = "checkpoint.json.tmp999999999-12345";  // (no process has that PID)
+  const std::string running = "checkpoint.json.tmp" + std::to_string(::getpid()) + "-7";
+  for (const std::string& name : {gone, running, std::string("other.json.tmp999999999-1"), std::string("checkpoint.json.tmpx-1")})
+    writeFileAtomic(dir / name, "partial");
+  removeStaleTemporaries(target);
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{"checkpoint.json", running, "checkpoint.json.tmpx-1", "other.json.tmp999999999-1"});
+  CHECK(readFile(target) == "{}");
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("checkWritable names what stands in an output's way, and lets a file or a new name be") {
   auto dir = test::freshTempDir("file-io");
   writeFileAtomic(dir / "afile", "x");
