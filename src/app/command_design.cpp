@@ -263,9 +263,6 @@ void runDesign(const DesignOptions& options) {
   const std::filesystem::path checkpointPath = dir / "checkpoint.json";
   refuseOutputsInTheWay(dir, options.log, "design", &problem);
   const DirectoryLock lock(dir, "design", "--out");  // (held to the end: one run a directory)
-  // A checkpoint write a kill cut between its write and its rename left its temporary file
-  // (the checkpoint stayed the previous one; helper-78): removed, its writer gone.
-  removeStaleTemporaries(dir / "checkpoint.json");
   // With correction rounds the rounds' checkpoint is the run's last (the traced stage only
   // measures the best round's design; its one pass left a checkpoint whose finish reason
   // disagreed with the report's).
@@ -397,6 +394,10 @@ void runDesign(const DesignOptions& options) {
     targetDistribution(problem, targetGridFromProblem(problem), options.threads, settings.method, &fileWarnings);
     for (const auto& warning : fileWarnings) warn(warning);
   }
+  // A checkpoint write a kill cut between its write and its rename left its temporary file
+  // (the checkpoint stayed the previous one; helper-78): removed, its writer gone, once the
+  // run is past every check that refuses it (a refused run leaves DIR as it was).
+  removeStaleTemporaries(checkpointPath);
   // Long phases inside a step (the conic start) report on the terminal as they go.
   std::function<void(const std::string&)> activity;
   if (!options.quiet) activity = [](const std::string& line) { std::cout << line << "\n" << std::flush; };

@@ -100,45 +100,49 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
 // its centre's reflection, so light near a corner of a wide piece can land in the wrong cells (a
 // 200 mm plane mirror of 4 × 4 cells 30 mm over the lamp: no reflected light in the 5° grid's
 // nadir cap, 47 % short there and 40 % over at γ 40°, where the tracer and the image lamp agree;
-// helper-79). Where such pieces hold 5 % of the solid angle the reflector subtends, the far
-// field is computed again with pieces at most half the spacing across and the two compared
-// (solid-angle-weighted l2, relative to the finer one); said when they differ by 5 % or more.
-// The check is skipped (report key absent) when the finer split would take over 2^24 pieces.
-std::optional<std::string> coarseSplitWarning(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance,
-                                              const CGammaMatrix& grid, const FastOptions& options,
-                                              const CGammaMatrix& farField, nlohmann::ordered_json& report) {
-  double spacingDeg = 180.0;
-  for (std::size_t j = 1; j < grid.gammaCount(); ++j) {
-    spacingDeg = std::min(spacingDeg, grid.gammaAngles[j] - grid.gammaAngles[j - 1]);
+// helper-79). checkFastSplit compares it with a finer split; said when it moves by 5 % overall or
+// 20 % in a cell holding a tenth of the peak (report key fast_split_check; a note when the check
+// was skipped).
+std::optional<std::string> coarseSplitWarning(const FastSplitCheck& check, nlohmann::ordered_json& report,
+                                              std::vector<std::string>& notes) {
+  if (!check.checked && check.skipped.empty()) return std::nullopt;
+  nlohmann::ordered_json figures = {{"checked", check.checked}, {"widest_piece_deg", check.widestDeg}, {"gamma_spacing_deg", check.spacingDeg}};
+  if (!check.checked) {
+    figures["skipped"] = check.skipped;
+    report["fast_split_check"] = figures;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "the fast method's pieces are up to %.3g deg across seen from the lamp, wider than the grid's %.3g deg gamma "
+                  "spacing, so its far field may be coarser than the grid: %s",
+                  check.widestDeg, check.spacingDeg, check.skipped.c_str());
+    notes.push_back(text);
+    return std::nullopt;
   }
-  const SplitCoarseness coarseness = splitCoarseness(mesh, lamp.positionMm, options, spacingDeg);
-  if (coarseness.shareWider < 0.05) return std::nullopt;
-  FastOptions finer = options;
-  finer.maxSubtriangleDeg = std::max(0.1, 0.5 * spacingDeg);
-  if (options.maxSubtriangleDeg > 0.0) finer.maxSubtriangleDeg = std::min(finer.maxSubtriangleDeg, options.maxSubtriangleDeg);
-  const SplitCoarseness finerCost = splitCoarseness(mesh, lamp.positionMm, finer, spacingDeg);
-  if (finerCost.samples > 16777216.0) return std::nullopt;
-  const CGammaMatrix reference = fastFarField(mesh, lamp, reflectance, grid, finer).farField;
-  const std::vector<double> omega = cellSolidAngles(grid);
-  double difference = 0.0, norm = 0.0;
-  for (std::size_t k = 0; k < omega.size(); ++k) {
-    difference += omega[k] * (farField.values[k] - reference.values[k]) * (farField.values[k] - reference.values[k]);
-    norm += omega[k] * reference.values[k] * reference.values[k];
+  figures["finer_piece_deg"] = check.finerWidestDeg;
+  figures["relative_change"] = check.relativeChange;
+  // (None when no cell holds a tenth of the peak and is as wide as the finer pieces.)
+  figures["worst_cell"] = nullptr;
+  if (check.worstFinerCd > 0.0) {
+    figures["worst_cell"] = {{"c_deg", check.worstC}, {"gamma_deg", check.worstGamma}, {"cd", check.worstCd}, {"finer_cd", check.worstFinerCd}};
   }
-  const double relative = norm > 0.0 ? std::sqrt(difference / norm) : 0.0;
-  report["fast_split_check"] = {{"widest_piece_deg", coarseness.widestDeg},
-                                {"finer_piece_deg", finer.maxSubtriangleDeg},
-                                {"relative_change", relative}};
-  if (relative < 0.05) return std::nullopt;
-  char text[560];
+  figures["seconds"] = check.seconds;
+  report["fast_split_check"] = figures;
+  if (!check.significant()) return std::nullopt;
+  char worst[160] = "";
+  if (check.worstFinerCd > 0.0) {
+    std::snprintf(worst, sizeof worst, ", and by %.0f %% at C %g, gamma %g (%.4g cd against %.4g),",
+                  100.0 * std::abs(check.worstCd - check.worstFinerCd) / check.worstFinerCd, check.worstC, check.worstGamma,
+                  check.worstCd, check.worstFinerCd);
+  }
+  char text[720];
   std::snprintf(text, sizeof text,
-                "the fast far field moves by %.0f %% (solid-angle-weighted l2) when the reflector's triangles are split "
-                "into pieces at most %.3g deg across instead of up to %.3g deg (seen from the lamp; the grid's gamma "
-                "spacing is %.3g deg): each piece's light is one square footprint, so this reflector is sampled "
-                "coarsely; simulation.fast_subtriangle_deg %.3g gives the finer far field (%.3g x the pieces), "
-                "--method trace follows the light exactly",
-                100.0 * relative, finer.maxSubtriangleDeg, coarseness.widestDeg, spacingDeg, finer.maxSubtriangleDeg,
-                finerCost.samples / std::max(1.0, coarseness.samples));
+                "the fast far field moves by %.0f %% (solid-angle-weighted l2)%s when the reflector's triangles are split "
+                "finer (%.3g x the pieces, the widest %.3g deg across seen from the lamp instead of %.3g; the grid's gamma "
+                "spacing is %.3g deg): each piece's light is one square footprint, so this reflector is sampled coarsely; "
+                "simulation.fast_subtriangle_deg %.3g gives the finer far field (nearer the tracer's where the fast "
+                "method's hypotheses hold: a mirror, one bounce), --method trace follows the light exactly",
+                100.0 * check.relativeChange, worst, check.finerPieceRatio, check.finerWidestDeg, check.widestDeg,
+                check.spacingDeg, std::max(0.1, 0.5 * check.spacingDeg));
   return std::string(text);
 }
 
@@ -543,10 +547,17 @@ void runSimulate(const SimulateOptions& options) {
       warnings.push_back(text);
       std::cerr << "warning: " << warnings.back() << "\n";
     }
-    if (auto warning = coarseSplitWarning(mesh, lamp, fastReflectance(material), grid, fastOptions, result.farField, report)) {
+    const FastSplitCheck check = checkFastSplit(mesh, lamp, fastReflectance(material), grid, fastOptions, result.farField);
+    std::vector<std::string> splitNotes;
+    if (auto warning = coarseSplitWarning(check, report, splitNotes)) {
       warnings.push_back(*warning);
       std::cerr << "warning: " << warnings.back() << "\n";
     }
+    for (const std::string& note : splitNotes) {
+      notes.push_back(note);
+      std::cerr << "note: " << note << "\n";
+    }
+    if (check.checked) out << "check      the split against a finer one: " << number(check.seconds * 1e3, "%.3g") << " ms\n";
   } else {
     traced = traceFarField(mesh, lamp, material, trace);
     const TraceResult& result = *traced;

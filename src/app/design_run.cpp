@@ -296,7 +296,19 @@ void runCorrectionRounds(const Problem& problem, DesignSettings& settings, const
   const OptimizerSpec& spec = settings.optimizer;
   const int rounds = spec.traceCorrections;
   const CGammaMatrix grid = targetGridFromProblem(problem);
-  const CGammaMatrix target = targetDistribution(problem, grid, settings.threads, SimulationMethod::Trace);
+  // (Ctrl-C heard during the trace: it ran on to its end, seconds with a long target.rays; helper-80.)
+  if (activity) {
+    activity("correction rounds: tracing the target (" + std::to_string(problem.target.rays) + " rays) to correct the fast method against");
+  }
+  CGammaMatrix tracedOnce;
+  try {
+    tracedOnce = targetDistribution(problem, grid, settings.threads, SimulationMethod::Trace, nullptr,
+                                [] { return stopSignalReceived(); });
+  } catch (const Interrupted& stopped) {
+    throw Interrupted(std::string("stopped while the correction rounds traced the target (") + stopped.what() +
+                      "): nothing written; the checkpoint stays, --resume goes on from it");
+  }
+  const CGammaMatrix target = std::move(tracedOnce);
   stage.tracedTarget = target;
   const Lamp lamp = lampFromProblem(problem);
   const Material material = materialFromProblem(problem);

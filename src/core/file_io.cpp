@@ -240,19 +240,34 @@ DirectoryLock::~DirectoryLock() {
 }
 
 namespace {
-// Removes the entries of directory named prefix + PID + "-…" whose process PID no longer runs
-// (on this machine): what a killed writer left behind.
-void removeLeftByGoneProcesses(const std::filesystem::path& directory, const std::string& prefix) {
+bool allDigits(const std::string& text, std::size_t most) {
+  return !text.empty() && text.size() <= most && text.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// Removes the entries of directory named prefix + PID + "-" + digits (as this file's writers
+// name them) whose process PID no longer runs (on this machine): what a killed writer left
+// behind. directories: whether they are directories (removed with what they hold) or regular
+// files; an entry of the other kind is left alone.
+void removeLeftByGoneProcesses(const std::filesystem::path& directory, const std::string& prefix, bool directories) {
   std::error_code error;
   for (std::filesystem::directory_iterator it(directory, error), end; !error && it != end; it.increment(error)) {
     const std::string name = it->path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
-    const std::string digits = name.substr(prefix.size(), name.find('-', prefix.size()) - prefix.size());
-    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    const std::size_t dash = name.find('-', prefix.size());
+    if (dash == std::string::npos || !allDigits(name.substr(prefix.size(), dash - prefix.size()), 9) ||
+        !allDigits(name.substr(dash + 1), 20)) {
+      continue;
+    }
+    std::error_code kind;
+    if (directories ? !it->is_directory(kind) : !it->is_regular_file(kind)) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name.substr(prefix.size(), dash - prefix.size())));
     if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
       std::error_code ignored;
-      std::filesystem::remove_all(it->path(), ignored);
+      if (directories) {
+        std::filesystem::remove_all(it->path(), ignored);
+      } else {
+        std::filesystem::remove(it->path(), ignored);
+      }
     }
   }
 }
@@ -260,12 +275,12 @@ void removeLeftByGoneProcesses(const std::filesystem::path& directory, const std
 
 void removeStaleTemporaries(const std::filesystem::path& path) {
   removeLeftByGoneProcesses(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(),
-                            path.filename().string() + ".tmp");
+                            path.filename().string() + ".tmp", false);
 }
 
 StagedOutputs::StagedOutputs(const std::filesystem::path& directory) : directory_(directory) {
   // Staging directories a killed run left behind (its process is gone) are removed first.
-  removeLeftByGoneProcesses(directory, ".reflector-staging-");
+  removeLeftByGoneProcesses(directory, ".reflector-staging-", true);
   std::error_code error;
   std::random_device entropy;
   staging_ = directory / (".reflector-staging-" + std::to_string(::getpid()) + "-" + std::to_string(entropy()));

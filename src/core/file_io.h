@@ -37,7 +37,8 @@ std::filesystem::path writeTarget(const std::filesystem::path& path);
 // does not exist or cannot be written; the target is then untouched.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view content);
 // Removes the temporary files writeFileAtomic(path, …) calls of processes that no longer run left
-// beside path (PATH.tmpPID-…: a kill between the write and the rename); the file itself stays.
+// beside path (regular files named PATH.tmpPID-N, N digits: a kill between the write and the
+// rename); the file itself stays, and so does anything else.
 void removeStaleTemporaries(const std::filesystem::path& path);
 
 // An output directory made for one command: the constructor creates it with its missing

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -47,19 +48,25 @@ int splitFor(double solidAngle, double across, int maxSubdivision, double footpr
 
 }  // namespace
 
-SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Vec3& lamp, const FastOptions& options, double limitDeg) {
+SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Lamp& lamp, const FastOptions& options, double limitDeg) {
   SplitCoarseness result;
   const double subtriangleRad = radians(options.maxSubtriangleDeg);
   const int splitLimit = subtriangleRad > 0.0 ? std::max(options.subdivision, FastOptions::kMaxSplit) : options.subdivision;
   double total = 0.0, wider = 0.0;
   for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const Vec3 a = mesh.vertex(mesh.indices[t]) - lamp, b = mesh.vertex(mesh.indices[t + 1]) - lamp,
-               c = mesh.vertex(mesh.indices[t + 2]) - lamp;
-    if (!(glm::length(a) > 0.0 && glm::length(b) > 0.0 && glm::length(c) > 0.0)) continue;
+    const Vec3 a = mesh.vertex(mesh.indices[t]) - lamp.positionMm, b = mesh.vertex(mesh.indices[t + 1]) - lamp.positionMm,
+               c = mesh.vertex(mesh.indices[t + 2]) - lamp.positionMm;
+    const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+    if (!(la > 0.0 && lb > 0.0 && lc > 0.0)) continue;
     const double solidAngle = triangleSolidAngle(a, b, c);
     if (!(solidAngle > 0.0)) continue;
     const double across = angleAcross(a, b, c);
-    const int m = splitFor(solidAngle, across, options.subdivision, 0.0, subtriangleRad, splitLimit);
+    int m = splitFor(solidAngle, across, options.subdivision, 0.0, subtriangleRad, splitLimit);
+    if (lamp.radiusMm > 0.0 && options.bounces == 0) {
+      // (As depositReflected coarsens it to the lamp's blur, poleDisc's finer split aside.)
+      const double blur = std::sqrt(3.0) * std::asin(std::min(1.0, lamp.radiusMm / std::max({la, lb, lc})));
+      m = std::clamp(static_cast<int>(std::ceil(std::sqrt(solidAngle) / (0.5 * blur))), 1, m);
+    }
     const double sub = degrees(across / m);
     result.samples += static_cast<double>(m) * m;
     result.widestDeg = std::max(result.widestDeg, sub);
@@ -567,7 +574,7 @@ double FastSimulator::depositReflected(std::size_t firstEmitter, std::size_t end
     // two evaluations (all of them do in a conic start) is computed without it until it stays.
     cache.movedInARow = moved ? std::min(cache.movedInARow + 1, 2) : 0;
     cache.corners = corners;
-    cache.recorded = cache.movedInARow < 2 && !visibility;
+    cache.recorded = cache.movedInARow < 2 && !visibility && options_.replay;
     cache.heightField = heightFieldHolds_;
     cache.sampleFlux.clear();
     cache.deposits.clear();
@@ -824,7 +831,74 @@ FastResult FastSimulator::evaluate() const {
 
 FastResult fastFarField(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,
                         const FastOptions& options) {
-  return FastSimulator(mesh, lamp, reflectance, grid, options).evaluate();
+  FastOptions once = options;
+  once.replay = false;  // (nothing to replay: the records only cost memory, on a fine grid gigabytes)
+  return FastSimulator(mesh, lamp, reflectance, grid, once).evaluate();
+}
+
+FastSplitCheck checkFastSplit(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,
+                              const FastOptions& options, const CGammaMatrix& farField) {
+  const auto begin = std::chrono::steady_clock::now();
+  FastSplitCheck check;
+  check.spacingDeg = 180.0;
+  for (std::size_t j = 1; j < grid.gammaCount(); ++j) {
+    check.spacingDeg = std::min(check.spacingDeg, grid.gammaAngles[j] - grid.gammaAngles[j - 1]);
+  }
+  const SplitCoarseness coarseness = splitCoarseness(mesh, lamp, options, check.spacingDeg);
+  check.widestDeg = coarseness.widestDeg;
+  if (coarseness.shareWider < 0.05) return check;
+  FastOptions finer = options;
+  finer.maxSubtriangleDeg = std::max(0.1, 0.5 * check.spacingDeg);
+  if (options.maxSubtriangleDeg > 0.0) finer.maxSubtriangleDeg = std::min(finer.maxSubtriangleDeg, options.maxSubtriangleDeg);
+  const SplitCoarseness finerCost = splitCoarseness(mesh, lamp, finer, check.spacingDeg);
+  check.finerWidestDeg = finerCost.widestDeg;
+  check.finerPieceRatio = finerCost.samples / std::max(1.0, coarseness.samples);
+  constexpr std::size_t kMaxCells = std::size_t{1} << 18;
+  constexpr double kMaxPieces = 16777216.0;
+  if (finerCost.samples <= coarseness.samples) return check;  // (no finer: 64 a side at most, or the lamp's blur)
+  if (grid.values.size() > kMaxCells) {
+    check.skipped = "not checked on a grid of over 262144 cells (a second evaluation would cost as much as the first)";
+  } else if (finerCost.samples > kMaxPieces) {
+    check.skipped = "not checked: a finer split would take over 16777216 pieces";
+  }
+  if (!check.skipped.empty()) return check;
+  const CGammaMatrix reference = fastFarField(mesh, lamp, reflectance, grid, finer).farField;
+  const std::vector<double> omega = cellSolidAngles(grid);
+  double difference = 0.0, norm = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < omega.size(); ++k) {
+    difference += omega[k] * (farField.values[k] - reference.values[k]) * (farField.values[k] - reference.values[k]);
+    norm += omega[k] * reference.values[k] * reference.values[k];
+    peak = std::max(peak, reference.values[k]);
+  }
+  check.checked = true;
+  check.relativeChange = norm > 0.0 ? std::sqrt(difference / norm) : 0.0;
+  double worst = -1.0;
+  for (std::size_t i = 0; i < grid.cCount(); ++i) {
+    for (std::size_t j = 0; j < grid.gammaCount(); ++j) {
+      const double finerCd = reference.at(i, j), cd = farField.at(i, j);
+      if (!(finerCd >= 0.1 * peak) || !(peak > 0.0)) continue;
+      // Only cells at least as wide as the finer pieces (a cell next to the pole, an arc of its C
+      // step narrower than a piece, is grained in the finer far field too: 9 % at 5 degrees with
+      // 1 degree pieces on a 10 degree C step); a pole's cap is a disc.
+      const CellBounds b = cellBounds(grid, i, j);
+      const bool cap = b.gammaLoDeg <= 0.0 || b.gammaHiDeg >= 180.0;
+      const double across =
+          cap ? 2.0 * (b.gammaHiDeg - b.gammaLoDeg)
+              : std::min(b.gammaHiDeg - b.gammaLoDeg,
+                         (b.cHiDeg - b.cLoDeg) * std::sin(radians(0.5 * (b.gammaLoDeg + b.gammaHiDeg))));
+      if (across < check.finerWidestDeg) continue;
+      const double moved = std::abs(cd - finerCd) / finerCd;
+      if (moved > worst) {
+        worst = moved;
+        check.worstC = grid.cAngles[i];
+        check.worstGamma = grid.gammaAngles[j];
+        check.worstCd = cd;
+        check.worstFinerCd = finerCd;
+      }
+    }
+  }
+  check.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return check;
 }
 
 }  // namespace reflector

@@ -55,8 +55,10 @@
 // For a single-bounce mirror with no shadowing it is exact up to its sampling.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "photometry/cgamma_matrix.h"
@@ -89,6 +91,9 @@ struct FastOptions {
   // 47 % short there and 40 % over in a cell at γ 40° (helper-79); simulation.fast_subtriangle_deg.
   double maxSubtriangleDeg = 0.0;
   static constexpr int kMaxSplit = 64;
+  // Whether triangles record their deposits for the replay of unmoved ones (the same far field
+  // either way; a one-off evaluation, fastFarField, has nothing to replay: off).
+  bool replay = true;
   // Beyond the paper's "no visibility": 0 lets the reflected light through the reflector (the
   // paper's hypothesis); n ≥ 1 tests each sub-triangle's reflected ray from its centroid
   // against the reflector (Embree, the BVH refit at every move) and follows it through up to
@@ -224,17 +229,46 @@ class FastSimulator {
   std::vector<double> emitterWeight_;    // per emitter, the triangles whose light it carries (its orbit's size)
 };
 
-// How coarse the fixed split (with options' maxSubtriangleDeg, if any) leaves the reflected
-// light of mesh seen from a lamp at lamp: the widest sub-triangle, in degrees across as
-// maxSubtriangleDeg measures, and the share of the solid angle the mesh's triangles subtend
-// that lies in triangles whose sub-triangles are wider than limitDeg. (The adaptive split and a
-// spherical lamp's blur only coarsen the split further; they are not counted.)
+// How coarse options' split (fixed, with maxSubtriangleDeg if any, coarsened by a spherical
+// lamp's blur as the reflected light's is) leaves the reflected light of mesh: the widest
+// sub-triangle, in degrees across seen from the lamp as maxSubtriangleDeg measures, and the
+// share of the solid angle the mesh's triangles subtend that lies in triangles whose
+// sub-triangles are wider than limitDeg. (With poleDisc the triangles lit near a pole may be split
+// finer than counted here; the adaptive footprintCells split is not counted.)
 struct SplitCoarseness {
   double widestDeg = 0.0;
   double shareWider = 0.0;
   double samples = 0.0;  // sub-triangles in all (the split's cost)
 };
-SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Vec3& lamp, const FastOptions& options, double limitDeg);
+SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Lamp& lamp, const FastOptions& options, double limitDeg);
+
+// A one-off fast far field checked against the same with a finer split: where pieces wider than
+// the grid's γ spacing hold 5 % of the solid angle the reflector subtends, the far field is
+// computed again with pieces at most half the spacing across (maxSubtriangleDeg; up to
+// kMaxSplit a side, the blur's coarsening kept) and compared. Not checked when the pieces are
+// fine enough or the finer split would be no finer; nor, with skipped saying why, when it would
+// take over 2^24 pieces or the grid has over 2^18 cells (a second evaluation would cost as much
+// as the first).
+struct FastSplitCheck {
+  bool checked = false;
+  std::string skipped;         // why not, when pieces are wider than the spacing but it was not checked
+  double spacingDeg = 0.0;     // the grid's smallest γ step
+  double widestDeg = 0.0;      // the split's widest piece
+  double finerWidestDeg = 0.0;  // the finer split's
+  double finerPieceRatio = 0.0;  // its pieces over the split's
+  double relativeChange = 0.0;   // solid-angle-weighted l2 of the difference over the finer far field's
+  // The cell that moves most among those holding at least a tenth of the finer far field's peak
+  // and at least as wide as its pieces: its C, γ, and its intensity in both (cd).
+  double worstC = 0.0, worstGamma = 0.0, worstCd = 0.0, worstFinerCd = 0.0;
+  double seconds = 0.0;
+  // Worth a warning: the far field moves by 5 % overall, or by 20 % in a cell that holds a tenth
+  // of the peak (a 16 x 16 plane's nadir cap, 28 % low, weighs 4 % overall).
+  bool significant() const {
+    return checked && (relativeChange >= 0.05 || (worstFinerCd > 0.0 && std::abs(worstCd - worstFinerCd) >= 0.2 * worstFinerCd));
+  }
+};
+FastSplitCheck checkFastSplit(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,
+                              const FastOptions& options, const CGammaMatrix& farField);
 
 // One-off evaluation.
 FastResult fastFarField(const TriangleMeshView& mesh, const Lamp& lamp, double reflectance, const CGammaMatrix& grid,

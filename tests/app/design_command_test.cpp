@@ -759,6 +759,40 @@ TEST_CASE("design under the fast method notes that the problem's two-stage keys 
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a Ctrl-C while the correction rounds trace the target ends the run at once, its checkpoint kept") {
+  // (The rounds' trace did not hear it: 40 M rays ran to their end, 5.7 s; helper-80.) A target of
+  // 400 M rays, a minute or more, stopped once the rounds say they trace it.
+  auto dir = freshTempDir("design-rounds-stop");
+  auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000, "rays": {"start": 2000, "max": 100000}})");
+  {
+    const std::string text = slurp(problem);
+    const std::string rays = "\"rays\": 20000";
+    REQUIRE(text.find(rays) != std::string::npos);
+    std::ofstream(problem) << std::string(text).replace(text.find(rays), rays.size(), "\"rays\": 400000000");
+  }
+  const auto out = dir / "out";
+  const auto printed = dir / "printed.txt";
+  std::ofstream(dir / "stop.sh") << quoted(reflectorBinary()) << " design " << quoted(problem)
+                                 << " --method trace --trace-corrections 2 --threads 2 --out " << quoted(out) << " > "
+                                 << quoted(printed) << " 2>&1 &\npid=$!\n"
+                                 << "for i in $(seq 1 3000); do grep -q 'correction rounds: tracing the target' " << quoted(printed)
+                                 << " 2>/dev/null && break; sleep 0.01; done\nkill -INT $pid\nstart=$(date +%s)\nwait $pid\nstatus=$?\n"
+                                 << "echo \"seconds $(( $(date +%s) - start ))\" >> " << quoted(printed) << "\nexit $status\n";
+  const int status = std::system(("bash " + quoted(dir / "stop.sh")).c_str());
+  const std::string said = slurp(printed);
+  INFO(said);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(said.find("reflector: stopped while the correction rounds traced the target (") != std::string::npos);
+  CHECK(said.find("): nothing written; the checkpoint stays, --resume goes on from it") != std::string::npos);
+  const std::size_t at = said.rfind("seconds ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stoi(said.substr(at + 8)) <= 10);  // (the whole trace: a minute or more)
+  CHECK_FALSE(std::filesystem::exists(out / "report.json"));
+  CHECK(nlohmann::json::parse(slurp(out / "checkpoint.json"))["stage"] == "fast");
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("design --trace-corrections runs its rounds after the fast stage and reports each") {
   auto dir = freshTempDir("design");
   auto problem = writeProblem(dir, R"({"algorithm": "continuation", "max_evaluations": 3000, "rays": {"start": 2000, "max": 100000}})");

@@ -134,8 +134,9 @@ TEST_CASE("simulate --method fast checks its split against a finer one and warns
     CHECK(report.contains("fast_split_check") == c.warned);
     if (c.warned) {
       CHECK(report["fast_split_check"]["widest_piece_deg"].get<double>() > 20.0);
-      CHECK(report["fast_split_check"]["finer_piece_deg"].get<double>() == 2.5);
+      CHECK(report["fast_split_check"]["finer_piece_deg"].get<double>() <= 2.5);
       CHECK(report["fast_split_check"]["relative_change"].get<double>() > 0.1);
+      CHECK(report["fast_split_check"]["worst_cell"]["finer_cd"].get<double>() > 0.0);
     }
   }
   std::filesystem::remove_all(dir);

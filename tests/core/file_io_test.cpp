@@ -125,13 +125,21 @@ TEST_CASE("removeStaleTemporaries removes what a killed writeFileAtomic left bes
   writeFileAtomic(target, "{}");
   const std::string gone = "checkpoint.json.tmp999999999-12345";  // (no process has that PID)
   const std::string running = "checkpoint.json.tmp" + std::to_string(::getpid()) + "-7";
-  for (const std::string& name : {gone, running, std::string("other.json.tmp999999999-1"), std::string("checkpoint.json.tmpx-1")})
-    writeFileAtomic(dir / name, "partial");
+  // Not writeFileAtomic's names (helper-80: "checkpoint.json.tmp9" and a directory
+  // "checkpoint.json.tmp3999999-backup" were removed, the latter with what it held).
+  const std::vector<std::string> others = {"other.json.tmp999999999-1", "checkpoint.json.tmpx-1", "checkpoint.json.tmp9",
+                                           "checkpoint.json.tmp999999999-backup", "checkpoint.json.tmp999999999-"};
+  for (const std::string& name : others) writeFileAtomic(dir / name, "mine");
+  std::filesystem::create_directories(dir / "checkpoint.json.tmp999999999-2" / "sub");
+  for (const std::string& name : {gone, running}) writeFileAtomic(dir / name, "partial");
   removeStaleTemporaries(target);
   std::vector<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
   std::sort(names.begin(), names.end());
-  CHECK(names == std::vector<std::string>{"checkpoint.json", running, "checkpoint.json.tmpx-1", "other.json.tmp999999999-1"});
+  std::vector<std::string> expected = others;
+  expected.insert(expected.end(), {"checkpoint.json", running, "checkpoint.json.tmp999999999-2"});
+  std::sort(expected.begin(), expected.end());
+  CHECK(names == expected);
   CHECK(readFile(target) == "{}");
   std::filesystem::remove_all(dir);
 }

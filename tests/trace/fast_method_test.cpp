@@ -867,12 +867,55 @@ TEST_CASE("FastMethod: pieces at most maxSubtriangleDeg across give a coarse pla
   // degrees of C are 0.9 degree): 9 % there, 3 % at 10 degrees.
   CHECK(worst(fine.farField, 5.0, 10.0) < 0.1);
   // What the split leaves, as splitCoarseness measures it.
-  const SplitCoarseness coarse = splitCoarseness(plane, lamp.positionMm, FastOptions{}, 5.0);
-  const SplitCoarseness capped = splitCoarseness(plane, lamp.positionMm, FastOptions{.maxSubtriangleDeg = 1.0}, 5.0);
+  const SplitCoarseness coarse = splitCoarseness(plane, lamp, FastOptions{}, 5.0);
+  const SplitCoarseness capped = splitCoarseness(plane, lamp, FastOptions{.maxSubtriangleDeg = 1.0}, 5.0);
   CHECK(coarse.widestDeg > 20.0);
   CHECK(coarse.shareWider == doctest::Approx(1.0));
   CHECK(coarse.samples == doctest::Approx(32 * 9));
   CHECK(capped.widestDeg <= 1.2);  // (64 pieces a side at most: a 75 degree triangle's are 1.17 degrees)
   CHECK(capped.shareWider == 0.0);
   CHECK(capped.samples > 100 * coarse.samples);
+}
+
+TEST_CASE("checkFastSplit: a finer split's far field, its worst cell, and when it is not worth computing") {
+  const Lamp lamp = isotropicLamp(1000.0);
+  const CGammaMatrix grid = makeGridMatrix(36, 37);
+  // 16 x 16 cells: the whole grid moves by 4 %, but the nadir cap, which weighs little, by 28 %
+  // (108.8 cd against 151): warned of by its worst cell (helper-80). (The cells at 5 degrees,
+  // arcs narrower than the finer pieces, do not count: grained in the finer far field too.)
+  const TriangleMeshView plane16 = test::horizontalPlane(100.0, 30.0, 17);
+  const FastResult fixed = fastFarField(plane16, lamp, 0.9, grid, FastOptions{});
+  const FastSplitCheck check = checkFastSplit(plane16, lamp, 0.9, grid, FastOptions{}, fixed.farField);
+  REQUIRE(check.checked);
+  CHECK(check.spacingDeg == doctest::Approx(5.0));
+  CHECK(check.widestDeg > 5.0);
+  CHECK(check.finerWidestDeg <= 2.5);
+  CHECK(check.relativeChange < 0.05);
+  CHECK(check.worstGamma == 0.0);
+  CHECK(check.worstCd == doctest::Approx(fixed.farField.at(0, 0)));
+  CHECK(check.worstCd < 0.8 * check.worstFinerCd);
+  CHECK(check.significant());
+  // The one-off evaluation (no replay records) is the simulator's own, bit for bit.
+  CHECK(FastSimulator(plane16, lamp, 0.9, grid, FastOptions{}).evaluate().farField.values == fixed.farField.values);
+  // Fine enough already: nothing computed.
+  const TriangleMeshView plane100 = test::horizontalPlane(100.0, 30.0, 101);
+  const FastSplitCheck fine = checkFastSplit(plane100, lamp, 0.9, grid, FastOptions{}, fixed.farField);
+  CHECK_FALSE(fine.checked);
+  CHECK(fine.skipped.empty());
+  // A split that cannot get finer (64 pieces a side already on one 200 mm triangle pair asked
+  // for 0.1 degree): not evaluated again for the same far field.
+  // (On a 1 degree grid, where its 1.6 degree pieces are wide.)
+  const TriangleMeshView plane1 = test::horizontalPlane(100.0, 30.0, 2);
+  const FastOptions capped{.maxSubtriangleDeg = 0.1};
+  const CGammaMatrix degreeGrid = makeGridMatrix(36, 181);
+  const FastSplitCheck same =
+      checkFastSplit(plane1, lamp, 0.9, degreeGrid, capped, fastFarField(plane1, lamp, 0.9, degreeGrid, capped).farField);
+  CHECK_FALSE(same.checked);
+  CHECK(same.skipped.empty());
+  CHECK(same.widestDeg > 1.0);  // (wider than the 1 degree grid's spacing)
+  // A grid of over 2^18 cells: skipped before any evaluation, saying why (the far field given is not read).
+  const CGammaMatrix fineGrid = makeGridMatrix(1024, 257);
+  const FastSplitCheck big = checkFastSplit(plane16, lamp, 0.9, fineGrid, FastOptions{}, fineGrid);
+  CHECK_FALSE(big.checked);
+  CHECK(big.skipped.find("262144 cells") != std::string::npos);
 }
