@@ -30,6 +30,7 @@
 #include "optimize/design.h"
 #include "photometry/photometric_io.h"
 #include "simulation/optical_set.h"
+#include "trace/fast_method.h"
 
 namespace reflector {
 
@@ -602,6 +603,18 @@ void runDesign(const DesignOptions& options) {
     staged.write([&] { writePhotometricFile(staged.stagedPath(name), output, &written); });
     for (const std::string& warning : written) warn((dir / name).string() + ": " + warning);
   }
+  // A fast design's far field checked against a finer split (as simulate does): said beside the
+  // note that result.* hold the fast method's far field, in report.json as fast_split_check.
+  std::optional<FastSplitCheck> splitCheck;
+  if (!traced) {
+    FastOptions fastOptions = fastOptionsFromProblem(problem);
+    if (options.threads > 0) fastOptions.threads = options.threads;
+    const Lamp lamp = lampFromProblem(problem);
+    const double reflectance = fastReflectance(materialFromProblem(problem));
+    const TriangleMeshView mesh = meshView(surface.mesh());
+    splitCheck = checkFastSplit(mesh, lamp, reflectance, grid, fastOptions,
+                                fastFarField(mesh, lamp, reflectance, grid, fastOptions).farField);
+  }
   nlohmann::json report;
   report["problem"] = problem.name;
   // What made it, for a report read weeks later: the tool's version and the threads it was given
@@ -654,6 +667,16 @@ void runDesign(const DesignOptions& options) {
   // embedded problem's was null.)
   report["problem_input"] = problem.input;
   report["warnings"] = runWarnings;  // every warning the run printed
+  if (splitCheck && splitCheck->checked) {
+    report["fast_split_check"] = {{"widest_piece_deg", splitCheck->widestDeg},
+                                  {"finer_piece_deg", splitCheck->finerWidestDeg},
+                                  {"relative_change", splitCheck->relativeChange},
+                                  {"worst_cell", nullptr}};
+    if (splitCheck->worstFinerCd > 0.0) {
+      report["fast_split_check"]["worst_cell"] = {{"c_deg", splitCheck->worstC}, {"gamma_deg", splitCheck->worstGamma},
+                                                  {"cd", splitCheck->worstCd}, {"finer_cd", splitCheck->worstFinerCd}};
+    }
+  }
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
   report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},
@@ -761,6 +784,11 @@ void runDesign(const DesignOptions& options) {
       std::cout << "note       result.* hold the fast method's far field (one specular bounce, no shadows); the traced one:\n"
                    "           reflector simulate " << options.problem << " --reflector " << (dir / "reflector.obj").string()
                 << " --method trace --out traced.ies\n";
+      if (splitCheck && splitCheck->significant()) {
+        std::cout << "           sampled coarsely: split finer (pieces up to " << number(splitCheck->finerWidestDeg, "%.3g")
+                  << " deg across instead of " << number(splitCheck->widestDeg, "%.3g") << ") it moves by "
+                  << number(100.0 * splitCheck->relativeChange, "%.0f") << " % (simulation.fast_subtriangle_deg)\n";
+      }
     }
   }
 }

@@ -87,6 +87,18 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   // A fast design's result files and the terminal say the candela are the fast model's.
   CHECK(slurp(dir / "out" / "result.ies").find("fast method") != std::string::npos);
   CHECK(result.output.find("result.* hold the fast method's far field") != std::string::npos);
+  // … and how far its split's sampling moves them (a 4 x 8 design's pieces are up to 20 degrees
+  // and more across: simulate's check, said beside that note and in the report).
+  REQUIRE(report.contains("fast_split_check"));
+  const double moved = report["fast_split_check"]["relative_change"].get<double>();
+  CHECK(report["fast_split_check"]["widest_piece_deg"].get<double>() > 10.0);
+  CHECK(moved > 0.05);
+  CHECK(result.output.find("sampled coarsely: split finer (pieces up to ") != std::string::npos);
+  const CommandResult simulated = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "out" / "reflector.obj") +
+                                               " --method fast --json --out " + quoted(dir / "again.cgamma"));
+  REQUIRE(simulated.exitCode == 0);
+  const std::string json = simulated.output.substr(simulated.output.find('{'), simulated.output.rfind('}') - simulated.output.find('{') + 1);
+  CHECK(nlohmann::json::parse(json)["fast_split_check"]["relative_change"].get<double>() == doctest::Approx(moved).epsilon(1e-3));
   // progress.csv: a header, the initial evaluation and one line per pass.
   std::string csv = slurp(dir / "out" / "progress.csv");
   CHECK(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')) == report["passes"].get<int>() + 2);
