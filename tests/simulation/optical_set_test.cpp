@@ -249,35 +249,24 @@ TEST_CASE("the far-field wrap error vanishes for an exact wrap and grows with th
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("simulation.fast_pole_disc reaches the fast method: the nadir of a point lamp's plane changes, its flux does not") {
+TEST_CASE("simulation.fast_pole_disc and fast_subtriangle_deg reach the fast method: the plane's far field changes, its flux does not") {
   auto dir = test::freshTempDir("optical-set");
   const std::string lampAndTarget = R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000},
     "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 200000, "seed": 2})";
-  Problem squares = problemFrom(lampAndTarget, dir);
-  Problem discs = problemFrom(lampAndTarget, dir, R"(, "fast_pole_disc": true)");
-  CHECK_FALSE(fastOptionsFromProblem(squares).poleDisc);
+  const Problem plain = problemFrom(lampAndTarget, dir);
+  CHECK_FALSE(fastOptionsFromProblem(plain).poleDisc);
+  CHECK(fastOptionsFromProblem(plain).maxSubtriangleDeg == 0.0);
+  const Problem discs = problemFrom(lampAndTarget, dir, R"(, "fast_pole_disc": true)");
   CHECK(fastOptionsFromProblem(discs).poleDisc);
-  const CGammaMatrix grid = makeGridMatrix(12, 37, 0, 180);
-  const CGammaMatrix a = targetDistribution(squares, grid, 1, SimulationMethod::Fast);
-  const CGammaMatrix b = targetDistribution(discs, grid, 1, SimulationMethod::Fast);
-  CHECK(luminousFlux(a) == doctest::Approx(luminousFlux(b)).epsilon(1e-9));
-  CHECK(a.values != b.values);
-  std::filesystem::remove_all(dir);
-}
-
-TEST_CASE("simulation.fast_subtriangle_deg reaches the fast method: the plane's far field changes, its flux does not") {
-  auto dir = test::freshTempDir("optical-set");
-  const std::string lampAndTarget = R"("lamp": {"position_mm": [0, 0, 10], "flux_lm": 1000},
-    "target": {"shape": {"shape": "plane", "height_mm": 20}, "rays": 200000, "seed": 2})";
-  Problem fixed = problemFrom(lampAndTarget, dir);
-  Problem finer = problemFrom(lampAndTarget, dir, R"(, "fast_subtriangle_deg": 2)");
-  CHECK(fastOptionsFromProblem(fixed).maxSubtriangleDeg == 0.0);
+  const Problem finer = problemFrom(lampAndTarget, dir, R"(, "fast_subtriangle_deg": 2)");
   CHECK(fastOptionsFromProblem(finer).maxSubtriangleDeg == 2.0);
   const CGammaMatrix grid = makeGridMatrix(12, 37, 0, 180);
-  const CGammaMatrix a = targetDistribution(fixed, grid, 1, SimulationMethod::Fast);
-  const CGammaMatrix b = targetDistribution(finer, grid, 1, SimulationMethod::Fast);
-  CHECK(luminousFlux(a) == doctest::Approx(luminousFlux(b)).epsilon(1e-9));
-  CHECK(a.values != b.values);
+  const CGammaMatrix a = targetDistribution(plain, grid, 1, SimulationMethod::Fast);
+  for (const Problem* other : {&discs, &finer}) {
+    const CGammaMatrix b = targetDistribution(*other, grid, 1, SimulationMethod::Fast);
+    CHECK(luminousFlux(a) == doctest::Approx(luminousFlux(b)).epsilon(1e-9));
+    CHECK(a.values != b.values);
+  }
   std::filesystem::remove_all(dir);
 }
 
