@@ -667,16 +667,7 @@ void runDesign(const DesignOptions& options) {
   // embedded problem's was null.)
   report["problem_input"] = problem.input;
   report["warnings"] = runWarnings;  // every warning the run printed
-  if (splitCheck && splitCheck->checked) {
-    report["fast_split_check"] = {{"widest_piece_deg", splitCheck->widestDeg},
-                                  {"finer_piece_deg", splitCheck->finerWidestDeg},
-                                  {"relative_change", splitCheck->relativeChange},
-                                  {"worst_cell", nullptr}};
-    if (splitCheck->worstFinerCd > 0.0) {
-      report["fast_split_check"]["worst_cell"] = {{"c_deg", splitCheck->worstC}, {"gamma_deg", splitCheck->worstGamma},
-                                                  {"cd", splitCheck->worstCd}, {"finer_cd", splitCheck->worstFinerCd}};
-    }
-  }
+  if (splitCheck && (splitCheck->checked || !splitCheck->skipped.empty())) report["fast_split_check"] = fastSplitCheckJson(*splitCheck);
   // The budgets the run was given (null: unlimited).
   auto limit = [](auto value, bool unlimited) { return unlimited ? nlohmann::json() : nlohmann::json(value); };
   report["budgets"] = {{"max_evaluations", limit(requested.maxEvaluations, requested.maxEvaluations >= kUnlimitedEvaluations)},
@@ -787,7 +778,9 @@ void runDesign(const DesignOptions& options) {
       if (splitCheck && splitCheck->significant()) {
         std::cout << "           sampled coarsely: split finer (pieces up to " << number(splitCheck->finerWidestDeg, "%.3g")
                   << " deg across instead of " << number(splitCheck->widestDeg, "%.3g") << ") it moves by "
-                  << number(100.0 * splitCheck->relativeChange, "%.0f") << " % (simulation.fast_subtriangle_deg)\n";
+                  << fastSplitMoved(*splitCheck) << " (simulation.fast_subtriangle_deg)\n";
+      } else if (splitCheck && !splitCheck->skipped.empty()) {
+        std::cout << "           " << fastSplitNote(*splitCheck) << "\n";
       }
     }
   }

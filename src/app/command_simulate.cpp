@@ -95,57 +95,6 @@ std::optional<std::string> slenderTrianglesWarning(const TriangleMeshView& mesh,
   return std::string(text);
 }
 
-// With the fast method, a reflector whose triangles the split leaves in pieces wider than the
-// output grid's γ spacing seen from the lamp: each piece's light is one square footprint about
-// its centre's reflection, so light near a corner of a wide piece can land in the wrong cells (a
-// 200 mm plane mirror of 4 × 4 cells 30 mm over the lamp: no reflected light in the 5° grid's
-// nadir cap, 47 % short there and 40 % over at γ 40°, where the tracer and the image lamp agree;
-// helper-79). checkFastSplit compares it with a finer split; said when it moves by 5 % overall or
-// 20 % in a cell holding a tenth of the peak (report key fast_split_check; a note when the check
-// was skipped).
-std::optional<std::string> coarseSplitWarning(const FastSplitCheck& check, nlohmann::ordered_json& report,
-                                              std::vector<std::string>& notes) {
-  if (!check.checked && check.skipped.empty()) return std::nullopt;
-  nlohmann::ordered_json figures = {{"checked", check.checked}, {"widest_piece_deg", check.widestDeg}, {"gamma_spacing_deg", check.spacingDeg}};
-  if (!check.checked) {
-    figures["skipped"] = check.skipped;
-    report["fast_split_check"] = figures;
-    char text[400];
-    std::snprintf(text, sizeof text,
-                  "the fast method's pieces are up to %.3g deg across seen from the lamp, wider than the grid's %.3g deg gamma "
-                  "spacing, so its far field may be coarser than the grid: %s",
-                  check.widestDeg, check.spacingDeg, check.skipped.c_str());
-    notes.push_back(text);
-    return std::nullopt;
-  }
-  figures["finer_piece_deg"] = check.finerWidestDeg;
-  figures["relative_change"] = check.relativeChange;
-  // (None when no cell holds a tenth of the peak and is as wide as the finer pieces.)
-  figures["worst_cell"] = nullptr;
-  if (check.worstFinerCd > 0.0) {
-    figures["worst_cell"] = {{"c_deg", check.worstC}, {"gamma_deg", check.worstGamma}, {"cd", check.worstCd}, {"finer_cd", check.worstFinerCd}};
-  }
-  figures["seconds"] = check.seconds;
-  report["fast_split_check"] = figures;
-  if (!check.significant()) return std::nullopt;
-  char worst[160] = "";
-  if (check.worstFinerCd > 0.0) {
-    std::snprintf(worst, sizeof worst, ", and by %.0f %% at C %g, gamma %g (%.4g cd against %.4g),",
-                  100.0 * std::abs(check.worstCd - check.worstFinerCd) / check.worstFinerCd, check.worstC, check.worstGamma,
-                  check.worstCd, check.worstFinerCd);
-  }
-  char text[720];
-  std::snprintf(text, sizeof text,
-                "the fast far field moves by %.0f %% (solid-angle-weighted l2)%s when the reflector's triangles are split "
-                "finer (%.3g x the pieces, the widest %.3g deg across seen from the lamp instead of %.3g; the grid's gamma "
-                "spacing is %.3g deg): each piece's light is one square footprint, so this reflector is sampled coarsely; "
-                "simulation.fast_subtriangle_deg %.3g gives the finer far field (nearer the tracer's where the fast "
-                "method's hypotheses hold: a mirror, one bounce), --method trace follows the light exactly",
-                100.0 * check.relativeChange, worst, check.finerPieceRatio, check.finerWidestDeg, check.widestDeg,
-                check.spacingDeg, std::max(0.1, 0.5 * check.spacingDeg));
-  return std::string(text);
-}
-
 // A reflector of the user's with faces steeper than the problem's max_slope_deg, which the
 // start and every design keep (the target shape need not: targetSteeperWarning); simulated as
 // given (an 82° mesh against a 60° problem went without a word). What float32 vertices can
@@ -547,13 +496,15 @@ void runSimulate(const SimulateOptions& options) {
       warnings.push_back(text);
       std::cerr << "warning: " << warnings.back() << "\n";
     }
+    // The split checked against a finer one (fastSplitWarning: a 4 x 4 plane mirror's nadir had
+    // no reflected light; helper-79).
     const FastSplitCheck check = checkFastSplit(mesh, lamp, fastReflectance(material), grid, fastOptions, result.farField);
-    std::vector<std::string> splitNotes;
-    if (auto warning = coarseSplitWarning(check, report, splitNotes)) {
-      warnings.push_back(*warning);
+    if (check.checked || !check.skipped.empty()) report["fast_split_check"] = fastSplitCheckJson(check);
+    if (const std::string warning = fastSplitWarning(check); !warning.empty()) {
+      warnings.push_back(warning);
       std::cerr << "warning: " << warnings.back() << "\n";
     }
-    for (const std::string& note : splitNotes) {
+    if (const std::string note = fastSplitNote(check); !note.empty()) {
       notes.push_back(note);
       std::cerr << "note: " << note << "\n";
     }

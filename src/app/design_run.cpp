@@ -683,4 +683,74 @@ DesignRun runMeasuredDesign(const Problem& problem, const DesignSettings& reques
   return {std::move(snapshot), measureDesign(problem, target, designer, settings), std::move(fastStage)};
 }
 
+nlohmann::ordered_json fastSplitCheckJson(const FastSplitCheck& check) {
+  nlohmann::ordered_json figures = {
+      {"checked", check.checked}, {"widest_piece_deg", check.widestDeg}, {"gamma_spacing_deg", check.spacingDeg}};
+  if (!check.checked) {
+    figures["skipped"] = check.skipped;
+    return figures;
+  }
+  figures["finer_piece_deg"] = check.finerWidestDeg;
+  figures["relative_change"] = check.relativeChange;
+  // (None when no cell holds a tenth of the peak and is as wide as the finer pieces asked for.)
+  figures["worst_cell"] = nullptr;
+  if (check.worstFinerCd > 0.0) {
+    figures["worst_cell"] = {{"c_deg", check.worstC}, {"gamma_deg", check.worstGamma}, {"cd", check.worstCd}, {"finer_cd", check.worstFinerCd}};
+  }
+  figures["seconds"] = check.seconds;
+  return figures;
+}
+
+std::string fastSplitMoved(const FastSplitCheck& check) {
+  char text[160];
+  std::snprintf(text, sizeof text, "%.0f %%", 100.0 * check.relativeChange);
+  std::string moved = text;
+  if (check.worstFinerCd > 0.0) {
+    const double worst = std::abs(check.worstCd - check.worstFinerCd) / check.worstFinerCd;
+    if (worst > check.relativeChange) {
+      std::snprintf(text, sizeof text, " (%.0f %% at C %g, gamma %g)", 100.0 * worst, check.worstC, check.worstGamma);
+      moved += text;
+    }
+  }
+  return moved;
+}
+
+std::string fastSplitWarning(const FastSplitCheck& check) {
+  if (!check.significant()) return "";
+  char worst[160] = "";
+  if (check.worstFinerCd > 0.0) {
+    std::snprintf(worst, sizeof worst, ", and by %.0f %% at C %g, gamma %g (%.4g cd against %.4g),",
+                  100.0 * std::abs(check.worstCd - check.worstFinerCd) / check.worstFinerCd, check.worstC, check.worstGamma,
+                  check.worstCd, check.worstFinerCd);
+  }
+  // (The lamp's blur or the 64-a-side limit may keep the widest pieces as they were.)
+  char widest[160];
+  if (check.finerWidestDeg >= 0.99 * check.widestDeg) {
+    std::snprintf(widest, sizeof widest, "though the widest stay %.3g deg across seen from the lamp", check.widestDeg);
+  } else {
+    std::snprintf(widest, sizeof widest, "the widest %.3g deg across seen from the lamp instead of %.3g", check.finerWidestDeg,
+                  check.widestDeg);
+  }
+  char text[760];
+  std::snprintf(text, sizeof text,
+                "the fast far field moves by %.0f %% (solid-angle-weighted l2)%s when the reflector's triangles are split "
+                "finer (%.3g x the pieces, %s; the grid's gamma spacing is %.3g deg): each piece's light is one square "
+                "footprint, so this reflector is sampled coarsely; simulation.fast_subtriangle_deg %.3g gives the finer far "
+                "field (nearer the tracer's where the fast method's hypotheses hold: a mirror, one bounce), --method trace "
+                "follows the light exactly",
+                100.0 * check.relativeChange, worst, check.finerPieceRatio, widest, check.spacingDeg,
+                std::max(0.1, 0.5 * check.spacingDeg));
+  return text;
+}
+
+std::string fastSplitNote(const FastSplitCheck& check) {
+  if (check.checked || check.skipped.empty()) return "";
+  char text[480];
+  std::snprintf(text, sizeof text,
+                "the fast method's pieces are up to %.3g deg across seen from the lamp, wider than the grid's %.3g deg gamma "
+                "spacing, so its far field may be coarser than the grid: %s",
+                check.widestDeg, check.spacingDeg, check.skipped.c_str());
+  return text;
+}
+
 }  // namespace reflector

@@ -18,6 +18,7 @@
 #include "optimize/design.h"
 #include "optimize/objective.h"
 #include "problem/problem.h"
+#include "trace/fast_method.h"
 
 namespace reflector {
 
@@ -176,6 +177,22 @@ struct StageCheckpointing {
   const nlohmann::json* resume = nullptr;  // a stage checkpoint (isStageCheckpoint) read from path
 };
 bool isStageCheckpoint(const nlohmann::json& checkpoint);
+
+// A fast far field's split checked against a finer one (checkFastSplit), as simulate --method fast
+// and a fast design say it. With the fast method a reflector whose triangles the split leaves in
+// pieces wider than the grid's γ spacing seen from the lamp is sampled coarsely: each piece's
+// light is one square footprint about its centre's reflection (a 200 mm plane mirror of 4 × 4
+// cells 30 mm over the lamp: no reflected light in the 5° grid's nadir cap, 47 % short there and
+// 40 % over at γ 40°, where the tracer and the image lamp agree; helper-79).
+// The figures as the key fast_split_check holds them (checked, the pieces, relative_change,
+// worst_cell or null, seconds; skipped when it was not checked).
+nlohmann::ordered_json fastSplitCheckJson(const FastSplitCheck& check);
+// The warning when it is significant (FastSplitCheck::significant), else empty.
+std::string fastSplitWarning(const FastSplitCheck& check);
+// The note when it was skipped (FastSplitCheck::skipped), else empty.
+std::string fastSplitNote(const FastSplitCheck& check);
+// How far it moves, short: "27 %" or "5 % (21 % at C 0, gamma 0)" when a cell moves more.
+std::string fastSplitMoved(const FastSplitCheck& check);
 // Throws InputError naming source and the key unless checkpoint is a stage checkpoint of problem
 // that settings continue (two stages with the tracer; correction rounds for a "corrections" one).
 void checkStageCheckpoint(const nlohmann::json& checkpoint, const Problem& problem, const DesignSettings& settings,

@@ -258,8 +258,10 @@ void removeLeftByGoneProcesses(const std::filesystem::path& directory, const std
         !allDigits(name.substr(dash + 1), 20)) {
       continue;
     }
+    // (Not through a link: a link so named is not what a writer left.)
     std::error_code kind;
-    if (directories ? !it->is_directory(kind) : !it->is_regular_file(kind)) continue;
+    const std::filesystem::file_type type = it->symlink_status(kind).type();
+    if (kind || type != (directories ? std::filesystem::file_type::directory : std::filesystem::file_type::regular)) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(name.substr(prefix.size(), dash - prefix.size())));
     if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
       std::error_code ignored;

@@ -855,7 +855,17 @@ FastSplitCheck checkFastSplit(const TriangleMeshView& mesh, const Lamp& lamp, do
   check.finerPieceRatio = finerCost.samples / std::max(1.0, coarseness.samples);
   constexpr std::size_t kMaxCells = std::size_t{1} << 18;
   constexpr double kMaxPieces = 16777216.0;
-  if (finerCost.samples <= coarseness.samples) return check;  // (no finer: 64 a side at most, or the lamp's blur)
+  if (finerCost.samples <= coarseness.samples) {
+    // No finer: 64 a side at most, or the lamp's blur. Said when the key asked for finer pieces
+    // than these (a lamp's blur alone coarsens on purpose: its image blurs finer samples together).
+    if (options.maxSubtriangleDeg > 0.0 && coarseness.widestDeg > options.maxSubtriangleDeg * 1.001) {
+      char why[200];
+      std::snprintf(why, sizeof why, "fast_subtriangle_deg %g is not reached: the pieces stay up to %.3g deg across (64 a side "
+                    "at most, or the lamp's blur)", options.maxSubtriangleDeg, coarseness.widestDeg);
+      check.skipped = why;
+    }
+    return check;
+  }
   if (grid.values.size() > kMaxCells) {
     check.skipped = "not checked on a grid of over 262144 cells (a second evaluation would cost as much as the first)";
   } else if (finerCost.samples > kMaxPieces) {
@@ -886,7 +896,7 @@ FastSplitCheck checkFastSplit(const TriangleMeshView& mesh, const Lamp& lamp, do
           cap ? 2.0 * (b.gammaHiDeg - b.gammaLoDeg)
               : std::min(b.gammaHiDeg - b.gammaLoDeg,
                          (b.cHiDeg - b.cLoDeg) * std::sin(radians(0.5 * (b.gammaLoDeg + b.gammaHiDeg))));
-      if (across < check.finerWidestDeg) continue;
+      if (across < finer.maxSubtriangleDeg) continue;
       const double moved = std::abs(cd - finerCd) / finerCd;
       if (moved > worst) {
         worst = moved;

@@ -246,9 +246,9 @@ SplitCoarseness splitCoarseness(const TriangleMeshView& mesh, const Lamp& lamp, 
 // the grid's γ spacing hold 5 % of the solid angle the reflector subtends, the far field is
 // computed again with pieces at most half the spacing across (maxSubtriangleDeg; up to
 // kMaxSplit a side, the blur's coarsening kept) and compared. Not checked when the pieces are
-// fine enough or the finer split would be no finer; nor, with skipped saying why, when it would
-// take over 2^24 pieces or the grid has over 2^18 cells (a second evaluation would cost as much
-// as the first).
+// fine enough or the finer split would be no finer (skipped says so when maxSubtriangleDeg asked
+// for finer pieces than it gives); nor, with skipped saying why, when it would take over 2^24
+// pieces or the grid has over 2^18 cells (a second evaluation would cost as much as the first).
 struct FastSplitCheck {
   bool checked = false;
   std::string skipped;         // why not, when pieces are wider than the spacing but it was not checked
@@ -258,7 +258,8 @@ struct FastSplitCheck {
   double finerPieceRatio = 0.0;  // its pieces over the split's
   double relativeChange = 0.0;   // solid-angle-weighted l2 of the difference over the finer far field's
   // The cell that moves most among those holding at least a tenth of the finer far field's peak
-  // and at least as wide as its pieces: its C, γ, and its intensity in both (cd).
+  // and at least as wide as the finer pieces asked for (half the spacing): its C, γ, and its
+  // intensity in both (cd).
   double worstC = 0.0, worstGamma = 0.0, worstCd = 0.0, worstFinerCd = 0.0;
   double seconds = 0.0;
   // Worth a warning: the far field moves by 5 % overall, or by 20 % in a cell that holds a tenth

@@ -90,6 +90,8 @@ TEST_CASE("design runs a fast problem to its budget and writes every output") {
   // … and how far its split's sampling moves them (a 4 x 8 design's pieces are up to 20 degrees
   // and more across: simulate's check, said beside that note and in the report).
   REQUIRE(report.contains("fast_split_check"));
+  CHECK(report["fast_split_check"]["checked"] == true);
+  CHECK(report["fast_split_check"].contains("worst_cell"));
   const double moved = report["fast_split_check"]["relative_change"].get<double>();
   CHECK(report["fast_split_check"]["widest_piece_deg"].get<double>() > 10.0);
   CHECK(moved > 0.05);

@@ -131,13 +131,15 @@ TEST_CASE("removeStaleTemporaries removes what a killed writeFileAtomic left bes
                                            "checkpoint.json.tmp999999999-backup", "checkpoint.json.tmp999999999-"};
   for (const std::string& name : others) writeFileAtomic(dir / name, "mine");
   std::filesystem::create_directories(dir / "checkpoint.json.tmp999999999-2" / "sub");
+  // (A link so named is no writer's leftover either: it went, its file with it in reach.)
+  std::filesystem::create_symlink(dir / "other.json.tmp999999999-1", dir / "checkpoint.json.tmp999999999-3");
   for (const std::string& name : {gone, running}) writeFileAtomic(dir / name, "partial");
   removeStaleTemporaries(target);
   std::vector<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
   std::sort(names.begin(), names.end());
   std::vector<std::string> expected = others;
-  expected.insert(expected.end(), {"checkpoint.json", running, "checkpoint.json.tmp999999999-2"});
+  expected.insert(expected.end(), {"checkpoint.json", running, "checkpoint.json.tmp999999999-2", "checkpoint.json.tmp999999999-3"});
   std::sort(expected.begin(), expected.end());
   CHECK(names == expected);
   CHECK(readFile(target) == "{}");

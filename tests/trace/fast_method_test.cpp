@@ -895,6 +895,22 @@ TEST_CASE("checkFastSplit: a finer split's far field, its worst cell, and when i
   CHECK(check.worstCd == doctest::Approx(fixed.farField.at(0, 0)));
   CHECK(check.worstCd < 0.8 * check.worstFinerCd);
   CHECK(check.significant());
+  // A sliver beside the lamp, whose pieces stay wide, does not take the nadir out of the worst
+  // cells' count (the cells counted are those as wide as the finer pieces asked for; they were
+  // those as wide as the widest finer piece anywhere; helper-81).
+  // (A 0.5 mm lamp, whose blur keeps the sliver whole: one piece 30 degrees across.)
+  Lamp small = lamp;
+  small.radiusMm = 0.5;
+  TriangleMeshView withSliver = plane16;
+  const unsigned first = static_cast<unsigned>(withSliver.positions.size() / 3);
+  for (const float value : {3.0f, -3.0f, 0.0f, 3.0f, 3.0f, 0.0f, 3.0f, 0.0f, 0.3f}) withSliver.positions.push_back(value);
+  for (unsigned k = 0; k < 3; ++k) withSliver.indices.push_back(first + k);
+  const FastResult withSliverFixed = fastFarField(withSliver, small, 0.9, grid, FastOptions{});
+  const FastSplitCheck sliver = checkFastSplit(withSliver, small, 0.9, grid, FastOptions{}, withSliverFixed.farField);
+  REQUIRE(sliver.checked);
+  CHECK(sliver.finerWidestDeg > 5.0);
+  CHECK(sliver.worstGamma == 0.0);
+  CHECK(sliver.significant());
   // The one-off evaluation (no replay records) is the simulator's own, bit for bit.
   CHECK(FastSimulator(plane16, lamp, 0.9, grid, FastOptions{}).evaluate().farField.values == fixed.farField.values);
   // Fine enough already: nothing computed.
@@ -911,8 +927,9 @@ TEST_CASE("checkFastSplit: a finer split's far field, its worst cell, and when i
   const FastSplitCheck same =
       checkFastSplit(plane1, lamp, 0.9, degreeGrid, capped, fastFarField(plane1, lamp, 0.9, degreeGrid, capped).farField);
   CHECK_FALSE(same.checked);
-  CHECK(same.skipped.empty());
   CHECK(same.widestDeg > 1.0);  // (wider than the 1 degree grid's spacing)
+  // … which the key asked for: said (it was silent; helper-81).
+  CHECK(same.skipped.find("fast_subtriangle_deg 0.1 is not reached: the pieces stay up to") == 0);
   // A grid of over 2^18 cells: skipped before any evaluation, saying why (the far field given is not read).
   const CGammaMatrix fineGrid = makeGridMatrix(1024, 257);
   const FastSplitCheck big = checkFastSplit(plane16, lamp, 0.9, fineGrid, FastOptions{}, fineGrid);
