@@ -2,11 +2,13 @@
 reflector_add_module(core
   SOURCES core/error.cpp core/text_scanner.cpp core/text_encoding.cpp core/file_io.cpp core/csv.cpp)
 
+find_package(Eigen3 REQUIRED NO_MODULE)
 reflector_add_module(photometry
   SOURCES photometry/cgamma_matrix.cpp photometry/symmetry.cpp photometry/photometric_file.cpp
           photometry/cgamma_format.cpp photometry/ies.cpp photometry/eulumdat.cpp photometry/photometric_io.cpp
           photometry/smoothing.cpp
-  DEPENDS reflector_core)
+  DEPENDS reflector_core
+  PRIVATE_DEPENDS Eigen3::Eigen)
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
@@ -34,7 +36,6 @@ reflector_add_module(simulation
   DEPENDS reflector_problem reflector_trace)
 
 find_package(NLopt REQUIRED)
-find_package(Eigen3 REQUIRED NO_MODULE)
 reflector_add_module(optimize
   SOURCES optimize/objective.cpp optimize/status.cpp optimize/brute_force.cpp optimize/alternatives.cpp
           optimize/conic_start.cpp optimize/mapped_start.cpp optimize/least_squares.cpp optimize/design.cpp

@@ -68,8 +68,28 @@ void Evaluator::setFastPoleDisc(bool poleDisc) {
 
 void Evaluator::setSmoothing(double sigmaDeg) {
   if (sigmaDeg == smoother_.sigmaDeg()) return;
-  smoother_ = AngularSmoother(target_, sigmaDeg);
-  smoothTarget_ = smoother_.apply(target_);
+  // The next smoother first (taken from the kept ones, or built: a bad σ throws here, naming the
+  // key, with nothing changed), then the current one kept.
+  CachedSmoother next;
+  const auto cached = std::find_if(smootherCache_.begin(), smootherCache_.end(),
+                                   [&](const CachedSmoother& c) { return c.smoother.sigmaDeg() == sigmaDeg; });
+  if (cached != smootherCache_.end()) {
+    next = std::move(*cached);
+    smootherCache_.erase(cached);
+  } else {
+    next.smoother = AngularSmoother(target_, sigmaDeg);
+    next.smoothTarget = next.smoother.apply(target_);  // the target itself at σ 0, as before the cache
+  }
+  if (!smoother_.identity()) smootherCache_.push_back({std::move(smoother_), std::move(smoothTarget_)});
+  smoother_ = std::move(next.smoother);
+  smoothTarget_ = std::move(next.smoothTarget);
+  // The oldest go first once the kept ones hold more than the bound.
+  std::size_t held = 0;
+  for (const CachedSmoother& c : smootherCache_) held += c.smoother.bytes();
+  while (!smootherCache_.empty() && held > kSmootherCacheBytes) {
+    held -= smootherCache_.front().smoother.bytes();
+    smootherCache_.erase(smootherCache_.begin());
+  }
 }
 
 void Evaluator::setLattice(const Lattice& lattice) {

@@ -107,8 +107,12 @@ class Evaluator {
   // the current surface when it changes. No effect with the tracer.
   void setFastPoleDisc(bool poleDisc);
 
-  // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default).
+  // The angular smoothing of the optimized Error_2 (σ degrees; 0: none, the default). The
+  // smoothers of earlier σ are kept (up to kSmootherCacheBytes) and taken back when a schedule
+  // returns to them: every hop runs the same σ schedule, and on fine grids a smoother's build
+  // is most of a hop's set-up (360 × 181 at σ 20°: 0.26 s).
   void setSmoothing(double sigmaDeg);
+  static constexpr std::size_t kSmootherCacheBytes = std::size_t{256} << 20;
   double smoothingDeg() const { return smoother_.sigmaDeg(); }
   // A far field and the target as the optimized error sees them (smoothed when σ > 0).
   CGammaMatrix smoothed(const CGammaMatrix& farField) const { return smoother_.apply(farField); }
@@ -136,6 +140,11 @@ class Evaluator {
   CGammaMatrix grid_;  // the target's angles, values 0: what the simulators tally on
   AngularSmoother smoother_;
   CGammaMatrix smoothTarget_;
+  struct CachedSmoother {
+    AngularSmoother smoother;
+    CGammaMatrix smoothTarget;
+  };
+  std::vector<CachedSmoother> smootherCache_;  // earlier σ, oldest first, not the current one
   std::vector<double> solidAngles_;  // sr, per target cell
   double caseHeightMm_;
   EvaluatorOptions options_;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <stdexcept>
+#include <unsupported/Eigen/FFT>
 
 #include "core/error.h"
 #include "core/math.h"
@@ -30,6 +32,29 @@ std::vector<Vec3> cellCentres(const CGammaMatrix& grid) {
     }
   }
   return centres;
+}
+
+// Multiplications of one real FFT of n points, roughly: kissfft (what Eigen's FFT module runs)
+// does a pass of about n·p per prime factor p of n, so a prime n costs n² (no better than the
+// direct DFT) and 360 = 2³·3²·5 about 1.5 · 360 · 17.
+double fftCost(std::size_t n) {
+  std::size_t factorSum = 0, rest = n;
+  for (std::size_t p = 2; p * p <= rest; ++p) {
+    while (rest % p == 0) {
+      factorSum += p;
+      rest /= p;
+    }
+  }
+  if (rest > 1) factorSum += rest;
+  return 1.5 * static_cast<double>(n) * static_cast<double>(std::max<std::size_t>(factorSum, 2));
+}
+
+// A real-to-complex FFT of the first half spectrum and its inverse (scaled by 1/n). One per
+// call: Eigen's FFT object caches plans and buffers and is not safe to share between threads.
+Eigen::FFT<double> halfSpectrumFft() {
+  Eigen::FFT<double> fft;
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  return fft;
 }
 
 }  // namespace
@@ -81,6 +106,20 @@ void AngularSmoother::buildPeriodic(const CGammaMatrix& grid, double cosCut, dou
   const std::size_t cCount = cCount_, gammaCount = gammaCount_;
   const std::vector<double> omega = cellSolidAngles(grid);
   const std::vector<Vec3> centres = cellCentres(grid);
+  // A γ row farther than the cut (by a margin far above rounding) has no entry, and is not
+  // looked at: the angle between two directions is at least their γ difference (on a 0.1° γ grid
+  // the rows beyond 3σ were most of the build's dot products).
+  auto beyondCut = [&](std::size_t j, std::size_t inputGamma) {
+    return cosCut > -1.5 && std::cos(radians(std::abs(grid.gammaAngles[j] - grid.gammaAngles[inputGamma]))) < cosCut - 1e-9;
+  };
+  // At most s entries per row within the cut: reserved at once (growing the vectors entry by entry
+  // was half the build on 360 × 181, copies and page faults).
+  std::size_t bound = 0;
+  for (std::size_t j = 0; j < gammaCount; ++j) {
+    for (std::size_t inputGamma = 0; inputGamma < gammaCount; ++inputGamma) bound += beyondCut(j, inputGamma) ? 0 : cCount;
+  }
+  periodicInputs_.reserve(bound);
+  periodicWeights_.reserve(bound);
   periodicRowStart_.reserve(gammaCount + 1);
   periodicRowStart_.push_back(0);
   for (std::size_t j = 0; j < gammaCount; ++j) {
@@ -90,13 +129,7 @@ void AngularSmoother::buildPeriodic(const CGammaMatrix& grid, double cosCut, dou
     const std::size_t first = periodicWeights_.size();
     double sum = 0.0;
     for (std::size_t inputGamma = 0; inputGamma < gammaCount; ++inputGamma) {
-      // The angle between two directions is at least their γ difference: a γ row farther than
-      // the cut (by a margin far above rounding) has no entry, and is not looked at (on a 0.1°
-      // γ grid the rows beyond 3σ were most of the build's dot products).
-      if (cosCut > -1.5 &&
-          std::cos(radians(std::abs(grid.gammaAngles[j] - grid.gammaAngles[inputGamma]))) < cosCut - 1e-9) {
-        continue;
-      }
+      if (beyondCut(j, inputGamma)) continue;
       for (std::size_t offset = 0; offset < cCount; ++offset) {
         const std::size_t l = offset * gammaCount + inputGamma;
         const double cosine = glm::dot(centre, centres[l]);
@@ -133,9 +166,18 @@ void AngularSmoother::buildSpectral() {
   // Multiplications per apply: the direct sums against two real DFTs of every row and the
   // pairs' products; the spectral form only when it needs at most half (its loops are slower
   // per multiplication: measured equal at σ = 10° on 34 × 25, 2.2–2.7× faster at 20°).
+  // With kSmoothingFftMinCCount C planes or more the rows go through an FFT instead of the
+  // direct DFT where it is cheaper (not for a prime count; 360 × 181 at σ 20°: 16.9 → 3.3 ms
+  // an apply).
   const double direct = static_cast<double>(periodicWeights_.size()) * static_cast<double>(s);
-  const double transform = 4.0 * static_cast<double>(t * s * h) + 2.0 * static_cast<double>(inputs.size() * h);
-  if (!(transform < direct / 2.0)) return;
+  const double directTransform = 2.0 * static_cast<double>(s * h);
+  fft_ = s >= kSmoothingFftMinCCount && fftCost(s) < directTransform;
+  const double rowTransform = fft_ ? fftCost(s) : directTransform;
+  const double transform = 2.0 * static_cast<double>(t) * rowTransform + 2.0 * static_cast<double>(inputs.size() * h);
+  if (!(transform < direct / 2.0)) {
+    fft_ = false;
+    return;
+  }
   spectral_ = true;
   frequencies_ = h;
   // cos and sin of 2π m / s for m = k · i mod s: exact angle reduction, one table of s.
@@ -160,13 +202,22 @@ void AngularSmoother::buildSpectral() {
   // × h multiplications and pairs × s doubles: 1.8 s and 60 MB at σ 20° on 360 × 181).
   // A run of a quarter of the offsets or more is summed dense, from a kernel of s (the loop
   // vectorizes), a shorter one over its entries alone: the same sums either way.
+  // With the FFT a run longer than an FFT's cost in entries per frequency is transformed whole
+  // (K̂(k) is the real part of its transform).
   pairSpectrum_.assign(pairInput_.size() * h, 0.0);
   std::vector<double> kernel(s, 0.0);
   std::vector<std::size_t> offsets;
+  Eigen::FFT<double> fft = halfSpectrumFft();
+  std::vector<std::complex<double>> transformed(h);
   for (std::size_t pair = 0; pair < pairInput_.size(); ++pair) {
     const std::size_t first = runStart[pair], last = runStart[pair + 1];
     double* spectrum = pairSpectrum_.data() + pair * h;
-    if (4 * (last - first) >= s) {
+    if (fft_ && static_cast<double>((last - first) * h) >= fftCost(s)) {
+      std::fill(kernel.begin(), kernel.end(), 0.0);
+      for (std::size_t e = first; e < last; ++e) kernel[periodicInputs_[e] % (2 * s)] = periodicWeights_[e];
+      fft.fwd(transformed.data(), kernel.data(), static_cast<Eigen::DenseIndex>(s));
+      for (std::size_t k = 0; k < h; ++k) spectrum[k] = transformed[k].real();
+    } else if (4 * (last - first) >= s) {
       std::fill(kernel.begin(), kernel.end(), 0.0);
       for (std::size_t e = first; e < last; ++e) kernel[periodicInputs_[e] % (2 * s)] = periodicWeights_[e];
       for (std::size_t k = 0; k < h; ++k) {
@@ -186,10 +237,22 @@ void AngularSmoother::buildSpectral() {
       }
     }
   }
-  // The spectral form alone is applied from here: the direct form's entries go.
+  // The spectral form alone is applied from here: the direct form's entries go (and the DFT's
+  // tables, when the rows go through an FFT).
   periodicRowStart_ = {};
   periodicInputs_ = {};
   periodicWeights_ = {};
+  if (fft_) {
+    cosTable_ = {};
+    sinTable_ = {};
+  }
+}
+
+std::size_t AngularSmoother::bytes() const {
+  const auto held = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return held(rowStart_) + held(columns_) + held(weights_) + held(periodicRowStart_) + held(periodicInputs_) +
+         held(periodicWeights_) + held(cosTable_) + held(sinTable_) + held(pairStart_) + held(pairInput_) +
+         held(pairSpectrum_);
 }
 
 CGammaMatrix AngularSmoother::apply(const CGammaMatrix& matrix) const {
@@ -255,6 +318,10 @@ void AngularSmoother::applyPeriodic(const CGammaMatrix& matrix, CGammaMatrix& sm
 }
 
 void AngularSmoother::applySpectral(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const {
+  if (fft_) {
+    applySpectralFft(matrix, smoothed);
+    return;
+  }
   const std::size_t s = cCount_, t = gammaCount_, h = frequencies_;
   // Each input γ row's transform: a[k] = Σ_i x_i cos(2π k i / s), b[k] = Σ_i x_i sin(…).
   std::vector<double> row(s), a(t * h), b(t * h), outA(h), outB(h);
@@ -297,6 +364,30 @@ void AngularSmoother::applySpectral(const CGammaMatrix& matrix, CGammaMatrix& sm
       for (std::size_t k = 1; k < h; ++k) value += outA[k] * cosTable_[k * s + i] + outB[k] * sinTable_[k * s + i];
       smoothed.values[i * t + j] = value * inverse;
     }
+  }
+}
+
+// The same sums with each row's transforms by FFT: X_j'(k) = a − i b (the direct form's a, b),
+// Y_j(k) = Σ_j' K̂_jj'(k) X_j'(k), and the inverse of Y_j's half spectrum is the output row.
+void AngularSmoother::applySpectralFft(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const {
+  const std::size_t s = cCount_, t = gammaCount_, h = frequencies_;
+  const auto n = static_cast<Eigen::DenseIndex>(s);
+  Eigen::FFT<double> fft = halfSpectrumFft();
+  std::vector<double> row(s);
+  std::vector<std::complex<double>> input(t * h), output(h);
+  for (std::size_t j = 0; j < t; ++j) {
+    for (std::size_t i = 0; i < s; ++i) row[i] = matrix.values[i * t + j];
+    fft.fwd(input.data() + j * h, row.data(), n);
+  }
+  for (std::size_t j = 0; j < t; ++j) {
+    std::fill(output.begin(), output.end(), std::complex<double>(0.0, 0.0));
+    for (std::size_t pair = pairStart_[j]; pair < pairStart_[j + 1]; ++pair) {
+      const double* spectrum = pairSpectrum_.data() + pair * h;
+      const std::complex<double>* in = input.data() + pairInput_[pair] * h;
+      for (std::size_t k = 0; k < h; ++k) output[k] += spectrum[k] * in[k];
+    }
+    fft.inv(row.data(), output.data(), n);
+    for (std::size_t i = 0; i < s; ++i) smoothed.values[i * t + j] = row[i];
   }
 }
 

@@ -20,6 +20,10 @@
 namespace reflector {
 
 inline constexpr double kSmoothingCutTolerance = 1e-12;  // on cos θ, against cos 3σ
+// From this many C planes on, the spectral form (below) transforms its rows by FFT (Eigen's FFT
+// module) instead of a direct DFT where that is cheaper; fewer keep the direct sums (34 C
+// planes: the paper's grid, whose results are those of the direct sums to the last bit).
+inline constexpr std::size_t kSmoothingFftMinCCount = 64;
 
 // How AngularSmoother stores its weights; the results agree to rounding (~1e-13 relative).
 enum class SmoothingLayout {
@@ -43,8 +47,13 @@ class AngularSmoother {
   bool periodic() const { return periodic_; }
   // True when a periodic layout is applied in its spectral form (see below; wide σ).
   bool spectral() const { return spectral_; }
+  // True when the spectral form's rows go through an FFT (kSmoothingFftMinCCount C planes or
+  // more, and a count whose FFT is cheaper than the direct DFT: not a prime).
+  bool fft() const { return fft_; }
   // matrix must be on the constructor's grid (same C and γ counts).
   CGammaMatrix apply(const CGammaMatrix& matrix) const;
+  // The memory its weights hold (bytes).
+  std::size_t bytes() const;
 
  private:
   void buildGeneral(const CGammaMatrix& grid, double cosCut, double inverseVariance);
@@ -75,11 +84,13 @@ class AngularSmoother {
   // the weights from input γ row j' to output row j are a circular correlation over C whose
   // kernel K_jj'(d) is even in d (cos θ depends on cos(C offset)), so its discrete Fourier
   // transform is real, K̂_jj'(k) = Σ_d K_jj'(d) cos(2π k d / s), and each output row's
-  // transform is Σ_j' K̂_jj'(k) × the input row's. Rows go through a direct real DFT (s is
-  // small: 34 C planes) of h = s/2 + 1 frequencies.
+  // transform is Σ_j' K̂_jj'(k) × the input row's. Rows go through a direct real DFT of h = s/2
+  // + 1 frequencies on small grids (34 C planes), an FFT from kSmoothingFftMinCCount on.
   void buildSpectral();
   void applySpectral(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const;
+  void applySpectralFft(const CGammaMatrix& matrix, CGammaMatrix& smoothed) const;
   bool spectral_ = false;
+  bool fft_ = false;  // rows transformed by FFT (kSmoothingFftMinCCount C planes or more)
   std::size_t frequencies_ = 0;             // h
   std::vector<double> cosTable_, sinTable_;  // [k · s + i]: cos, sin of 2π k i / s, k < h
   std::vector<std::size_t> pairStart_;      // pairs of output γ index j: [start[j], start[j + 1])

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <functional>
 
+#include "core/error.h"
 #include "geometry/slope_limit.h"
+#include "photometry/smoothing.h"
 #include "test_problem.h"
 #include "trace/fast_method.h"
 
@@ -182,6 +184,39 @@ TEST_CASE("the fast pole disc can be switched on a live evaluator: a fresh simul
   CHECK(disc.farField.values != plain.farField.values);
   evaluator.setFastPoleDisc(false);
   CHECK(evaluator.evaluateHeights(heights, 0, 1).farField.values == plain.farField.values);
+}
+
+TEST_CASE("a smoothing the schedule returns to is the one it had: the kept smoothers give what fresh ones give") {
+  Problem problem = test::smallProblem();
+  CGammaMatrix target = test::farFieldOfParameters(problem, {36, 28, 33, 25});
+  Lattice lattice = problem.lattice();
+  ParameterMap map(lattice, problem.symmetry);
+  const std::vector<double> moved = map.heightsFromParameters({44, 20, 33, 25});
+  // What an evaluator that never smoothed at another σ gives at sigma.
+  auto fresh = [&](double sigma) {
+    Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm);
+    evaluator.setLattice(lattice);
+    evaluator.setSmoothing(sigma);
+    return evaluator.evaluateHeights(moved, 0, 1);
+  };
+  Evaluator evaluator(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm);
+  evaluator.setLattice(lattice);
+  // Two schedules in a row, as two hops run them, and a σ out of order.
+  for (double sigma : {20.0, 10.0, 5.0, 0.0, 20.0, 10.0, 5.0, 0.0, 10.0}) {
+    CAPTURE(sigma);
+    evaluator.setSmoothing(sigma);
+    CHECK(evaluator.smoothingDeg() == sigma);
+    const Evaluation e = evaluator.evaluateHeights(moved, 0, 1);
+    const Evaluation f = fresh(sigma);
+    CHECK(e.errorUsed == f.errorUsed);
+    CHECK(e.searchFarField.values == f.searchFarField.values);
+    const CGammaMatrix expected = AngularSmoother(evaluator.target(), sigma).apply(evaluator.target());
+    CHECK(evaluator.searchTarget().values == expected.values);
+  }
+  // A bad σ is refused, naming the key, and the smoothing stays as it was.
+  CHECK_THROWS_AS(evaluator.setSmoothing(-1.0), InputError);
+  CHECK(evaluator.smoothingDeg() == 10.0);
+  CHECK(evaluator.evaluateHeights(moved, 0, 1).errorUsed == fresh(10.0).errorUsed);
 }
 
 TEST_CASE("with smoothing the optimized error is the smoothed one and the raw one is kept beside it") {

@@ -136,6 +136,33 @@ TEST_CASE("AngularSmoother: the periodic layout equals the general one on unifor
   }
 }
 
+TEST_CASE("AngularSmoother: from 64 C planes on the spectral form's rows go through an FFT, with the same sums") {
+  // 64 (a power of two), 72 (2^3 3^2), 90 (2 · 3^2 · 5: not a multiple of 4, kissfft's complex
+  // path), 75 (odd) and 67 (a prime: its FFT costs as much as the direct DFT, which it keeps),
+  // each against the general layout's sparse sums, which no transform touches.
+  struct Case {
+    std::size_t cCount;
+    bool fft;
+  };
+  for (const Case& c : {Case{64, true}, Case{72, true}, Case{90, true}, Case{75, true}, Case{67, false}, Case{34, false}}) {
+    const CGammaMatrix grid = makeGridMatrix(c.cCount, 19, 0.0, 180.0);
+    CAPTURE(grid.toString());
+    const CGammaMatrix input = randomValues(grid, 20261226u);
+    const AngularSmoother periodic(grid, 20.0), general(grid, 20.0, SmoothingLayout::General);
+    REQUIRE(periodic.spectral());
+    CHECK(periodic.fft() == c.fft);
+    CHECK_FALSE(general.fft());
+    CHECK(maxRelativeDifference(periodic.apply(input), general.apply(input)) < 1e-12);
+  }
+  // Narrow kernels stay direct whatever the grid; on 360 × 19 a wide one goes through the FFT.
+  const CGammaMatrix wide = makeGridMatrix(360, 19, 0.0, 180.0);
+  const CGammaMatrix input = randomValues(wide, 7u);
+  const AngularSmoother fine(wide, 0.5), broad(wide, 20.0), reference(wide, 20.0, SmoothingLayout::General);
+  CHECK_FALSE(fine.spectral());
+  CHECK(broad.fft());
+  CHECK(maxRelativeDifference(broad.apply(input), reference.apply(input)) < 1e-12);
+}
+
 TEST_CASE("AngularSmoother: smoothing commutes with turning the distribution in C, also at the 3 sigma cut") {
   // On this grid many pairs lie exactly 3σ apart (γ steps of 3.75°, C steps of 360°/34): they
   // must be kept or cut alike in every C row, whatever the rounding of cos θ.
