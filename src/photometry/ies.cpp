@@ -1081,27 +1081,34 @@ bool looksLikeIes(std::string_view text) {
 }
 
 std::string describeFileGenerationType(double value) {
-  // photompy (tests/test_filegen.py) reads the five digits after "1." as flags.
+  // LM-63-2019 Table 2, as eulumdat-rs's FileGenerationType encodes it too. (photompy's test
+  // reads the digits as other flags, 1.01000 "simulated" and 1.00010 "interpolated"; the
+  // standard's table, not a flag per digit, decides: 1.00010 is a computer simulation, and
+  // 1.00000 a test at an unaccredited lab.)
+  struct Entry {
+    long digits;  // (value − 1) × 10^5
+    const char* title;
+  };
+  static constexpr Entry kTable[] = {
+      {1, "undefined"},
+      {10, "computer simulation"},
+      {0, "test at an unaccredited lab"},
+      {100, "test at an unaccredited lab, lumen scaled"},
+      {1000, "test at an unaccredited lab, interpolated angle set"},
+      {1100, "test at an unaccredited lab, interpolated angle set, lumen scaled"},
+      {10000, "test at an accredited lab"},
+      {10100, "test at an accredited lab, lumen scaled"},
+      {11000, "test at an accredited lab, interpolated angle set"},
+      {11100, "test at an accredited lab, interpolated angle set, lumen scaled"},
+  };
   const double scaled = (value - 1.0) * 1e5;
   if (!std::isfinite(scaled) || scaled < -0.001 || scaled > 11111.001) return "unrecognised";
   const long digits = std::lround(scaled);
   if (std::abs(scaled - static_cast<double>(digits)) > 1e-3) return "unrecognised";
-  const long accredited = digits / 10000, simulated = digits / 1000 % 10, reserved = digits / 100 % 10,
-             interpolated = digits / 10 % 10, lumenScaled = digits % 10;
-  if (accredited > 1 || simulated > 1 || reserved != 0 || interpolated > 1 || lumenScaled > 1)
-    return "unrecognised";
-  if (digits == 0 || digits == 1) return "undefined";
-  std::string flags;
-  auto add = [&](long flag, const char* name) {
-    if (flag == 0) return;
-    if (!flags.empty()) flags += ", ";
-    flags += name;
-  };
-  add(accredited, "accredited");
-  add(simulated, "simulated");
-  add(interpolated, "interpolated");
-  add(lumenScaled, "scaled");
-  return flags;
+  for (const Entry& entry : kTable) {
+    if (entry.digits == digits) return entry.title;
+  }
+  return "unrecognised";
 }
 
 }  // namespace reflector

@@ -157,10 +157,10 @@ CGammaMatrix withLm63VerticalRange(const CGammaMatrix& matrix);
 // IES file: "IESNA", "IES:" or a "[KEYWORD]" line.
 bool looksLikeIes(std::string_view text);
 
-// LM-63-2019 §5.13 file generation type, decoded as photompy does: its digits after "1."
-// flag accredited laboratory (0.1), simulated (0.01), interpolated (0.0001) and lumen scaled
-// (0.00001); 1.00001 alone is "undefined". Returns the flags joined by ", " ("accredited",
-// "simulated", "interpolated", "scaled"), "undefined", or "unrecognised" for any other value.
+// LM-63-2019 §5.13 file generation type: the title of its value in the standard's Table 2
+// ("undefined" 1.00001, "computer simulation" 1.00010, "test at an unaccredited lab" 1.00000,
+// "test at an accredited lab, interpolated angle set, lumen scaled" 1.11100, …), or
+// "unrecognised" for a value not in the table (to 1e-8).
 std::string describeFileGenerationType(double value);
 
 }  // namespace reflector

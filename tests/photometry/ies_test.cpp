@@ -366,19 +366,30 @@ TEST_SUITE("ies") {
     CHECK(tilt.dataStartLine == 16);
     CHECK(tilt.futureUse == 1.1);
     PhotometricFile file = toPhotometricFile(tilt, "tilt.ies");
-    CHECK(metadataValue(file, "file generation type") == "1.10000 (accredited)");
+    CHECK(metadataValue(file, "file generation type") == "1.10000 (test at an accredited lab)");
     CHECK(metadataValue(file, "tilt") == "INCLUDE");
     REQUIRE(file.warnings.size() == 1);
     CHECK(file.warnings[0].find("not applied") != std::string::npos);
     CHECK(file.luminaireName == "Test fixture with tilt-sensitive lamp");
 
+    // LM-63-2019 Table 2, all ten values (SOURCES.md quotes photompy's test reading the digits as
+    // flags, 1.01000 "simulated" and 1.00010 "interpolated": the standard's table says otherwise,
+    // as eulumdat-rs encodes it).
     CHECK(describeFileGenerationType(1.00001) == "undefined");
-    CHECK(describeFileGenerationType(1.10000) == "accredited");
-    CHECK(describeFileGenerationType(1.01000) == "simulated");
-    CHECK(describeFileGenerationType(1.00010) == "interpolated");
-    CHECK(describeFileGenerationType(1.00011) == "interpolated, scaled");
-    CHECK(describeFileGenerationType(1.10011) == "accredited, interpolated, scaled");
-    CHECK(describeFileGenerationType(1.00100) == "unrecognised");
+    CHECK(describeFileGenerationType(1.00010) == "computer simulation");
+    CHECK(describeFileGenerationType(1.00000) == "test at an unaccredited lab");
+    CHECK(describeFileGenerationType(1.00100) == "test at an unaccredited lab, lumen scaled");
+    CHECK(describeFileGenerationType(1.01000) == "test at an unaccredited lab, interpolated angle set");
+    CHECK(describeFileGenerationType(1.01100) == "test at an unaccredited lab, interpolated angle set, lumen scaled");
+    CHECK(describeFileGenerationType(1.10000) == "test at an accredited lab");
+    CHECK(describeFileGenerationType(1.10100) == "test at an accredited lab, lumen scaled");
+    CHECK(describeFileGenerationType(1.11000) == "test at an accredited lab, interpolated angle set");
+    CHECK(describeFileGenerationType(1.11100) == "test at an accredited lab, interpolated angle set, lumen scaled");
+    // Not in the table: digits that are not one of its combinations, or not a whole 10^-5.
+    CHECK(describeFileGenerationType(1.00011) == "unrecognised");
+    CHECK(describeFileGenerationType(1.10011) == "unrecognised");
+    CHECK(describeFileGenerationType(1.000105) == "unrecognised");
+    CHECK(describeFileGenerationType(0.99999) == "unrecognised");
     CHECK(describeFileGenerationType(2.0) == "unrecognised");
   }
 
