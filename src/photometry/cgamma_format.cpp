@@ -24,6 +24,7 @@ std::string shown(double value) {
 
 PhotometricFile parseCGamma(std::string_view text, const std::string& source) {
   if (looksBinary(text)) throw errorInFile(source, "binary data, not a .cgamma text file");
+  text = skipByteOrderMark(text);  // as the IES, EULUMDAT and CSV readers (an editor's UTF-8 mark)
   TextScanner scanner(text, source, 1, {.commaIsSpace = false, .commentChar = '#'});
   if (scanner.atEnd()) throw errorInFile(source, "empty file: expected 's t' (the C and gamma angle counts)");
   constexpr long kMaxCount = 1000000000;
@@ -129,6 +130,7 @@ std::string formatCGamma(const CGammaMatrix& m, std::string_view comment) {
 
 bool looksLikeCGamma(std::string_view text) {
   if (looksBinary(text)) return false;
+  text = skipByteOrderMark(text);
   TextScanner scanner(text.substr(0, 4096), "", 1, {.commaIsSpace = false, .commentChar = '#'});
   for (int k = 0; k < 2; ++k) {
     if (scanner.atEnd()) return false;

@@ -18,6 +18,15 @@ TEST_CASE("the paper's format: counts, angles, then C-major values") {
   CHECK(file.version == "cgamma");
 }
 
+TEST_CASE("a UTF-8 byte order mark before the counts is skipped, as the other readers skip it") {
+  const std::string body = "2 3\n0 180\n0 45 90\n1 2 3\n4 5 6\n";
+  PhotometricFile file = parseCGamma("\xEF\xBB\xBF" + body, "bom.cgamma");
+  CHECK(file.matrix.values == parseCGamma(body, "plain.cgamma").matrix.values);
+  CHECK(looksLikeCGamma("\xEF\xBB\xBF" + body));
+  // Line numbers count from the mark's line.
+  CHECK_THROWS_WITH(parseCGamma("\xEF\xBB\xBF" "2 3\n0 180\n0 45 x\n1 2 3\n4 5 6\n", "bom.cgamma"), doctest::Contains("bom.cgamma:3:"));
+}
+
 TEST_CASE(".cgamma round trip keeps every value") {
   PhotometricFile file = parseCGamma(readFile(test::sourceDir() / "assets/samples/downlight.cgamma"), "downlight");
   PhotometricFile again = parseCGamma(formatCGamma(file.matrix, "round trip\nsecond line"), "again");
