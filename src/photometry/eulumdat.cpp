@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/text_encoding.h"
 #include "core/text_scanner.h"
+#include "photometry/ies.h"
 
 namespace reflector {
 
@@ -783,11 +784,48 @@ double headerStep(const std::vector<double>& angles) {
   return step ? *step : 0.0;
 }
 
+// The matrix on angle lists that begin at 0°, as EULUMDAT's fields 28 and 29 require (readers
+// that build the angles from Dc / Dg, or take the first as 0°, turned a C list from 45° by 45°
+// and put a 90–180° uplight in the lower hemisphere). The γ range as formatIes pads it
+// (withLm63VerticalRange); a 90–180° table, which LM-63 allows and EULUMDAT not, gets dark rows
+// at 0° and a thousandth of a step below 90°, so that the horizon row's cell still reads as
+// starting there (the flux changes by a thousandth of that cell's). A missing C0 plane is
+// interpolated in C from its neighbours, as formatIes does it.
+CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source) {
+  CGammaMatrix m = withLm63VerticalRange(matrix);
+  if (m.gammaAngles.front() > 0.0) {
+    const std::size_t s = m.cCount(), t = m.gammaCount();
+    const double first = m.gammaAngles.front();
+    const double step = t > 1 ? m.gammaAngles[1] - first : first;
+    std::vector<double> below{0.0};
+    if (first - 1e-3 * step > 0.0) below.push_back(first - 1e-3 * step);
+    CGammaMatrix padded = m;
+    padded.gammaAngles = below;
+    padded.gammaAngles.insert(padded.gammaAngles.end(), m.gammaAngles.begin(), m.gammaAngles.end());
+    padded.values.clear();
+    for (std::size_t i = 0; i < s; ++i) {
+      padded.values.insert(padded.values.end(), below.size(), 0.0);
+      for (std::size_t j = 0; j < t; ++j) padded.values.push_back(m.at(i, j));
+    }
+    m = std::move(padded);
+  }
+  if (m.cAngles.front() > 0.0) {
+    CGammaMatrix withZero =
+        expandSymmetry(m.cAngles, m.gammaAngles, m.values, CSymmetry::None, {0.0}, source);
+    withZero.cAngles.insert(withZero.cAngles.end(), m.cAngles.begin(), m.cAngles.end());
+    withZero.values.insert(withZero.values.end(), m.values.begin(), m.values.end());
+    withZero.unit = m.unit;
+    withZero.horizonBounded = m.horizonBounded;
+    m = std::move(withZero);
+  }
+  return m;
+}
+
 }  // namespace
 
 std::string formatEulumdat(const PhotometricFile& file) {
-  const CGammaMatrix& m = file.matrix;
-  validateMatrix(m, file.source);
+  validateMatrix(file.matrix, file.source);
+  const CGammaMatrix m = eulumdatGrid(file.matrix, file.source);
 
   // The flux the cd/klm values relate to: the rated lamp lumens, else the matrix's own flux.
   // A cd/klm matrix is written as it is, against the lamp lumens or 1000 lm.

@@ -510,6 +510,49 @@ TEST_SUITE("eulumdat") {
     }
   }
 
+  TEST_CASE("formatEulumdat writes C and gamma lists that begin at 0 deg, as fields 28 and 29 require") {
+    SUBCASE("a 90-180 deg uplight: dark rows at 0 and just below the horizon, the flux kept to 0.1 %") {
+      PhotometricFile file;
+      file.matrix = makeGridMatrix(8, 3, 90.0, 180.0, 0.0);
+      file.matrix.horizonBounded = true;  // as an IES or EULUMDAT 90-180 table reads
+      for (std::size_t i = 0; i < 8; ++i)
+        for (std::size_t j = 0; j < 3; ++j) file.matrix.at(i, j) = 100.0 + 10.0 * static_cast<double>(j);
+      const double flux = luminousFlux(file.matrix);
+      EulumdatFile ldt = parseEulumdat(formatEulumdat(file), "up.ldt");
+      REQUIRE(ldt.gammaAngles.size() == 5);
+      CHECK(ldt.gammaAngles[0] == 0.0);
+      CHECK(ldt.gammaAngles[1] == doctest::Approx(90.0 - 0.045));
+      CHECK(ldt.gammaAngles[2] == 90.0);
+      CHECK(ldt.gammaAngles[4] == 180.0);
+      PhotometricFile again = toPhotometricFile(ldt, "up.ldt");
+      for (std::size_t j = 0; j < 3; ++j) CHECK(again.matrix.at(3, j + 2) == doctest::Approx(file.matrix.at(3, j)).epsilon(1e-8));
+      CHECK(again.matrix.at(3, 0) == 0.0);
+      CHECK(again.matrix.at(3, 1) == 0.0);
+      CHECK(luminousFlux(again.matrix) == doctest::Approx(flux).epsilon(1e-3));
+      CHECK(luminousFlux(again.matrix) != doctest::Approx(flux).epsilon(1e-9));  // (the sliver below 90 deg)
+    }
+    SUBCASE("C planes from 45 deg: a C0 plane interpolated between C315 and C45, the flux kept") {
+      PhotometricFile file;
+      file.matrix = makeGridMatrix(4, 3, 0.0, 90.0, 0.0);
+      file.matrix.cAngles = {45.0, 135.0, 225.0, 315.0};
+      for (std::size_t i = 0; i < 4; ++i)
+        for (std::size_t j = 0; j < 3; ++j) file.matrix.at(i, j) = 100.0 * static_cast<double>(i + 1) - 10.0 * static_cast<double>(j);
+      EulumdatFile ldt = parseEulumdat(formatEulumdat(file), "c45.ldt");
+      REQUIRE(ldt.cAngles.size() == 5);
+      CHECK(ldt.cAngles[0] == 0.0);
+      CHECK(ldt.cAngles[1] == 45.0);
+      CHECK(ldt.symmetryIndicator == 0);
+      PhotometricFile again = toPhotometricFile(ldt, "c45.ldt");
+      for (std::size_t j = 0; j < 3; ++j) {
+        CHECK(again.matrix.at(0, j) == doctest::Approx(0.5 * (file.matrix.at(0, j) + file.matrix.at(3, j))).epsilon(1e-8));
+        for (std::size_t i = 0; i < 4; ++i) CHECK(again.matrix.at(i + 1, j) == doctest::Approx(file.matrix.at(i, j)).epsilon(1e-8));
+      }
+      CGammaMatrix asRead = file.matrix;
+      asRead.horizonBounded = true;
+      CHECK(luminousFlux(again.matrix) == doctest::Approx(luminousFlux(asRead)).epsilon(1e-8));  // (9 digits written)
+    }
+  }
+
   TEST_CASE("formatEulumdat: flux, DFF and LORL from the matrix when the file does not know them") {
     // Isotropic 1000/(4π) cd over the whole sphere holds 1000 lm (the cell rule is exact for a
     // constant), half of it downward.
@@ -559,16 +602,19 @@ TEST_SUITE("eulumdat") {
       CHECK(ldt.lightOutputRatio == doctest::Approx(100 * 2 * kPi * 100 / 1000).epsilon(1e-9));
       CHECK(luminousFlux(toPhotometricFile(ldt, "written.ldt").matrix) == doctest::Approx(2 * kPi * 100).epsilon(1e-9));
     }
-    SUBCASE("even planes that do not start at C 0 or gamma 0 get Dc = 0 and Dg = 0, their angles listed") {
-      // Dc 10 with planes at 5, 15, … turned the luminaire by 5° in readers placing plane i at i · Dc.
+    SUBCASE("even planes that do not start at C 0 or gamma 0 get a C0 plane and a gamma 0 row, Dc = 0 and Dg = 0") {
+      // Dc 10 with planes at 5, 15, … turned the luminaire by 5° in readers placing plane i at i · Dc;
+      // the lists begin at 0° (fields 28 and 29), so the steps are uneven.
       file.matrix = makeGridMatrix(36, 10, 90.0, 180.0, 5.0);
       for (double& c : file.matrix.cAngles) c += 5.0;
       file.matrix.at(3, 4) = 8.0;  // no symmetry
       EulumdatFile ldt = parseEulumdat(formatEulumdat(file), "written.ldt");
       CHECK(ldt.cPlaneStep == 0);
       CHECK(ldt.gammaStep == 0);
-      CHECK(ldt.cAngles.front() == 5.0);
-      CHECK(ldt.gammaAngles.front() == 90.0);
+      CHECK(ldt.cAngles.front() == 0.0);
+      CHECK(ldt.cAngles.at(1) == 5.0);
+      CHECK(ldt.gammaAngles.front() == 0.0);
+      CHECK(ldt.gammaAngles.at(2) == 90.0);
       file.matrix = makeGridMatrix(36, 19, 0.0, 180.0, 5.0);
       file.matrix.at(3, 4) = 8.0;
       EulumdatFile fromZero = parseEulumdat(formatEulumdat(file), "written.ldt");
