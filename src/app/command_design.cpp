@@ -324,6 +324,11 @@ void runDesign(const DesignOptions& options) {
     runWarnings.push_back(warning);
   };
   for (const auto& warning : problem.warnings) warn(warning);
+  // As simulate says it (helper-83: a fast design wrote result.* without the diffuse light, unsaid).
+  if (const Material material = materialFromProblem(problem);
+      settings.method == SimulationMethod::Fast && material.model == MaterialModel::Phong && material.diffuse > 0) {
+    warn("the fast method is perfectly specular: the Phong diffuse part is ignored (the search and result.* leave it out)");
+  }
   std::vector<std::string> startWarnings;  // (a heights CSV on other bounds: resampled)
   const ReflectorSurface start = measuredStartSurface(problem, &startWarnings);
   for (const auto& warning : startWarnings) warn(warning);
@@ -639,6 +644,8 @@ void runDesign(const DesignOptions& options) {
   const bool stoppedAfterSearch = stopSignalReceived() && !stoppedInSearch;
   report["stopped_after_search"] = stoppedAfterSearch;
   report["final_rays"] = traced ? spec.raysMax : 0;
+  // (helper-83: the measurements could not be repeated from the outputs alone.)
+  report["final_seed"] = traced ? nlohmann::json(measurement.seed) : nlohmann::json();
   report["initial_error"] = {{"error_used", initial.errorUsed}, {"bar", initial.bar}};
   report["final_error"] = {{"error_used", final.errorUsed}, {"bar", final.bar}};
   // (null when the start's error is 0, which it meets the target exactly: 0 / 0 read as 0, a

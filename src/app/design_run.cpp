@@ -161,7 +161,8 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
     const ParameterMap map(lattice, problem.symmetry, Vec2(problem.lamp.positionMm.x, problem.lamp.positionMm.y));
     heights = limitSlopes(ReflectorSurface(lattice), std::move(heights), problem.maxSlopeDeg, slopeSymmetry(map, lattice));
   }
-  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved, std::move(source)};
+  return {std::move(lattice), std::move(heights), std::move(initial), std::move(final), keptStart, tracedMoved, std::move(source),
+          finalSeed};
 }
 
 std::filesystem::path resolvedPath(const std::filesystem::path& path) {

@@ -1287,6 +1287,63 @@ TEST_CASE("design warns, on the terminal and in report.json, of a target cut by 
   CHECK(nlohmann::json::parse(slurp(dir / "plain" / "report.json"))["warnings"].empty());
 }
 
+TEST_CASE("report.json's final_seed and final_rays repeat a traced design's final measurement with simulate, to the bit") {
+  auto dir = freshTempDir("design");
+  std::string text = slurp(writeProblem(dir, R"({"max_evaluations": 20, "rays": {"max": 40000}})"));
+  const std::string fast = R"("method": "fast")";
+  REQUIRE(text.find(fast) != std::string::npos);
+  text.replace(text.find(fast), fast.size(), R"("method": "trace")");
+  const auto problem = dir / "traced.json";
+  std::ofstream(problem) << text;
+  const auto report = designReport(problem, dir / "out");
+  REQUIRE(report["final_seed"].is_number_unsigned());
+  CHECK(report["final_rays"].get<std::uint64_t>() == 40000);
+  const auto withoutComments = [](const std::string& cgamma) {
+    std::string kept, line;
+    std::istringstream lines(cgamma);
+    while (std::getline(lines, line)) {
+      if (line.rfind("#", 0) != 0) kept += line + "\n";
+    }
+    return kept;
+  };
+  CommandResult again = runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "out" / "heights.csv") +
+                                     " --method trace --rays 40000 --seed " + std::to_string(report["final_seed"].get<std::uint64_t>()) +
+                                     " --out " + quoted(dir / "again.cgamma"));
+  INFO(again.output);
+  REQUIRE(again.exitCode == 0);
+  CHECK(withoutComments(slurp(dir / "again.cgamma")) == withoutComments(slurp(dir / "out" / "result.cgamma")));
+  // Another seed differs (the comparison can fail).
+  REQUIRE(runReflector("simulate " + quoted(problem) + " --reflector " + quoted(dir / "out" / "heights.csv") +
+                       " --method trace --rays 40000 --seed 5 --out " + quoted(dir / "other.cgamma")).exitCode == 0);
+  CHECK(withoutComments(slurp(dir / "other.cgamma")) != withoutComments(slurp(dir / "out" / "result.cgamma")));
+  // A fast design measures with no seed.
+  CHECK(designReport(writeProblem(dir, R"({"max_evaluations": 20})"), dir / "fast")["final_seed"].is_null());
+}
+
+TEST_CASE("a fast design of a Phong material with a diffuse part says the fast method leaves it out, as simulate says it") {
+  auto dir = freshTempDir("design");
+  // The small problem with a Phong material: diffuse 0.05 (warned), then 0 (not warned).
+  const std::string small = slurp(writeProblem(dir, R"({"max_evaluations": 20})"));
+  const std::string mirror = R"("material": {"type": "mirror", "reflectance": 0.9})";
+  REQUIRE(small.find(mirror) != std::string::npos);
+  for (const char* diffuse : {"0.05", "0"}) {
+    CAPTURE(diffuse);
+    std::string text = small;
+    text.replace(text.find(mirror), mirror.size(),
+                 std::string(R"("material": {"type": "phong", "diffuse": )") + diffuse + R"(, "specular": 0.85, "exponent": 200})");
+    const auto problem = dir / (std::string("phong-") + diffuse + ".json");
+    std::ofstream(problem) << text;
+    const auto out = dir / (std::string("out-") + diffuse);
+    CommandResult result = runReflector("design " + quoted(problem) + " --max-evaluations 20 --out " + quoted(out));
+    INFO(result.output);
+    REQUIRE(result.exitCode == 0);
+    const bool warned = std::string(diffuse) != "0";
+    CHECK((result.output.find("warning: the fast method is perfectly specular: the Phong diffuse part is ignored") != std::string::npos) == warned);
+    const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+    CHECK(report["warnings"].size() == (warned ? 1u : 0u));
+  }
+}
+
 TEST_CASE("a rotational design writes profile.csv, which simulate reads back as the design's reflector") {
   auto dir = freshTempDir("design-profile");
   auto write = [&](const std::string& name, const std::string& symmetry) {
