@@ -35,7 +35,8 @@ void addConvertCommand(CLI::App& app) {
       "Formats by extension: .cgamma (the paper's text format), .ies (written as LM-63-2002), .ldt.\n"
       "--c-step resamples C over [0, 360) (the step must divide 360); --gamma-step resamples gamma over\n"
       "the input's gamma range. Resampling interpolates bilinearly (a cell holding two or more input\n"
-      "angles gets their cells' values by overlap: the flux is kept) and corrects the poles.");
+      "angles gets their cells' values by overlap, which keeps their flux; one holding fewer is\n"
+      "interpolated, which may not: convert says how far the flux moved) and corrects the poles.");
   struct Options {
     std::string input, output;
     double cStep = 0, gammaStep = 0;
@@ -96,7 +97,18 @@ void addConvertCommand(CLI::App& app) {
         throw errorAtKey("convert", key, std::string(key.find(" and ") != std::string::npos ? "make " : "makes ") + count);
       }
       // (A regridded file holds what the file held: its hemisphere, and on a coarser grid its flux.)
+      const double fluxBefore = luminousFlux(file.matrix);
       file.matrix = resampleByCells(file.matrix, cAngles, gammaAngles, file.matrix.horizonBounded);
+      // Cells holding fewer than two input angles are interpolated, which does not keep the flux
+      // exactly (helper-82: --c-step 30 --gamma-step 10 on radiance_examp1.ies, -0.56 %, unsaid).
+      const double fluxAfter = luminousFlux(file.matrix);
+      if (fluxBefore > 0.0 && std::abs(fluxAfter / fluxBefore - 1.0) > 1e-3) {
+        char moved[200];
+        std::snprintf(moved, sizeof moved, "%+.2f %% (%.6g -> %.6g %s)", 100.0 * (fluxAfter / fluxBefore - 1.0), fluxBefore,
+                      fluxAfter, file.matrix.unit == IntensityUnit::CandelaPerKilolumen ? "lm per klm" : "lm");
+        std::cerr << "note: " << options->output << ": resampled, the flux moved by " << moved
+                  << ": the cells holding fewer than two input angles are interpolated\n";
+      }
     }
     // What the input's reader noticed, and what the output cannot carry.
     // (An EULUMDAT reader's warnings name the file and line already: the path was printed twice.)

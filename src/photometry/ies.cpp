@@ -285,11 +285,18 @@ void readTiltFile(const std::string& source, int tiltLine, const std::filesystem
   }
   TextScanner scanner(text, tiltSource, 1, {.commaIsSpace = true, .commentChar = '\0'});
   if (scanner.atEnd()) throw errorAtLine(tiltSource, 1, "empty TILT file (named by " + source + ")");
-  readTiltTable(scanner, tilt);
+  // A fault in the table names the IES file that names it too (helper-82: the TILT file alone
+  // was a file the user had not passed).
+  const std::string namedBy = " (the TILT file named by " + source + ":" + std::to_string(tiltLine) + ")";
+  try {
+    readTiltTable(scanner, tilt);
+  } catch (const InputError& error) {
+    throw InputError(error.what() + namedBy);
+  }
   if (!scanner.atEnd()) {
     std::string_view extra = scanner.next("");
     throw errorAtLine(tiltSource, scanner.line(),
-                      "unexpected " + quoteForMessage(extra) + " after the TILT table");
+                      "unexpected " + quoteForMessage(extra) + " after the TILT table" + namedBy);
   }
 }
 

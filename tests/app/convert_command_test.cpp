@@ -58,6 +58,14 @@ TEST_CASE("convert onto a coarser C step averages each cell: one plane is the C 
   auto source = nlohmann::json::parse(runReflector("info --json " + quoted(dir / "asym.cgamma")).output);
   CHECK(one["flux_lm"]["total"].get<double>() == doctest::Approx(source["flux_lm"]["total"].get<double>()).epsilon(1e-6));
   CHECK(one["max_intensity_cd"]["value"].get<double>() == doctest::Approx(100.0).epsilon(1e-9));  // the C mean, exactly
+  CHECK(result.output.find("the flux moved") == std::string::npos);  // (kept: nothing to say)
+  // Cells holding one input plane are interpolated, which moves the flux: said, with how far
+  // (22.5 deg planes onto 30 deg cells; helper-82).
+  CommandResult moved = runReflector("convert " + quoted(sharedData("photometry/ies/radiance_examp1.ies")) + " " +
+                                     quoted(dir / "coarse.ies") + " --c-step 30 --gamma-step 10");
+  INFO(moved.output);
+  REQUIRE(moved.exitCode == 0);
+  CHECK(moved.output.find("resampled, the flux moved by -0.56 % (5296.29 -> 5266.54 lm)") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -601,6 +601,15 @@ TEST_SUITE("ies") {
         parseText("IESNA:LM-63-2002\nTILT=bad.tlt\n" + body, dir),
         doctest::Contains(
             ((dir / "bad.tlt").string() + ":3: TILT angles must ascend strictly: 30 after 45").c_str()));
+    // ... and the IES file that names it, with its line.
+    CHECK_THROWS_WITH(parseText("IESNA:LM-63-2002\nTILT=bad.tlt\n" + body, dir),
+                      doctest::Contains("(the TILT file named by test.ies:2)"));
+    {
+      std::ofstream extraTilt(dir / "extra.tlt", std::ios::binary);
+      extraTilt << "1\n3\n0 45 90\n1 1 1\n7\n";
+    }
+    CHECK_THROWS_WITH(parseText("IESNA:LM-63-2002\nTILT=extra.tlt\n" + body, dir),
+                      doctest::Contains("unexpected '7' after the TILT table (the TILT file named by test.ies:2)"));
     CHECK_THROWS_WITH(parseText("IESNA:LM-63-2002\nTILT=.\n" + body, dir),
                       doctest::Contains("not a regular file"));
     std::filesystem::remove_all(dir);
