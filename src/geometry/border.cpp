@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
+#include <numbers>
 #include <optional>
 
 #include "core/error.h"
@@ -204,11 +206,35 @@ Border Border::ellipse(double rxMm, double ryMm, int segments) {
     throw InputError("ellipse semi-axes must be finite numbers > 0");
   }
   if (segments < 3) throw InputError("needs at least 3 segments, got " + std::to_string(segments));
+  // The unit circle's point k of n, reduced to the first octant so that the points mirror
+  // exactly: k and n − k about the x axis, k and n/2 − k about the y axis (n even), k and n/4 − k
+  // about the diagonal (n a multiple of 4), the points on the axes exactly there (helper-83:
+  // cos and sin put the lattice row meant for y = 0 at 8.6e-15 and made mirrored triangles
+  // differ in their last digits).
+  const long n = segments;
+  std::function<Vec2(long)> unit = [&](long k) -> Vec2 {
+    if (2 * k > n) {
+      const Vec2 mirrored = unit(n - k);
+      return {mirrored.x, -mirrored.y};
+    }
+    if (n % 2 == 0 && 4 * k > n) {
+      const Vec2 mirrored = unit(n / 2 - k);
+      return {-mirrored.x, mirrored.y};
+    }
+    if (n % 4 == 0 && 8 * k > n) {
+      const Vec2 mirrored = unit(n / 4 - k);
+      return {mirrored.y, mirrored.x};
+    }
+    if (k == 0) return {1.0, 0.0};
+    if (8 * k == n) return {0.5 * std::numbers::sqrt2, 0.5 * std::numbers::sqrt2};  // (cos 45° is not sin 45° in doubles)
+    const double angle = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(n);
+    return {std::cos(angle), std::sin(angle)};
+  };
   std::vector<Vec2> points;
   points.reserve(static_cast<std::size_t>(segments));
-  for (int k = 0; k < segments; ++k) {
-    double angle = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(segments);
-    points.push_back({rxMm * std::cos(angle), ryMm * std::sin(angle)});
+  for (long k = 0; k < n; ++k) {
+    const Vec2 p = unit(k);
+    points.push_back({rxMm * p.x, ryMm * p.y});
   }
   return polygon(std::move(points), BorderKind::Ellipse);
 }

@@ -33,6 +33,43 @@ TEST_CASE("rectangle, circle and ellipse borders have their closed-form areas") 
   CHECK(ellipse.area() == doctest::Approx(0.5 * 72 * 120 * 60 * std::sin(2 * kPi / 72)).epsilon(1e-12));
 }
 
+TEST_CASE("circle and ellipse points mirror exactly, and those on the axes lie on them exactly") {
+  // (cos and sin alone put the point at 180 deg at y = 1.2e-14 and made mirror images differ
+  // in their last digits; helper-83.)
+  for (int segments : {96, 72, 30, 7, 3}) {
+    CAPTURE(segments);
+    const Border ellipse = Border::ellipse(150, 80, segments);
+    const std::vector<Vec2>& p = ellipse.points();
+    REQUIRE(p.size() == static_cast<std::size_t>(segments));
+    const std::size_t n = p.size();
+    CHECK(p[0].x == 150.0);
+    CHECK(p[0].y == 0.0);
+    for (std::size_t k = 1; k < n; ++k) {
+      CHECK(p[n - k].x == p[k].x);  // about the x axis
+      CHECK(p[n - k].y == -p[k].y);
+      if (n % 2 == 0) {
+        CHECK(p[(n / 2 + n - k) % n].x == -p[k].x);  // about the y axis
+        CHECK(p[(n / 2 + n - k) % n].y == p[k].y);
+      }
+      // Still on the ellipse, at its angle.
+      const double angle = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(n);
+      CHECK(p[k].x == doctest::Approx(150.0 * std::cos(angle)).epsilon(1e-14).scale(150.0));
+      CHECK(p[k].y == doctest::Approx(80.0 * std::sin(angle)).epsilon(1e-14).scale(80.0));
+    }
+    if (n % 2 == 0) CHECK(p[n / 2].y == 0.0);
+    if (n % 4 == 0) {
+      CHECK(p[n / 4].x == 0.0);
+      CHECK(p[n / 4].y == 80.0);
+    }
+  }
+  // About the diagonal, on a circle with a multiple of 4 segments.
+  const Border circle = Border::circle(80, 96);
+  for (std::size_t k = 0; k <= 24; ++k) {
+    CHECK(circle.points()[24 - k].x == circle.points()[k].y);
+    CHECK(circle.points()[24 - k].y == circle.points()[k].x);
+  }
+}
+
 TEST_CASE("clockwise polygons are reversed, duplicates and a closing point dropped") {
   Border border = Border::polygon({{0, 0}, {0, 10}, {0, 10}, {10, 10}, {10, 0}, {0, 0}});
   CHECK(border.size() == 4);
