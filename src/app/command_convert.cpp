@@ -121,7 +121,12 @@ void addConvertCommand(CLI::App& app) {
       }
     }
     // The grid the output holds: an IES file's γ range as type C allows it (formatIes pads it).
-    std::size_t gammaWritten = file.matrix.gammaCount();
+    std::size_t gammaWritten = file.matrix.gammaCount(), cWritten = file.matrix.cCount();
+    if (formatForExtension(options->output) == PhotometricFormat::Eulumdat) {
+      const CGammaMatrix written = eulumdatGrid(file.matrix, options->input);
+      gammaWritten = written.gammaCount();
+      cWritten = written.cCount();
+    }
     if (formatForExtension(options->output) == PhotometricFormat::Ies) {
       const CGammaMatrix written = withLm63VerticalRange(file.matrix);
       gammaWritten = written.gammaCount();
@@ -148,7 +153,7 @@ void addConvertCommand(CLI::App& app) {
     std::vector<std::string> written;  // (IES text transliterated, EULUMDAT fields cut or given '?')
     writePhotometricFile(options->output, file, &written);
     for (const std::string& warning : written) std::cerr << "warning: " << options->output << ": " << warning << "\n";
-    std::cout << "wrote " << options->output << " (" << file.matrix.cCount() << " C x " << gammaWritten << " gamma)\n";
+    std::cout << "wrote " << options->output << " (" << cWritten << " C x " << gammaWritten << " gamma)\n";
   });
 }
 

@@ -784,13 +784,15 @@ double headerStep(const std::vector<double>& angles) {
   return step ? *step : 0.0;
 }
 
-// The matrix on angle lists that begin at 0°, as EULUMDAT's fields 28 and 29 require (readers
+}  // namespace
+
+// (eulumdat.h) The matrix on angle lists that begin at 0°, as EULUMDAT's fields 28 and 29 require (readers
 // that build the angles from Dc / Dg, or take the first as 0°, turned a C list from 45° by 45°
 // and put a 90–180° uplight in the lower hemisphere). The γ range as formatIes pads it
 // (withLm63VerticalRange); a 90–180° table, which LM-63 allows and EULUMDAT not, gets dark rows
 // at 0° and a thousandth of a step below 90°, so that the horizon row's cell still reads as
 // starting there (the flux changes by a thousandth of that cell's). A missing C0 plane is
-// interpolated in C from its neighbours, as formatIes does it.
+// interpolated in C from its neighbours, as formatIes does it; one C plane becomes 24.
 CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source) {
   CGammaMatrix m = withLm63VerticalRange(matrix);
   if (m.gammaAngles.front() > 0.0) {
@@ -818,10 +820,20 @@ CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source)
     withZero.horizonBounded = m.horizonBounded;
     m = std::move(withZero);
   }
+  // One C plane (an IES file's rotational profile, nH = 1) as real Isym 1 files write it: 24
+  // planes 15° apart, one stored (Mc 1 with Dc 0 stopped readers that step by Dc; helper-82).
+  if (m.cCount() == 1) {
+    CGammaMatrix planes = m;
+    planes.cAngles.clear();
+    planes.values.clear();
+    for (int i = 0; i < 24; ++i) {
+      planes.cAngles.push_back(15.0 * i);
+      planes.values.insert(planes.values.end(), m.values.begin(), m.values.end());
+    }
+    m = std::move(planes);
+  }
   return m;
 }
-
-}  // namespace
 
 std::string formatEulumdat(const PhotometricFile& file) {
   validateMatrix(file.matrix, file.source);

@@ -135,6 +135,11 @@ EulumdatFile parseEulumdat(std::string_view text, const std::string& source);
 // inconsistent (sizes that do not match the counts, no lamp set, a flux that is not positive).
 PhotometricFile toPhotometricFile(const EulumdatFile& ldt, const std::string& source);
 
+// The grid formatEulumdat writes the matrix on: C and γ lists that begin at 0° (fields 28 and
+// 29; a missing C0 plane interpolated in C, the γ range padded as formatIes pads it, a 90–180°
+// table given dark rows at 0° and just below 90°), one C plane as 24 planes 15° apart.
+CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source);
+
 // Writes a standard EULUMDAT file (CRLF, one field a line, the stored planes of the most
 // compact symmetry that holds the matrix exactly). Intensities in cd/klm against the lamp flux
 // (the file's lamp lumens, or the matrix's own flux when it has none), conversion factor 1, one

@@ -531,6 +531,21 @@ TEST_SUITE("eulumdat") {
       CHECK(luminousFlux(again.matrix) == doctest::Approx(flux).epsilon(1e-3));
       CHECK(luminousFlux(again.matrix) != doctest::Approx(flux).epsilon(1e-9));  // (the sliver below 90 deg)
     }
+    SUBCASE("one C plane (an IES file's rotational profile): Isym 1 with Mc 24 and Dc 15, as real files write it") {
+      PhotometricFile file;
+      file.matrix = makeGridMatrix(1, 19, 0.0, 180.0, 0.0);
+      for (std::size_t j = 0; j < 19; ++j) file.matrix.at(0, j) = 100.0 + 5.0 * static_cast<double>(j);
+      EulumdatFile ldt = parseEulumdat(formatEulumdat(file), "one.ldt");
+      CHECK(ldt.symmetryIndicator == 1);
+      CHECK(ldt.cPlaneCount == 24);
+      CHECK(ldt.cPlaneStep == 15);
+      CHECK(ldt.gammaStep == 10);
+      PhotometricFile again = toPhotometricFile(ldt, "one.ldt");
+      REQUIRE(again.matrix.cCount() == 24);
+      for (std::size_t i = 0; i < 24; ++i)
+        for (std::size_t j = 0; j < 19; ++j) CHECK(again.matrix.at(i, j) == doctest::Approx(file.matrix.at(0, j)).epsilon(1e-8));
+      CHECK(luminousFlux(again.matrix) == doctest::Approx(luminousFlux(file.matrix)).epsilon(1e-8));
+    }
     SUBCASE("C planes from 45 deg: a C0 plane interpolated between C315 and C45, the flux kept") {
       PhotometricFile file;
       file.matrix = makeGridMatrix(4, 3, 0.0, 90.0, 0.0);
