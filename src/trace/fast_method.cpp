@@ -115,6 +115,11 @@ FastSimulator::FastSimulator(const TriangleMeshView& mesh, const Lamp& lamp, dou
   const std::size_t cells = omega_.size();
   unoccludedFlux_.assign(cells, 0.0);
   occlusionDirections_.reserve(cells * static_cast<std::size_t>(3 * m * m));
+  // (Reserved at once: grown sample by sample, the copies and page faults were most of the
+  // set-up on a fine grid, 360 × 181.)
+  const std::size_t visibility = static_cast<std::size_t>(options_.visibilitySamples) * static_cast<std::size_t>(options_.visibilitySamples);
+  visibilityDirections_.reserve(cells * 3 * visibility);
+  visibilityWeights_.reserve(cells * visibility);
   for (std::size_t i = 0; i < grid_.cCount(); ++i) {
     for (std::size_t j = 0; j < grid_.gammaCount(); ++j) {
       const std::size_t k = i * grid_.gammaCount() + j;
