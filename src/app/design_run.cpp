@@ -119,7 +119,9 @@ DesignMeasurement measureDesign(const Problem& problem, const CGammaMatrix& targ
   for (double& h : heights) h = std::clamp(h, 0.0, problem.caseHeightMm);
   Evaluator measure(lampFromProblem(problem), materialFromProblem(problem), target, problem.caseHeightMm,
                     evaluatorOptionsFor(problem, settings.method, settings.threads));
-  const std::uint64_t finalSeed = spec.seed + 1000003;
+  // (Within the seeds simulate --seed takes, [0, 2^63): report.json's final_seed repeats the
+  // measurements; helper-84: optimizer.seed 2^63 - 808 gave one it refused.)
+  const std::uint64_t finalSeed = (spec.seed + 1000003) & (~0ull >> 1);
   bool keptStart = false, tracedMoved = true;
   std::string source = designer.designSource();
   if (settings.startLattice && settings.startHeights.size() == settings.startLattice->pointCount()) {

@@ -67,7 +67,7 @@ struct DesignMeasurement {
   // Where the design comes from (Designer::designSource, or "the fast stage's design", or "the
   // start" when a two-stage run's start shape measured better than both stages' designs).
   std::string source;
-  // The simulation seed of both measurements (optimizer.seed + 1000003): with the tracer,
+  // The simulation seed of both measurements (optimizer.seed + 1000003, modulo 2^63): with the tracer,
   // `simulate --reflector DIR/heights.csv --method trace --rays RAYS --seed SEED` repeats them.
   std::uint64_t seed = 0;
 };

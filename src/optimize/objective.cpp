@@ -80,7 +80,10 @@ void Evaluator::setSmoothing(double sigmaDeg) {
     next.smoother = AngularSmoother(target_, sigmaDeg);
     next.smoothTarget = next.smoother.apply(target_);  // the target itself at σ 0, as before the cache
   }
-  if (!smoother_.identity()) smootherCache_.push_back({std::move(smoother_), std::move(smoothTarget_)});
+  if (!smoother_.identity()) {
+    smootherCache_.reserve(smootherCache_.size() + 1);  // (may throw: before anything is moved)
+    smootherCache_.push_back({std::move(smoother_), std::move(smoothTarget_)});
+  }
   smoother_ = std::move(next.smoother);
   smoothTarget_ = std::move(next.smoothTarget);
   // The oldest go first once the kept ones hold more than the bound.

@@ -811,17 +811,9 @@ CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source)
     }
     m = std::move(padded);
   }
-  if (m.cAngles.front() > 0.0) {
-    CGammaMatrix withZero =
-        expandSymmetry(m.cAngles, m.gammaAngles, m.values, CSymmetry::None, {0.0}, source);
-    withZero.cAngles.insert(withZero.cAngles.end(), m.cAngles.begin(), m.cAngles.end());
-    withZero.values.insert(withZero.values.end(), m.values.begin(), m.values.end());
-    withZero.unit = m.unit;
-    withZero.horizonBounded = m.horizonBounded;
-    m = std::move(withZero);
-  }
   // One C plane (an IES file's rotational profile, nH = 1) as real Isym 1 files write it: 24
-  // planes 15° apart, one stored (Mc 1 with Dc 0 stopped readers that step by Dc; helper-82).
+  // planes 15° apart, one stored (Mc 1 with Dc 0 stopped readers that step by Dc; helper-82),
+  // whatever C the one plane had (C 30 alone became C 0 and C 30; helper-84).
   if (m.cCount() == 1) {
     CGammaMatrix planes = m;
     planes.cAngles.clear();
@@ -831,6 +823,15 @@ CGammaMatrix eulumdatGrid(const CGammaMatrix& matrix, const std::string& source)
       planes.values.insert(planes.values.end(), m.values.begin(), m.values.end());
     }
     m = std::move(planes);
+  }
+  if (m.cAngles.front() > 0.0) {
+    CGammaMatrix withZero =
+        expandSymmetry(m.cAngles, m.gammaAngles, m.values, CSymmetry::None, {0.0}, source);
+    withZero.cAngles.insert(withZero.cAngles.end(), m.cAngles.begin(), m.cAngles.end());
+    withZero.values.insert(withZero.values.end(), m.values.begin(), m.values.end());
+    withZero.unit = m.unit;
+    withZero.horizonBounded = m.horizonBounded;
+    m = std::move(withZero);
   }
   return m;
 }

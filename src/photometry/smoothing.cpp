@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <stdexcept>
+#include <type_traits>
 #include <unsupported/Eigen/FFT>
 
 #include "core/error.h"
@@ -239,12 +240,15 @@ void AngularSmoother::buildSpectral() {
   }
   // The spectral form alone is applied from here: the direct form's entries go (and the DFT's
   // tables, when the rows go through an FFT).
-  periodicRowStart_ = {};
-  periodicInputs_ = {};
-  periodicWeights_ = {};
+  // (Swapped with empty ones: `= {}` kept their capacity, 600 MB of a 720 × 361 smoother at σ 20°
+  // that bytes() counted and the evaluator's cache held; helper-84.)
+  auto release = [](auto& v) { std::remove_reference_t<decltype(v)>().swap(v); };
+  release(periodicRowStart_);
+  release(periodicInputs_);
+  release(periodicWeights_);
   if (fft_) {
-    cosTable_ = {};
-    sinTable_ = {};
+    release(cosTable_);
+    release(sinTable_);
   }
 }
 

@@ -1318,6 +1318,14 @@ TEST_CASE("report.json's final_seed and final_rays repeat a traced design's fina
   CHECK(withoutComments(slurp(dir / "other.cgamma")) != withoutComments(slurp(dir / "out" / "result.cgamma")));
   // A fast design measures with no seed.
   CHECK(designReport(writeProblem(dir, R"({"max_evaluations": 20})"), dir / "fast")["final_seed"].is_null());
+  // The largest optimizer seed still gives one simulate --seed takes (below 2^63).
+  std::string big = slurp(problem);
+  const std::string budget = R"("max_evaluations": 20)";
+  REQUIRE(big.find(budget) != std::string::npos);
+  big.replace(big.find(budget), budget.size(), R"("max_evaluations": 20, "seed": 9223372036854775807)");
+  std::ofstream(dir / "big.json") << big;
+  const auto bigReport = designReport(dir / "big.json", dir / "big");
+  CHECK(bigReport["final_seed"].get<std::uint64_t>() == 1000002u);  // (2^63 - 1 + 1000003) mod 2^63
 }
 
 TEST_CASE("a fast design of a Phong material with a diffuse part says the fast method leaves it out, as simulate says it") {

@@ -545,6 +545,12 @@ TEST_SUITE("eulumdat") {
       for (std::size_t i = 0; i < 24; ++i)
         for (std::size_t j = 0; j < 19; ++j) CHECK(again.matrix.at(i, j) == doctest::Approx(file.matrix.at(0, j)).epsilon(1e-8));
       CHECK(luminousFlux(again.matrix) == doctest::Approx(luminousFlux(file.matrix)).epsilon(1e-8));
+      // The one plane at another C is the same rotational profile.
+      file.matrix.cAngles = {30.0};
+      EulumdatFile at30 = parseEulumdat(formatEulumdat(file), "one.ldt");
+      CHECK(at30.symmetryIndicator == 1);
+      CHECK(at30.cPlaneCount == 24);
+      CHECK(at30.cAngles.front() == 0.0);
     }
     SUBCASE("C planes from 45 deg: a C0 plane interpolated between C315 and C45, the flux kept") {
       PhotometricFile file;

@@ -161,6 +161,11 @@ TEST_CASE("AngularSmoother: from 64 C planes on the spectral form's rows go thro
   CHECK_FALSE(fine.spectral());
   CHECK(broad.fft());
   CHECK(maxRelativeDifference(broad.apply(input), reference.apply(input)) < 1e-12);
+  // The spectral form holds its pair spectra alone (at most 19 × 19 pairs of 181 frequencies):
+  // the direct form's entries it was built from, and the DFT's tables, are released (helper-84:
+  // their capacity stayed, 3× the spectra on 360 × 181).
+  CHECK(broad.bytes() <= 19u * 19u * (181u + 1u) * sizeof(double) + 20u * sizeof(std::size_t));
+  CHECK(broad.bytes() > 0u);
 }
 
 TEST_CASE("AngularSmoother: smoothing commutes with turning the distribution in C, also at the 3 sigma cut") {
