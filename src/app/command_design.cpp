@@ -805,7 +805,7 @@ void addDesignCommand(CLI::App& app) {
       "shape on grid.nx x grid.ny, adding vertices and doubling the lattice up to grid.max_nx x grid.max_ny.\n"
       "One line per pass; Ctrl-C (SIGINT) or SIGTERM stops cleanly, writes the best so far and exits 130\n"
       "(143); a second Ctrl-C ends it at once. A checkpoint\n"
-      "(DIR/checkpoint.json) is written after every pass (the conic start's when it ends or is stopped);\n"
+      "(DIR/checkpoint.json) is written after every pass and every phase of the conic start;\n"
       "--resume continues from it to the same end.\n"
       "--two-stage (optimizer.two_stage): a traced run first designs with the fast method for a quarter\n"
       "of --max-seconds, then traces from that design; --resume continues the stage (or correction\n"

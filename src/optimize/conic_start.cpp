@@ -79,6 +79,11 @@ Biconic closedBiconic(double vertexHeightMm, double closingX, double closingY, V
   return s;
 }
 
+std::size_t biconicParameterCount(SymmetryKind kind, bool closed) {
+  if (closed) return kind == SymmetryKind::Rotational ? 2 : 3;
+  return toParameters(Biconic{}, kind).size();
+}
+
 std::vector<double> biconicHeights(const Lattice& lattice, const Biconic& surface, Vec2 axis, double caseHeightMm) {
   const Vec2 extents = halfExtents(lattice);
   const double cx = surface.sagXMm / (extents.x * extents.x), cy = surface.sagYMm / (extents.y * extents.y);
@@ -105,6 +110,14 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   const double h = options.caseHeightMm;
   const Vec2 extents = halfExtents(lattice);
   ConicStartResult result;
+  // What a cut start with these options did (skipped here, counted as run), and what this one
+  // does whole (result.state, handed to phaseDone as it grows).
+  const ConicStartState* resume = options.resume && !options.resume->empty() ? options.resume : nullptr;
+  ConicStartState& state = result.state;
+  std::uint64_t restoredEvaluations = 0, restoredRays = 0;
+  auto phaseDone = [&] {
+    if (options.phaseDone) options.phaseDone(state);
+  };
   const std::size_t stageCount = options.schedule.size();
   if (!options.stageLattices.empty() && options.stageLattices.size() != stageCount) {
     throw std::invalid_argument("conicStart: stageLattices needs one lattice per stage of the schedule");
@@ -166,25 +179,51 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     grid.emplace_back(evaluateOn(evaluator, parameters, false).errorUsed, std::move(parameters));
     ++result.evaluations;
   };
-  for (double z0 : vertexHeights) {
-    for (double sagX : sags) {
-      for (double conicX : conics) {
-        if (kind == SymmetryKind::Rotational) {
-          consider({z0, sagX, sagX * (extents.y * extents.y) / (extents.x * extents.x), conicX, conicX, 0.0, 0.0});
-          continue;
-        }
-        for (double sagY : sags) {
-          for (double conicY : conics) consider({z0, sagX, sagY, conicX, conicY, 0.0, 0.0});
+  const std::size_t gridSeeds = static_cast<std::size_t>(std::max(1, options.gridSeeds));
+  if (resume && resume->gridDone) {
+    // Done whole by the cut start: its best points (all the heats read) and what it took.
+    for (const ConicStartGridPoint& point : resume->gridBest) grid.emplace_back(point.value, point.parameters);
+    result.gridSize = resume->gridSize;
+    result.evaluations += resume->gridEvaluations;
+    restoredEvaluations += resume->gridEvaluations;
+    restoredRays += resume->gridRays;
+    state.gridDone = true;
+    state.gridSize = resume->gridSize;
+    state.gridBest = resume->gridBest;
+    state.gridEvaluations = resume->gridEvaluations;
+    state.gridRays = resume->gridRays;
+  } else {
+    const std::uint64_t evaluationsBefore = result.evaluations, raysBefore = evaluator.raysTraced();
+    for (double z0 : vertexHeights) {
+      for (double sagX : sags) {
+        for (double conicX : conics) {
+          if (kind == SymmetryKind::Rotational) {
+            consider({z0, sagX, sagX * (extents.y * extents.y) / (extents.x * extents.x), conicX, conicX, 0.0, 0.0});
+            continue;
+          }
+          for (double sagY : sags) {
+            for (double conicY : conics) consider({z0, sagX, sagY, conicX, conicY, 0.0, 0.0});
+          }
         }
       }
     }
+    result.gridSize = grid.size();
+    std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    if (!result.stopped) {
+      state.gridDone = true;
+      state.gridSize = grid.size();
+      for (std::size_t k = 0; k < std::min(grid.size(), gridSeeds); ++k) state.gridBest.push_back({grid[k].first, grid[k].second});
+      state.gridEvaluations = result.evaluations - evaluationsBefore;
+      state.gridRays = evaluator.raysTraced() - raysBefore;
+      phaseDone();
+    }
   }
-  result.gridSize = grid.size();
-  std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   auto report = [&](const char* phase, std::size_t done, std::size_t total, double best, double sigmaDeg, const Lattice& on) {
     if (options.progress) options.progress({phase, done, total, best, sigmaDeg, on.nx(), on.ny()});
   };
-  if (!grid.empty()) report("grid", grid.size(), kind == SymmetryKind::Rotational ? 60 : 900, grid.front().first, options.gridSmoothingDeg, lattice);
+  if (!grid.empty()) {
+    report("grid", result.gridSize, kind == SymmetryKind::Rotational ? 60 : 900, grid.front().first, options.gridSmoothingDeg, lattice);
+  }
 
   // 2. Heats: `starts` IPOP-CMA-ES runs of the schedule's first stage, from the best gridSeeds
   // grid points in turn, differing in their seeds; the finalists (the best heats) run the rest of the schedule; 3. the
@@ -194,9 +233,23 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     std::vector<double> parameters;
     bool closed = false;  // the parameters of a closed biconic
     double value = std::numeric_limits<double>::infinity();  // Error_used at the last stage run
-    Evaluation plain;                                        // finalists: at the end, plain
-    std::uint64_t evaluations = 0;
+    Evaluation plain;                                        // finalists: at the end, plain (empty when restored)
+    bool hasPlain = false;                                   // value is the plain Error_used
+    std::uint64_t evaluations = 0, rays = 0;
     bool stopped = false;
+  };
+  auto saved = [](const Run& run) {
+    return ConicStartRun{run.parameters, run.closed, run.value, run.hasPlain, run.evaluations, run.rays};
+  };
+  auto restored = [](const ConicStartRun& run) {
+    Run out;
+    out.parameters = run.parameters;
+    out.closed = run.closed;
+    out.value = run.value;
+    out.hasPlain = run.plain;
+    out.evaluations = run.evaluations;
+    out.rays = run.rays;
+    return out;
   };
   // Stages [first, last) from parameters; cap: the run's share of the evaluation budget (a
   // share, so the result stays deterministic); plain: end with the plain evaluation.
@@ -204,6 +257,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
                        std::size_t last, std::uint64_t cap, bool plain, std::uint64_t stageEvaluations = 0) {
     Run out;
     out.closed = closed;
+    const std::uint64_t raysBefore = on.raysTraced();
     std::size_t current = first;  // the stage whose lattice `on` is set to
     Objective onObjective = [&](const std::vector<double>& q, std::uint64_t rays, std::uint64_t seed) {
       return on.evaluateHeights(heightsOn(q, closed, latticeOf(current), mapOf(current)), rays, seed);
@@ -233,9 +287,11 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     if (plain) {
       out.plain = onObjective(parameters, options.rays, options.seed);
       out.value = out.plain.errorUsed;
+      out.hasPlain = true;
       ++out.evaluations;
     }
     out.parameters = std::move(parameters);
+    out.rays = on.raysTraced() - raysBefore;
     return out;
   };
   const std::size_t parallel = static_cast<std::size_t>(std::max(1, options.parallel));
@@ -246,11 +302,23 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     helpers.back()->setFastSplit(plainSplit.subdivision, plainSplit.footprintCells);
   }
   // Runs job(evaluator, i, cap) for i < count in groups of helpers.size() + 1; stops early on a
-  // stop request or when the budget cannot give each run of a group two evaluations.
+  // stop request or when the budget cannot give each run of a group two evaluations. The runs
+  // a cut start did (from) come first, as run; each group done whole is added to done.
   auto inGroups = [&](std::size_t count, const std::function<Run(Evaluator&, std::size_t, std::uint64_t)>& job,
-                      const std::function<void(const std::vector<Run>&)>& after) {
+                      const std::function<void(const std::vector<Run>&)>& after, const std::vector<ConicStartRun>* from,
+                      std::vector<ConicStartRun>& done) {
     std::vector<Run> runs;
-    for (std::size_t first = 0; first < count && !result.stopped; first += helpers.size() + 1) {
+    if (from) {
+      for (std::size_t k = 0; k < std::min(from->size(), count); ++k) {
+        runs.push_back(restored((*from)[k]));
+        result.evaluations += runs.back().evaluations;
+        restoredEvaluations += runs.back().evaluations;
+        restoredRays += runs.back().rays;
+        done.push_back((*from)[k]);
+      }
+      if (!runs.empty()) after(runs);
+    }
+    for (std::size_t first = runs.size(); first < count && !result.stopped; first += helpers.size() + 1) {
       const std::size_t group = std::min(helpers.size() + 1, count - first);
       if (result.evaluations + 2 * group >= budget) break;
       const std::uint64_t cap = (budget - result.evaluations) / group;
@@ -259,10 +327,16 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       for (std::size_t k = 1; k < group; ++k) tasks.run([&, k, cap] { batch[k] = job(*helpers[k - 1], first + k, cap); });
       batch[0] = job(evaluator, first, cap);
       tasks.wait();
+      bool whole = true;
       for (Run& run : batch) {
         result.evaluations += run.evaluations;
         result.stopped = result.stopped || run.stopped;
+        whole = whole && !run.stopped;
         runs.push_back(std::move(run));
+      }
+      if (whole) {
+        for (std::size_t k = runs.size() - group; k < runs.size(); ++k) done.push_back(saved(runs[k]));
+        phaseDone();
       }
       after(runs);
     }
@@ -273,7 +347,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   bool bestClosed = false;
   if (!grid.empty() && !options.schedule.empty()) {
     const std::size_t stages = options.schedule.size();
-    const std::size_t seeds = std::min(grid.size(), static_cast<std::size_t>(std::max(1, options.gridSeeds)));
+    const std::size_t seeds = std::min(grid.size(), gridSeeds);
     auto lowest = [](const std::vector<Run>& runs) {
       double value = std::numeric_limits<double>::infinity();
       for (const Run& run : runs) value = std::min(value, run.value);
@@ -287,7 +361,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
         },
         [&](const std::vector<Run>& done) {
           report("heats", done.size(), heatCount, lowest(done), stages == 1 ? 0.0 : options.schedule[0], latticeOf(0));
-        });
+        },
+        resume ? &resume->heats : nullptr, state.heats);
     result.startsRun = heats.size();
     std::vector<std::size_t> order(heats.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -302,7 +377,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
                           },
                           [&](const std::vector<Run>& done) {
                             report("finals", done.size(), order.size(), lowest(done), 0.0, latticeOf(lastStage));
-                          });
+                          },
+                          resume ? &resume->finals : nullptr, state.finals);
     if (stages == 1) {
       for (std::size_t i : order) finals.push_back(std::move(heats[i]));
     }
@@ -310,47 +386,70 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     // of the whole schedule from its best points.
     double finalsBest = std::numeric_limits<double>::infinity();
     for (const Run& run : finals) {
-      if (!run.plain.farField.values.empty()) finalsBest = std::min(finalsBest, run.plain.errorUsed);
+      if (run.hasPlain) finalsBest = std::min(finalsBest, run.value);
     }
     if (options.closedRuns > 0 && !result.stopped && !(finalsBest <= options.goodEnough)) {
-      evaluator.setSmoothing(options.gridSmoothingDeg);
-      useSplit(evaluator, options.gridSmoothingDeg);
-      useLattice(evaluator, lattice);
       std::vector<std::pair<double, std::vector<double>>> closedGrid;
-      const std::vector<double> closings{0.0, 25.0, 50.0, 100.0};  // 100 t
-      for (int step = 2; step <= 10 && !result.stopped; ++step) {
-        const double z0 = 0.1 * step * h;
-        for (double tX : closings) {
-          for (double tY : kind == SymmetryKind::Rotational ? std::vector<double>{0.0} : closings) {
-            if (result.evaluations >= budget) break;
-            if (stopped()) {
-              result.stopped = true;
-              break;
+      const std::size_t closedKept = static_cast<std::size_t>(options.closedRuns);  // the points the runs start from
+      if (resume && resume->closedGridDone) {
+        for (const ConicStartGridPoint& point : resume->closedGridBest) closedGrid.emplace_back(point.value, point.parameters);
+        result.evaluations += resume->closedGridEvaluations;
+        restoredEvaluations += resume->closedGridEvaluations;
+        restoredRays += resume->closedGridRays;
+        state.closedGridDone = true;
+        state.closedGridBest = resume->closedGridBest;
+        state.closedGridEvaluations = resume->closedGridEvaluations;
+        state.closedGridRays = resume->closedGridRays;
+      } else {
+        evaluator.setSmoothing(options.gridSmoothingDeg);
+        useSplit(evaluator, options.gridSmoothingDeg);
+        useLattice(evaluator, lattice);
+        const std::uint64_t evaluationsBefore = result.evaluations, raysBefore = evaluator.raysTraced();
+        const std::vector<double> closings{0.0, 25.0, 50.0, 100.0};  // 100 t
+        for (int step = 2; step <= 10 && !result.stopped; ++step) {
+          const double z0 = 0.1 * step * h;
+          for (double tX : closings) {
+            for (double tY : kind == SymmetryKind::Rotational ? std::vector<double>{0.0} : closings) {
+              if (result.evaluations >= budget) break;
+              if (stopped()) {
+                result.stopped = true;
+                break;
+              }
+              std::vector<double> parameters{z0, tX};
+              if (kind != SymmetryKind::Rotational) parameters.push_back(tY);
+              closedGrid.emplace_back(evaluateOn(evaluator, parameters, true).errorUsed, std::move(parameters));
+              ++result.evaluations;
             }
-            std::vector<double> parameters{z0, tX};
-            if (kind != SymmetryKind::Rotational) parameters.push_back(tY);
-            closedGrid.emplace_back(evaluateOn(evaluator, parameters, true).errorUsed, std::move(parameters));
-            ++result.evaluations;
           }
         }
+        std::stable_sort(closedGrid.begin(), closedGrid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        if (!result.stopped) {
+          state.closedGridDone = true;
+          for (std::size_t k = 0; k < std::min(closedGrid.size(), closedKept); ++k) {
+            state.closedGridBest.push_back({closedGrid[k].first, closedGrid[k].second});
+          }
+          state.closedGridEvaluations = result.evaluations - evaluationsBefore;
+          state.closedGridRays = evaluator.raysTraced() - raysBefore;
+          phaseDone();
+        }
       }
-      std::stable_sort(closedGrid.begin(), closedGrid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      const std::size_t closedCount = closedGrid.empty() ? 0 : static_cast<std::size_t>(options.closedRuns);
+      const std::size_t closedCount = closedGrid.empty() ? 0 : closedKept;
       std::vector<Run> closed = inGroups(
           closedCount,
           [&](Evaluator& on, std::size_t i, std::uint64_t cap) {
             return runStages(on, heatCount + i, closedGrid[i % closedGrid.size()].second, true, 0, stages, cap, true,
                              options.closedEvaluationsPerStage);
           },
-          [&](const std::vector<Run>& done) { report("closed", done.size(), closedCount, lowest(done), 0.0, latticeOf(lastStage)); });
+          [&](const std::vector<Run>& done) { report("closed", done.size(), closedCount, lowest(done), 0.0, latticeOf(lastStage)); },
+          resume ? &resume->closedRuns : nullptr, state.closedRuns);
       for (Run& run : closed) finals.push_back(std::move(run));
     }
     for (Run& run : finals) {
-      if (run.plain.farField.values.empty() || run.plain.errorUsed >= best) continue;
-      best = run.plain.errorUsed;
+      if (!run.hasPlain || run.value >= best) continue;
+      best = run.value;
       bestParameters = run.parameters;
       bestClosed = run.closed;
-      result.evaluation = std::move(run.plain);
+      result.evaluation = std::move(run.plain);  // (empty when a cut start ran it: evaluated again below)
     }
     // Cut during the heats (a stop or the clock; no finals ran): the heat that had got lowest
     // is the result, not the grid's best point, so a run whose clock ends here is handed what
@@ -374,7 +473,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     extraEvaluations += helper->evaluations();
     extraRays += helper->raysTraced();
   }
-  evaluator.setCounters(evaluator.evaluations() + extraEvaluations, evaluator.raysTraced() + extraRays);
+  evaluator.setCounters(evaluator.evaluations() + extraEvaluations + restoredEvaluations,
+                        evaluator.raysTraced() + extraRays + restoredRays);
   evaluator.setSmoothing(0.0);
   useSplit(evaluator, 0.0);
   useLattice(evaluator, latticeOf(lastStage));
@@ -382,6 +482,12 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   if (!std::isfinite(best)) {
     result.evaluation = evaluator.evaluateHeights(result.heights, options.rays, options.seed);
     ++result.evaluations;
+  } else if (result.evaluation.farField.values.empty()) {
+    // The winner was run by the cut start: its plain evaluation again, as it was made (the same
+    // lattice, seed and rays), counted once, where that start counted it.
+    const std::uint64_t evaluations = evaluator.evaluations(), rays = evaluator.raysTraced();
+    result.evaluation = evaluator.evaluateHeights(result.heights, options.rays, options.seed);
+    evaluator.setCounters(evaluations, rays);
   }
   result.surface = fromParameters(bestParameters, kind, extents, bestClosed);
   result.closed = bestClosed;

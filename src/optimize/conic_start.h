@@ -88,6 +88,40 @@ struct ConicProgress {
   int nx = 0, ny = 0;       // the lattice of the phase's last stage
 };
 
+// What a conic start has done, phase by phase, so that one cut by a stop or the clock goes on
+// from there when resumed (and a crash loses at most the phase it was in): the grid's best
+// points, every heat, final and closed run of the groups done whole, with the evaluations and
+// rays each took. Every phase depends only on what came before it (a run's result on its index
+// and its share of the budget), so a start resumed from a state ends as the uninterrupted one:
+// the same heights, Error_used and evaluation count.
+struct ConicStartRun {
+  std::vector<double> parameters;  // scaled (closed: z0 and 100 t per axis)
+  bool closed = false;
+  double value = 0.0;              // Error_used at its last stage (plain when it ends plain)
+  bool plain = false;              // value is the plain Error_used
+  std::uint64_t evaluations = 0, rays = 0;
+};
+struct ConicStartGridPoint {
+  double value = 0.0;              // smoothed Error_used
+  std::vector<double> parameters;
+};
+struct ConicStartState {
+  bool gridDone = false;
+  std::size_t gridSize = 0;
+  std::vector<ConicStartGridPoint> gridBest;  // ascending, at most gridSeeds (the heats start from them)
+  std::uint64_t gridEvaluations = 0, gridRays = 0;
+  std::vector<ConicStartRun> heats;    // in index order, whole groups
+  std::vector<ConicStartRun> finals;   // in order, whole groups
+  bool closedGridDone = false;
+  std::vector<ConicStartGridPoint> closedGridBest;  // ascending, at most closedRuns
+  std::uint64_t closedGridEvaluations = 0, closedGridRays = 0;
+  std::vector<ConicStartRun> closedRuns;  // in order, whole groups
+  bool empty() const { return !gridDone; }
+};
+// The number of searched parameters per symmetry: open biconics 3 (rotational), 5 (biaxial),
+// 6 (bilateral), 7 (none); closed ones 2 (rotational) or 3.
+std::size_t biconicParameterCount(SymmetryKind kind, bool closed);
+
 struct ConicStartOptions {
   std::uint64_t rays = 0;   // per evaluation (traced), 0 for the fast method
   std::uint64_t seed = 1;   // simulation seed (every evaluation: common random numbers) and CMA-ES's
@@ -125,6 +159,12 @@ struct ConicStartOptions {
   double goodEnough = 0.0;
   int parallel = 1;            // runs at once (each on its own evaluator from makeEvaluator)
   std::uint64_t maxEvaluations = ~0ull;  // in all; each group of parallel runs shares what is left equally
+  // Optional: what a cut conic start with these options did (ConicStartResult::state); the
+  // search skips it, its evaluations and rays counted as if run (the evaluator's counters too).
+  const ConicStartState* resume = nullptr;
+  // Optional: called on the calling thread after the grid and after each group of runs done
+  // whole, with what is done (the designer checkpoints it).
+  std::function<void(const ConicStartState&)> phaseDone;
 };
 
 struct ConicStartResult {
@@ -136,6 +176,7 @@ struct ConicStartResult {
   std::size_t startsRun = 0;    // heats run (≤ starts: the budget or a stop request ends them)
   bool stopped = false;         // cut short by stop(): the result is the best so far
   bool closed = false;          // the winner is a closed biconic (step 4)
+  ConicStartState state;        // what was done whole (resume a cut start from it)
 };
 
 // Runs the search with evaluator (its lattice set to map's lattice) and, for parallel > 1,

@@ -391,9 +391,28 @@ void Designer::runConicStart() {
   // (A cut best restored from a checkpoint stays while this conic start is cut again, unless it
   // finds better; done whole, it supersedes it.)
   cutConicEvaluations_ = cutConicRays_ = 0;
+  // What a cut conic start did whole is skipped (a copy: conicState_ grows as this one goes), and
+  // each phase this one ends is checkpointed as a cut conic start would be, so that a crash
+  // loses at most the phase it was in.
+  const ConicStartState resumeFrom = conicState_;
+  if (!resumeFrom.empty()) options.resume = &resumeFrom;
+  conicEvaluationsBefore_ = evaluationsBefore;
+  conicRaysBefore_ = raysBefore;
+  options.phaseDone = [this](const ConicStartState& state) {
+    conicState_ = state;
+    conicCheckpointing_ = true;
+    try {
+      writeCheckpoint();
+    } catch (...) {
+      conicCheckpointing_ = false;
+      throw;
+    }
+    conicCheckpointing_ = false;
+  };
   ConicStartResult found = conicStart(
       *evaluator_, map, options,
       [this, serial] { return stopRequested_.load() || timeExhausted() || (serial && budgetExhausted()); }, makeEvaluator);
+  conicState_ = found.stopped && (stopRequested_ || timeExhausted()) ? found.state : ConicStartState{};
   const double seconds = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   const Lattice resultLattice = options.stageLattices.empty() ? lattice : options.stageLattices.back();
   if (paperModel) {
@@ -1596,6 +1615,116 @@ void writeCheckpointInputs(nlohmann::json& j, const Problem& problem) {
   for (const ProblemInput& input : problem.inputs) j["input_digests"][input.key] = input.digest;
 }
 
+namespace {
+
+nlohmann::json conicRunJson(const ConicStartRun& run) {
+  return {{"parameters", run.parameters}, {"closed", run.closed},           {"value", run.value},
+          {"plain", run.plain},           {"evaluations", run.evaluations}, {"rays", run.rays}};
+}
+
+nlohmann::json conicPointsJson(const std::vector<ConicStartGridPoint>& points) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const ConicStartGridPoint& point : points) out.push_back({{"value", point.value}, {"parameters", point.parameters}});
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json conicStateJson(const ConicStartState& state) {
+  auto runs = [](const std::vector<ConicStartRun>& list) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const ConicStartRun& run : list) out.push_back(conicRunJson(run));
+    return out;
+  };
+  return {{"grid",
+           {{"done", state.gridDone},
+            {"size", state.gridSize},
+            {"best", conicPointsJson(state.gridBest)},
+            {"evaluations", state.gridEvaluations},
+            {"rays", state.gridRays}}},
+          {"heats", runs(state.heats)},
+          {"finals", runs(state.finals)},
+          {"closed_grid",
+           {{"done", state.closedGridDone},
+            {"best", conicPointsJson(state.closedGridBest)},
+            {"evaluations", state.closedGridEvaluations},
+            {"rays", state.closedGridRays}}},
+          {"closed_runs", runs(state.closedRuns)}};
+}
+
+ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry) {
+  // Bounded by the designer's conic start (ConicStartOptions' defaults): a hand-edited list
+  // longer than the runs it has, or parameters of another family, would index past them.
+  const ConicStartOptions limits;
+  ConicStartState state;
+  auto parameters = [&](const nlohmann::json& holder, const std::string& key, bool closed) {
+    std::vector<double> values = read.numbers(holder, key);
+    const std::size_t expected = biconicParameterCount(symmetry, closed);
+    if (values.size() != expected) {
+      throw read.error(key, "holds " + std::to_string(values.size()) + " values where a" + (closed ? " closed" : "n open") +
+                                " biconic under this symmetry has " + std::to_string(expected));
+    }
+    return values;
+  };
+  auto points = [&](const nlohmann::json& holder, const std::string& key, bool closed, std::size_t most) {
+    const nlohmann::json& list = read.at(holder, key);
+    if (!list.is_array()) throw read.error(key, "must be an array");
+    if (list.size() > most) throw read.error(key, "holds " + std::to_string(list.size()) + " points, more than the " + std::to_string(most) + " kept");
+    std::vector<ConicStartGridPoint> out;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string at = key + "[" + std::to_string(k) + "]";
+      if (!list[k].is_object()) throw read.error(at, "must be an object");
+      out.push_back({read.number(list[k], at + ".value", 0.0), parameters(list[k], at + ".parameters", closed)});
+    }
+    return out;
+  };
+  auto runs = [&](const std::string& key, std::size_t most, std::optional<bool> closedOnly) {
+    const nlohmann::json& list = read.at(j, key);
+    if (!list.is_array()) throw read.error(key, "must be an array");
+    if (list.size() > most) throw read.error(key, "holds " + std::to_string(list.size()) + " runs, more than the " + std::to_string(most) + " the conic start has");
+    std::vector<ConicStartRun> out;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string at = key + "[" + std::to_string(k) + "]";
+      if (!list[k].is_object()) throw read.error(at, "must be an object");
+      ConicStartRun run;
+      run.closed = read.flag(list[k], at + ".closed");
+      if (closedOnly && run.closed != *closedOnly) throw read.error(at + ".closed", *closedOnly ? "must be true here" : "must be false here");
+      run.parameters = parameters(list[k], at + ".parameters", run.closed);
+      run.value = read.number(list[k], at + ".value", 0.0);
+      run.plain = read.flag(list[k], at + ".plain");
+      run.evaluations = read.count(list[k], at + ".evaluations");
+      run.rays = read.count(list[k], at + ".rays");
+      out.push_back(std::move(run));
+    }
+    return out;
+  };
+  const nlohmann::json& grid = read.at(j, "conic_state.grid");
+  state.gridDone = read.flag(grid, "conic_state.grid.done");
+  state.gridSize = static_cast<std::size_t>(read.integer(grid, "conic_state.grid.size", 0, 900));
+  state.gridBest = points(grid, "conic_state.grid.best", false, static_cast<std::size_t>(std::max(1, limits.gridSeeds)));
+  state.gridEvaluations = read.count(grid, "conic_state.grid.evaluations");
+  state.gridRays = read.count(grid, "conic_state.grid.rays");
+  state.heats = runs("conic_state.heats", static_cast<std::size_t>(std::max(1, limits.starts)), false);
+  // (Finals are heats run on; closed runs closed biconics.)
+  state.finals = runs("conic_state.finals", static_cast<std::size_t>(std::max(1, limits.finalists)), false);
+  const nlohmann::json& closedGrid = read.at(j, "conic_state.closed_grid");
+  state.closedGridDone = read.flag(closedGrid, "conic_state.closed_grid.done");
+  state.closedGridBest = points(closedGrid, "conic_state.closed_grid.best", true, static_cast<std::size_t>(std::max(0, limits.closedRuns)));
+  state.closedGridEvaluations = read.count(closedGrid, "conic_state.closed_grid.evaluations");
+  state.closedGridRays = read.count(closedGrid, "conic_state.closed_grid.rays");
+  state.closedRuns = runs("conic_state.closed_runs", static_cast<std::size_t>(std::max(0, limits.closedRuns)), true);
+  if (state.gridDone && (state.gridBest.empty() || state.gridSize < state.gridBest.size())) {
+    throw read.error("conic_state.grid", "is done but keeps " + std::to_string(state.gridBest.size()) + " of its " +
+                                             std::to_string(state.gridSize) + " points");
+  }
+  if (!state.gridDone && (!state.heats.empty() || !state.finals.empty() || state.closedGridDone || !state.closedRuns.empty())) {
+    throw read.error("conic_state.grid.done", "is false, but later phases are recorded");
+  }
+  if (!state.finals.empty() && state.heats.empty()) throw read.error("conic_state.finals", "are recorded without the heats");
+  if (!state.closedRuns.empty() && !state.closedGridDone) throw read.error("conic_state.closed_runs", "are recorded without the closed grid");
+  return state;
+}
+
 nlohmann::json Designer::checkpoint() const {
   nlohmann::json j;
   j["format"] = "reflector design checkpoint 2";
@@ -1653,13 +1782,18 @@ nlohmann::json Designer::checkpoint() const {
   // The clock it ran under (0: none): a run that ended cut short by its shares, resumed under
   // the same clock, ends as it ended.
   j["max_seconds"] = settings_.optimizer.maxSeconds;
-  j["conic_pending"] = conicPending_;
+  j["conic_pending"] = conicPending_ || conicCheckpointing_;
+  if ((conicPending_ || conicCheckpointing_) && !conicState_.empty()) j["conic_state"] = conicStateJson(conicState_);
+  if (conicCheckpointing_) {
+    // Written while the conic start runs: as its cut would leave the run (runConicStart).
+    j["smoothing_deg"] = initialSmoothingDeg();
+  }
   j["initial_bar"] = initialBar_;
   j["step_mm"] = stepMm_;
   j["pass"] = pass_;
   j["passes_at_level"] = passesAtLevel_;
-  j["evaluations"] = evaluator_->evaluations();
-  j["rays"] = evaluator_->raysTraced();
+  j["evaluations"] = conicCheckpointing_ ? conicEvaluationsBefore_ : evaluator_->evaluations();
+  j["rays"] = conicCheckpointing_ ? conicRaysBefore_ : evaluator_->raysTraced();
   j["seconds"] = secondsBefore_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime_).count();
   j["history"] = nlohmann::json::array();
   for (const auto& entry : history_) j["history"].push_back(historyJson(entry));
@@ -1887,6 +2021,8 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     roundStartBar_ = read.has(j, "round_start_bar") ? read.number(j, "round_start_bar", 0.0) : 0.0;
     roundCutShort_ = read.has(j, "round_cut_short") && read.flag(j, "round_cut_short");
     conicPending_ = read.has(j, "conic_pending") && read.flag(j, "conic_pending");
+    conicState_ = conicPending_ && read.has(j, "conic_state") ? readConicState(read, read.at(j, "conic_state"), problem_.symmetry)
+                                                              : ConicStartState{};
     initialBar_ = read.number(j, "initial_bar", 0.0);
     stepMm_ = read.number(j, "step_mm");
     if (stepMm_ <= 0.0) throw read.error("step_mm", "must be > 0");

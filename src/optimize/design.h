@@ -93,12 +93,12 @@
 #include "geometry/lattice.h"
 #include "geometry/symmetry_map.h"
 #include "geometry/wrapper.h"
+#include "optimize/conic_start.h"
 #include "optimize/objective.h"
 #include "problem/problem.h"
 
 namespace reflector {
 
-struct ConicStartResult;  // optimize/conic_start.h
 
 struct DesignHistoryEntry {
   int pass = 0;          // 1-based; 0 is the initial evaluation
@@ -129,6 +129,11 @@ struct FastStageRecord {
 
 // The fast_stage object of a checkpoint (Designer::fastStageIn reads it back).
 nlohmann::json fastStageRecordJson(const FastStageRecord& record);
+// A cut conic start's state as a checkpoint holds it ("conic_state"), and read back naming the
+// key of a damaged value (checkpoint_reader.h).
+nlohmann::json conicStateJson(const ConicStartState& state);
+class CheckpointReader;
+ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry);
 // Records in a checkpoint the digests of the files the problem refers to (Problem::inputs):
 // key inputs_digest, all of them as one hash, and input_digests, each file's by its key
 // ({"target.file": ...}), which a refusal names the changed ones by.
@@ -366,6 +371,12 @@ class Designer {
   Evaluation current_;
   double initialError_ = 0, initialBar_ = 0;
   bool conicPending_ = false;  // the conic start was cut by the clock or a stop: run it next
+  // What the cut (or running) conic start did whole: a resumed run skips it (conic_start.h). While
+  // the conic start runs, each phase it ends is checkpointed as a cut conic start would be: the
+  // counters as before it, conic_pending, and this state.
+  ConicStartState conicState_;
+  bool conicCheckpointing_ = false;
+  std::uint64_t conicEvaluationsBefore_ = 0, conicRaysBefore_ = 0;
   double roundStartError_ = 0, roundStartBar_ = 0;  // plain Error_used when the level or the schedule (continuation) began
   bool roundCutShort_ = false;  // a pass of this schedule ended at its share of the clock (continuation)
   double stepMm_ = 0;

@@ -233,6 +233,82 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
   CHECK(none.gridSize == 0u);
 }
 
+TEST_CASE("a conic start resumed from what a cut one did ends as the uninterrupted one: heights, error, evaluations") {
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  ConicStartOptions options;
+  options.caseHeightMm = kCase;
+  options.starts = 3;
+  options.finalists = 2;
+  options.evaluationsPerStage = 150;
+  options.closedEvaluationsPerStage = 60;
+  Fixture whole(paraboloid);
+  std::vector<ConicStartState> states;
+  options.phaseDone = [&](const ConicStartState& state) { states.push_back(state); };
+  const std::uint64_t wholeBefore = whole.evaluator.evaluations();
+  const ConicStartResult a = conicStart(whole.evaluator, whole.map, options);
+  const std::uint64_t wholeSpent = whole.evaluator.evaluations() - wholeBefore;
+  options.phaseDone = {};
+  REQUIRE_FALSE(a.stopped);
+  // The grid, three heats and two finals one at a time, the closed grid and its two runs.
+  REQUIRE(states.size() == 1u + 3u + 2u + 1u + 2u);
+  CHECK(states[0].gridDone);
+  CHECK(states[0].gridSize == 900u);
+  CHECK(states[0].gridBest.size() == 4u);
+  CHECK(states[0].heats.empty());
+  CHECK(states[3].heats.size() == 3u);
+  CHECK(states[5].finals.size() == 2u);
+  CHECK(states[6].closedGridDone);
+  CHECK(states[6].closedGridBest.size() == 2u);
+  CHECK(states[8].closedRuns.size() == 2u);
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    CAPTURE(k);
+    for (int parallel : {1, 2}) {
+      CAPTURE(parallel);
+      Fixture again(paraboloid);
+      ConicStartOptions resumed = options;
+      resumed.resume = &states[k];
+      resumed.parallel = parallel;
+      const std::uint64_t before = again.evaluator.evaluations();
+      const ConicStartResult b = conicStart(again.evaluator, again.map, resumed, {}, [&] { return again.another(); });
+      CHECK(b.heights == a.heights);
+      CHECK(b.evaluation.rawErrorUsed == a.evaluation.rawErrorUsed);
+      CHECK(b.evaluation.farField.values == a.evaluation.farField.values);
+      CHECK(b.evaluations == a.evaluations);
+      CHECK(again.evaluator.evaluations() - before == wholeSpent);
+      CHECK(b.closed == a.closed);
+      CHECK(b.gridSize == a.gridSize);
+    }
+  }
+  // Stopped inside a heat: what it did whole is its state (the grid and the first heat), and
+  // resumed from it the start ends as the uninterrupted one.
+  Fixture cutFixture(paraboloid);
+  const std::uint64_t stopAt = cutFixture.evaluator.evaluations() + states[1].gridEvaluations + states[1].heats[0].evaluations + 30;
+  const ConicStartResult cut = conicStart(cutFixture.evaluator, cutFixture.map, options,
+                                          [&] { return cutFixture.evaluator.evaluations() >= stopAt; });
+  REQUIRE(cut.stopped);
+  CHECK(cut.state.gridDone);
+  CHECK(cut.state.heats.size() == 1u);
+  Fixture resumedFixture(paraboloid);
+  ConicStartOptions fromCut = options;
+  fromCut.resume = &cut.state;
+  const ConicStartResult c = conicStart(resumedFixture.evaluator, resumedFixture.map, fromCut);
+  CHECK(c.heights == a.heights);
+  CHECK(c.evaluation.rawErrorUsed == a.evaluation.rawErrorUsed);
+  CHECK(c.evaluations == a.evaluations);
+  // Stopped in its grid, nothing is done whole.
+  Fixture early(paraboloid);
+  const std::uint64_t inGrid = early.evaluator.evaluations() + 100;
+  const ConicStartResult none = conicStart(early.evaluator, early.map, options, [&] { return early.evaluator.evaluations() >= inGrid; });
+  CHECK(none.stopped);
+  CHECK(none.state.empty());
+  CHECK(biconicParameterCount(SymmetryKind::Bilateral, false) == 6u);
+  CHECK(biconicParameterCount(SymmetryKind::Rotational, true) == 2u);
+  CHECK(biconicParameterCount(SymmetryKind::None, false) == 7u);
+}
+
 TEST_CASE("a conic start stopped during its heats hands out its lowest heat, not the grid's best point") {
   // The trough target, one heat of 5 stages × 2500 evaluations; the stop arrives after the grid
   // (900) and 1 500 evaluations of the heat's first stage (σ 20°).

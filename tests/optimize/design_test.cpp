@@ -1468,6 +1468,52 @@ TEST_CASE("a conic start cut by the clock is dropped, and the resumed run ends w
   CHECK(b.history[1].event == "conic start");
 }
 
+TEST_CASE("the conic start checkpoints each phase it ends, and a run resumed from any of them ends where the uninterrupted one does") {
+  // (It was checkpointed only when it ended or was stopped: a crash in its first seconds, 31 s on
+  // the 32 x 64 paper-A, lost it, and a run stopped and resumed again and again inside it got no
+  // further; helper-78.)
+  const auto [problem, target] = troughContinuation();
+  Designer plain(problem, target, designSettingsFromProblem(problem));
+  plain.run();
+  std::vector<nlohmann::json> written;
+  DesignSettings settings = designSettingsFromProblem(problem);
+  settings.checkpointWriter = [&](const nlohmann::json& checkpoint) { written.push_back(nlohmann::json::parse(checkpoint.dump())); };
+  Designer whole(problem, target, settings);
+  whole.run();
+  checkSameEnd(plain, whole);  // (checkpointing changes nothing)
+  std::vector<nlohmann::json> inConic;
+  for (const nlohmann::json& checkpoint : written) {
+    if (checkpoint.contains("conic_state")) inConic.push_back(checkpoint);
+  }
+  // The grid, then groups of heats (the budget of 3000 ends the conic start in them).
+  REQUIRE(inConic.size() >= 2u);
+  CHECK(inConic.front().at("conic_pending") == true);
+  CHECK(inConic.front().at("evaluations") == 1u);  // the counters as before the conic start
+  CHECK(inConic.front().at("conic_state").at("grid").at("done") == true);
+  CHECK(inConic.front().at("conic_state").at("heats").empty());
+  CHECK(inConic.back().at("conic_state").at("heats").size() > inConic.front().at("conic_state").at("heats").size());
+  // The last checkpoint, written after the conic start, holds none.
+  CHECK_FALSE(written.back().contains("conic_state"));
+  for (const nlohmann::json& checkpoint : {inConic.front(), inConic[inConic.size() / 2], inConic.back()}) {
+    Designer resumed(problem, target, designSettingsFromProblem(problem));
+    resumed.restore(checkpoint, "checkpoint.json");
+    resumed.run();
+    checkSameEnd(whole, resumed);
+    CHECK(resumed.snapshot().history.size() == whole.snapshot().history.size());
+  }
+  // A damaged state is refused naming its key.
+  nlohmann::json damaged = inConic.back();
+  damaged["conic_state"]["heats"][0]["parameters"].push_back(1.0);
+  Designer refusing(problem, target, designSettingsFromProblem(problem));
+  CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"),
+                       doctest::Contains("checkpoint.json: key 'conic_state.heats[0].parameters': holds 7 values where an open biconic under this symmetry has 6"),
+                       InputError);
+  damaged = inConic.back();
+  damaged["conic_state"]["grid"]["done"] = false;
+  CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"), doctest::Contains("'conic_state.grid.done': is false, but later phases"),
+                       InputError);
+}
+
 TEST_CASE("a run stopped in its conic start leaves a checkpoint, and the resumed run ends where the uninterrupted one does") {
   // (A stop wrote no checkpoint: Ctrl-C in the first seconds of a design left nothing to resume.)
   const auto [problem, target] = troughContinuation();
