@@ -118,6 +118,11 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   auto phaseDone = [&] {
     if (options.phaseDone) options.phaseDone(state);
   };
+  auto countRestored = [&](std::uint64_t evaluations, std::uint64_t rays) {
+    result.evaluations += evaluations;
+    restoredEvaluations += evaluations;
+    restoredRays += rays;
+  };
   const std::size_t stageCount = options.schedule.size();
   if (!options.stageLattices.empty() && options.stageLattices.size() != stageCount) {
     throw std::invalid_argument("conicStart: stageLattices needs one lattice per stage of the schedule");
@@ -184,9 +189,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     // Done whole by the cut start: its best points (all the heats read) and what it took.
     for (const ConicStartGridPoint& point : resume->gridBest) grid.emplace_back(point.value, point.parameters);
     result.gridSize = resume->gridSize;
-    result.evaluations += resume->gridEvaluations;
-    restoredEvaluations += resume->gridEvaluations;
-    restoredRays += resume->gridRays;
+    countRestored(resume->gridEvaluations, resume->gridRays);
     state.gridDone = true;
     state.gridSize = resume->gridSize;
     state.gridBest = resume->gridBest;
@@ -229,27 +232,13 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
   // grid points in turn, differing in their seeds; the finalists (the best heats) run the rest of the schedule; 3. the
   // best plain one wins. Runs go `parallel` at a time, one evaluator each; a run's result
   // depends on its index only.
-  struct Run {
-    std::vector<double> parameters;
-    bool closed = false;  // the parameters of a closed biconic
-    double value = std::numeric_limits<double>::infinity();  // Error_used at the last stage run
-    Evaluation plain;                                        // finalists: at the end, plain (empty when restored)
-    bool hasPlain = false;                                   // value is the plain Error_used
-    std::uint64_t evaluations = 0, rays = 0;
+  // A run as a cut start records it (ConicStartRun: its parameters, value and counts), with
+  // its plain evaluation (finalists; empty when a cut start ran it) and whether a stop cut it.
+  struct Run : ConicStartRun {
+    Run() { value = std::numeric_limits<double>::infinity(); }  // (Error_used at the last stage run)
+    explicit Run(const ConicStartRun& done) : ConicStartRun(done) {}
+    Evaluation plainEvaluation;
     bool stopped = false;
-  };
-  auto saved = [](const Run& run) {
-    return ConicStartRun{run.parameters, run.closed, run.value, run.hasPlain, run.evaluations, run.rays};
-  };
-  auto restored = [](const ConicStartRun& run) {
-    Run out;
-    out.parameters = run.parameters;
-    out.closed = run.closed;
-    out.value = run.value;
-    out.hasPlain = run.plain;
-    out.evaluations = run.evaluations;
-    out.rays = run.rays;
-    return out;
   };
   // Stages [first, last) from parameters; cap: the run's share of the evaluation budget (a
   // share, so the result stays deterministic); plain: end with the plain evaluation.
@@ -285,9 +274,9 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     current = last - 1;  // the plain value is taken on the lattice the result is on
     useLattice(on, latticeOf(current));
     if (plain) {
-      out.plain = onObjective(parameters, options.rays, options.seed);
-      out.value = out.plain.errorUsed;
-      out.hasPlain = true;
+      out.plainEvaluation = onObjective(parameters, options.rays, options.seed);
+      out.value = out.plainEvaluation.errorUsed;
+      out.plain = true;
       ++out.evaluations;
     }
     out.parameters = std::move(parameters);
@@ -310,10 +299,8 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     std::vector<Run> runs;
     if (from) {
       for (std::size_t k = 0; k < std::min(from->size(), count); ++k) {
-        runs.push_back(restored((*from)[k]));
-        result.evaluations += runs.back().evaluations;
-        restoredEvaluations += runs.back().evaluations;
-        restoredRays += runs.back().rays;
+        runs.emplace_back((*from)[k]);
+        countRestored(runs.back().evaluations, runs.back().rays);
         done.push_back((*from)[k]);
       }
       if (!runs.empty()) after(runs);
@@ -335,7 +322,7 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
         runs.push_back(std::move(run));
       }
       if (whole) {
-        for (std::size_t k = runs.size() - group; k < runs.size(); ++k) done.push_back(saved(runs[k]));
+        for (std::size_t k = runs.size() - group; k < runs.size(); ++k) done.push_back(static_cast<const ConicStartRun&>(runs[k]));
         phaseDone();
       }
       after(runs);
@@ -386,16 +373,14 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
     // of the whole schedule from its best points.
     double finalsBest = std::numeric_limits<double>::infinity();
     for (const Run& run : finals) {
-      if (run.hasPlain) finalsBest = std::min(finalsBest, run.value);
+      if (run.plain) finalsBest = std::min(finalsBest, run.value);
     }
     if (options.closedRuns > 0 && !result.stopped && !(finalsBest <= options.goodEnough)) {
       std::vector<std::pair<double, std::vector<double>>> closedGrid;
       const std::size_t closedKept = static_cast<std::size_t>(options.closedRuns);  // the points the runs start from
       if (resume && resume->closedGridDone) {
         for (const ConicStartGridPoint& point : resume->closedGridBest) closedGrid.emplace_back(point.value, point.parameters);
-        result.evaluations += resume->closedGridEvaluations;
-        restoredEvaluations += resume->closedGridEvaluations;
-        restoredRays += resume->closedGridRays;
+        countRestored(resume->closedGridEvaluations, resume->closedGridRays);
         state.closedGridDone = true;
         state.closedGridBest = resume->closedGridBest;
         state.closedGridEvaluations = resume->closedGridEvaluations;
@@ -445,11 +430,11 @@ ConicStartResult conicStart(Evaluator& evaluator, const ParameterMap& map, const
       for (Run& run : closed) finals.push_back(std::move(run));
     }
     for (Run& run : finals) {
-      if (!run.hasPlain || run.value >= best) continue;
+      if (!run.plain || run.value >= best) continue;
       best = run.value;
       bestParameters = run.parameters;
       bestClosed = run.closed;
-      result.evaluation = std::move(run.plain);  // (empty when a cut start ran it: evaluated again below)
+      result.evaluation = std::move(run.plainEvaluation);  // (empty when a cut start ran it: evaluated again below)
     }
     // Cut during the heats (a stop or the clock; no finals ran): the heat that had got lowest
     // is the result, not the grid's best point, so a run whose clock ends here is handed what

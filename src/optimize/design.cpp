@@ -1666,34 +1666,40 @@ ConicStartState readConicState(const CheckpointReader& read, const nlohmann::jso
     }
     return values;
   };
-  auto points = [&](const nlohmann::json& holder, const std::string& key, bool closed, std::size_t most) {
+  // The objects of the array at key, at most `most` (`what` they are), each with its own key.
+  auto objects = [&](const nlohmann::json& holder, const std::string& key, std::size_t most, const char* what) {
     const nlohmann::json& list = read.at(holder, key);
     if (!list.is_array()) throw read.error(key, "must be an array");
-    if (list.size() > most) throw read.error(key, "holds " + std::to_string(list.size()) + " points, more than the " + std::to_string(most) + " kept");
-    std::vector<ConicStartGridPoint> out;
+    if (list.size() > most) {
+      throw read.error(key, "holds " + std::to_string(list.size()) + " " + what + ", more than the " + std::to_string(most) +
+                                " the conic start keeps");
+    }
+    std::vector<std::pair<std::string, const nlohmann::json*>> out;
     for (std::size_t k = 0; k < list.size(); ++k) {
-      const std::string at = key + "[" + std::to_string(k) + "]";
+      std::string at = key + "[" + std::to_string(k) + "]";
       if (!list[k].is_object()) throw read.error(at, "must be an object");
-      out.push_back({read.number(list[k], at + ".value", 0.0), parameters(list[k], at + ".parameters", closed)});
+      out.emplace_back(std::move(at), &list[k]);
     }
     return out;
   };
-  auto runs = [&](const std::string& key, std::size_t most, std::optional<bool> closedOnly) {
-    const nlohmann::json& list = read.at(j, key);
-    if (!list.is_array()) throw read.error(key, "must be an array");
-    if (list.size() > most) throw read.error(key, "holds " + std::to_string(list.size()) + " runs, more than the " + std::to_string(most) + " the conic start has");
+  auto points = [&](const nlohmann::json& holder, const std::string& key, bool closed, std::size_t most) {
+    std::vector<ConicStartGridPoint> out;
+    for (const auto& [at, point] : objects(holder, key, most, "points")) {
+      out.push_back({read.number(*point, at + ".value", 0.0), parameters(*point, at + ".parameters", closed)});
+    }
+    return out;
+  };
+  auto runs = [&](const std::string& key, std::size_t most, bool closed) {
     std::vector<ConicStartRun> out;
-    for (std::size_t k = 0; k < list.size(); ++k) {
-      const std::string at = key + "[" + std::to_string(k) + "]";
-      if (!list[k].is_object()) throw read.error(at, "must be an object");
+    for (const auto& [at, entry] : objects(j, key, most, "runs")) {
       ConicStartRun run;
-      run.closed = read.flag(list[k], at + ".closed");
-      if (closedOnly && run.closed != *closedOnly) throw read.error(at + ".closed", *closedOnly ? "must be true here" : "must be false here");
-      run.parameters = parameters(list[k], at + ".parameters", run.closed);
-      run.value = read.number(list[k], at + ".value", 0.0);
-      run.plain = read.flag(list[k], at + ".plain");
-      run.evaluations = read.count(list[k], at + ".evaluations");
-      run.rays = read.count(list[k], at + ".rays");
+      run.closed = read.flag(*entry, at + ".closed");
+      if (run.closed != closed) throw read.error(at + ".closed", closed ? "must be true here" : "must be false here");
+      run.parameters = parameters(*entry, at + ".parameters", run.closed);
+      run.value = read.number(*entry, at + ".value", 0.0);
+      run.plain = read.flag(*entry, at + ".plain");
+      run.evaluations = read.count(*entry, at + ".evaluations");
+      run.rays = read.count(*entry, at + ".rays");
       out.push_back(std::move(run));
     }
     return out;

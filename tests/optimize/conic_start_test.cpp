@@ -177,10 +177,7 @@ TEST_CASE("the conic start finds a trough target from its grid and CMA-ES runs")
 }
 
 TEST_CASE("conic start runs in parallel give the serial result, within the evaluation budget") {
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = test::paraboloid48();
   ConicStartOptions options;
   options.caseHeightMm = kCase;
   options.starts = 2;
@@ -234,10 +231,7 @@ TEST_CASE("conic start runs in parallel give the serial result, within the evalu
 }
 
 TEST_CASE("a conic start resumed from what a cut one did ends as the uninterrupted one: heights, error, evaluations") {
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
+  const ShapeSpec paraboloid = test::paraboloid48();
   ConicStartOptions options;
   options.caseHeightMm = kCase;
   options.starts = 3;

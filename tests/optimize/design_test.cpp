@@ -41,13 +41,7 @@ void checkSameEnd(const Designer& whole, const Designer& resumed) {
 }
 
 // The paraboloid several tests design for: focus at (0, 0, 10) mm, focal length 48 mm.
-ShapeSpec paraboloidShape() {
-  ShapeSpec paraboloid;
-  paraboloid.kind = ShapeKind::Paraboloid;
-  paraboloid.focusMm = Vec3(0, 0, 10);
-  paraboloid.focalLengthMm = 48;
-  return paraboloid;
-}
+ShapeSpec paraboloidShape() { return test::paraboloid48(); }
 
 // Continuation on 4 × 8 towards the paper-B trough, 3 000 evaluations: the conic start's grid
 // and part of its heats (a deterministic cut), then passes.

@@ -39,6 +39,15 @@ inline CGammaMatrix farFieldOfParameters(const Problem& problem, const std::vect
   return evaluator.evaluateHeights(map.heightsFromParameters(parameters), 0, 1).farField;
 }
 
+// The paraboloid several tests design for: focus at (0, 0, 10) mm, focal length 48 mm.
+inline ShapeSpec paraboloid48() {
+  ShapeSpec paraboloid;
+  paraboloid.kind = ShapeKind::Paraboloid;
+  paraboloid.focusMm = Vec3(0, 0, 10);
+  paraboloid.focalLengthMm = 48;
+  return paraboloid;
+}
+
 // The paper-B target shape: a cylinder along x, radius 100 mm, its axis 40 mm below the border plane.
 inline ShapeSpec paperBTrough() {
   ShapeSpec shape;
