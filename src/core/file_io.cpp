@@ -204,6 +204,16 @@ OutputDirectory::OutputDirectory(const std::filesystem::path& path, const std::s
     }
     if (at == at.parent_path()) break;
   }
+  // A symbolic link to nowhere where the directory should be: said (the system's "File exists"
+  // did not say why; helper-83).
+  for (std::filesystem::path at = normal; !at.empty(); at = at.parent_path()) {
+    if (std::filesystem::is_symlink(std::filesystem::symlink_status(at, error)) && !std::filesystem::exists(at, error)) {
+      throw errorAtKey(what, key, "cannot create directory '" + path.string() + "': '" + at.string() +
+                                      "' is a symbolic link to '" + std::filesystem::read_symlink(at, error).string() +
+                                      "', which does not exist");
+    }
+    if (std::filesystem::exists(at, error) || at == at.parent_path()) break;
+  }
   std::filesystem::create_directories(path, error);
   if (error || !std::filesystem::is_directory(path)) {
     throw errorAtKey(what, key, "cannot create directory '" + path.string() + "'" +

@@ -266,6 +266,17 @@ TEST_CASE("OutputDirectory creates the missing directories and removes those sti
   CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt" / "sub", "test", "--out"), doctest::Contains(under.c_str()));
   const std::string itself = "'" + kept + "' is a file, not a directory";
   CHECK_THROWS_WITH(OutputDirectory(dir / "a" / "b" / "kept.txt", "test", "--out"), doctest::Contains(itself.c_str()));
+  // A symbolic link to nowhere, itself or above it, is named with where it leads (the system said
+  // "File exists"), and nothing is made.
+  std::filesystem::create_symlink(dir / "nowhere" / "x", dir / "dangling");
+  const std::string dangling = "'" + (dir / "dangling").string() + "' is a symbolic link to '" + (dir / "nowhere" / "x").string() +
+                               "', which does not exist";
+  CHECK_THROWS_WITH(OutputDirectory(dir / "dangling", "test", "--out"), doctest::Contains(dangling.c_str()));
+  CHECK_THROWS_WITH(OutputDirectory(dir / "dangling" / "sub", "test", "--out"), doctest::Contains(dangling.c_str()));
+  CHECK_FALSE(std::filesystem::exists(dir / "nowhere"));
+  // A link to a directory is followed as before.
+  std::filesystem::create_symlink(dir / "old", dir / "linked");
+  CHECK_NOTHROW(OutputDirectory(dir / "linked", "test", "--out"));
   std::filesystem::remove_all(dir);
 }
 
