@@ -168,7 +168,7 @@ void AngularSmoother::buildSpectral() {
   // pairs' products; the spectral form only when it needs at most half (its loops are slower
   // per multiplication: measured equal at σ = 10° on 34 × 25, 2.2–2.7× faster at 20°).
   // With kSmoothingFftMinCCount C planes or more the rows go through an FFT instead of the
-  // direct DFT where it is cheaper (not for a prime count; 360 × 181 at σ 20°: 16.9 → 3.3 ms
+  // direct DFT where it is cheaper (not for a prime count; 360 × 181 at σ 20°: 16.9 → 2.5 ms
   // an apply).
   const double direct = static_cast<double>(periodicWeights_.size()) * static_cast<double>(s);
   const double directTransform = 2.0 * static_cast<double>(s * h);
@@ -378,19 +378,52 @@ void AngularSmoother::applySpectralFft(const CGammaMatrix& matrix, CGammaMatrix&
   const auto n = static_cast<Eigen::DenseIndex>(s);
   Eigen::FFT<double> fft = halfSpectrumFft();
   std::vector<double> row(s);
-  std::vector<std::complex<double>> input(t * h), output(h);
+  std::vector<std::complex<double>> spectrum(h);
+  // The transforms' real and imaginary parts apart, so that the sums over pairs vectorize, four
+  // pairs a pass over the output row (fewer loads and stores of it per multiply): 3.7 → 2.5 ms
+  // on 360 × 181 at σ 20° against summing std::complex values one pair at a time. (What is left
+  // is mostly reading the pair spectra, 27 MB there.)
+  std::vector<double> re(t * h), im(t * h), outRe(h), outIm(h);
   for (std::size_t j = 0; j < t; ++j) {
     for (std::size_t i = 0; i < s; ++i) row[i] = matrix.values[i * t + j];
-    fft.fwd(input.data() + j * h, row.data(), n);
+    fft.fwd(spectrum.data(), row.data(), n);
+    for (std::size_t k = 0; k < h; ++k) {
+      re[j * h + k] = spectrum[k].real();
+      im[j * h + k] = spectrum[k].imag();
+    }
   }
   for (std::size_t j = 0; j < t; ++j) {
-    std::fill(output.begin(), output.end(), std::complex<double>(0.0, 0.0));
-    for (std::size_t pair = pairStart_[j]; pair < pairStart_[j + 1]; ++pair) {
-      const double* spectrum = pairSpectrum_.data() + pair * h;
-      const std::complex<double>* in = input.data() + pairInput_[pair] * h;
-      for (std::size_t k = 0; k < h; ++k) output[k] += spectrum[k] * in[k];
+    std::fill(outRe.begin(), outRe.end(), 0.0);
+    std::fill(outIm.begin(), outIm.end(), 0.0);
+    double* oRe = outRe.data();
+    double* oIm = outIm.data();
+    const std::size_t end = pairStart_[j + 1];
+    std::size_t pair = pairStart_[j];
+    for (; pair + 4 <= end; pair += 4) {
+      const double* k0 = pairSpectrum_.data() + pair * h;
+      const double* k1 = k0 + h;
+      const double* k2 = k1 + h;
+      const double* k3 = k2 + h;
+      const std::size_t i0 = pairInput_[pair] * h, i1 = pairInput_[pair + 1] * h, i2 = pairInput_[pair + 2] * h,
+                        i3 = pairInput_[pair + 3] * h;
+      const double *r0 = re.data() + i0, *r1 = re.data() + i1, *r2 = re.data() + i2, *r3 = re.data() + i3;
+      const double *m0 = im.data() + i0, *m1 = im.data() + i1, *m2 = im.data() + i2, *m3 = im.data() + i3;
+      for (std::size_t k = 0; k < h; ++k) {
+        oRe[k] += k0[k] * r0[k] + k1[k] * r1[k] + k2[k] * r2[k] + k3[k] * r3[k];
+        oIm[k] += k0[k] * m0[k] + k1[k] * m1[k] + k2[k] * m2[k] + k3[k] * m3[k];
+      }
     }
-    fft.inv(row.data(), output.data(), n);
+    for (; pair < end; ++pair) {
+      const double* kernel = pairSpectrum_.data() + pair * h;
+      const double* r = re.data() + pairInput_[pair] * h;
+      const double* m = im.data() + pairInput_[pair] * h;
+      for (std::size_t k = 0; k < h; ++k) {
+        oRe[k] += kernel[k] * r[k];
+        oIm[k] += kernel[k] * m[k];
+      }
+    }
+    for (std::size_t k = 0; k < h; ++k) spectrum[k] = {oRe[k], oIm[k]};
+    fft.inv(row.data(), spectrum.data(), n);
     for (std::size_t i = 0; i < s; ++i) smoothed.values[i * t + j] = row[i];
   }
 }
