@@ -1652,11 +1652,15 @@ nlohmann::json conicStateJson(const ConicStartState& state) {
           {"closed_runs", runs(state.closedRuns)}};
 }
 
-ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry) {
+ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry, double caseHeightMm,
+                               bool traced) {
   // Bounded by the designer's conic start (ConicStartOptions' defaults): a hand-edited list
-  // longer than the runs it has, or parameters of another family, would index past them.
+  // longer than the runs it has, or parameters of another family, would index past them; values
+  // no run writes are refused as the rest of a checkpoint's are (helper-85: parameters of 1e300
+  // won on their recorded error, counts of 2^64 - 1 wrapped the budget).
   const ConicStartOptions limits;
   ConicStartState state;
+  const double parameterBound = 100.0 * caseHeightMm;
   auto parameters = [&](const nlohmann::json& holder, const std::string& key, bool closed) {
     std::vector<double> values = read.numbers(holder, key);
     const std::size_t expected = biconicParameterCount(symmetry, closed);
@@ -1664,7 +1668,25 @@ ConicStartState readConicState(const CheckpointReader& read, const nlohmann::jso
       throw read.error(key, "holds " + std::to_string(values.size()) + " values where a" + (closed ? " closed" : "n open") +
                                 " biconic under this symmetry has " + std::to_string(expected));
     }
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (std::abs(values[k]) > parameterBound) {
+        char text[160];
+        std::snprintf(text, sizeof text, "is %g, beyond any biconic a conic start searches (at most 100 case heights, %g)", values[k],
+                      parameterBound);
+        throw read.error(key + "[" + std::to_string(k) + "]", text);
+      }
+    }
     return values;
+  };
+  // A run's or phase's evaluations and rays: no conic start makes 10^12 evaluations or traces
+  // 10^15 rays in one (and their sums stay far from wrapping); the fast method traces none.
+  auto evaluationsAt = [&](const nlohmann::json& holder, const std::string& key) {
+    return static_cast<std::uint64_t>(read.integer(holder, key, 0, 1000000000000LL));
+  };
+  auto raysAt = [&](const nlohmann::json& holder, const std::string& key) {
+    const std::uint64_t rays = static_cast<std::uint64_t>(read.integer(holder, key, 0, 1000000000000000LL));
+    if (!traced && rays > 0) throw read.error(key, "must be 0: the fast method traces no rays");
+    return rays;
   };
   // The objects of the array at key, at most `most` (`what` they are), each with its own key.
   auto objects = [&](const nlohmann::json& holder, const std::string& key, std::size_t most, const char* what) {
@@ -1698,26 +1720,26 @@ ConicStartState readConicState(const CheckpointReader& read, const nlohmann::jso
       run.parameters = parameters(*entry, at + ".parameters", run.closed);
       run.value = read.number(*entry, at + ".value", 0.0);
       run.plain = read.flag(*entry, at + ".plain");
-      run.evaluations = read.count(*entry, at + ".evaluations");
-      run.rays = read.count(*entry, at + ".rays");
+      run.evaluations = evaluationsAt(*entry, at + ".evaluations");
+      run.rays = raysAt(*entry, at + ".rays");
       out.push_back(std::move(run));
     }
     return out;
   };
   const nlohmann::json& grid = read.at(j, "conic_state.grid");
   state.gridDone = read.flag(grid, "conic_state.grid.done");
-  state.gridSize = static_cast<std::size_t>(read.integer(grid, "conic_state.grid.size", 0, 900));
+  state.gridSize = static_cast<std::size_t>(read.integer(grid, "conic_state.grid.size", 0, symmetry == SymmetryKind::Rotational ? 60 : 900));
   state.gridBest = points(grid, "conic_state.grid.best", false, static_cast<std::size_t>(std::max(1, limits.gridSeeds)));
-  state.gridEvaluations = read.count(grid, "conic_state.grid.evaluations");
-  state.gridRays = read.count(grid, "conic_state.grid.rays");
+  state.gridEvaluations = evaluationsAt(grid, "conic_state.grid.evaluations");
+  state.gridRays = raysAt(grid, "conic_state.grid.rays");
   state.heats = runs("conic_state.heats", static_cast<std::size_t>(std::max(1, limits.starts)), false);
   // (Finals are heats run on; closed runs closed biconics.)
   state.finals = runs("conic_state.finals", static_cast<std::size_t>(std::max(1, limits.finalists)), false);
   const nlohmann::json& closedGrid = read.at(j, "conic_state.closed_grid");
   state.closedGridDone = read.flag(closedGrid, "conic_state.closed_grid.done");
   state.closedGridBest = points(closedGrid, "conic_state.closed_grid.best", true, static_cast<std::size_t>(std::max(0, limits.closedRuns)));
-  state.closedGridEvaluations = read.count(closedGrid, "conic_state.closed_grid.evaluations");
-  state.closedGridRays = read.count(closedGrid, "conic_state.closed_grid.rays");
+  state.closedGridEvaluations = evaluationsAt(closedGrid, "conic_state.closed_grid.evaluations");
+  state.closedGridRays = raysAt(closedGrid, "conic_state.closed_grid.rays");
   state.closedRuns = runs("conic_state.closed_runs", static_cast<std::size_t>(std::max(0, limits.closedRuns)), true);
   if (state.gridDone && (state.gridBest.empty() || state.gridSize < state.gridBest.size())) {
     throw read.error("conic_state.grid", "is done but keeps " + std::to_string(state.gridBest.size()) + " of its " +
@@ -1728,6 +1750,8 @@ ConicStartState readConicState(const CheckpointReader& read, const nlohmann::jso
   }
   if (!state.finals.empty() && state.heats.empty()) throw read.error("conic_state.finals", "are recorded without the heats");
   if (!state.closedRuns.empty() && !state.closedGridDone) throw read.error("conic_state.closed_runs", "are recorded without the closed grid");
+  // (A closed grid done with no heats or finals is one an evaluation budget cut: the heats and
+  // finals break when it cannot give each two evaluations, and the closed grid ends at once.)
   return state;
 }
 
@@ -2027,8 +2051,10 @@ void Designer::restore(const nlohmann::json& j, const std::string& source) {
     roundStartBar_ = read.has(j, "round_start_bar") ? read.number(j, "round_start_bar", 0.0) : 0.0;
     roundCutShort_ = read.has(j, "round_cut_short") && read.flag(j, "round_cut_short");
     conicPending_ = read.has(j, "conic_pending") && read.flag(j, "conic_pending");
-    conicState_ = conicPending_ && read.has(j, "conic_state") ? readConicState(read, read.at(j, "conic_state"), problem_.symmetry)
-                                                              : ConicStartState{};
+    conicState_ = conicPending_ && read.has(j, "conic_state")
+                      ? readConicState(read, read.at(j, "conic_state"), problem_.symmetry, problem_.caseHeightMm,
+                                       settings_.method == SimulationMethod::Trace)
+                      : ConicStartState{};
     initialBar_ = read.number(j, "initial_bar", 0.0);
     stepMm_ = read.number(j, "step_mm");
     if (stepMm_ <= 0.0) throw read.error("step_mm", "must be > 0");

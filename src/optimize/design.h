@@ -133,7 +133,8 @@ nlohmann::json fastStageRecordJson(const FastStageRecord& record);
 // key of a damaged value (checkpoint_reader.h).
 nlohmann::json conicStateJson(const ConicStartState& state);
 class CheckpointReader;
-ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry);
+ConicStartState readConicState(const CheckpointReader& read, const nlohmann::json& j, SymmetryKind symmetry, double caseHeightMm,
+                               bool traced);
 // Records in a checkpoint the digests of the files the problem refers to (Problem::inputs):
 // key inputs_digest, all of them as one hash, and input_digests, each file's by its key
 // ({"target.file": ...}), which a refusal names the changed ones by.

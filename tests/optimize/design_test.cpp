@@ -1506,6 +1506,20 @@ TEST_CASE("the conic start checkpoints each phase it ends, and a run resumed fro
   damaged["conic_state"]["grid"]["done"] = false;
   CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"), doctest::Contains("'conic_state.grid.done': is false, but later phases"),
                        InputError);
+  // Values no run writes (helper-85: parameters of 1e300 won on their recorded error; a count of
+  // 2^64 - 1 wrapped the budget).
+  damaged = inConic.back();
+  damaged["conic_state"]["heats"][0]["parameters"][1] = 1e300;
+  CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"),
+                       doctest::Contains("'conic_state.heats[0].parameters[1]': is 1e+300, beyond any biconic"), InputError);
+  damaged = inConic.back();
+  damaged["conic_state"]["heats"][0]["evaluations"] = ~0ull;
+  CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"), doctest::Contains("'conic_state.heats[0].evaluations': must be in [0, "),
+                       InputError);
+  damaged = inConic.back();
+  damaged["conic_state"]["grid"]["rays"] = 5;
+  CHECK_THROWS_WITH_AS(refusing.restore(damaged, "checkpoint.json"),
+                       doctest::Contains("'conic_state.grid.rays': must be 0: the fast method traces no rays"), InputError);
 }
 
 TEST_CASE("a run stopped in its conic start leaves a checkpoint, and the resumed run ends where the uninterrupted one does") {
