@@ -12,6 +12,27 @@ std::string formatNumber(double value, const char* format = "%.6g") {
   std::snprintf(buffer, sizeof buffer, format, value);
   return buffer;
 }
+
+// Beam (50 %) and field (10 %) angles in the planes C0-C180 and C90-C270 (spreadAngle).
+struct Spreads {
+  std::optional<double> beam[2], field[2];
+};
+Spreads spreadsOf(const CGammaMatrix& m) {
+  Spreads spreads;
+  for (int plane = 0; plane < 2; ++plane) {
+    spreads.beam[plane] = spreadAngle(m, 90.0 * plane, 0.5);
+    spreads.field[plane] = spreadAngle(m, 90.0 * plane, 0.1);
+  }
+  return spreads;
+}
+nlohmann::ordered_json spreadJson(const std::optional<double> (&angles)[2]) {
+  auto value = [](const std::optional<double>& angle) { return angle ? nlohmann::ordered_json(*angle) : nlohmann::ordered_json(); };
+  return {{"c0_c180", value(angles[0])}, {"c90_c270", value(angles[1])}};
+}
+std::string spreadText(const std::optional<double> (&angles)[2]) {
+  auto one = [](const std::optional<double>& angle) { return angle ? formatNumber(*angle, "%.1f") + " deg" : std::string("none"); };
+  return "C0-C180 " + one(angles[0]) + ", C90-C270 " + one(angles[1]);
+}
 }  // namespace
 
 nlohmann::ordered_json photometricSummaryJson(const PhotometricFile& file) {
@@ -46,6 +67,9 @@ nlohmann::ordered_json photometricSummaryJson(const PhotometricFile& file) {
                      (file.format == PhotometricFormat::CGamma && file.matrix.unit == IntensityUnit::Candela && !file.lampLumens);
   j["lamp"] = lamp;
   j["max_intensity_cd"] = {{"value", peak.value}, {"c_deg", peak.cDeg}, {"gamma_deg", peak.gammaDeg}};
+  const Spreads spreads = spreadsOf(m);
+  j["beam_angle_deg"] = spreadJson(spreads.beam);
+  j["field_angle_deg"] = spreadJson(spreads.field);
   j["flux_lm"] = {{"total", flux.total}, {"downward", flux.downward}, {"upward", flux.upward}};
   if (!file.manufacturer.empty()) j["manufacturer"] = file.manufacturer;
   if (!file.luminaireName.empty()) j["luminaire"] = file.luminaireName;
@@ -83,6 +107,9 @@ std::string photometricSummaryText(const PhotometricFile& file) {
   out << "\n";
   out << "max intensity " << formatNumber(peak.value) << " " << unit << " at C " << formatNumber(peak.cDeg)
       << ", gamma " << formatNumber(peak.gammaDeg) << " deg\n";
+  const Spreads spreads = spreadsOf(m);
+  out << "beam angle    " << spreadText(spreads.beam) << " (where each plane falls to 50 % of its peak)\n";
+  out << "field angle   " << spreadText(spreads.field) << " (10 %)\n";
   auto percent = [&](double part) { return flux.total > 0 ? formatNumber(100.0 * part / flux.total, "%.1f") : "0"; };
   out << "flux          " << formatNumber(flux.total) << " " << fluxUnit << ": downward "
       << formatNumber(flux.downward) << " (" << percent(flux.downward) << " %), upward " << formatNumber(flux.upward)

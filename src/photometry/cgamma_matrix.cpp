@@ -428,6 +428,35 @@ PeakIntensity peakIntensity(const CGammaMatrix& m) {
   return peak;
 }
 
+std::optional<double> spreadAngle(const CGammaMatrix& m, double cDeg, double fraction) {
+  if (m.values.empty() || !(fraction > 0.0 && fraction < 1.0)) return std::nullopt;
+  // Around the plane's full circle, θ in [−180°, 180°): γ = θ in the plane C, γ = −θ in the plane
+  // C + 180° (so an uplight's beam about the zenith is read across θ = ±180° too).
+  constexpr long kSteps = 36000;  // 0.01°
+  constexpr double kStep = 360.0 / kSteps;
+  std::vector<double> value(kSteps);
+  long peak = 0;
+  for (long k = 0; k < kSteps; ++k) {
+    const double theta = -180.0 + kStep * static_cast<double>(k);
+    value[k] = theta >= 0.0 ? interpolate(m, cDeg, theta) : interpolate(m, std::fmod(cDeg + 180.0, 360.0), -theta);
+    if (value[k] > value[peak]) peak = k;
+  }
+  if (!(value[peak] > 0.0)) return std::nullopt;
+  const double level = fraction * value[peak];
+  // The angle from the peak to the first crossing of the level one way round, or nothing.
+  auto crossing = [&](long direction) -> std::optional<double> {
+    for (long steps = 1; steps < kSteps; ++steps) {
+      const double before = value[(peak + direction * (steps - 1) + kSteps) % kSteps];
+      const double here = value[(peak + direction * steps + kSteps) % kSteps];
+      if (here < level) return kStep * (static_cast<double>(steps - 1) + (before - level) / (before - here));
+    }
+    return std::nullopt;
+  };
+  const std::optional<double> right = crossing(1), left = crossing(-1);
+  if (!right || !left) return std::nullopt;
+  return *right + *left;
+}
+
 void scale(CGammaMatrix& m, double factor) {
   for (double& v : m.values) v *= factor;
 }

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -167,6 +168,14 @@ struct PeakIntensity {
   double value = 0, cDeg = 0, gammaDeg = 0;
 };
 PeakIntensity peakIntensity(const CGammaMatrix& matrix);
+
+// The spread of the light in the vertical plane through C = cDeg and C = cDeg + 180°: the angle
+// between the two directions, one each side of the plane's peak, where the intensity
+// (interpolate) first falls to `fraction` of that peak — the beam angle at 0.5, the field angle
+// at 0.1 (CIE / IES usage). Degrees; nothing when the plane holds no light or the intensity
+// does not fall that far on both sides (an isotropic lamp). Read on a 0.01° sampling of the
+// bilinear interpolation, crossings interpolated linearly.
+std::optional<double> spreadAngle(const CGammaMatrix& matrix, double cDeg, double fraction);
 
 void scale(CGammaMatrix& matrix, double factor);
 

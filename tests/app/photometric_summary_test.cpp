@@ -33,6 +33,24 @@ PhotometricFile iesFile(const std::string& text) {
 
 }  // namespace
 
+TEST_CASE("the summary gives beam and field angles per plane, none where the light does not fall that far") {
+  // 100 cd at the nadir falling linearly to 0 at the horizon (one plane: rotational): 50 % at
+  // 45°, 10 % at 81°, so 90° and 162° in every plane.
+  const PhotometricFile cone = iesFile(iesText("1000", "100 0 0"));
+  const auto json = photometricSummaryJson(cone);
+  CHECK(json["beam_angle_deg"]["c0_c180"].get<double>() == doctest::Approx(90.0).epsilon(1e-4));
+  CHECK(json["beam_angle_deg"]["c90_c270"].get<double>() == doctest::Approx(90.0).epsilon(1e-4));
+  CHECK(json["field_angle_deg"]["c0_c180"].get<double>() == doctest::Approx(162.0).epsilon(1e-4));
+  const std::string text = photometricSummaryText(cone);
+  CHECK(text.find("beam angle    C0-C180 90.0 deg, C90-C270 90.0 deg (where each plane falls to 50 % of its peak)\n") !=
+        std::string::npos);
+  CHECK(text.find("field angle   C0-C180 162.0 deg, C90-C270 162.0 deg (10 %)\n") != std::string::npos);
+  // An isotropic lamp's light does not fall: none, null in JSON.
+  const PhotometricFile flat = iesFile(iesText("1000", "100 100 100"));
+  CHECK(photometricSummaryJson(flat)["beam_angle_deg"]["c0_c180"].is_null());
+  CHECK(photometricSummaryText(flat).find("beam angle    C0-C180 none, C90-C270 none") != std::string::npos);
+}
+
 TEST_CASE("the summary of an isotropic lamp gives its flux, peak, lamp block and header facts") {
   // 100 cd stored, × multiplier 2 × ballast factor 0.5: 100 cd everywhere, 4π · 100 lm, half of it
   // below the horizontal. The bilinear integral of a constant is exact.

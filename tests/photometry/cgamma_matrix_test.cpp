@@ -341,3 +341,41 @@ TEST_CASE("forEachCellMidpointDirection visits the directions of forEachCellMidp
     }
   }
 }
+
+TEST_CASE("spreadAngle: beam and field angles of cos^n distributions, an uplight about the zenith, none for a flat one") {
+  // I = 1000 cos^n γ below the horizon on a 1° grid: the intensity falls to f of its peak at
+  // γ = acos(f^(1/n)), so the spread is twice that (within the grid's linear interpolation).
+  for (int n : {1, 10}) {
+    CAPTURE(n);
+    CGammaMatrix m = makeGridMatrix(36, 91, 0.0, 90.0);
+    m.horizonBounded = true;
+    for (std::size_t i = 0; i < m.cCount(); ++i)
+      for (std::size_t j = 0; j < m.gammaCount(); ++j) m.at(i, j) = 1000.0 * std::pow(std::cos(radians(m.gammaAngles[j])), n);
+    for (double fraction : {0.5, 0.1}) {
+      CAPTURE(fraction);
+      const double expected = 2.0 * degrees(std::acos(std::pow(fraction, 1.0 / n)));
+      for (double c : {0.0, 90.0, 45.0}) {
+        const std::optional<double> spread = spreadAngle(m, c, fraction);
+        REQUIRE(spread.has_value());
+        CHECK(*spread == doctest::Approx(expected).epsilon(0.002));
+      }
+    }
+  }
+  // Spread unevenly: 20° each side of the nadir in C0-C180, 40° towards C90, 10° towards C270.
+  CGammaMatrix spot = makeGridMatrix(4, 181, 0.0, 180.0);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double halfWidth = i == 0 || i == 2 ? 20.0 : i == 1 ? 40.0 : 10.0;
+    for (std::size_t j = 0; j < spot.gammaCount(); ++j) spot.at(i, j) = spot.gammaAngles[j] <= halfWidth ? 500.0 : 0.0;
+  }
+
+  CHECK(*spreadAngle(spot, 0.0, 0.5) == doctest::Approx(41.0).epsilon(0.01));  // (each edge halfway to the next 1° row)
+  CHECK(*spreadAngle(spot, 90.0, 0.5) == doctest::Approx(51.0).epsilon(0.01));
+  // An uplight: the beam about the zenith, across θ = ±180°.
+  CGammaMatrix up = makeGridMatrix(8, 181, 0.0, 180.0);
+  for (std::size_t i = 0; i < up.cCount(); ++i)
+    for (std::size_t j = 0; j < up.gammaCount(); ++j) up.at(i, j) = std::max(0.0, -1000.0 * std::cos(radians(up.gammaAngles[j])));
+  CHECK(*spreadAngle(up, 0.0, 0.5) == doctest::Approx(120.0).epsilon(0.002));
+  // Nothing falls that far: none.
+  CHECK_FALSE(spreadAngle(makeGridMatrix(8, 19, 0.0, 180.0, 100.0), 0.0, 0.5).has_value());
+  CHECK_FALSE(spreadAngle(makeGridMatrix(8, 19, 0.0, 180.0, 0.0), 0.0, 0.5).has_value());
+}
